@@ -1,0 +1,85 @@
+"""Input checks shared by all modules; each raises :class:`InputError`
+with the parameter's name, its value and what is allowed."""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from .errors import InputError
+
+
+def _as_real(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name} must be a real number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise InputError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+def positive(name: str, value: object, unit: str = "") -> float:
+    """Return ``value`` as float, requiring a finite number > 0."""
+    x = _as_real(name, value)
+    if x <= 0.0:
+        raise InputError(f"{name} must be > 0{(' ' + unit) if unit else ''}, got {value!r}")
+    return x
+
+
+def non_negative(name: str, value: object, unit: str = "") -> float:
+    """Return ``value`` as float, requiring a finite number >= 0."""
+    x = _as_real(name, value)
+    if x < 0.0:
+        raise InputError(f"{name} must be >= 0{(' ' + unit) if unit else ''}, got {value!r}")
+    return x
+
+
+def in_open_interval(name: str, value: object, lo: float, hi: float) -> float:
+    """Return ``value`` as float, requiring lo < value < hi."""
+    x = _as_real(name, value)
+    if not lo < x < hi:
+        raise InputError(f"{name} must lie in the open interval ({lo:g}, {hi:g}), got {value!r}")
+    return x
+
+
+def positive_int(name: str, value: object, minimum: int = 1) -> int:
+    """Return ``value`` as int, requiring an integer >= minimum."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    if int(value) < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def choice(name: str, value: object, allowed: Iterable[str]) -> str:
+    """Return ``value`` if it is one of ``allowed``; else an error listing them."""
+    allowed = list(allowed)
+    if not isinstance(value, str) or value not in allowed:
+        hint = ""
+        if isinstance(value, str):
+            close = difflib.get_close_matches(value, allowed, n=1)
+            if close:
+                hint = f" (did you mean {close[0]!r}?)"
+        raise InputError(
+            f"unknown {name} {value!r}{hint}; valid choices: {', '.join(allowed)}"
+        )
+    return value
+
+
+def unit_vector(name: str, value: Sequence[float] | np.ndarray, dim: int) -> np.ndarray:
+    """Return ``value`` normalised to unit length, shape (dim,)."""
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a vector of {dim} numbers, got {value!r}") from None
+    if v.shape != (dim,):
+        raise InputError(f"{name} must have {dim} components for a {dim}D lattice, got {value!r}")
+    if not np.all(np.isfinite(v)):
+        raise InputError(f"{name} must be finite, got {value!r}")
+    n = float(np.linalg.norm(v))
+    if n == 0.0:
+        raise InputError(f"{name} must be a non-zero vector, got {value!r}")
+    return v / n

@@ -1,0 +1,309 @@
+"""The ``granwave`` command line.
+
+Every failure a user can cause ends with a one-line ``granwave: error: ...``
+message and a non-zero exit status (2 for bad input, 1 for a failed run or
+missing engine); ``--debug`` shows the traceback as well.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import platform
+import sys
+import traceback
+from importlib import metadata
+
+import numpy as np
+
+from . import __version__
+from .contact import CONTACT_LAWS, HertzMindlin, Hooke, LinearSpring
+from .errors import EngineError, GranwaveError, InputError
+from .lattice import LATTICES, Lattice
+from .theory.report import THESIS_PARAMETERS, TheoryReport, lattice_report
+
+DEFAULT_HERTZ_PRESSURE = 2e5
+"""Confining pressure [Pa] of Hertz–Mindlin lattices when no load is given (the thesis' 2 bar)."""
+
+
+# --------------------------------------------------------------------------- parsing
+def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool) -> None:
+    names = list(LATTICES) + (["all"] if allow_all else [])
+    p.add_argument("lattice", metavar="LATTICE", help=f"one of: {', '.join(names)}")
+    g = p.add_argument_group("particles (SI)")
+    g.add_argument("--radius", type=float, default=THESIS_PARAMETERS["radius"], help="particle radius r [m] (default 1e-3)")
+    g.add_argument("--density", type=float, default=THESIS_PARAMETERS["density"], help="particle density ρ [kg/m^3] (default 2000)")
+    c = p.add_argument_group("contacts (SI)")
+    c.add_argument("--contact", default="spring", help="spring (tension-capable mass-spring, default), hooke (one-sided, needs a load) or hertz (Hertz-Mindlin)")
+    c.add_argument("--kn", type=float, default=None, help="normal stiffness k_n [N/m] for spring/hooke (default 1e5)")
+    c.add_argument("--kt", type=float, default=None, help="tangential stiffness k_t [N/m] for spring/hooke (default 0: frictionless)")
+    c.add_argument("--E", dest="youngs", type=float, default=None, help="Young's modulus E [Pa] for hertz (default 59e9, glass)")
+    c.add_argument("--nu", type=float, default=None, help="Poisson's ratio ν for hertz, in (-1, 0.5) (default 0.2)")
+    c.add_argument("--pressure", type=float, default=None, help="isotropic confining pressure [Pa] (hooke/hertz; hertz default 2e5)")
+    c.add_argument("--force", type=float, default=None, help="compressive contact force [N] (hooke/hertz)")
+    c.add_argument("--overlap", type=float, default=None, help="contact overlap [m] (hooke/hertz)")
+    w = p.add_argument_group("wave")
+    w.add_argument("--direction", type=float, nargs="+", default=None, help="propagation direction, d components (default: the last axis)")
+    w.add_argument("--layers", type=int, default=200, help="layers along the propagation axis, for the allowed k range (default 200)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog="granwave",
+        description="Elastic waves in granular materials: lattice theory and LAMMPS DEM studies (SI units).",
+    )
+    ap.add_argument("--version", action="version", version=f"granwave {__version__}")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    pi = sub.add_parser("info", help="versions of granwave, LAMMPS (packages, styles), MPI and libraries")
+    pi.add_argument("--json", action="store_true", help="print JSON")
+
+    pt = sub.add_parser("theory", help="analytical moduli and wave speeds of a lattice (or 'all')")
+    _add_lattice_options(pt, allow_all=True)
+
+    pd = sub.add_parser("dispersion", help="dispersion branches ω(k) of a lattice")
+    _add_lattice_options(pd, allow_all=False)
+    pd.add_argument("--plot", metavar="FILE", default=None, help="write a k-ω plot (png, pdf, svg)")
+    return ap
+
+
+# --------------------------------------------------------------------------- building inputs
+def _law(args: argparse.Namespace):
+    name = args.contact
+    if name not in CONTACT_LAWS:
+        from ._checks import choice
+
+        choice("contact", name, CONTACT_LAWS)
+    if name == "hertz":
+        for opt, val in (("--kn", args.kn), ("--kt", args.kt)):
+            if val is not None:
+                raise InputError(f"{opt} does not apply to the hertz contact: its stiffness follows from --E, --nu and the load")
+        return HertzMindlin(
+            59e9 if args.youngs is None else args.youngs,
+            0.2 if args.nu is None else args.nu,
+        )
+    for opt, val in (("--E", args.youngs), ("--nu", args.nu)):
+        if val is not None:
+            raise InputError(f"{opt} applies only to the hertz contact, not to {name}")
+    kn = THESIS_PARAMETERS["k_n"] if args.kn is None else args.kn
+    kt = 0.0 if args.kt is None else args.kt
+    return LinearSpring(kn, kt) if name == "spring" else Hooke(kn, kt)
+
+
+def _load(args: argparse.Namespace, law) -> dict:
+    load = {k: getattr(args, k) for k in ("pressure", "force", "overlap") if getattr(args, k) is not None}
+    if isinstance(law, HertzMindlin) and not load:
+        load = {"pressure": DEFAULT_HERTZ_PRESSURE}
+    return load
+
+
+def _report(args: argparse.Namespace, name: str):
+    lattice = Lattice(name, args.radius, args.density)
+    law = _law(args)
+    direction = args.direction
+    if direction is not None and len(direction) != lattice.dim:
+        raise InputError(
+            f"--direction needs {lattice.dim} components for the {lattice.dim}D {name} lattice, got {direction}"
+        )
+    return lattice_report(lattice, law, direction=direction, n_layers=args.layers, **_load(args, law))
+
+
+def _lattice_names(arg: str, allow_all: bool) -> list[str]:
+    if allow_all and arg == "all":
+        return list(LATTICES)
+    from ._checks import choice
+
+    return [choice("lattice", arg, LATTICES)]
+
+
+# --------------------------------------------------------------------------- output
+def _fmt(x: float | None, unit: str = "") -> str:
+    if x is None:
+        return "-"
+    return f"{x:.6g}{(' ' + unit) if unit else ''}"
+
+
+def _theory_table(reports: list[TheoryReport]) -> str:
+    cols = [
+        ("lattice", lambda r: r.lattice),
+        ("contact", lambda r: r.contact),
+        ("Z", lambda r: str(r.Z)),
+        ("psi", lambda r: f"{r.volume_fraction:.6f}"),
+        ("rho_bulk[kg/m3]", lambda r: f"{r.rho_bulk:.2f}"),
+        ("M[Pa]", lambda r: _fmt(r.M)),
+        ("G[Pa]", lambda r: _fmt(r.G)),
+        ("v_P[m/s]", lambda r: _fmt(r.v_P)),
+        ("v_S[m/s]", lambda r: _fmt(r.v_S)),
+        ("omega_max[rad/s]", lambda r: _fmt(r.omega_max)),
+        ("2pi/t_c[rad/s]", lambda r: _fmt(r.omega_max_chain)),
+    ]
+    rows = [[h for h, _ in cols]] + [[f(r) for _, f in cols] for r in reports]
+    width = [max(len(row[i]) for row in rows) for i in range(len(cols))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(row, width)) for row in rows]
+    lines.insert(1, "  ".join("-" * w for w in width))
+    r0 = reports[0]
+    head = (
+        f"granwave {__version__} analytical lattice theory (SI; 2D per metre of thickness)\n"
+        f"r = {r0.radius:g} m, rho = {r0.density:g} kg/m^3, contact {r0.contact}, "
+        f"direction = last axis unless given; M, G, v from the Christoffel matrix of the "
+        f"virtual-displacement stiffness tensor"
+    )
+    return head + "\n" + "\n".join(lines)
+
+
+def _json_default(o):
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    raise TypeError(type(o))
+
+
+def _finite_or_none(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    return x
+
+
+def cmd_theory(args: argparse.Namespace) -> int:
+    reports = [_report(args, n)[0] for n in _lattice_names(args.lattice, allow_all=True)]
+    if args.json:
+        out = [r.to_dict() for r in reports]
+        print(json.dumps(out if args.lattice == "all" else out[0], indent=2, default=_json_default))
+    else:
+        print(_theory_table(reports))
+    return 0
+
+
+def cmd_dispersion(args: argparse.Namespace) -> int:
+    (name,) = _lattice_names(args.lattice, allow_all=False)
+    report, disp = _report(args, name)
+    if args.plot:
+        from .plotting import plot_dispersion
+
+        plot_dispersion(disp, args.plot)
+    if args.json:
+        vg = [[_finite_or_none(float(x)) for x in row] for row in disp.group_velocity]
+        out = {
+            "lattice": disp.lattice,
+            "direction": disp.direction.tolist(),
+            "units": {"k": "rad/m", "omega": "rad/s", "v": "m/s"},
+            "k": disp.k.tolist(),
+            "omega": disp.omega.tolist(),
+            "polarization": list(disp.polarization),
+            "group_velocity": vg,
+            "v_P": disp.v_P,
+            "v_S": float(disp.v_S[0]),
+            "v_S_all": disp.v_S.tolist(),
+            "k_min": disp.k_min,
+            "k_max": disp.k_max,
+            "omega_max": disp.omega_max_P,
+            "omega_max_chain": report.omega_max_chain,
+        }
+        print(json.dumps(out, indent=2))
+        return 0
+    dirs = ", ".join(f"{x:.6g}" for x in disp.direction)
+    print(f"{report.title} ({report.contact} contact), direction ({dirs})")
+    print(f"branches: {', '.join(disp.polarization)}   v_P = {disp.v_P:.6g} m/s   v_S = {', '.join(f'{v:.6g}' for v in disp.v_S)} m/s")
+    print(f"k range for {args.layers} layers: {_fmt(disp.k_min)} .. {_fmt(disp.k_max)} rad/m;  "
+          f"omega_max(P) = {disp.omega_max_P:.6g} rad/s" + (f";  2pi/t_c = {report.omega_max_chain:.6g} rad/s" if report.omega_max_chain else ""))
+    idx = np.unique(np.linspace(0, len(disp.k) - 1, min(12, len(disp.k))).astype(int))
+    head = "k[rad/m]".rjust(12) + "".join(f"{f'omega_{p}{b}[rad/s]':>18}" for b, p in enumerate(disp.polarization))
+    print(head)
+    for i in idx:
+        print(f"{disp.k[i]:12.5g}" + "".join(f"{disp.omega[b, i]:18.6g}" for b in range(len(disp.polarization))))
+    if args.plot:
+        print(f"plot written to {args.plot}")
+    return 0
+
+
+def _dist_version(name: str) -> str:
+    try:
+        return metadata.version(name)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    info: dict = {
+        "granwave": __version__,
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "numpy": np.__version__,
+        "scipy": _dist_version("scipy"),
+        "matplotlib": _dist_version("matplotlib"),
+        "MDAnalysis": _dist_version("MDAnalysis"),
+        "mpich (wheel)": _dist_version("mpich"),
+        "mpi4py": _dist_version("mpi4py"),
+        "lammps (wheel)": _dist_version("lammps"),
+    }
+    status = 0
+    try:
+        from .lammps.engine import PACKAGES_OF_INTEREST, engine_info
+
+        e = engine_info()
+        info["LAMMPS"] = {
+            "version": e.version,
+            "mpi_support": e.mpi_support,
+            "mpi_library": e.mpi_library,
+            "exceptions": e.exceptions,
+            "packages": {p: p in e.packages for p in PACKAGES_OF_INTEREST},
+            "styles": e.styles,
+        }
+        if "GRANULAR" not in e.packages:
+            info["LAMMPS"]["problem"] = "the GRANULAR package is missing: DEM scenes cannot run"
+            status = 1
+    except EngineError as exc:
+        info["LAMMPS"] = {"problem": str(exc)}
+        status = 1
+    if args.json:
+        print(json.dumps(info, indent=2))
+        return status
+    for k, v in info.items():
+        if k != "LAMMPS":
+            print(f"{k:16s} {v}")
+    lmp = info["LAMMPS"]
+    if "version" in lmp:
+        print(f"{'LAMMPS':16s} {lmp['version']} (MPI support: {lmp['mpi_support']}, library exceptions: {lmp['exceptions']})")
+        print(f"{'MPI library':16s} {lmp['mpi_library'] or 'system default'}")
+        print(f"{'packages':16s} " + ", ".join(f"{p} {'yes' if ok else 'NO'}" for p, ok in lmp["packages"].items()))
+        for cat, styles in lmp["styles"].items():
+            print(f"{cat + ' styles':16s} " + ", ".join(f"{s} {'yes' if ok else 'NO'}" for s, ok in styles.items()))
+    if "problem" in lmp:
+        print(f"{'PROBLEM':16s} {lmp['problem']}")
+    return status
+
+
+COMMANDS = {"info": cmd_info, "theory": cmd_theory, "dispersion": cmd_dispersion}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``granwave`` command; returns the exit status."""
+    ap = _parser()
+    args = ap.parse_args(argv)
+    try:
+        return COMMANDS[args.command](args)
+    except InputError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"granwave: error: {exc}", file=sys.stderr)
+        return 2
+    except GranwaveError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(f"granwave: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("granwave: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # output piped into e.g. `head`
+        sys.stderr.close()
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
