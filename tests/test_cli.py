@@ -1,0 +1,124 @@
+"""The command line: JSON contracts, tables, plots and clean errors."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from granwave import LATTICES
+from granwave.cli import main
+
+
+def run(*args):
+    """Run ``python -m granwave ARGS`` in a fresh process; (rc, stdout, stderr)."""
+    env = {k: v for k, v in os.environ.items() if k != "LD_LIBRARY_PATH"}
+    p = subprocess.run([sys.executable, "-m", "granwave", *args], capture_output=True, text=True, env=env, timeout=120)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_theory_json_keys(capsys):
+    assert main(["theory", "bcc", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("lattice", "dim", "Z", "volume_fraction", "rho_bulk", "M", "G", "v_P", "v_S"):
+        assert key in out
+    assert out["lattice"] == "bcc" and out["dim"] == 3 and out["Z"] == 8
+    assert out["M"] == pytest.approx(28.8675e6, rel=1e-5)
+    assert out["v_P"] == pytest.approx(145.673, rel=1e-5)
+
+
+def test_theory_all_table(capsys):
+    assert main(["theory", "all"]) == 0
+    out = capsys.readouterr().out
+    for name in LATTICES:
+        assert name in out
+    assert "v_P[m/s]" in out
+
+
+def test_theory_all_json_is_a_list(capsys):
+    assert main(["theory", "all", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["lattice"] for r in out] == list(LATTICES)
+
+
+def test_theory_options(capsys):
+    assert main(["theory", "fcc", "--contact", "hertz", "--E", "59e9", "--nu", "0.2", "--pressure", "2e5", "--density", "2500", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["contact"] == "hertz" and out["pressure"] == pytest.approx(2e5, rel=1e-9)
+    assert out["k_t"] > 0 and out["v_S"] > 0
+    assert main(["theory", "sc", "--kt", "3e4", "--direction", "1", "1", "1", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["direction"] == pytest.approx([3**-0.5] * 3)
+
+
+def test_dispersion_json(capsys, tmp_path):
+    plot = tmp_path / "hex.png"
+    assert main(["dispersion", "hexagonal", "--json", "--plot", str(plot)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    nk = len(out["k"])
+    assert len(out["omega"]) == 2 and all(len(b) == nk for b in out["omega"])
+    assert out["polarization"] == ["P", "S"]
+    assert out["v_P"] == pytest.approx(8.4628, rel=1e-4)
+    assert out["v_S"] == pytest.approx(4.8860, rel=1e-4)
+    assert plot.stat().st_size > 10_000
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_dispersion_table(capsys):
+    assert main(["dispersion", "sc"]) == 0
+    out = capsys.readouterr().out
+    assert "2pi/t_c" in out and "omega_P0" in out
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["theory", "hcp"], "unknown lattice 'hcp'"),
+        (["theory", "sc", "--radius", "-1"], "radius must be > 0"),
+        (["theory", "sc", "--density", "0"], "density must be > 0"),
+        (["theory", "sc", "--kn", "0"], "k_n must be > 0"),
+        (["theory", "sc", "--kt", "-5"], "k_t must be >= 0"),
+        (["theory", "sc", "--contact", "hertz", "--nu", "0.7"], "poisson_ratio must lie in the open interval (-1, 0.5)"),
+        (["theory", "sc", "--contact", "hertz", "--nu", "-1"], "poisson_ratio"),
+        (["theory", "sc", "--direction", "0", "0", "0"], "direction must be a non-zero vector"),
+        (["theory", "sc", "--direction", "0", "1"], "--direction needs 3 components"),
+        (["theory", "sc", "--pressure", "1e5"], "linear spring"),
+        (["theory", "sc", "--contact", "hooke"], "exactly one load"),
+        (["theory", "sc", "--contact", "hertz", "--kn", "1e5"], "--kn does not apply to the hertz contact"),
+        (["theory", "sc", "--contact", "rubber"], "unknown contact 'rubber'"),
+        (["theory", "sc", "--radius", "nan"], "radius must be finite"),
+        (["dispersion", "all"], "unknown lattice 'all'"),
+        (["dispersion", "sc", "--layers", "1"], "n_layers must be an integer >= 2"),
+    ],
+)
+def test_bad_input_is_a_clean_error(args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("granwave: error: ")
+    assert needle in err
+    assert "Traceback" not in err
+
+
+def test_bad_input_subprocess_has_no_traceback():
+    rc, out, err = run("theory", "sc", "--contact", "hertz", "--nu", "0.5")
+    assert rc == 2
+    assert "poisson_ratio" in err and "Traceback" not in err
+    rc, out, err = run("theory", "sc", "--radius", "abc")  # argparse type error
+    assert rc == 2 and "Traceback" not in err and "--radius" in err
+
+
+def test_debug_shows_traceback(capsys):
+    assert main(["--debug", "theory", "sc", "--radius", "-1"]) == 2
+    assert "Traceback" in capsys.readouterr().err
+
+
+def test_info_reports_lammps():
+    rc, out, err = run("info", "--json")
+    assert rc == 0, err
+    info = json.loads(out)
+    for key in ("granwave", "numpy", "MDAnalysis", "LAMMPS", "mpich (wheel)"):
+        assert key in info
+    assert info["LAMMPS"]["packages"]["GRANULAR"] is True
+    assert info["LAMMPS"]["styles"]["pair"]["granular"] is True
+    assert info["LAMMPS"]["version"] >= 20240829
