@@ -28,7 +28,7 @@ DEFAULT_HERTZ_PRESSURE = 2e5
 
 
 # --------------------------------------------------------------------------- parsing
-def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool) -> None:
+def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool = False) -> None:
     names = list(LATTICES) + (["all"] if allow_all else [])
     p.add_argument("lattice", metavar="LATTICE", help=f"one of: {', '.join(names)}")
     g = p.add_argument_group("particles (SI)")
@@ -44,8 +44,16 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool) -> None:
     c.add_argument("--force", type=float, default=None, help="compressive contact force [N] (hooke/hertz)")
     c.add_argument("--overlap", type=float, default=None, help="contact overlap [m] (hooke/hertz)")
     w = p.add_argument_group("wave")
-    w.add_argument("--direction", type=float, nargs="+", default=None, help="propagation direction, d components (default: the last axis)")
-    w.add_argument("--layers", type=int, default=200, help="layers along the propagation axis, for the allowed k range (default 200)")
+    if dem:
+        w.add_argument("--shape", type=int, nargs="+", default=None, help="particles per sideways row, then layers (default thesis: 3 200 in 2D, 4 4 200 in 3D)")
+        w.add_argument("--friction", type=float, default=0.5, help="friction coefficient for contacts with k_t > 0 (hertz: 0 = frictionless)")
+        w.add_argument("--timestep", type=float, default=None, help="time step [s] (default t_c/50, checked for stability)")
+        w.add_argument("--velocity", type=float, default=None, help="wave: source-layer velocity [m/s] (default 0.01)")
+        w.add_argument("--duration-factor", type=float, default=1.5, help="wave: run time in units of the travel time to the top (default 1.5)")
+        w.add_argument("--strain", type=float, default=None, help="hooke: target strain (default 1e-4)")
+    else:
+        w.add_argument("--direction", type=float, nargs="+", default=None, help="propagation direction, d components (default: the last axis)")
+        w.add_argument("--layers", type=int, default=200, help="layers along the propagation axis, for the allowed k range (default 200)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
@@ -68,6 +76,17 @@ def _parser() -> argparse.ArgumentParser:
     pd = sub.add_parser("dispersion", help="dispersion branches ω(k) of a lattice")
     _add_lattice_options(pd, allow_all=False)
     pd.add_argument("--plot", metavar="FILE", default=None, help="write a k-ω plot (png, pdf, svg)")
+
+    ps = sub.add_parser("simulate", help="run a lattice DEM scene in LAMMPS (wave: thesis 3.4, hooke: thesis 3.3)")
+    ps.add_argument("scene", metavar="SCENE", help="wave or hooke")
+    _add_lattice_options(ps, allow_all=False, dem=True)
+    ps.add_argument("--out", default=None, help="run directory (default runs/<scene>_<lattice>_<time>)")
+    ps.add_argument("--runner", default="library", help="library (in-process, default), binary (lmp), mpi (mpirun lmp) or mpi-library")
+    ps.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners (default 2)")
+
+    pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
+    pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
+    pk.add_argument("--check", action="store_true", help="only report stale decks; exit 1 if any")
     return ap
 
 
@@ -278,7 +297,97 @@ def cmd_info(args: argparse.Namespace) -> int:
     return status
 
 
-COMMANDS = {"info": cmd_info, "theory": cmd_theory, "dispersion": cmd_dispersion}
+def _scene(args: argparse.Namespace):
+    from .scenes import LatticeHooke, LatticeSystem, LatticeWave
+    from ._checks import choice
+
+    kind = choice("scene", args.scene, ("wave", "hooke"))
+    (name,) = _lattice_names(args.lattice, allow_all=False)
+    law = _law(args)
+    for opt in ("force", "overlap"):
+        if getattr(args, opt) is not None:
+            raise InputError(f"--{opt}: DEM lattice scenes are confined by --pressure [Pa]")
+    system = LatticeSystem(
+        name,
+        shape=None if args.shape is None else tuple(args.shape),
+        radius=args.radius,
+        density=args.density,
+        contact=law,
+        pressure=args.pressure,
+        friction=args.friction,
+        timestep=args.timestep,
+    )
+    if kind == "wave":
+        if args.strain is not None:
+            raise InputError("--strain applies to the hooke scene")
+        kw = {} if args.velocity is None else {"velocity": args.velocity}
+        return LatticeWave(system, duration_factor=args.duration_factor, **kw)
+    if args.velocity is not None:
+        raise InputError("--velocity applies to the wave scene")
+    return LatticeHooke(system, strain=args.strain)
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    import time as _time
+    from pathlib import Path
+
+    from .lammps.runners import make_runner
+
+    scene = _scene(args)
+    runner = make_runner(args.runner, args.ranks)
+    out = Path(args.out) if args.out else Path("runs") / f"{args.scene}_{args.lattice}_{_time.strftime('%Y%m%d-%H%M%S')}"
+    deck = scene.deck(f"{args.scene}_{args.lattice}")
+    record = runner.run(deck, out)
+    summary = {
+        "scene": args.scene,
+        "lattice": args.lattice,
+        "run_dir": str(out),
+        "runner": record.runner,
+        "ranks": record.ranks,
+        "steps": record.steps,
+        "timestep": deck.timestep,
+        "wall_s": record.wall_s,
+        "loop_s": record.loop_s,
+        "outputs": {k: str(v) for k, v in record.outputs.items()},
+        "v_P_theory": scene.system.theory.v_P,
+        "M_theory": scene.system.theory.M,
+    }
+    if args.scene == "hooke":
+        from .signal.hooke import hooke_modulus
+
+        h = hooke_modulus(record.outputs["result"], deck.meta)
+        summary.update({"M": h.M, "v_P": h.v_P(scene.system.theory.rho_bulk), "rel_error": h.M / scene.system.theory.M - 1.0,
+                        "relaxed": h.relaxed})
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        for k, v in summary.items():
+            print(f"{k:12s} {v}")
+    return 0
+
+
+def cmd_decks(args: argparse.Namespace) -> int:
+    from .studies.reference_decks import stale_reference_decks, write_reference_decks
+
+    if args.check:
+        stale = stale_reference_decks(args.dir)
+        if stale:
+            print(f"stale decks in {args.dir}: {', '.join(stale)}; run `granwave decks` to regenerate", file=sys.stderr)
+            return 1
+        print(f"all reference decks in {args.dir} are current")
+        return 0
+    for p in write_reference_decks(args.dir):
+        print(p)
+    return 0
+
+
+COMMANDS = {
+    "info": cmd_info,
+    "theory": cmd_theory,
+    "dispersion": cmd_dispersion,
+    "simulate": cmd_simulate,
+    "decks": cmd_decks,
+}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -12,12 +12,12 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..contact import ContactLaw, confine
+from ..contact import ContactLaw, ContactState, confine
 from ..lattice import Lattice
 from .dispersion import Dispersion, dispersion
 from .stiffness import modulus_along, stiffness_tensor, voigt, wave_speeds
 
-__all__ = ["TheoryReport", "lattice_report", "THESIS_PARAMETERS"]
+__all__ = ["TheoryReport", "lattice_report", "state_report", "THESIS_PARAMETERS"]
 
 THESIS_PARAMETERS = {"radius": 1e-3, "density": 2000.0, "k_n": 1e5}
 """Thesis Table 4.3: r = 1 mm, ρ = 2000 kg/m³, k = 1e5 N/m, frictionless."""
@@ -93,6 +93,13 @@ def lattice_report(
     for the one-sided laws; see :func:`granwave.contact.confine`.
     """
     lat, state = confine(lattice, law, pressure=pressure, force=force, overlap=overlap)
+    return state_report(lat, state, law.name, direction=direction, n_layers=n_layers)
+
+
+def state_report(
+    lat: Lattice, state: ContactState, contact: str, *, direction=None, n_layers: int = 200
+) -> tuple[TheoryReport, Dispersion]:
+    """Report for a lattice at its working spacing with contacts linearised in ``state``."""
     C = stiffness_tensor(lat, state)
     ws = wave_speeds(lat, state, direction)
     disp = dispersion(lat, state, ws.direction, n_layers=n_layers)
@@ -103,7 +110,7 @@ def lattice_report(
         lattice=lat.name,
         title=lat.kind.title,
         dim=lat.dim,
-        contact=law.name,
+        contact=contact,
         radius=lat.radius,
         density=lat.density,
         spacing=lat.spacing,

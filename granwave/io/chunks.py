@@ -1,0 +1,75 @@
+"""``fix ave/chunk`` output as arrays."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ReadError
+
+__all__ = ["LayerSeries", "read_ave_chunk"]
+
+
+@dataclass(frozen=True)
+class LayerSeries:
+    """Per-chunk (per-layer) time series.
+
+    ``steps`` (nf,) int timesteps; ``time`` (nf,) s = steps × dt;
+    ``chunks`` (nc,) chunk IDs (layer index + 1 for granwave's layers);
+    ``count`` (nf, nc) particles per chunk; ``columns`` the value names as in
+    the file header; ``data`` name → (nf, nc) float64 in the deck's units
+    (SI: velocities m/s, displacements m).
+    """
+
+    steps: np.ndarray
+    time: np.ndarray
+    chunks: np.ndarray
+    count: np.ndarray
+    columns: tuple[str, ...]
+    data: dict[str, np.ndarray]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[name]
+        except KeyError:
+            raise KeyError(f"no column {name!r}; columns: {', '.join(self.columns)}") from None
+
+
+def read_ave_chunk(path: str | os.PathLike, dt: float) -> LayerSeries:
+    """Read a ``fix ave/chunk ... ave one`` file written with IDs only (no Coord columns)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            lines = fh.read().splitlines()
+    except OSError as exc:
+        raise ReadError(f"cannot read chunk file {path}: {exc}") from exc
+    header = [ln for ln in lines[:3] if ln.startswith("#")]
+    if len(header) != 3 or not header[2].startswith("# Chunk Ncount"):
+        raise ReadError(f"{path} is not a granwave ave/chunk file (expected '# Chunk Ncount ...' header)")
+    columns = tuple(header[2].split()[3:])
+    body = [ln for ln in lines[3:] if ln.strip() and not ln.startswith("#")]
+    if not body:
+        raise ReadError(f"{path} holds no frames")
+    nc = int(body[0].split()[1])
+    frame = nc + 1
+    if len(body) % frame:
+        raise ReadError(f"{path} ends in a partial frame ({len(body)} data lines, {frame} per frame)")
+    nf = len(body) // frame
+    heads = np.array([body[i * frame].split() for i in range(nf)], dtype=np.int64)
+    if np.any(heads[:, 1] != nc):
+        raise ReadError(f"{path}: the number of chunks changes between frames")
+    rows = [ln for i in range(nf) for ln in body[i * frame + 1 : (i + 1) * frame]]
+    try:
+        arr = np.loadtxt(rows, dtype=np.float64).reshape(nf, nc, 2 + len(columns))
+    except ValueError as exc:
+        raise ReadError(f"{path}: malformed chunk rows ({exc})") from exc
+    steps = heads[:, 0]
+    return LayerSeries(
+        steps=steps,
+        time=steps * float(dt),
+        chunks=arr[0, :, 0].astype(np.int64),
+        count=arr[:, :, 1],
+        columns=columns,
+        data={c: arr[:, :, 2 + i] for i, c in enumerate(columns)},
+    )

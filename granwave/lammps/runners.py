@@ -1,0 +1,355 @@
+"""Running a deck: in-process, through the ``lmp`` binary, or under ``mpirun``.
+
+All runners share one interface, ``runner.run(deck, run_dir) -> RunRecord``,
+and one run-directory layout:
+
+    run_dir/
+      <deck>.in        the deck as run
+      log.lammps       the LAMMPS log
+      <outputs>        the files the deck writes (layers.txt, ...)
+      record.json      scene facts, versions, runner, timings: written last
+
+The run itself happens in ``run_dir/.running``; only a run that finished is
+moved into ``run_dir`` (file by file, atomic renames) and gets its
+``record.json``, so a directory with a record is a complete one. A failed
+run's files stay in ``run_dir/failed`` for diagnosis.
+
+Progress comes from the simulation's own step counter: a bar on a terminal
+(tqdm, after 2 s), a line every ~10 % otherwise. Before a run starts the
+engine is probed for every style the deck needs.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from collections import deque
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from .._atomic import atomic_write_json
+from .._version import __version__
+from ..errors import EngineError, InputError, RunError
+from .deck import Deck
+from .engine import engine_info, require_styles, start_lammps
+
+__all__ = ["RunRecord", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "make_runner"]
+
+_STEP_LINE = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
+_HALT = re.compile(r"Fix halt condition for fix-id (\w+) met on step (\d+) with value (\S+)")
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What a finished run left behind.
+
+    ``run_dir``: the run directory; ``deck``, ``log``: paths; ``outputs``:
+    logical name → path; ``runner``, ``ranks``; ``wall_s``: wall time of the
+    runner call [s]; ``loop_s``: LAMMPS' own loop time [s] (from the log);
+    ``steps``: steps run; ``halted_by``: ID of a fix halt that ended the run,
+    or None; ``lammps_version``; ``log_tail``: the last lines of the log.
+    """
+
+    run_dir: Path
+    deck: Path
+    log: Path
+    outputs: dict[str, Path]
+    runner: str
+    ranks: int
+    wall_s: float
+    loop_s: float | None
+    steps: int
+    halted_by: str | None
+    lammps_version: str
+    log_tail: str
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        for k in ("run_dir", "deck", "log"):
+            d[k] = str(d[k])
+        d["outputs"] = {k: str(v) for k, v in self.outputs.items()}
+        return d
+
+
+class _Progress:
+    """Step-driven progress: tqdm on a terminal, sparse lines otherwise."""
+
+    def __init__(self, total: int, label: str, enabled: bool = True):
+        self.total, self.label, self.enabled = max(1, total), label, enabled
+        self.bar = None
+        self.last_report = -1
+        self.start = time.perf_counter()
+        if enabled and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.total, desc=label, unit="step", delay=2.0, leave=False, dynamic_ncols=True)
+
+    def update(self, step: int) -> None:
+        if not self.enabled:
+            return
+        step = min(max(step, 0), self.total)
+        if self.bar is not None:
+            self.bar.n = step
+            self.bar.refresh()
+            return
+        decile = 10 * step // self.total
+        if decile > self.last_report and time.perf_counter() - self.start > 5.0:
+            self.last_report = decile
+            print(f"{self.label}: step {step}/{self.total} ({100 * step // self.total} %)", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _tail(path: Path, n: int = 25) -> str:
+    try:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            return "".join(deque(fh, maxlen=n))
+    except OSError:
+        return ""
+
+
+def _loop_time(log: str) -> float | None:
+    m = re.findall(r"Loop time of ([0-9.eE+-]+) on", log)
+    return float(m[-1]) if m else None
+
+
+def _lammps_error(log: str) -> str | None:
+    for line in log.splitlines()[::-1]:
+        if line.startswith("ERROR"):
+            return line.strip()
+    return None
+
+
+def _explain_halt(fix_id: str, step: str, deck: Deck) -> str:
+    if fix_id == "unstable":
+        return (
+            f"the run went unstable at step {step}: the energy exceeded {deck.meta.get('energy_limit', 'its limit')} J "
+            f"(or became NaN); reduce the time step (now {deck.timestep:.4g} s) or the excitation"
+        )
+    return f"fix halt {fix_id} stopped the run at step {step}"
+
+
+class _RunnerBase:
+    name = "base"
+    ranks = 1
+
+    def __init__(self, progress: bool = True):
+        self.progress = progress
+
+    def _execute(self, deck: Deck, work: Path, deck_path: Path, log_path: Path) -> None:
+        """Run LAMMPS on ``deck_path`` with ``work`` as working directory; raise RunError on failure."""
+        raise NotImplementedError
+
+    def run(self, deck: Deck, run_dir: str | os.PathLike) -> RunRecord:
+        """Run ``deck`` in ``run_dir`` (created); raise :class:`RunError` on failure."""
+        require_styles({k: list(v) for k, v in deck.styles.items() if k != "atom"})
+        run_dir = Path(run_dir)
+        if (run_dir / "record.json").exists():
+            raise InputError(f"run directory {run_dir} already holds a finished run; choose a new one")
+        work = run_dir / ".running"
+        if work.exists():
+            shutil.rmtree(work)
+        work.mkdir(parents=True)
+        deck_path = work / f"{deck.name}.in"
+        deck_path.write_text(deck.text, encoding="utf-8")
+        log_path = work / "log.lammps"
+        t0 = time.perf_counter()
+        try:
+            self._execute(deck, work, deck_path, log_path)
+        except BaseException as exc:
+            failed = run_dir / "failed"
+            if failed.exists():
+                shutil.rmtree(failed)
+            work.rename(failed)
+            if isinstance(exc, RunError):
+                raise RunError(str(exc).replace(str(work), str(failed))) from None
+            raise
+        wall = time.perf_counter() - t0
+        log = log_path.read_text(encoding="utf-8", errors="replace")
+        halts = _HALT.findall(log)
+        halted_by = halts[-1][0] if halts else None
+        if halted_by == "unstable":
+            failed = run_dir / "failed"
+            if failed.exists():
+                shutil.rmtree(failed)
+            work.rename(failed)
+            raise RunError(_explain_halt(*halts[-1][:2], deck) + f"\n--- log tail ({failed / 'log.lammps'}):\n" + _tail(failed / "log.lammps"))
+        steps = _steps_run(log)
+        for f in [deck_path.name, log_path.name, *deck.outputs.values()]:
+            src = work / f
+            if not src.exists():
+                raise RunError(f"LAMMPS finished but did not write {f}\n--- log tail:\n{_tail(log_path)}")
+            os.replace(src, run_dir / f)
+        shutil.rmtree(work, ignore_errors=True)
+        record = RunRecord(
+            run_dir=run_dir,
+            deck=run_dir / deck_path.name,
+            log=run_dir / log_path.name,
+            outputs={k: run_dir / v for k, v in deck.outputs.items()},
+            runner=self.name,
+            ranks=self.ranks,
+            wall_s=wall,
+            loop_s=_loop_time(log),
+            steps=steps,
+            halted_by=halted_by,
+            lammps_version=str(engine_info().version),
+            log_tail=_tail(run_dir / log_path.name),
+        )
+        atomic_write_json(run_dir / "record.json", {
+            "granwave": __version__,
+            "python": sys.version.split()[0],
+            "deck": deck.name,
+            "meta": deck.meta,
+            "run": record.to_dict(),
+        })
+        return record
+
+
+def _steps_run(log: str) -> int:
+    m = re.findall(r"Loop time of [0-9.eE+-]+ on \d+ procs for (\d+) steps", log)
+    return int(m[-1]) if m else 0
+
+
+class LibraryRunner(_RunnerBase):
+    """In-process through the ``lammps`` Python module (one rank).
+
+    LAMMPS runs in a worker thread while this thread follows its step
+    counter; Ctrl-C asks LAMMPS to stop at the next step.
+    """
+
+    name = "library"
+
+    def _execute(self, deck, work, deck_path, log_path):
+        lmp = start_lammps(["-log", str(log_path), "-screen", "none", "-nocite"])
+        error: list[BaseException] = []
+
+        def target():
+            try:
+                cwd = os.getcwd()
+                os.chdir(work)
+                try:
+                    lmp.file(str(deck_path))
+                finally:
+                    os.chdir(cwd)
+            except BaseException as exc:  # the LAMMPS exception, re-raised below
+                error.append(exc)
+
+        bar = _Progress(deck.steps, deck.name, self.progress)
+        thread = threading.Thread(target=target, daemon=True)
+        thread.start()
+        try:
+            while thread.is_alive():
+                thread.join(0.25)
+                bar.update(int(lmp.extract_global("ntimestep") or 0))
+        except KeyboardInterrupt:
+            lmp.force_timeout()
+            thread.join()
+            lmp.close()
+            raise
+        finally:
+            bar.close()
+        lmp.close()
+        if error:
+            msg = str(error[0]).strip() or _lammps_error(_tail(log_path, 200)) or type(error[0]).__name__
+            raise RunError(f"LAMMPS failed: {msg}\n--- log tail ({log_path}):\n{_tail(log_path)}")
+
+
+def _venv_tool(name: str) -> str | None:
+    """A tool from this Python's environment (the wheel's lmp, mpich's mpirun), else PATH."""
+    here = Path(sys.executable).parent / name
+    if here.exists():
+        return str(here)
+    return shutil.which(name)
+
+
+class BinaryRunner(_RunnerBase):
+    """The ``lmp`` executable on the written deck (one rank)."""
+
+    name = "binary"
+
+    def __init__(self, progress: bool = True, lmp: str | None = None):
+        super().__init__(progress)
+        self.lmp = lmp or _venv_tool("lmp")
+        if self.lmp is None:
+            raise EngineError("no lmp executable found beside this Python or on PATH; install lammps[mpi]")
+
+    def _command(self, deck_path: Path, log_path: Path) -> list[str]:
+        return [self.lmp, "-in", deck_path.name, "-log", log_path.name, "-nocite"]
+
+    def _execute(self, deck, work, deck_path, log_path):
+        cmd = self._command(deck_path, log_path)
+        env = dict(os.environ)
+        env.setdefault("OMP_NUM_THREADS", "1")
+        bar = _Progress(deck.steps, deck.name, self.progress)
+        tail: deque[str] = deque(maxlen=40)
+        try:
+            proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+        except OSError as exc:
+            raise EngineError(f"could not start {cmd[0]}: {exc}") from exc
+        try:
+            assert proc.stdout is not None
+            for line in proc.stdout:
+                tail.append(line)
+                m = _STEP_LINE.match(line)
+                if m:
+                    bar.update(int(m.group(1)))
+            rc = proc.wait()
+        except KeyboardInterrupt:
+            proc.terminate()
+            proc.wait()
+            raise
+        finally:
+            bar.close()
+        if rc != 0:
+            text = "".join(tail)
+            err = _lammps_error(_tail(log_path, 200)) or _lammps_error(text) or f"exit status {rc}"
+            raise RunError(f"LAMMPS failed: {err}\n--- output tail:\n{text[-3000:]}")
+
+
+class MpiRunner(BinaryRunner):
+    """``mpirun -np N`` of the ``lmp`` binary (``inner='binary'``) or of an
+    in-process LAMMPS in a Python worker (``inner='library'``). Uses the
+    mpirun beside this Python (the mpich wheel's), not a system one."""
+
+    def __init__(self, ranks: int = 2, inner: str = "binary", progress: bool = True, mpirun: str | None = None):
+        if inner not in ("binary", "library"):
+            raise InputError(f"inner runner must be 'binary' or 'library', got {inner!r}")
+        super().__init__(progress)
+        if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
+            raise InputError(f"ranks must be an integer >= 1, got {ranks!r}")
+        self.ranks = ranks
+        self.inner = inner
+        self.name = f"mpi-{inner}"
+        self.mpirun = mpirun or _venv_tool("mpirun")
+        if self.mpirun is None:
+            raise EngineError("no mpirun found beside this Python or on PATH; install lammps[mpi] (mpich wheel)")
+
+    def _command(self, deck_path, log_path):
+        base = [self.mpirun, "-np", str(self.ranks)]
+        if self.inner == "binary":
+            return base + super()._command(deck_path, log_path)
+        return base + [sys.executable, "-m", "granwave.lammps._mpi_worker", deck_path.name, log_path.name]
+
+
+RUNNERS = ("library", "binary", "mpi")
+
+
+def make_runner(kind: str, ranks: int = 2, progress: bool = True):
+    """A runner by name: 'library', 'binary' or 'mpi' (binary under mpirun with ``ranks``)."""
+    if kind == "library":
+        return LibraryRunner(progress)
+    if kind == "binary":
+        return BinaryRunner(progress)
+    if kind == "mpi":
+        return MpiRunner(ranks, "binary", progress)
+    if kind == "mpi-library":
+        return MpiRunner(ranks, "library", progress)
+    raise InputError(f"unknown runner {kind!r}; valid choices: library, binary, mpi, mpi-library")
+

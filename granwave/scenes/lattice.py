@@ -1,0 +1,310 @@
+"""The lattice sample every lattice scene shares: geometry, contacts, groups.
+
+:class:`LatticeSystem` is the frozen description (lattice, sample shape,
+contact law and its confinement, time-step rules); :func:`write_lattice`
+writes the part of a deck that builds it. Contact representations, each
+the lightest LAMMPS style that is exact for it:
+
+- ``spring`` (tension-capable mass-spring, frictionless only): point
+  masses, ``atom_style bond``, ``bond_style harmonic`` with K = k/2 on the
+  nearest-neighbour pairs, no pair style at all during the run;
+- ``hooke`` (one-sided, confined): ``pair_style gran/hooke`` when
+  frictionless, ``gran/hooke/history`` with k_t and μ otherwise;
+- ``hertz`` (Hertz–Mindlin, confined): ``pair_style gran/hertz/history``
+  with Kn = (4/3)E*, Kt = 8G* (so k_n = 2E*a, k_t = 8G*a).
+
+Rotations are integrated (``fix nve/sphere``, ``disc`` in 2D) only when the
+contacts have tangential stiffness. A confined lattice is built at its
+compressed spacing; the sideways period carries the pressure, and the top
+layer carries the force p·A per particle that balances it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .. import _checks
+from ..contact import CONTACT_LAWS, ContactLaw, ContactState, HertzMindlin, Hooke, LinearSpring, confine
+from ..errors import InputError
+from ..lattice import LATTICES, Lattice
+from ..lammps.deck import DeckBuilder, num
+from ..theory.report import TheoryReport, state_report
+from .timestep import DEFAULT_FRACTION, TimeStep, derive_timestep
+
+__all__ = ["LatticeSystem", "write_lattice", "THESIS_SHAPE", "DEFAULT_HERTZ_PRESSURE", "LatticeLayout"]
+
+THESIS_SHAPE = {2: (3, 200), 3: (4, 4, 200)}
+"""Thesis sample sizes: 2D 3 × 200, 3D 4 × 4 × 200 (200 layers along the last axis)."""
+
+DEFAULT_HERTZ_PRESSURE = 2e5
+"""Confining pressure [Pa] of a Hertz–Mindlin lattice when none is given (2 bar)."""
+
+# orthogonal repeat cell of each lattice in units of l, and its basis (fractional)
+_CELL = {
+    "square": ((1.0, 1.0, 1.0), ((0.0, 0.0, 0.0),)),
+    "hexagonal": ((1.0, math.sqrt(3.0), 1.0), ((0.0, 0.0, 0.0), (0.5, 0.5, 0.0))),
+    "sc": ((1.0, 1.0, 1.0), ((0.0, 0.0, 0.0),)),
+    "bcc": ((2 / math.sqrt(3.0),) * 3, ((0.0, 0.0, 0.0), (0.5, 0.5, 0.5))),
+    "fcc": ((1.0, 1.0, math.sqrt(2.0)), ((0.0, 0.0, 0.0), (0.5, 0.5, 0.5))),
+}
+_AXES = "xyz"
+
+
+@dataclass(frozen=True)
+class LatticeSystem:
+    """A finite lattice sample with its contacts (SI).
+
+    ``lattice`` name; ``shape`` particles per sideways row and layers (default
+    the thesis size); ``radius`` [m]; ``density`` [kg/m³]; ``contact`` a
+    :class:`LinearSpring`, :class:`Hooke` or :class:`HertzMindlin`;
+    ``pressure`` [Pa] confines the one-sided laws (hertz default 2 bar;
+    hooke needs it; springs refuse it); ``friction`` μ for contacts with
+    tangential stiffness (hertz with ``friction=0`` is frictionless Hertz);
+    ``timestep`` [s] overrides ``timestep_fraction`` × t_c.
+    """
+
+    lattice: str = "sc"
+    shape: tuple[int, ...] | None = None
+    radius: float = 1e-3
+    density: float = 2000.0
+    contact: ContactLaw = field(default_factory=LinearSpring)
+    pressure: float | None = None
+    friction: float = 0.5
+    timestep: float | None = None
+    timestep_fraction: float = DEFAULT_FRACTION
+
+    def __post_init__(self) -> None:
+        _checks.choice("lattice", self.lattice, LATTICES)
+        dim = LATTICES[self.lattice].dim
+        shape = THESIS_SHAPE[dim] if self.shape is None else self.shape
+        if not isinstance(shape, (tuple, list)) or len(shape) != dim:
+            raise InputError(
+                f"shape must have {dim} entries (particles per sideways row, then layers) for the "
+                f"{self.lattice} lattice, got {self.shape!r}"
+            )
+        shape = tuple(_checks.positive_int(f"shape[{i}]", s) for i, s in enumerate(shape))
+        for i, n in enumerate(shape[:-1]):
+            if n < 3:
+                raise InputError(
+                    f"shape[{i}] = {n}: a periodic sideways direction needs at least 3 particles, or a contact "
+                    "would meet its own periodic image"
+                )
+        if shape[-1] < 4:
+            raise InputError(f"shape[-1] (layers) must be >= 4 for a fixed bottom, a source and a free top, got {shape[-1]}")
+        object.__setattr__(self, "shape", shape)
+        if not isinstance(self.contact, tuple(CONTACT_LAWS.values())):
+            raise InputError(f"contact must be one of {', '.join(CONTACT_LAWS)} (a granwave contact law), got {self.contact!r}")
+        _checks.positive("radius", self.radius, "m")
+        _checks.positive("density", self.density, "kg/m^3")
+        _checks.non_negative("friction", self.friction)
+        if isinstance(self.contact, LinearSpring):
+            if self.pressure is not None:
+                raise InputError(
+                    "pressure: the spring (mass-spring) lattice carries no confining pressure; "
+                    "use the hooke or hertz contact for a confined lattice"
+                )
+            if self.contact.k_t > 0:
+                raise InputError(
+                    "k_t: the bonded mass-spring lattice has central springs only (bond_style harmonic); "
+                    "use the hooke or hertz contact for tangential stiffness"
+                )
+        else:
+            if self.pressure is None:
+                if isinstance(self.contact, Hooke):
+                    raise InputError("pressure: the one-sided hooke lattice must be held closed by a confining pressure [Pa]")
+                object.__setattr__(self, "pressure", DEFAULT_HERTZ_PRESSURE)
+            _checks.positive("pressure", self.pressure, "Pa")
+            if isinstance(self.contact, Hooke) and self.contact.k_t > 0 and self.friction == 0:
+                raise InputError("friction: a hooke contact with k_t > 0 needs a friction coefficient > 0")
+        if self.timestep is not None:
+            _checks.positive("timestep", self.timestep, "s")
+        _checks.positive("timestep_fraction", self.timestep_fraction)
+        # derive now, so that an impossible load or unstable time step fails at construction
+        _ = self.time_step
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def dim(self) -> int:
+        return LATTICES[self.lattice].dim
+
+    @property
+    def n_layers(self) -> int:
+        return self.shape[-1]
+
+    @property
+    def frictional(self) -> bool:
+        """True when contacts have tangential stiffness (rotations are integrated)."""
+        c = self.contact
+        if isinstance(c, HertzMindlin):
+            return self.friction > 0
+        return c.k_t > 0
+
+    @cached_property
+    def _confined(self) -> tuple[Lattice, ContactState]:
+        lat, st = confine(Lattice(self.lattice, self.radius, self.density), self.contact, pressure=self.pressure)
+        if not self.frictional and st.k_t > 0:
+            st = ContactState(st.k_n, 0.0, st.force, st.overlap)
+        return lat, st
+
+    @property
+    def geometry(self) -> Lattice:
+        """The lattice at its working (possibly compressed) spacing."""
+        return self._confined[0]
+
+    @property
+    def state(self) -> ContactState:
+        """Linearised contact state at the working load."""
+        return self._confined[1]
+
+    @cached_property
+    def theory(self) -> TheoryReport:
+        """Analytical reference of this lattice and contact state along the last axis."""
+        return state_report(self.geometry, self.state, self.contact.name, n_layers=self.n_layers)[0]
+
+    @cached_property
+    def time_step(self) -> TimeStep:
+        return derive_timestep(self.geometry, self.state, self.contact, self.timestep, self.timestep_fraction)
+
+    @property
+    def layout(self) -> "LatticeLayout":
+        return LatticeLayout.of(self)
+
+    def describe(self) -> list[str]:
+        """Deck header lines: every parameter, with units."""
+        c = self.contact
+        if isinstance(c, HertzMindlin):
+            law = f"hertz-mindlin E = {c.youngs_modulus!r} Pa, nu = {c.poisson_ratio!r}, friction = {self.friction!r}"
+        else:
+            law = f"{c.name} k_n = {c.k_n!r} N/m, k_t = {c.k_t!r} N/m" + (f", friction = {self.friction!r}" if self.frictional else "")
+        st, lat, ts = self.state, self.geometry, self.time_step
+        lines = [
+            f"lattice {self.lattice} {'x'.join(map(str, self.shape))} (layers along {_AXES[self.dim - 1]}), "
+            f"r = {self.radius!r} m, rho = {self.density!r} kg/m^3, spacing l = {lat.spacing!r} m",
+            f"contact {law}" + (f", confining pressure {self.pressure!r} Pa" if self.pressure else ""),
+            f"linearised: k_n = {st.k_n:.6g} N/m, k_t = {st.k_t:.6g} N/m, preload {st.force:.6g} N, overlap {st.overlap:.6g} m",
+            f"timestep {ts.dt!r} s ({ts.governed_by}; t_c = {ts.t_c:.6g} s, omega_max*dt = {ts.courant:.4f})",
+            f"theory: v_P = {self.theory.v_P:.8g} m/s, M = {self.theory.M:.8g} Pa, rho_bulk = {self.theory.rho_bulk:.8g} kg/m^3",
+        ]
+        if self.dim == 2:
+            lines.append("2D: disks of unit thickness (1 m); forces and masses per metre")
+        return lines
+
+
+@dataclass(frozen=True)
+class LatticeLayout:
+    """Where the sample lies in the LAMMPS box (m): ``cell`` the orthogonal repeat
+    cell, ``box`` the box lengths (sideways = periods), ``h`` the layer spacing,
+    ``axis`` the propagation axis letter, ``area`` the cross-section per
+    particle of a layer [m² (2D: m × 1 m)], ``n_side`` particles per layer,
+    ``length`` = (N-1) h, the bottom-to-top centre distance."""
+
+    cell: tuple[float, float, float]
+    box: tuple[float, ...]
+    h: float
+    axis: str
+    area: float
+    n_side: int
+    length: float
+
+    @staticmethod
+    def of(system: LatticeSystem) -> "LatticeLayout":
+        lat = system.geometry
+        l = lat.spacing
+        cell = tuple(c * l for c in _CELL[system.lattice][0])
+        d = system.dim
+        side = system.shape[:-1]
+        box = tuple(n * c for n, c in zip(side, cell)) + (system.n_layers * lat.layer_spacing,)
+        n_side = int(np.prod(side))  # one particle per sideways cell and layer
+        cross = float(np.prod(box[:-1]))  # 2D: width × 1 m
+        return LatticeLayout(cell, box, lat.layer_spacing, _AXES[d - 1], cross / n_side, n_side, (system.n_layers - 1) * lat.layer_spacing)
+
+
+def _region_along(axis_index: int, dim: int, lo: float, hi: float) -> str:
+    """block bounds selecting lo <= coordinate < hi along the layer axis (box units)."""
+    bounds = ["INF", "INF", "INF", "INF", "INF", "INF"]
+    bounds[2 * axis_index] = num(lo)
+    bounds[2 * axis_index + 1] = num(hi)
+    return " ".join(bounds)
+
+
+def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
+    """Write units, box, atoms, contacts and the groups bottom, source, top, probe."""
+    lat, st = system.geometry, system.state
+    lay = system.layout
+    d = system.dim
+    ax = d - 1
+    l, h, N = lat.spacing, lay.h, system.n_layers
+    spring = isinstance(system.contact, LinearSpring)
+    (cx, cy, cz), basis = _CELL[system.lattice]
+    b.section("system")
+    b.cmd("units", "si")
+    b.cmd("dimension", str(d))
+    b.cmd("boundary", "p f p" if d == 2 else "p p f")
+    b.cmd("atom_style", "bond" if spring else "sphere")
+    if spring:
+        b.needs("atom", "bond")
+    b.cmd("atom_modify", "map array")
+    basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
+    b.cmd("lattice", "custom", num(l), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt,
+          "origin 0.25 0.25 0.0" if d == 3 else "origin 0.25 0.0 0.0")
+    if d == 3:
+        lo_hi = f"0 {num(lay.box[0])} 0 {num(lay.box[1])} {num(-h)} {num(N * h)}"
+    else:
+        lo_hi = f"0 {num(lay.box[0])} {num(-h)} {num(N * h)} {num(-0.5 * l)} {num(0.5 * l)}"
+    b.cmd("region", "box", "block", lo_hi, "units box")
+    Z = lat.coordination
+    if spring:
+        b.cmd("create_box", "1 box", f"bond/types 1 extra/bond/per/atom {Z}")
+    else:
+        b.cmd("create_box", "1 box")
+    b.cmd("region", "sample", "block", _region_along(ax, d, -0.5 * h, (N - 0.5) * h), "units box")
+    b.cmd("create_atoms", "1 region sample")
+    if spring:
+        b.cmd("mass", "1", num(lat.mass))
+    else:
+        b.cmd("set", "type 1 diameter", num(2 * lat.radius))
+        b.cmd("set", "type 1 mass", num(lat.mass))
+    b.section("contacts")
+    if spring:
+        b.comment(f"tension-capable linear springs k = {system.contact.k_n!r} N/m between nearest neighbours (LAMMPS K = k/2)")
+        b.cmd("neighbor", num(0.1 * l), "bin")
+        b.cmd("pair_style", "zero", num(1.1 * l)).cmd("pair_coeff", "* *")
+        b.cmd("bond_style", "harmonic").cmd("bond_coeff", "1", num(0.5 * system.contact.k_n), num(l))
+        b.cmd("create_bonds", "many all all 1", num(0.95 * l), num(1.05 * l))
+        b.comment("the pair list only served create_bonds: the run needs bonds alone")
+        b.cmd("pair_style", "none")
+        b.cmd("comm_modify", "cutoff", num(2.1 * l))
+        b.needs("pair", "zero").needs("bond", "harmonic")
+    else:
+        law = system.contact
+        mu = system.friction if system.frictional else 0.0
+        if isinstance(law, Hooke):
+            style = "gran/hooke/history" if system.frictional else "gran/hooke"
+            kn, kt = law.k_n, law.k_t
+            b.comment(f"one-sided Hooke contacts: F_n = k_n overlap, k_n = {kn!r} N/m" + (f", k_t = {kt!r} N/m, mu = {mu!r}" if system.frictional else ", frictionless"))
+        else:
+            style = "gran/hertz/history"
+            kn = 4.0 / 3.0 * law.effective_modulus
+            kt = 8.0 * law.effective_shear_modulus if system.frictional else 0.0
+            b.comment(f"Hertz-Mindlin: Kn = (4/3)E* = {kn:.8g} Pa, Kt = 8G* = {kt:.8g} Pa (k_n = 2E*a, k_t = 8G*a), mu = {mu!r}")
+        b.comment("no damping (gamma_n = gamma_t = 0): an elastic wave run")
+        b.cmd("pair_style", style, num(kn), num(kt), "0.0 0.0", num(mu), "0")
+        b.cmd("pair_coeff", "* *")
+        b.cmd("comm_modify", "vel yes")
+        b.cmd("neighbor", num(0.2 * lat.radius), "bin")
+        b.needs("pair", style)
+    b.section("groups")
+    b.cmd("region", "r_bottom", "block", _region_along(ax, d, -0.5 * h, 0.5 * h), "units box")
+    b.cmd("region", "r_source", "block", _region_along(ax, d, 0.5 * h, 1.5 * h), "units box")
+    b.cmd("region", "r_top", "block", _region_along(ax, d, (N - 1.5) * h, (N - 0.5) * h), "units box")
+    probe = ["0", num(cx * l), "0", num(cy * l), "INF", "INF"] if d == 3 else ["0", num(cx * l), "INF", "INF", "INF", "INF"]
+    b.cmd("region", "r_probe", "block", " ".join(probe), "units box")
+    for g in ("bottom", "source", "top", "probe"):
+        b.cmd("group", g, "region", f"r_{g}")
+    b.comment(f"layer index 0..{N - 1} from the initial position along {lay.axis}; probe = one particle per layer")
+    b.cmd("variable", "layer", "atom", f'"round({lay.axis}/{num(h)})"')
+    return lay

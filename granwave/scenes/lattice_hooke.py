@@ -1,0 +1,196 @@
+"""Lattice Hooke scene (thesis ch. 3.3): a static force on the top layer.
+
+Bottom layer fixed along the axis, periodic sideways, a force on every
+top-layer particle (on top of the confining preload, if any), damped to rest
+by ``fix viscous``. Relaxation is a criterion, not a step count: the run
+halts once the kinetic energy, averaged over one period of the sample's
+lowest mode (so that a turning point cannot pass for rest), falls below
+``rest_tolerance`` × the expected elastic work ½ F Δl. ``max_steps`` is only
+a safety limit; reaching it is a failed relaxation.
+
+Damping: γ = 2 m ω₁ with ω₁ = π v_P / (2L), the lowest mode of the
+fixed-free column, which that γ damps critically; every other mode then
+decays at the same rate ω₁ (``fix viscous`` damps absolute velocities, so
+it leaves the static state untouched).
+
+Outputs: ``relax`` (step, kinetic energy [J], Δl [m]) every check, and
+``result`` (final step, kinetic energy, Δl, top force) written at the end.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .. import _checks
+from ..contact import LinearSpring
+from ..errors import InputError
+from ..lammps.deck import Deck, DeckBuilder, num
+from .lattice import LatticeSystem, write_lattice
+
+__all__ = ["LatticeHooke"]
+
+DEFAULT_STRAIN = 1e-4
+
+
+@dataclass(frozen=True)
+class LatticeHooke:
+    """A quasi-static compression of a lattice sample.
+
+    ``force`` [N]: total extra force on the top layer, compressive when
+    positive (default: what gives ``strain`` at the theory's modulus);
+    ``strain``: target uniaxial strain (default 1e-4, and at most 0.1 % of the
+    static contact strain for one-sided contacts, which stiffen with load:
+    the secant modulus then differs from the tangent one by about 0.02 %);
+    ``rest_tolerance``: relative kinetic energy that counts as rest;
+    ``max_steps``: safety limit (default 6 × the expected relaxation).
+    """
+
+    system: LatticeSystem = field(default_factory=LatticeSystem)
+    force: float | None = None
+    strain: float | None = None
+    rest_tolerance: float = 1e-12
+    max_steps: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.system, LatticeSystem):
+            raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.force is not None and self.strain is not None:
+            raise InputError("give either force [N] or strain, not both")
+        if self.force is not None:
+            f = self.force
+            if isinstance(f, bool) or not isinstance(f, (int, float)) or not math.isfinite(f) or f == 0:
+                raise InputError(f"force must be a non-zero finite number of newtons, got {f!r}")
+            if f < 0 and not isinstance(self.system.contact, LinearSpring):
+                raise InputError(f"force {f!r} N would pull one-sided contacts apart; use a compressive (positive) force")
+        if self.strain is not None:
+            _checks.in_open_interval("strain", self.strain, 0.0, 1e-2)
+        _checks.in_open_interval("rest_tolerance", self.rest_tolerance, 0.0, 1e-2)
+        if self.max_steps is not None:
+            _checks.positive_int("max_steps", self.max_steps)
+        eps = self.expected_strain
+        if not isinstance(self.system.contact, LinearSpring):
+            static = self.system.state.overlap / self.system.geometry.spacing
+            if eps > 0.1 * static:
+                raise InputError(
+                    f"the top force gives a strain {eps:.3g}, more than 10 % of the static contact strain {static:.3g}: "
+                    "the response is no longer linear; lower the force/strain or raise the pressure"
+                )
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def top_area(self) -> float:
+        """Cross-section A of the sample, m² (2D: width × 1 m); thesis eq. 4.6."""
+        lay = self.system.layout
+        return lay.area * lay.n_side
+
+    @property
+    def total_force(self) -> float:
+        """Extra compressive force on the top layer, N."""
+        if self.force is not None:
+            return float(self.force)
+        s = self.system
+        eps = self.strain
+        if eps is None:
+            eps = DEFAULT_STRAIN
+            if not isinstance(s.contact, LinearSpring):
+                eps = min(eps, 1e-3 * s.state.overlap / s.geometry.spacing)
+        return s.theory.M * self.top_area * eps
+
+    @property
+    def expected_strain(self) -> float:
+        """|F| / (A M) with the theory's M."""
+        return abs(self.total_force) / (self.top_area * self.system.theory.M)
+
+    @property
+    def omega_1(self) -> float:
+        """Lowest longitudinal mode of the fixed-free column, π v_P / (2L), rad/s."""
+        s = self.system
+        return math.pi * s.theory.v_P / (2.0 * s.layout.length)
+
+    @property
+    def damping(self) -> float:
+        """γ = 2 m ω₁ for fix viscous, kg/s (2D: per metre)."""
+        return 2.0 * self.system.geometry.mass * self.omega_1
+
+    @property
+    def check_every(self) -> int:
+        """Steps per lowest-mode period: the averaging window of the rest criterion."""
+        return max(1, round(2.0 * math.pi / self.omega_1 / self.system.time_step.dt))
+
+    @property
+    def expected_work(self) -> float:
+        """½ F Δl with Δl = strain × L, J."""
+        return 0.5 * abs(self.total_force) * self.expected_strain * self.system.layout.length
+
+    @property
+    def steps_limit(self) -> int:
+        if self.max_steps is not None:
+            return self.max_steps
+        # KE ∝ exp(-2 ω₁ t): reaching the tolerance takes ln(1/tol)/(2 ω₁), plus the averaging window
+        t = math.log(1.0 / self.rest_tolerance) / (2.0 * self.omega_1)
+        return 6 * (math.ceil(t / self.system.time_step.dt) + self.check_every)
+
+    # ------------------------------------------------------------------ deck
+    def deck(self, name: str = "lattice_hooke") -> Deck:
+        s = self.system
+        F = self.total_force
+        b = DeckBuilder(f"lattice Hooke scene (thesis ch. 3.3): {s.lattice}", s.describe() + [
+            f"load: top-layer force {F!r} N in total (compressive > 0), expected strain {self.expected_strain:.4g}",
+            f"damping: fix viscous gamma = 2 m omega_1 = {self.damping:.8g} kg/s (omega_1 = {self.omega_1:.6g} rad/s)",
+            f"rest: kinetic energy averaged over {self.check_every} steps < {self.rest_tolerance:g} x expected work "
+            f"{self.expected_work:.6g} J; at most {self.steps_limit} steps",
+        ])
+        lay = write_lattice(b, s)
+        d = s.dim
+        ax = d - 1
+        frozen = ["NULL"] * 3
+        frozen[ax] = "0.0"
+        per_particle = F / lay.n_side + (s.pressure * lay.area if s.pressure else 0.0)
+        force = ["0.0"] * 3
+        force[ax] = num(-per_particle)
+        rot = s.frictional
+        b.section("load, damping, integration")
+        b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 else "")) if rot else "nve")
+        b.needs("fix", "nve/sphere" if rot else "nve")
+        b.cmd("fix", "bottom_fixed bottom setforce", " ".join(frozen))
+        b.comment(f"per top particle: {F / lay.n_side!r} N load" + (f" + {s.pressure * lay.area!r} N confinement" if s.pressure else ""))
+        b.cmd("fix", "load top addforce", " ".join(force))
+        b.cmd("fix", "damp all viscous", num(self.damping))
+        b.needs("fix", "viscous")
+        if d == 2:
+            b.cmd("fix", "plane all enforce2d")
+        b.cmd("timestep", num(s.time_step.dt))
+        b.section("measurement and rest criterion")
+        b.cmd("compute", "disp all displace/atom")
+        b.cmd("compute", "top_u top reduce ave", f"c_disp[{d}]")
+        b.cmd("compute", "bottom_u bottom reduce ave", f"c_disp[{d}]")
+        b.comment("dl: shortening of the bottom-to-top centre distance, m")
+        b.cmd("variable", "dl", "equal", '"c_bottom_u - c_top_u"')
+        b.cmd("variable", "kin", "equal", "ke")
+        n = self.check_every
+        b.cmd("fix", "ke_window all ave/time 1", str(n), str(n), "v_kin v_dl", "file", b.output("relax", "relax.txt"), 'format " %.16g"')
+        tol = self.rest_tolerance * self.expected_work
+        b.cmd("variable", "at_rest", "equal", f'"f_ke_window[1] < {num(tol)}"')
+        b.cmd("variable", "unstable", "equal", f'"(ke > {num(10 * self.expected_work)}) || (ke != ke)"')
+        b.cmd("thermo_style", "custom step time ke v_dl")
+        b.cmd("thermo", str(max(n, self.steps_limit // 50)))
+        b.cmd("thermo_modify", "lost error norm no flush yes format float %.16g")
+        b.cmd("fix", "unstable all halt", str(n), "v_unstable > 0.5 error soft message yes")
+        b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")
+        b.cmd("run", str(self.steps_limit))
+        result = b.output("result", "hooke_result.txt")
+        b.cmd("print", '"step $(step) ke $(ke:%.17g) dl $(v_dl:%.17g) force ' + num(F) + '"', "file", result, "screen no")
+        meta = {
+            "scene": "lattice_hooke",
+            "dt": s.time_step.dt,
+            "force": F,
+            "area": self.top_area,
+            "length": lay.length,
+            "expected_strain": self.expected_strain,
+            "rest_threshold": tol,
+            "check_every": n,
+            "steps_limit": self.steps_limit,
+            "M_theory": s.theory.M,
+        }
+        return b.build(name, self.steps_limit, s.time_step.dt, meta)

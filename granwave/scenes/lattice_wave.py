@@ -1,0 +1,210 @@
+"""Lattice wave scene (thesis ch. 3.4): a plane P-wave from a velocity kick.
+
+Bottom layer fixed along the propagation axis, the second layer given an
+initial velocity along it, periodic sideways, free top. The run lasts until
+the wave has reached the top layer: ``duration_factor`` × (N-2)h / v_P with
+v_P from the theory, so it scales with the lattice instead of a guess.
+
+Outputs, only what the analysis reads, at one stride:
+``layers``: per-layer mean velocity and displacement along the axis
+(``fix ave/chunk``; exact for a plane wave, every particle of a layer moves
+alike); ``probes`` (optional): one particle per layer, id, velocity and
+displacement along the axis, float64 (``dump custom``).
+
+Stability: a halt on kinetic energy above ``energy_limit`` × the injected
+energy (or NaN) stops a run that blows up; ``thermo_modify lost error``
+stops one that loses atoms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .. import _checks
+from ..contact import LinearSpring
+from ..errors import InputError
+from ..lammps.deck import Deck, DeckBuilder, num
+from .lattice import LatticeSystem, write_lattice
+
+__all__ = ["LatticeWave"]
+
+DEFAULT_VELOCITY = 0.01
+"""Initial velocity of the source layer [m/s] (thesis)."""
+
+MAX_STRAIN = 1e-2
+"""Largest excitation strain v0/v_P accepted for a linear (small-amplitude) wave."""
+
+ROUND_OFF_BUDGET = 1e-6
+"""Largest relative energy error the round-off of absolute positions may cause in a wave run."""
+
+
+@dataclass(frozen=True)
+class LatticeWave:
+    """A lattice wave run.
+
+    ``system``: the sample; ``velocity`` v0 [m/s] given to the source layer;
+    ``duration`` [s] (default: ``duration_factor`` × travel time to the top);
+    ``stride``: output every this many steps (default: 10 samples per
+    period of the fastest mode, at least 2.5× Nyquist); ``probes``: also dump
+    one particle per layer; ``energy_limit``: halt when kinetic energy exceeds
+    this multiple of the injected energy.
+    """
+
+    system: LatticeSystem = field(default_factory=LatticeSystem)
+    velocity: float = DEFAULT_VELOCITY
+    duration: float | None = None
+    duration_factor: float = 1.5
+    stride: int | None = None
+    probes: bool = True
+    energy_limit: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.system, LatticeSystem):
+            raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        v0 = _checks.positive("velocity", self.velocity, "m/s")
+        _checks.positive("duration_factor", self.duration_factor)
+        if self.duration is not None:
+            _checks.positive("duration", self.duration, "s")
+        if self.stride is not None:
+            _checks.positive_int("stride", self.stride)
+        if not isinstance(self.probes, bool):
+            raise InputError(f"probes must be true or false, got {self.probes!r}")
+        if _checks.positive("energy_limit", self.energy_limit) <= 1.0:
+            raise InputError(f"energy_limit must be > 1 (a multiple of the injected energy), got {self.energy_limit!r}")
+        self._check_amplitude(v0)
+
+    def _check_amplitude(self, v0: float) -> None:
+        """Refuse excitations the linear analysis cannot use: too large a strain, or
+        displacements so small that position round-off spoils them."""
+        s = self.system
+        th = s.theory
+        strain = v0 / th.v_P
+        if strain > MAX_STRAIN:
+            raise InputError(
+                f"velocity {v0!r} m/s gives a wave strain v0/v_P = {strain:.3g} > {MAX_STRAIN:g}: the wave is no longer "
+                f"small; use a velocity below {MAX_STRAIN * th.v_P:.4g} m/s"
+            )
+        if not isinstance(s.contact, LinearSpring):
+            static = s.state.overlap / s.geometry.spacing
+            if strain >= 0.5 * static:
+                raise InputError(
+                    f"velocity {v0!r} m/s gives a wave strain {strain:.3g}, at least half the static contact strain "
+                    f"{static:.3g} (overlap/spacing): contacts would open or stiffen; use a velocity below "
+                    f"{0.1 * static * th.v_P:.4g} m/s or raise the pressure"
+                )
+        # Round-off budget: each step rounds positions to eps*|x|; against displacements of the
+        # order u = v0 t_c / 2 that random-walks into a relative energy error of about
+        # eps |x|_max / u * sqrt(steps) (measured within a factor 3 on SC lattices, r 1e-3..1 m).
+        u = v0 * s.time_step.t_c / 2.0
+        x_max = max(s.layout.box)
+        budget = 2.2e-16 * x_max / u * math.sqrt(self.steps)
+        if budget > ROUND_OFF_BUDGET:
+            raise InputError(
+                f"velocity {v0!r} m/s moves particles by about {u:.3g} m: the round-off of absolute positions "
+                f"(up to {x_max:.3g} m) would limit the run's energy accuracy to about {budget:.2g} "
+                f"(allowed {ROUND_OFF_BUDGET:g}); use a velocity of at least {v0 * budget / ROUND_OFF_BUDGET:.3g} m/s"
+            )
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def travel_time(self) -> float:
+        """(N-2) h / v_P: source layer to top layer at the theory's speed, s."""
+        s = self.system
+        return (s.n_layers - 2) * s.geometry.layer_spacing / s.theory.v_P
+
+    @property
+    def steps(self) -> int:
+        dt = self.system.time_step.dt
+        T = self.duration if self.duration is not None else self.duration_factor * self.travel_time
+        return max(1, math.ceil(T / dt))
+
+    @property
+    def output_stride(self) -> int:
+        if self.stride is not None:
+            return self.stride
+        ts = self.system.time_step
+        period = 2.0 * math.pi / ts.omega_max
+        return max(1, int(period / (10.0 * ts.dt)))
+
+    @property
+    def injected_energy(self) -> float:
+        """½ m v0² over the source layer, J (2D: per metre)."""
+        s = self.system
+        return 0.5 * s.geometry.mass * self.velocity**2 * s.layout.n_side
+
+    # ------------------------------------------------------------------ deck
+    def deck(self, name: str = "lattice_wave", outputs: bool = True) -> Deck:
+        """The deck; ``outputs=False`` leaves out the files (for the in-memory path)."""
+        s = self.system
+        b = DeckBuilder(f"lattice wave scene (thesis ch. 3.4): {s.lattice}", s.describe() + [
+            f"excitation: source layer (second) v0 = {self.velocity!r} m/s along the axis; bottom layer fixed along it",
+            f"run {self.steps} steps ({self.steps * s.time_step.dt:.6g} s = {self.steps * s.time_step.dt / self.travel_time:.3f} x travel time), "
+            f"output every {self.output_stride} steps",
+        ])
+        lay = write_lattice(b, s)
+        d = s.dim
+        vel = ["NULL"] * 3
+        vel[d - 1] = num(self.velocity)
+        frozen = ["NULL"] * 3
+        frozen[d - 1] = "0.0"
+        b.section("excitation and integration")
+        b.cmd("velocity", "source set", " ".join(vel), "units box")
+        rot = s.frictional
+        b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 else "")) if rot else "nve")
+        b.needs("fix", "nve/sphere" if rot else "nve")
+        b.cmd("fix", "bottom_fixed bottom setforce", " ".join(frozen))
+        if s.pressure:
+            f_top = s.pressure * lay.area
+            force = ["0.0"] * 3
+            force[d - 1] = num(-f_top)
+            b.comment(f"confinement: the top layer carries p*A = {f_top:.8g} N per particle, the sideways period the rest")
+            b.cmd("fix", "confine top addforce", " ".join(force))
+        if d == 2:
+            b.cmd("fix", "plane all enforce2d")
+        b.cmd("timestep", num(s.time_step.dt))
+        stride = self.output_stride
+        ax = lay.axis
+        b.section("outputs (float64)")
+        b.cmd("compute", "disp all displace/atom")
+        b.needs("compute", "displace/atom")
+        if outputs:
+            b.cmd("variable", "layer_id", "atom", '"v_layer + 1"')
+            b.cmd("compute", "layers all chunk/atom v_layer_id nchunk once ids once discard yes")
+            b.cmd("fix", "layer_out all ave/chunk", str(stride), "1", str(stride), "layers", f"v{ax} c_disp[{d}]",
+                  "norm all ave one file", b.output("layers", "layers.txt"), 'format " %.16g"')
+            b.needs("compute", "chunk/atom").needs("fix", "ave/chunk")
+        if outputs and self.probes:
+            b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{d}]")
+            b.cmd("dump_modify", "probes sort id format float %.16g")
+        b.section("stability guard and run")
+        e_lim = self.energy_limit * self.injected_energy
+        if isinstance(s.contact, LinearSpring):
+            b.comment(f"bonded lattice: total energy is conserved; halt if it exceeds {self.energy_limit:g} x the injected {self.injected_energy:.6g} J")
+            b.cmd("variable", "unstable", "equal", f'"(etotal > {num(e_lim)}) || (etotal != etotal)"')
+            b.comment("eshadow = etotal - (dt^2/8) sum f^2/m: the energy velocity Verlet conserves exactly for harmonic springs")
+            b.cmd("variable", "f2m", "atom", '"(fx*fx + fy*fy + fz*fz) / mass"')
+            b.cmd("compute", "f2m_sum all reduce sum v_f2m")
+            b.cmd("variable", "eshadow", "equal", f'"etotal - {num(s.time_step.dt ** 2 / 8.0)} * c_f2m_sum"')
+            b.cmd("thermo_style", "custom step time ke ebond etotal v_eshadow")
+        else:
+            b.comment(f"halt if kinetic energy exceeds {self.energy_limit:g} x the injected {self.injected_energy:.6g} J (pair granular energy is not tallied)")
+            b.cmd("variable", "unstable", "equal", f'"(ke > {num(e_lim)}) || (ke != ke)"')
+            b.cmd("thermo_style", "custom step time ke")
+        every = max(1, self.steps // 20)
+        b.cmd("thermo", str(every))
+        b.cmd("thermo_modify", "lost error norm no flush yes format float %.16g")
+        b.cmd("fix", "unstable all halt", str(max(1, stride)), "v_unstable > 0.5 error soft message yes")
+        b.cmd("run", str(self.steps))
+        meta = {
+            "scene": "lattice_wave",
+            "dt": s.time_step.dt,
+            "stride": stride,
+            "n_layers": s.n_layers,
+            "layer_spacing": lay.h,
+            "axis": ax,
+            "v_P_theory": s.theory.v_P,
+            "injected_energy": self.injected_energy,
+            "energy_limit": e_lim,
+        }
+        return b.build(name, self.steps, s.time_step.dt, meta)

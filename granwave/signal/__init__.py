@@ -1,0 +1,1 @@
+"""Signal analysis: pure functions on arrays (no LAMMPS inside)."""

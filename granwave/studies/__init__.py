@@ -1,0 +1,1 @@
+"""End-to-end studies and the reference decks."""

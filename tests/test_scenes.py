@@ -1,0 +1,166 @@
+"""Scenes and decks, without running LAMMPS: lean decks, derived time steps and
+durations, refusals before any run, and the committed reference decks."""
+
+import math
+import warnings
+from pathlib import Path
+
+import pytest
+
+from granwave import HertzMindlin, Hooke, InputError, LinearSpring
+from granwave._version import __version__
+from granwave.scenes import LatticeHooke, LatticeSystem, LatticeWave
+from granwave.scenes.timestep import AccuracyWarning
+from granwave.studies.reference_decks import stale_reference_decks
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def commands(deck_text):
+    return [ln for ln in deck_text.splitlines() if ln and not ln.startswith("#")]
+
+
+def has(text, prefix):
+    return any(c.startswith(prefix) for c in commands(text))
+
+
+def test_spring_wave_deck_is_lean():
+    d = LatticeWave(LatticeSystem("sc", (3, 3, 40))).deck()
+    t = d.text
+    assert t.startswith(f"# granwave {__version__}")
+    assert "Units: LAMMPS 'si'" in t and "r = 0.001 m" in t and "k_n = 100000.0 N/m" in t
+    assert has(t, "atom_style bond") and has(t, "bond_style harmonic")
+    assert has(t, "bond_coeff 1 50000.0 0.002")  # K = k/2
+    assert has(t, "pair_style none")  # nothing pairwise during the run
+    for absent in ("gran/", "nve/sphere", "viscous", "fix damp", "atom_style sphere", "omega"):
+        assert absent not in "\n".join(commands(t)), absent
+    assert has(t, "fix integrate all nve") and has(t, "fix bottom_fixed bottom setforce NULL NULL 0.0")
+    assert has(t, "velocity source set NULL NULL 0.01 units box")
+    assert d.outputs == {"layers": "layers.txt", "probes": "probes.dump"}
+    assert "format float %.16g" in t
+    assert d.styles["bond"] == ("harmonic",)
+
+
+def test_no_probe_dump_when_not_asked():
+    d = LatticeWave(LatticeSystem("sc", (3, 3, 40)), probes=False).deck()
+    assert "dump" not in "\n".join(commands(d.text)) and set(d.outputs) == {"layers"}
+
+
+def test_frictionless_hooke_uses_gran_hooke_without_rotation():
+    d = LatticeWave(LatticeSystem("bcc", (3, 3, 20), contact=Hooke(1e5), pressure=1e5), velocity=1e-4).deck()
+    t = d.text
+    assert has(t, "pair_style gran/hooke 100000.0 0.0 0.0 0.0 0.0 0")
+    assert not has(t, "pair_style gran/hooke/history") and "nve/sphere" not in t
+    assert has(t, "fix confine top addforce 0.0 0.0 -")  # the top carries p*A
+    assert has(t, "comm_modify vel yes")
+
+
+def test_hertz_mindlin_deck_coefficients_and_rotation():
+    law = HertzMindlin(59e9, 0.2)
+    s = LatticeSystem("fcc", (3, 3, 20), density=2500.0, contact=law, pressure=2e5, friction=0.3)
+    t = LatticeWave(s, velocity=1e-4).deck().text
+    kn, kt = 4 / 3 * law.effective_modulus, 8 * law.effective_shear_modulus
+    assert has(t, f"pair_style gran/hertz/history {kn!r} {kt!r} 0.0 0.0 0.3 0")
+    assert has(t, "fix integrate all nve/sphere")
+    # the engine's k_n = Kn a ... must be the theory's 2E* a at the working overlap
+    a = math.sqrt(0.5 * s.radius * s.state.overlap)
+    assert s.state.k_n == pytest.approx(1.5 * kn * a, rel=1e-12)
+    assert s.state.k_t == pytest.approx(kt * a, rel=1e-12)
+
+
+def test_frictionless_hertz_has_no_tangential_stiffness():
+    s = LatticeSystem("sc", (3, 3, 20), contact=HertzMindlin(), friction=0.0)
+    assert s.state.k_t == 0 and s.theory.k_t == 0 and not s.frictional
+    t = LatticeWave(s, velocity=1e-4).deck().text
+    assert "nve/sphere" not in t and has(t, "pair_style gran/hertz/history") and " 0.0 0.0 0.0 0.0 0" in t
+
+
+def test_2d_decks():
+    t = LatticeWave(LatticeSystem("hexagonal", (3, 40), contact=Hooke(1e5, 3e4), pressure=1e3), velocity=1e-5).deck().text
+    assert has(t, "dimension 2") and has(t, "boundary p f p")
+    assert has(t, "fix integrate all nve/sphere disc") and has(t, "fix plane all enforce2d")
+    assert has(t, "velocity source set NULL 1e-05 NULL units box")
+
+
+def test_hooke_deck_damps_and_stops_on_rest():
+    h = LatticeHooke(LatticeSystem("sc", (3, 3, 40)))
+    t = h.deck().text
+    assert has(t, "fix damp all viscous")
+    assert has(t, "fix rest all halt") and "error continue" in t
+    assert h.damping == pytest.approx(2 * h.system.geometry.mass * math.pi * 218.50968611841583 / (2 * 39 * 2e-3), rel=1e-12)
+    assert h.expected_strain == pytest.approx(1e-4, rel=1e-12)
+    assert "velocity" not in "\n".join(commands(t))
+
+
+def test_wave_scene_has_no_damping():
+    t = LatticeWave(LatticeSystem("fcc", (3, 3, 20))).deck().text
+    assert "viscous" not in t and "damp" not in "\n".join(commands(t))
+
+
+def test_timestep_is_t_c_over_50_and_duration_follows_v_P():
+    s = LatticeSystem("sc", (4, 4, 200))
+    t_c = math.pi * math.sqrt(s.geometry.mass / 1e5)
+    assert s.time_step.dt == pytest.approx(t_c / 50, rel=1e-14)
+    assert s.time_step.governed_by == "t_c"
+    w = LatticeWave(s)
+    travel = 198 * 2e-3 / 218.50968611841583
+    assert w.travel_time == pytest.approx(travel, rel=1e-12)
+    assert w.steps == math.ceil(1.5 * travel / s.time_step.dt)
+    assert LatticeWave(s, duration_factor=2.0).steps == math.ceil(2.0 * travel / s.time_step.dt)
+
+
+def test_hertz_timestep_cross_checks_rayleigh():
+    s = LatticeSystem("fcc", (3, 3, 20), radius=1e-3, density=2500.0, contact=HertzMindlin(), pressure=100e6)
+    ts = s.time_step
+    assert ts.rayleigh == pytest.approx(HertzMindlin().rayleigh_time(1e-3, 2500.0))
+    assert ts.dt == pytest.approx(min(ts.t_c / 50, 0.2 * ts.rayleigh))
+    assert ts.courant < 0.5
+
+
+def test_unstable_timestep_is_refused_and_coarse_one_warned():
+    s = LatticeSystem("sc", (3, 3, 20))
+    w = s.time_step.omega_max
+    with pytest.raises(InputError, match="unstable.*dt < 2/omega_max"):
+        LatticeSystem("sc", (3, 3, 20), timestep=2.05 / w)
+    with pytest.warns(AccuracyWarning):
+        LatticeSystem("sc", (3, 3, 20), timestep=1.0 / w)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        LatticeSystem("sc", (3, 3, 20), timestep=0.4 / w)
+
+
+@pytest.mark.parametrize(
+    "make,match",
+    [
+        (lambda: LatticeSystem("sc", contact=LinearSpring(), pressure=1e5), "pressure.*spring"),
+        (lambda: LatticeSystem("sc", contact=Hooke(1e5)), "pressure.*hooke"),
+        (lambda: LatticeSystem("sc", contact=LinearSpring(1e5, 1e4)), "k_t"),
+        (lambda: LatticeSystem("sc", contact=Hooke(1e5, 1e4), pressure=1e5, friction=0.0), "friction"),
+        (lambda: LatticeSystem("sc", shape=(4, 200)), "shape must have 3 entries"),
+        (lambda: LatticeSystem("sc", shape=(2, 4, 200)), "at least 3"),
+        (lambda: LatticeSystem("sc", shape=(4, 4, 3)), "layers"),
+        (lambda: LatticeSystem("sc", contact="hertz"), "contact must be"),
+        (lambda: LatticeSystem("hcp"), "unknown lattice"),
+        (lambda: LatticeSystem("sc", radius=-1.0), "radius"),
+        (lambda: LatticeSystem("sc", friction=-0.1), "friction"),
+        (lambda: LatticeSystem("sc", timestep=0.0), "timestep"),
+        (lambda: LatticeSystem("square", (3, 40), contact=Hooke(1e5), pressure=2e5), "half the radius"),
+        (lambda: LatticeWave(LatticeSystem("sc", (3, 3, 20)), velocity=10.0), "wave strain"),
+        (lambda: LatticeWave(LatticeSystem("sc", (3, 3, 20)), velocity=0.0), "velocity"),
+        (lambda: LatticeWave(LatticeSystem("sc", (3, 3, 20)), energy_limit=1.0), "energy_limit"),
+        (lambda: LatticeWave(LatticeSystem("sc", (3, 3, 20), radius=1e-5, contact=LinearSpring(1e12)), velocity=1e-9), "round-off of absolute positions"),
+        (lambda: LatticeWave(LatticeSystem("fcc", (3, 3, 20), contact=HertzMindlin()), velocity=1.0), "contacts would open"),
+        (lambda: LatticeHooke(LatticeSystem("sc", (3, 3, 20)), force=0.0), "force"),
+        (lambda: LatticeHooke(LatticeSystem("fcc", (3, 3, 20), contact=HertzMindlin()), force=-1.0), "pull one-sided"),
+        (lambda: LatticeHooke(LatticeSystem("fcc", (3, 3, 20), contact=HertzMindlin()), strain=5e-3), "no longer linear"),
+        (lambda: LatticeHooke(LatticeSystem("sc", (3, 3, 20)), force=1.0, strain=1e-4), "either force"),
+    ],
+)
+def test_refused_before_running(make, match):
+    with pytest.raises(InputError, match=match):
+        make()
+
+
+def test_committed_reference_decks_are_current():
+    """lammps_inputs/ is generated: regenerate with `granwave decks`."""
+    assert stale_reference_decks(ROOT / "lammps_inputs") == []
