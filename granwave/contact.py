@@ -26,8 +26,6 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from scipy.optimize import brentq
-
 from . import _checks
 from .errors import InputError
 from .lattice import Lattice
@@ -224,6 +222,8 @@ def confine(
 
         def residual(delta: float) -> float:
             return lattice.with_spacing(2.0 * r - delta).pressure_from_force(law.force(delta, r)) - p
+
+        from scipy.optimize import brentq  # noqa: PLC0415 (scipy.optimize costs 0.2 s to import)
 
         d0 = law.overlap_for_force(lattice.force_from_pressure(p), r)
         hi = min(4.0 * d0, 0.5 * r)

@@ -122,3 +122,46 @@ def test_info_reports_lammps():
     assert info["LAMMPS"]["packages"]["GRANULAR"] is True
     assert info["LAMMPS"]["styles"]["pair"]["granular"] is True
     assert info["LAMMPS"]["version"] >= 20240829
+
+
+@pytest.mark.lammps
+def test_simulate_hooke_json(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "hooke", "sc", "--shape", "3", "3", "30", "--out", str(out), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["relaxed"] is True and abs(s["rel_error"]) < 1e-3
+    assert (out / "record.json").exists() and s["runner"] == "library"
+
+
+@pytest.mark.lammps
+def test_simulate_wave_binary(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["simulate", "wave", "bcc", "--shape", "3", "3", "30", "--runner", "binary", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "binary" in text and (out / "layers.txt").exists()
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["simulate", "wave", "sc", "--velocity", "50"], "wave strain"),
+        (["simulate", "shake", "sc"], "unknown scene 'shake'"),
+        (["simulate", "wave", "sc", "--strain", "1e-4"], "--strain applies to the hooke scene"),
+        (["simulate", "wave", "sc", "--contact", "hooke"], "pressure"),
+        (["simulate", "wave", "sc", "--runner", "gpu"], "unknown runner 'gpu'"),
+        (["simulate", "wave", "sc", "--shape", "4", "200"], "shape must have 3 entries"),
+        (["simulate", "wave", "sc", "--timestep", "1e-3"], "unstable"),
+    ],
+)
+def test_simulate_bad_input(args, needle, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
+
+
+def test_decks_check(capsys):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    assert main(["decks", "--check", "--dir", str(root / "lammps_inputs")]) == 0
+    assert "current" in capsys.readouterr().out

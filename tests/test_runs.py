@@ -191,12 +191,12 @@ def test_extreme_inputs_run_stably_or_are_refused(kn, radius, v0, tmp_path):
 @pytest.mark.parametrize(
     "system",
     [
-        LatticeSystem("bcc", (3, 3, 20), contact=Hooke(1e5), pressure=1e5),
+        LatticeSystem("fcc", (3, 3, 20), contact=Hooke(1e5), pressure=1e5),
         LatticeSystem("hexagonal", (3, 20), contact=Hooke(1e5, 3e4), pressure=1e3, friction=0.5),
-        LatticeSystem("fcc", (3, 3, 20), density=2500.0, contact=HertzMindlin(), pressure=2e5, friction=0.3),
-        LatticeSystem("sc", (3, 3, 20), density=2500.0, contact=HertzMindlin(), pressure=2e5, friction=0.0),
+        LatticeSystem("bcc", (3, 3, 20), density=2500.0, contact=HertzMindlin(), pressure=2e5, friction=0.3),
+        LatticeSystem("hexagonal", (3, 20), density=2500.0, contact=HertzMindlin(), pressure=1e3, friction=0.0),
     ],
-    ids=["hooke-bcc", "hooke-hex-frictional", "hertz-fcc", "hertz-sc-frictionless"],
+    ids=["hooke-fcc", "hooke-hex-frictional", "hertz-bcc", "hertz-hex-frictionless"],
 )
 def test_confined_waves_run_and_stay_bounded(system, tmp_path):
     v0 = 0.02 * system.state.overlap / system.geometry.spacing * system.theory.v_P  # 2 % of the static strain

@@ -47,7 +47,7 @@ def test_no_probe_dump_when_not_asked():
 
 
 def test_frictionless_hooke_uses_gran_hooke_without_rotation():
-    d = LatticeWave(LatticeSystem("bcc", (3, 3, 20), contact=Hooke(1e5), pressure=1e5), velocity=1e-4).deck()
+    d = LatticeWave(LatticeSystem("fcc", (3, 3, 20), contact=Hooke(1e5), pressure=1e5), velocity=1e-4).deck()
     t = d.text
     assert has(t, "pair_style gran/hooke 100000.0 0.0 0.0 0.0 0.0 0")
     assert not has(t, "pair_style gran/hooke/history") and "nve/sphere" not in t
@@ -69,7 +69,7 @@ def test_hertz_mindlin_deck_coefficients_and_rotation():
 
 
 def test_frictionless_hertz_has_no_tangential_stiffness():
-    s = LatticeSystem("sc", (3, 3, 20), contact=HertzMindlin(), friction=0.0)
+    s = LatticeSystem("fcc", (3, 3, 20), contact=HertzMindlin(), friction=0.0)
     assert s.state.k_t == 0 and s.theory.k_t == 0 and not s.frictional
     t = LatticeWave(s, velocity=1e-4).deck().text
     assert "nve/sphere" not in t and has(t, "pair_style gran/hertz/history") and " 0.0 0.0 0.0 0.0 0" in t
@@ -89,6 +89,7 @@ def test_hooke_deck_damps_and_stops_on_rest():
     assert has(t, "fix rest all halt") and "error continue" in t
     assert h.damping == pytest.approx(2 * h.system.geometry.mass * math.pi * 218.50968611841583 / (2 * 39 * 2e-3), rel=1e-12)
     assert h.expected_strain == pytest.approx(1e-4, rel=1e-12)
+    assert h.total_force < 0  # the spring lattice is pulled: compressed it would buckle
     assert "velocity" not in "\n".join(commands(t))
 
 
@@ -154,6 +155,9 @@ def test_unstable_timestep_is_refused_and_coarse_one_warned():
         (lambda: LatticeHooke(LatticeSystem("fcc", (3, 3, 20), contact=HertzMindlin()), force=-1.0), "pull one-sided"),
         (lambda: LatticeHooke(LatticeSystem("fcc", (3, 3, 20), contact=HertzMindlin()), strain=5e-3), "no longer linear"),
         (lambda: LatticeHooke(LatticeSystem("sc", (3, 3, 20)), force=1.0, strain=1e-4), "either force"),
+        (lambda: LatticeSystem("sc", contact=Hooke(1e5), pressure=1e2), "mechanically unstable"),
+        (lambda: LatticeSystem("bcc", contact=HertzMindlin(), friction=0.0), "mechanically unstable"),
+        (lambda: LatticeSystem("square", contact=HertzMindlin(), friction=0.0), "mechanically unstable"),
     ],
 )
 def test_refused_before_running(make, match):

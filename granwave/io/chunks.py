@@ -48,22 +48,24 @@ def read_ave_chunk(path: str | os.PathLike, dt: float) -> LayerSeries:
     if len(header) != 3 or not header[2].startswith("# Chunk Ncount"):
         raise ReadError(f"{path} is not a granwave ave/chunk file (expected '# Chunk Ncount ...' header)")
     columns = tuple(header[2].split()[3:])
-    body = [ln for ln in lines[3:] if ln.strip() and not ln.startswith("#")]
-    if not body:
+    body = "\n".join(ln for ln in lines[3:] if not ln.startswith("#"))
+    try:
+        flat = np.array(body.split(), dtype=np.float64)
+    except ValueError as exc:
+        raise ReadError(f"{path}: malformed chunk data ({exc})") from exc
+    if flat.size < 3:
         raise ReadError(f"{path} holds no frames")
-    nc = int(body[0].split()[1])
-    frame = nc + 1
-    if len(body) % frame:
-        raise ReadError(f"{path} ends in a partial frame ({len(body)} data lines, {frame} per frame)")
-    nf = len(body) // frame
-    heads = np.array([body[i * frame].split() for i in range(nf)], dtype=np.int64)
+    nc = int(flat[1])
+    width = 2 + len(columns)
+    frame = 3 + nc * width  # "step nchunks total" then nc rows
+    if flat.size % frame:
+        raise ReadError(f"{path} ends in a partial frame ({flat.size} values, {frame} per frame)")
+    frames = flat.reshape(-1, frame)
+    heads = frames[:, :3].astype(np.int64)
     if np.any(heads[:, 1] != nc):
         raise ReadError(f"{path}: the number of chunks changes between frames")
-    rows = [ln for i in range(nf) for ln in body[i * frame + 1 : (i + 1) * frame]]
-    try:
-        arr = np.loadtxt(rows, dtype=np.float64).reshape(nf, nc, 2 + len(columns))
-    except ValueError as exc:
-        raise ReadError(f"{path}: malformed chunk rows ({exc})") from exc
+    nf = frames.shape[0]
+    arr = frames[:, 3:].reshape(nf, nc, width)
     steps = heads[:, 0]
     return LayerSeries(
         steps=steps,

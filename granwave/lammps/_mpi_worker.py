@@ -10,11 +10,11 @@ from .engine import start_lammps
 
 def main(argv: list[str]) -> int:
     deck, log = argv
-    lmp = start_lammps(["-log", log, "-nocite"])
+    lmp = start_lammps(["-log", log, "-screen", "none", "-nocite"])
     try:
         lmp.file(deck)
     except Exception as exc:  # LAMMPS errors: print like the binary does, exit non-zero
-        print(f"ERROR: {exc}", flush=True)
+        print(f"ERROR: {exc}", file=sys.stderr, flush=True)
         return 1
     finally:
         lmp.close()

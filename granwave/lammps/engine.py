@@ -134,6 +134,19 @@ def engine_info() -> EngineInfo:
     return info
 
 
+@lru_cache(maxsize=None)
+def _has_style(category: str, style: str) -> bool:
+    """Whether the in-process LAMMPS has ``style`` (probed once per process)."""
+    known = engine_info().styles.get(category, {})
+    if style in known:
+        return known[style]
+    lmp = start_lammps()
+    try:
+        return bool(lmp.has_style(category, style))
+    finally:
+        lmp.close()
+
+
 def require_styles(needed: dict[str, list[str]] | dict[str, tuple[str, ...]]) -> None:
     """Raise :class:`EngineError` naming every style in ``needed`` LAMMPS lacks,
     and the GRANULAR package if it is missing."""
@@ -143,11 +156,6 @@ def require_styles(needed: dict[str, list[str]] | dict[str, tuple[str, ...]]) ->
             f"this LAMMPS (version {info.version}) lacks the GRANULAR package; "
             "install the PyPI wheel lammps[mpi], which includes it"
         )
-    lmp = start_lammps()
-    try:
-        missing = [f"{cat} style {s}" for cat, names in needed.items() for s in names if not lmp.has_style(cat, s)]
-    finally:
-        lmp.close()
+    missing = [f"{cat} style {s}" for cat, names in needed.items() for s in names if not _has_style(cat, s)]
     if missing:
         raise EngineError(f"this LAMMPS (version {info.version}) lacks: {', '.join(missing)}")
-

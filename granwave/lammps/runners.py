@@ -281,26 +281,26 @@ class BinaryRunner(_RunnerBase):
             raise EngineError("no lmp executable found beside this Python or on PATH; install lammps[mpi]")
 
     def _command(self, deck_path: Path, log_path: Path) -> list[str]:
-        return [self.lmp, "-in", deck_path.name, "-log", log_path.name, "-nocite"]
+        return [self.lmp, "-in", deck_path.name, "-log", log_path.name, "-screen", "none", "-nocite"]
 
     def _execute(self, deck, work, deck_path, log_path):
         cmd = self._command(deck_path, log_path)
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "1")
         bar = _Progress(deck.steps, deck.name, self.progress)
-        tail: deque[str] = deque(maxlen=40)
         try:
-            proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+            proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
         except OSError as exc:
             raise EngineError(f"could not start {cmd[0]}: {exc}") from exc
         try:
-            assert proc.stdout is not None
-            for line in proc.stdout:
-                tail.append(line)
-                m = _STEP_LINE.match(line)
-                if m:
-                    bar.update(int(m.group(1)))
-            rc = proc.wait()
+            # progress from the log LAMMPS flushes at every thermo line (thermo_modify flush yes)
+            while True:
+                try:
+                    rc = proc.wait(timeout=0.25)
+                    break
+                except subprocess.TimeoutExpired:
+                    bar.update(_last_step(log_path))
+            stderr = proc.stderr.read() if proc.stderr else ""
         except KeyboardInterrupt:
             proc.terminate()
             proc.wait()
@@ -308,9 +308,18 @@ class BinaryRunner(_RunnerBase):
         finally:
             bar.close()
         if rc != 0:
-            text = "".join(tail)
-            err = _lammps_error(_tail(log_path, 200)) or _lammps_error(text) or f"exit status {rc}"
-            raise RunError(f"LAMMPS failed: {err}\n--- output tail:\n{text[-3000:]}")
+            log_tail = _tail(log_path, 200)
+            err = _lammps_error(log_tail) or _lammps_error(stderr) or f"exit status {rc}"
+            raise RunError(f"LAMMPS failed: {err}\n--- log tail ({log_path}):\n{_tail(log_path)}{stderr[-2000:]}")
+
+
+def _last_step(log_path: Path) -> int:
+    """The last thermo step in a LAMMPS log being written (0 if none yet)."""
+    for line in reversed(_tail(log_path, 5).splitlines()):
+        m = _STEP_LINE.match(line)
+        if m:
+            return int(m.group(1))
+    return 0
 
 
 class MpiRunner(BinaryRunner):

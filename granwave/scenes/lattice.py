@@ -33,6 +33,7 @@ from ..errors import InputError
 from ..lattice import LATTICES, Lattice
 from ..lammps.deck import DeckBuilder, num
 from ..theory.report import TheoryReport, state_report
+from ..theory.stability import eigenvalue_range_bz
 from .timestep import DEFAULT_FRACTION, TimeStep, derive_timestep
 
 __all__ = ["LatticeSystem", "write_lattice", "THESIS_SHAPE", "DEFAULT_HERTZ_PRESSURE", "LatticeLayout"]
@@ -125,6 +126,22 @@ class LatticeSystem:
         _checks.positive("timestep_fraction", self.timestep_fraction)
         # derive now, so that an impossible load or unstable time step fails at construction
         _ = self.time_step
+        if self.pressure:
+            self._check_mechanical_stability()
+
+    def _check_mechanical_stability(self) -> None:
+        """A compressive preload adds -f0/l of transverse stiffness to every contact; where
+        the lattice has no shear stiffness of its own (frictionless square, sc, bcc) a mode
+        then has ω² < 0 and the sample buckles. Refuse such a scene before it runs."""
+        lo, hi = eigenvalue_range_bz(self.geometry, self.state)
+        if lo < -1e-9 * hi:
+            st = self.state
+            raise InputError(
+                f"the confined {self.lattice} lattice is mechanically unstable: its preload of {st.force:.4g} N per contact "
+                f"adds -f0/l = {-st.force / self.geometry.spacing:.4g} N/m of transverse stiffness and a mode reaches "
+                f"omega^2 = {lo:.4g} s^-2 < 0; give the contacts tangential stiffness (k_t > f0/l, or friction > 0 "
+                "for hertz), or use the tension-capable spring contact"
+            )
 
     # ------------------------------------------------------------------ derived
     @property

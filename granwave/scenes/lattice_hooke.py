@@ -13,6 +13,15 @@ fixed-free column, which that γ damps critically; every other mode then
 decays at the same rate ω₁ (``fix viscous`` damps absolute velocities, so
 it leaves the static state untouched).
 
+Direction of the load: the tension-capable spring lattice is *pulled*
+(default). Compressed, its bonds carry a force f < 0 whose turning adds
+-|f|/l of transverse stiffness; square, sc and bcc have no shear stiffness of
+their own along their layers (C44 = 0, resp. C' = 0), so they buckle: the
+thesis-size bcc column under compression never comes to rest (measured:
+Δl 86 × the elastic one after 2.1e5 steps). Under tension the same term
+stiffens, and for these linear springs M is the same. One-sided contacts
+are compressed on top of their confinement.
+
 Outputs: ``relax`` (step, kinetic energy [J], Δl [m]) every check, and
 ``result`` (final step, kinetic energy, Δl, top force) written at the end.
 """
@@ -38,7 +47,8 @@ class LatticeHooke:
     """A quasi-static compression of a lattice sample.
 
     ``force`` [N]: total extra force on the top layer, compressive when
-    positive (default: what gives ``strain`` at the theory's modulus);
+    positive (default: what gives ``strain`` at the theory's modulus, pulling
+    for springs and pushing for one-sided contacts);
     ``strain``: target uniaxial strain (default 1e-4, and at most 0.1 % of the
     static contact strain for one-sided contacts, which stiffen with load:
     the secant modulus then differs from the tangent one by about 0.02 %);
@@ -95,7 +105,9 @@ class LatticeHooke:
             eps = DEFAULT_STRAIN
             if not isinstance(s.contact, LinearSpring):
                 eps = min(eps, 1e-3 * s.state.overlap / s.geometry.spacing)
-        return s.theory.M * self.top_area * eps
+        # springs are pulled: compressed frictionless springs buckle (see the module docstring)
+        sign = -1.0 if isinstance(s.contact, LinearSpring) else 1.0
+        return sign * s.theory.M * self.top_area * eps
 
     @property
     def expected_strain(self) -> float:

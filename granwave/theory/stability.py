@@ -18,7 +18,7 @@ from ..contact import ContactState
 from ..lattice import Lattice
 from .dispersion import dynamical_matrix
 
-__all__ = ["primitive_vectors", "omega_max_bz"]
+__all__ = ["primitive_vectors", "omega_max_bz", "eigenvalue_range_bz"]
 
 
 def primitive_vectors(lattice: Lattice) -> np.ndarray:
@@ -32,12 +32,17 @@ def primitive_vectors(lattice: Lattice) -> np.ndarray:
     raise RuntimeError(f"no primitive cell among the {lattice.name} branch vectors")  # pragma: no cover
 
 
-def omega_max_bz(lattice: Lattice, contact: ContactState, n: int = 16) -> float:
-    """max ω over an n^d grid of the Brillouin zone (n even), rad/s."""
+def eigenvalue_range_bz(lattice: Lattice, contact: ContactState, n: int = 16) -> tuple[float, float]:
+    """(min, max) of ω² over an n^d grid of the Brillouin zone (n even), s⁻².
+    A negative minimum is a mechanically unstable mode of the loaded lattice."""
     A = primitive_vectors(lattice)
     B = 2.0 * math.pi * np.linalg.inv(A).T  # reciprocal vectors as columns
     f = np.arange(n) / n
     grid = np.stack(np.meshgrid(*([f] * lattice.dim), indexing="ij"), -1).reshape(-1, lattice.dim)
-    kvecs = grid @ B.T
-    lam = np.linalg.eigvalsh(dynamical_matrix(lattice, contact, kvecs))
-    return float(math.sqrt(max(float(lam.max()), 0.0)))
+    lam = np.linalg.eigvalsh(dynamical_matrix(lattice, contact, grid @ B.T))
+    return float(lam.min()), float(lam.max())
+
+
+def omega_max_bz(lattice: Lattice, contact: ContactState, n: int = 16) -> float:
+    """max ω over an n^d grid of the Brillouin zone (n even), rad/s."""
+    return float(math.sqrt(max(eigenvalue_range_bz(lattice, contact, n)[1], 0.0)))
