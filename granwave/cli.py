@@ -84,6 +84,16 @@ def _parser() -> argparse.ArgumentParser:
     ps.add_argument("--runner", default="library", help="library (in-process, default), binary (lmp), mpi (mpirun lmp) or mpi-library")
     ps.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners (default 2)")
 
+    pv = sub.add_parser("validate", help="validate all five methods on the lattices against the theory")
+    pv.add_argument("study", metavar="STUDY", help="lattices")
+    pv.add_argument("--size", default="small", help="small (CI: 2D 3x40, 3D 3x3x40) or thesis (2D 3x200, 3D 4x4x200)")
+    pv.add_argument("--lattice", action="append", default=None, help="only this lattice (repeatable; default all)")
+    pv.add_argument("--json", metavar="FILE", default=None, help="write the rows as a JSON list")
+    pv.add_argument("--plots", metavar="DIR", default=None, help="write k-omega, kinetic-energy and arrival plots")
+    pv.add_argument("--workdir", default="runs/validate", help="where the runs go (default runs/validate)")
+    pv.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
+    pv.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
     pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
     pk.add_argument("--check", action="store_true", help="only report stale decks; exit 1 if any")
@@ -366,6 +376,26 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_validate(args: argparse.Namespace) -> int:
+    from ._atomic import atomic_write_json
+    from ._checks import choice
+    from .lammps.runners import make_runner
+    from .studies.lattice_validation import SIZES, format_table, validate_lattices
+
+    choice("study", args.study, ("lattices",))
+    choice("size", args.size, SIZES)
+    names = None if args.lattice is None else tuple(choice("lattice", n, LATTICES) for n in args.lattice)
+    runner = make_runner(args.runner, args.ranks)
+    rows = validate_lattices(args.size, args.workdir, runner, args.plots, names)
+    print(f"granwave {__version__}: lattice validation, size {args.size}; rel_error against the analytical long-wave v_P")
+    print(format_table(rows))
+    if args.json:
+        keys = ("lattice", "method", "v_P", "M", "rel_error", "wall_s", "v_err", "v_ref")
+        atomic_write_json(args.json, [{k: _finite_or_none(r.to_dict()[k]) for k in keys} for r in rows])
+        print(f"rows written to {args.json}")
+    return 0
+
+
 def cmd_decks(args: argparse.Namespace) -> int:
     from .studies.reference_decks import stale_reference_decks, write_reference_decks
 
@@ -386,6 +416,7 @@ COMMANDS = {
     "theory": cmd_theory,
     "dispersion": cmd_dispersion,
     "simulate": cmd_simulate,
+    "validate": cmd_validate,
     "decks": cmd_decks,
 }
 

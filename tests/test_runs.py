@@ -216,3 +216,12 @@ def test_runners_are_validated():
     with pytest.raises(InputError, match="inner"):
         MpiRunner(2, "gpu")
     shutil.which("lmp")  # noqa: B018  (lookup only)
+
+
+def test_relative_run_directory(tmp_path, monkeypatch):
+    """Regression: a relative run directory broke the in-process runner, which
+    changes into the working directory before reading the deck."""
+    monkeypatch.chdir(tmp_path)
+    deck = LatticeWave(LatticeSystem("sc", (3, 3, 12)), probes=False).deck()
+    rec = LibraryRunner(progress=False).run(deck, "runs/relative")
+    assert rec.run_dir == (tmp_path / "runs" / "relative") and rec.outputs["layers"].exists()

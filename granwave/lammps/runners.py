@@ -150,7 +150,7 @@ class _RunnerBase:
     def run(self, deck: Deck, run_dir: str | os.PathLike) -> RunRecord:
         """Run ``deck`` in ``run_dir`` (created); raise :class:`RunError` on failure."""
         require_styles({k: list(v) for k, v in deck.styles.items() if k != "atom"})
-        run_dir = Path(run_dir)
+        run_dir = Path(run_dir).resolve()
         if (run_dir / "record.json").exists():
             raise InputError(f"run directory {run_dir} already holds a finished run; choose a new one")
         work = run_dir / ".running"

@@ -1,0 +1,156 @@
+"""Time of flight: arrival picking and speed estimates (thesis ch. 4.5).
+
+Two stages, as in seismology (ObsPy's trigger module): a characteristic
+function per receiver — the kinetic energy ½mv², or the displacement along
+the axis — then the pick: the onset (first sample above ``rel_height`` of
+that receiver's largest value) and the first local maximum from there,
+refined to sub-sample precision by a parabola through the peak and its
+neighbours. The kicked source layer starts at its maximum: its pick is t = 0.
+
+Speed estimators (all return m/s):
+
+- :func:`two_point_speed`: distance / time difference of two receivers —
+  the thesis' method (1) (source layer to top layer) and (2) (two interior
+  layers);
+- :func:`linear_fit_speed`: least squares of arrival time against position;
+- :func:`front_fit_speed`: least squares of t = x/v + b x^{1/3} + c. In a
+  dispersive lattice (ω ≈ v k − β k³) a pulse's front spreads as (β t)^{1/3}
+  (an Airy front), so its first peak lags x/v by a term ∝ x^{1/3}; the plain
+  two-point and linear estimates carry that lag as a bias of order
+  x^{-2/3}, this model removes it.
+
+Conventions: arrays (nt, nr) with time along axis 0; times in s, positions
+in m. Functions named ``*_samples`` work in sample units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+from scipy.signal import find_peaks
+
+from ..errors import InputError
+
+__all__ = [
+    "kinetic_energy",
+    "first_peak_samples",
+    "arrival_times",
+    "two_point_speed",
+    "SpeedFit",
+    "linear_fit_speed",
+    "front_fit_speed",
+]
+
+
+def kinetic_energy(velocity: np.ndarray, mass: float) -> np.ndarray:
+    """½ m v² of each sample, J; ``velocity`` any shape, m/s (one component, or
+    the last axis holding the components when it has length 2 or 3 and
+    ``velocity.ndim == 3``)."""
+    v = np.asarray(velocity, dtype=float)
+    if v.ndim == 3:
+        return 0.5 * mass * np.sum(v**2, axis=-1)
+    return 0.5 * mass * v**2
+
+
+def first_peak_samples(trace: np.ndarray, rel_height: float = 0.01) -> float:
+    """Fractional sample index of the first local maximum of ``trace`` (1D) at or
+    after its onset, the first sample reaching ``rel_height`` × max(trace);
+    NaN when the trace never rises above zero or has no maximum after onset.
+    A maximum at sample 0 counts (the kicked source).
+
+    Onset-then-peak picks the *first* lobe of the front even where later lobes
+    are larger (behind a fixed wall the velocity front is Airy-derivative
+    shaped, and its lobes grow); the lattice's precursor ahead of the front
+    rises monotonically, so any threshold above round-off works."""
+    x = np.asarray(trace, dtype=float)
+    if x.ndim != 1 or len(x) < 3:
+        raise InputError(f"trace must be 1D with at least 3 samples, got shape {x.shape}")
+    if not 0.0 < rel_height <= 1.0:
+        raise InputError(f"rel_height must lie in (0, 1], got {rel_height!r}")
+    top = float(np.max(x))
+    if not top > 0.0:
+        return float("nan")
+    onset = int(np.argmax(x >= rel_height * top))
+    if onset == 0 and x[0] >= x[1]:
+        return 0.0
+    peaks, _ = find_peaks(x)
+    peaks = peaks[peaks >= onset]
+    if len(peaks) == 0:  # still rising at the last sample: the front had not passed yet
+        return float("nan")
+    i = int(peaks[0])
+    y0, y1, y2 = x[i - 1], x[i], x[i + 1]
+    den = y0 - 2.0 * y1 + y2
+    shift = 0.5 * (y0 - y2) / den if den != 0.0 else 0.0
+    return i + float(np.clip(shift, -0.5, 0.5))
+
+
+def arrival_times(signal: np.ndarray, time: np.ndarray, rel_height: float = 0.01) -> np.ndarray:
+    """Arrival time of each receiver [s], shape (nr,), from ``signal`` (nt, nr)
+    sampled at uniform ``time`` (nt,) [s]. Use a non-negative characteristic
+    function (kinetic energy, or the displacement along the wave's direction)."""
+    s = np.asarray(signal, dtype=float)
+    t = np.asarray(time, dtype=float)
+    if s.ndim != 2 or s.shape[0] != t.shape[0]:
+        raise InputError(f"signal must have shape (nt, nr) with nt = len(time) = {t.shape[0]}, got {s.shape}")
+    dt = np.diff(t)
+    if len(dt) == 0 or not np.allclose(dt, dt[0], rtol=1e-9):
+        raise InputError("time must be uniformly sampled")
+    idx = np.array([first_peak_samples(s[:, j], rel_height) for j in range(s.shape[1])])
+    return t[0] + idx * dt[0]
+
+
+def two_point_speed(x_a: float, t_a: float, x_b: float, t_b: float) -> float:
+    """(x_b - x_a) / (t_b - t_a), m/s."""
+    if not t_b != t_a:
+        raise InputError(f"arrival times must differ, got {t_a!r} and {t_b!r}")
+    return (x_b - x_a) / (t_b - t_a)
+
+
+@dataclass(frozen=True)
+class SpeedFit:
+    """A fitted speed: ``v`` ± ``v_err`` [m/s] (standard error), from ``n``
+    receivers, ``residual_rms`` [s] of the time fit, and the model's name."""
+
+    v: float
+    v_err: float
+    n: int
+    residual_rms: float
+    model: str
+
+
+def _valid(x, t):
+    x = np.asarray(x, dtype=float)
+    t = np.asarray(t, dtype=float)
+    ok = np.isfinite(x) & np.isfinite(t)
+    return x[ok], t[ok]
+
+
+def linear_fit_speed(x: np.ndarray, t: np.ndarray) -> SpeedFit:
+    """Least squares t = x/v + c over the receivers; v = 1/slope."""
+    x, t = _valid(x, t)
+    if len(x) < 3:
+        raise InputError(f"a linear fit needs at least 3 receivers with arrivals, got {len(x)}")
+    r = stats.linregress(x, t)
+    v = 1.0 / r.slope
+    res = t - (r.intercept + r.slope * x)
+    return SpeedFit(v, abs(r.stderr / r.slope**2), len(x), float(np.sqrt(np.mean(res**2))), "t = x/v + c")
+
+
+def front_fit_speed(x: np.ndarray, t: np.ndarray, x_source: float = 0.0) -> SpeedFit:
+    """Least squares t = d/v + b d^{1/3} + c with d = x - x_source > 0."""
+    x, t = _valid(x, t)
+    d = x - x_source
+    keep = d > 0
+    d, t = d[keep], t[keep]
+    if len(d) < 4:
+        raise InputError(f"a front fit needs at least 4 receivers beyond the source, got {len(d)}")
+    A = np.column_stack([d, np.cbrt(d), np.ones_like(d)])
+    coef, *_ = np.linalg.lstsq(A, t, rcond=None)
+    res = t - A @ coef
+    dof = max(len(d) - 3, 1)
+    s2 = float(res @ res) / dof
+    cov = s2 * np.linalg.inv(A.T @ A)
+    slope, slope_err = coef[0], float(np.sqrt(cov[0, 0]))
+    return SpeedFit(1.0 / slope, abs(slope_err / slope**2), len(d), float(np.sqrt(np.mean(res**2))), "t = d/v + b d^(1/3) + c")
