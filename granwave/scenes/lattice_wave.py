@@ -48,7 +48,8 @@ class LatticeWave:
     ``stride``: output every this many steps (default: 10 samples per
     period of the fastest mode, at least 2.5× Nyquist); ``probes``: also dump
     one particle per layer; ``energy_limit``: halt when kinetic energy exceeds
-    this multiple of the injected energy.
+    this multiple of the injected energy; ``max_strain``: largest v0/v_P accepted
+    (default 1e-2; a study of amplitude effects may raise it to 0.5).
     """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
@@ -58,6 +59,7 @@ class LatticeWave:
     stride: int | None = None
     probes: bool = True
     energy_limit: float = 2.0
+    max_strain: float = MAX_STRAIN
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
@@ -70,6 +72,7 @@ class LatticeWave:
             _checks.positive_int("stride", self.stride)
         if not isinstance(self.probes, bool):
             raise InputError(f"probes must be true or false, got {self.probes!r}")
+        _checks.in_open_interval("max_strain", self.max_strain, 0.0, 0.5 + 1e-12)
         if _checks.positive("energy_limit", self.energy_limit) <= 1.0:
             raise InputError(f"energy_limit must be > 1 (a multiple of the injected energy), got {self.energy_limit!r}")
         self._check_amplitude(v0)
@@ -80,10 +83,11 @@ class LatticeWave:
         s = self.system
         th = s.theory
         strain = v0 / th.v_P
-        if strain > MAX_STRAIN:
+        if strain > self.max_strain:
             raise InputError(
-                f"velocity {v0!r} m/s gives a wave strain v0/v_P = {strain:.3g} > {MAX_STRAIN:g}: the wave is no longer "
-                f"small; use a velocity below {MAX_STRAIN * th.v_P:.4g} m/s"
+                f"velocity {v0!r} m/s gives a wave strain v0/v_P = {strain:.3g} > {self.max_strain:g}: the wave is no "
+                f"longer small; use a velocity below {self.max_strain * th.v_P:.4g} m/s (or raise max_strain, up to "
+                "0.5, to study the nonlinear regime on purpose)"
             )
         if not isinstance(s.contact, LinearSpring):
             static = s.state.overlap / s.geometry.spacing
