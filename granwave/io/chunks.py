@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ReadError
+from ._columns import column
 
 __all__ = ["LayerSeries", "read_ave_chunk"]
 
@@ -30,11 +31,7 @@ class LayerSeries:
     columns: tuple[str, ...]
     data: dict[str, np.ndarray]
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        try:
-            return self.data[name]
-        except KeyError:
-            raise KeyError(f"no column {name!r}; columns: {', '.join(self.columns)}") from None
+    __getitem__ = column
 
 
 def read_ave_chunk(path: str | os.PathLike, dt: float) -> LayerSeries:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ReadError
+from ._columns import column
 
 __all__ = ["ParticleSeries", "read_dump"]
 
@@ -30,11 +31,7 @@ class ParticleSeries:
     time: np.ndarray
     data: dict[str, np.ndarray]
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        try:
-            return self.data[name]
-        except KeyError:
-            raise KeyError(f"no column {name!r}; columns: {', '.join(self.data)}") from None
+    __getitem__ = column
 
 
 def read_dump(path: str | os.PathLike, columns: list[str], dt: float) -> ParticleSeries:
