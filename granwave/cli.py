@@ -94,6 +94,22 @@ def _parser() -> argparse.ArgumentParser:
     pv.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
     pv.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
 
+    pp = sub.add_parser("pack", help="prepare a random glass-bead packing under isotropic pressure (thesis ch. 5.3)")
+    pp.add_argument("--n", type=int, default=2000, help="number of particles (default 2000)")
+    pp.add_argument("--radii", type=float, nargs="+", default=None, help="radius classes [m] (default 0.40e-3 0.45e-3 0.50e-3, equal thirds)")
+    pp.add_argument("--pressure", type=float, default=2e5, help="target isotropic pressure [Pa] (default 2e5)")
+    pp.add_argument("--friction", type=float, default=0.3, help="friction coefficient after preparation (default 0.3)")
+    pp.add_argument("--prep-friction", type=float, default=0.0, help="friction while compressing (default 0: frictionless)")
+    pp.add_argument("--E", dest="youngs", type=float, default=59e9, help="Young's modulus [Pa] (default 59e9)")
+    pp.add_argument("--nu", type=float, default=0.2, help="Poisson's ratio (default 0.2)")
+    pp.add_argument("--density", type=float, default=2500.0, help="particle density [kg/m^3] (default 2500)")
+    pp.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default 1 1 5.2, the thesis box)")
+    pp.add_argument("--seed", type=int, default=12345, help="random seed (default 12345)")
+    pp.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
+    pp.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
+    pp.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    pp.add_argument("--json", action="store_true", help="print JSON")
+
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
     pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
     pk.add_argument("--check", action="store_true", help="only report stale decks; exit 1 if any")
@@ -396,6 +412,33 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_pack(args: argparse.Namespace) -> int:
+    import time as _time
+    from pathlib import Path
+
+    from .lammps.runners import make_runner
+    from .scenes.packing import PackingSpec
+    from .studies.packing import THESIS_TABLE_5_5, prepare_packing
+
+    kw = {}
+    if args.radii is not None:
+        kw["radii"] = tuple(args.radii)
+    if args.aspect is not None:
+        kw["aspect"] = tuple(args.aspect)
+    spec = PackingSpec(n=args.n, pressure=args.pressure, friction=args.friction, prep_friction=args.prep_friction,
+                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed, **kw)
+    runner = make_runner(args.runner, args.ranks)
+    out = Path(args.out) if args.out else Path("runs") / f"pack_{args.seed}_{_time.strftime('%Y%m%d-%H%M%S')}"
+    result = prepare_packing(spec, out, runner)
+    summary = {**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        for k, v in summary.items():
+            print(f"{k:18s} {v}")
+    return 0
+
+
 def cmd_decks(args: argparse.Namespace) -> int:
     from .studies.reference_decks import stale_reference_decks, write_reference_decks
 
@@ -417,6 +460,7 @@ COMMANDS = {
     "dispersion": cmd_dispersion,
     "simulate": cmd_simulate,
     "validate": cmd_validate,
+    "pack": cmd_pack,
     "decks": cmd_decks,
 }
 

@@ -1,0 +1,362 @@
+"""Random polydisperse packing under isotropic pressure (thesis ch. 5.3, replacing TRUBAL).
+
+Protocol, one deck, every stage ended by a criterion rather than a step count:
+
+1. *insert*: random non-overlapping positions (``create_atoms random ...
+   overlap 2 r_max``) at volume fraction ``psi_insert`` in a fully periodic
+   box of the final aspect ratio, one atom type per radius class;
+2. *gas compression*: ``fix deform`` at a true strain rate ``rate_gas`` until
+   ψ = ``psi_gas`` (few contacts; damped collisions);
+3. *jamming*: the same deformation at ``rate_jam`` until the virial pressure,
+   averaged over 100 steps, first exceeds half the target (``fix halt``);
+4. *pressure control, frictionless* (or with ``prep_friction``): ``fix
+   deform/pressure`` couple xyz with gain k = 1 / (τ K / p) — τ the sound
+   crossing time, K the Walton bulk modulus estimate — relaxed until
+   |p − p_t| < ``pressure_tol`` p_t and E_kin < ``ke_tol``;
+5. *friction on* (μ = ``friction``), pressure control kept, relaxed by the
+   same criterion.
+
+Contacts: ``gran/hertz/history`` (Kn = 4/3 E*, Kt = 8G*, exact Hertz–Mindlin
+for one material) with normal damping for a damping ratio ``damping_ratio``
+at the target overlap, plus ``fix viscous`` at γ = m̄/(2 t_c) during the
+preparation only (stage 4 stops within 5 % of the target pressure, the
+final stage 5 at the strict criterion). Time step: min(t_c/50 at 10 × the target contact force,
+0.2 T_R of the smallest particle).
+
+Outputs: ``monitor`` (step, time, ψ, p, E_kin, Z from ``contact/atom``) every
+``monitor_every`` steps; ``contacts`` (local dump of contact pairs) at the
+same stride for Z_mech and rattlers; ``result`` (final values), and the
+packing itself as ``packing.restart`` (with contact history) and
+``packing.data``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _checks
+from ..contact import HertzMindlin
+from ..errors import InputError
+from ..lammps.deck import Deck, DeckBuilder, num
+
+__all__ = ["PackingSpec", "walton_moduli"]
+
+THESIS_RADII = (0.40e-3, 0.45e-3, 0.50e-3)
+THESIS_BOX = (6.23e-3, 6.23e-3, 32.4e-3)
+
+
+def walton_moduli(Z: float, psi: float, pressure: float, G: float, nu: float) -> dict[str, float]:
+    """Walton/Digby effective-medium moduli of a random Hertz–Mindlin packing, Pa:
+    K = [Z²ψ²G²p / (18π²(1−ν)²)]^{1/3}; rough G = 3(5−4ν)/(5(2−ν)) K, smooth G = 3K/5;
+    M = K + 4G/3 for each."""
+    K = (Z**2 * psi**2 * G**2 * pressure / (18.0 * math.pi**2 * (1.0 - nu) ** 2)) ** (1.0 / 3.0)
+    g_rough = 3.0 * (5.0 - 4.0 * nu) / (5.0 * (2.0 - nu)) * K
+    g_smooth = 0.6 * K
+    return {"K": K, "G_rough": g_rough, "G_smooth": g_smooth, "M_rough": K + 4 * g_rough / 3, "M_smooth": K + 4 * g_smooth / 3}
+
+
+@dataclass(frozen=True)
+class PackingSpec:
+    """A random packing to prepare (SI).
+
+    ``n`` particles; ``radii`` [m] with ``fractions`` (number fractions,
+    default equal); ``density`` [kg/m³]; ``material`` Hertz–Mindlin E, ν;
+    ``friction`` μ after preparation; ``prep_friction`` μ while compressing
+    (0: frictionless, denser; larger: looser packings); ``pressure`` target
+    [Pa]; ``aspect`` box length ratios (x:y:z); ``seed``.
+    """
+
+    n: int = 2000
+    radii: tuple[float, ...] = THESIS_RADII
+    fractions: tuple[float, ...] | None = None
+    density: float = 2500.0
+    material: HertzMindlin = field(default_factory=HertzMindlin)
+    friction: float = 0.3
+    prep_friction: float = 0.0
+    pressure: float = 2e5
+    aspect: tuple[float, float, float] = (1.0, 1.0, THESIS_BOX[2] / THESIS_BOX[0])
+    seed: int = 12345
+    psi_insert: float = 0.2
+    psi_gas: float = 0.5
+    rate_gas: float = 200.0
+    rate_jam: float = 50.0
+    damping_ratio: float = 0.3
+    pressure_tol: float = 1e-3
+    ke_tol: float | None = None
+    monitor_every: int = 1000
+    max_steps: int = 2_000_000
+
+    def __post_init__(self) -> None:
+        n = _checks.positive_int("n", self.n, 1)
+        radii = tuple(_checks.positive(f"radii[{i}]", r, "m") for i, r in enumerate(self.radii))
+        if not radii:
+            raise InputError("radii must list at least one radius [m]")
+        object.__setattr__(self, "radii", radii)
+        fr = self.fractions if self.fractions is not None else tuple(1.0 / len(radii) for _ in radii)
+        if len(fr) != len(radii):
+            raise InputError(f"fractions must have one entry per radius ({len(radii)}), got {len(fr)}")
+        fr = tuple(_checks.non_negative(f"fractions[{i}]", f) for i, f in enumerate(fr))
+        if not math.isclose(sum(fr), 1.0, rel_tol=1e-9):
+            raise InputError(f"fractions must sum to 1, got {sum(fr)!r}")
+        object.__setattr__(self, "fractions", fr)
+        if n < 4 * len(radii):
+            raise InputError(f"n = {n} is too few particles for {len(radii)} radius classes: use at least {4 * len(radii)}")
+        _checks.positive("density", self.density, "kg/m^3")
+        if not isinstance(self.material, HertzMindlin):
+            raise InputError(f"material must be a HertzMindlin contact law, got {self.material!r}")
+        _checks.non_negative("friction", self.friction)
+        _checks.non_negative("prep_friction", self.prep_friction)
+        _checks.positive("pressure", self.pressure, "Pa")
+        if len(self.aspect) != 3:
+            raise InputError(f"aspect must have 3 entries (x:y:z), got {self.aspect!r}")
+        for i, a in enumerate(self.aspect):
+            _checks.positive(f"aspect[{i}]", a)
+        _checks.positive_int("seed", self.seed, 1)
+        _checks.in_open_interval("psi_insert", self.psi_insert, 0.0, 0.3)
+        _checks.in_open_interval("psi_gas", self.psi_gas, self.psi_insert, 0.58)
+        _checks.positive("rate_gas", self.rate_gas, "1/s")
+        _checks.positive("rate_jam", self.rate_jam, "1/s")
+        _checks.in_open_interval("damping_ratio", self.damping_ratio, 0.0, 1.0)
+        _checks.in_open_interval("pressure_tol", self.pressure_tol, 0.0, 0.1)
+        if self.ke_tol is not None:
+            _checks.positive("ke_tol", self.ke_tol, "J")
+        _checks.positive_int("monitor_every", self.monitor_every, 1)
+        _checks.positive_int("max_steps", self.max_steps, 1000)
+        self._check_feasible()
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def counts(self) -> tuple[int, ...]:
+        """Particles per radius class (rounded, summing to n)."""
+        raw = np.array(self.fractions) * self.n
+        c = np.floor(raw).astype(int)
+        c[np.argsort(-(raw - c))[: self.n - c.sum()]] += 1
+        return tuple(int(x) for x in c)
+
+    @property
+    def solid_volume(self) -> float:
+        """Σ (4/3)π r³ over the particles, m³."""
+        return float(sum(k * 4.0 / 3.0 * math.pi * r**3 for k, r in zip(self.counts, self.radii)))
+
+    def box_at(self, psi: float) -> tuple[float, float, float]:
+        """Box lengths [m] of the given aspect ratio holding the solid at volume fraction ψ."""
+        V = self.solid_volume / psi
+        a = np.array(self.aspect, dtype=float)
+        s = (V / a.prod()) ** (1.0 / 3.0)
+        return tuple(float(x) for x in s * a)
+
+    @property
+    def r_min(self) -> float:
+        return min(r for r, k in zip(self.radii, self.counts) if k)
+
+    @property
+    def r_max(self) -> float:
+        return max(r for r, k in zip(self.radii, self.counts) if k)
+
+    @property
+    def mass_min(self) -> float:
+        return self.density * 4.0 / 3.0 * math.pi * self.r_min**3
+
+    def contact_force(self, pressure: float | None = None) -> float:
+        """Typical contact force at the pressure, N: p (2 r̄)² π / (Z ψ) with Z = 6, ψ = 0.63
+        (σ = Z ψ ⟨f l⟩ / (π d³) for a random packing)."""
+        p = self.pressure if pressure is None else pressure
+        d = 2.0 * float(np.dot(self.fractions, self.radii))
+        return p * math.pi * d**2 / (6.0 * 0.63)
+
+    def _hertz_at(self, force: float, r: float) -> tuple[float, float]:
+        """(overlap, k_n) of two spheres of radius r carrying ``force``."""
+        law = self.material
+        d = law.overlap_for_force(force, r)
+        return d, law.state_at_overlap(d, r).k_n
+
+    @property
+    def timestep(self) -> float:
+        """min(t_c/50 at 10 × the target contact force, 0.2 T_R), s."""
+        _, kn = self._hertz_at(10.0 * self.contact_force(), self.r_max)
+        t_c = math.pi * math.sqrt(self.mass_min / kn)
+        return min(t_c / 50.0, 0.2 * self.material.rayleigh_time(self.r_min, self.density))
+
+    @property
+    def walton(self) -> dict[str, float]:
+        """Walton moduli at Z = 6, ψ = 0.63 (an estimate for the controller)."""
+        m = self.material
+        return walton_moduli(6.0, 0.63, self.pressure, m.shear_modulus, m.poisson_ratio)
+
+    @property
+    def sound_time(self) -> float:
+        """Time for a P-wave to cross the longest box edge at jamming, s."""
+        Lmax = max(self.box_at(0.63))
+        v = math.sqrt(self.walton["M_rough"] / (0.63 * self.density))
+        return Lmax / v
+
+    @property
+    def gain(self) -> float:
+        """Proportional gain of deform/pressure (normalized), 1/s: 1/(τ K/p), so that the
+        servo's relaxation rate K k/p is about the inverse sound-crossing time."""
+        return self.pressure / (self.sound_time * self.walton["K"])
+
+    @property
+    def gamma_n(self) -> float:
+        """gran/hertz/history normal damping for ``damping_ratio`` at the target overlap, 1/(s m)."""
+        r = float(np.dot(self.fractions, self.radii))
+        d, kn = self._hertz_at(self.contact_force(), r)
+        m_eff = 0.5 * self.density * 4.0 / 3.0 * math.pi * r**3
+        reff = 0.5 * r
+        # damping force sqrt(d reff) m_eff gamma_n v; critical 2 sqrt(kn m_eff)
+        return self.damping_ratio * 2.0 * math.sqrt(kn * m_eff) / (math.sqrt(d * reff) * m_eff)
+
+    @property
+    def viscous_gamma(self) -> float:
+        """fix viscous coefficient during preparation, kg/s: m̄ / (2 t_c) at the target contact force."""
+        r = float(np.dot(self.fractions, self.radii))
+        m = self.density * 4.0 / 3.0 * math.pi * r**3
+        _, kn = self._hertz_at(self.contact_force(), r)
+        return m / (2.0 * math.pi * math.sqrt(m / kn))
+
+    @property
+    def ke_threshold(self) -> float:
+        """Rest criterion on the total kinetic energy, J (default 1e-9 p V_box)."""
+        if self.ke_tol is not None:
+            return self.ke_tol
+        box = self.box_at(0.63)
+        return 1e-9 * self.pressure * box[0] * box[1] * box[2]
+
+    def _check_feasible(self) -> None:
+        if min(self.box_at(0.7)) < 4.0 * self.r_max:
+            raise InputError(
+                f"the final box ({', '.join(f'{x:.3g}' for x in self.box_at(0.63))} m) is smaller than about two particle "
+                f"diameters along an edge: {self.n} particles are too few for radii up to {self.r_max:g} m; use more "
+                "particles or a less elongated aspect"
+            )
+        ratio = self.r_max / self.r_min
+        psi_eff = self.psi_insert * self.r_max**3 / (self.solid_volume / (self.n * 4.0 / 3.0 * math.pi))
+        if psi_eff > 0.3:
+            raise InputError(
+                f"random insertion with spacing 2 r_max at psi_insert = {self.psi_insert:g} would fill {psi_eff:.2f} of "
+                f"space with exclusion spheres (radius ratio {ratio:.3g}); lower psi_insert"
+            )
+        d, _ = self._hertz_at(10.0 * self.contact_force(), self.r_min)
+        if d > 0.1 * self.r_min:
+            raise InputError(
+                f"pressure {self.pressure:g} Pa would compress contacts by {d / self.r_min:.2%} of the radius at 10 x the "
+                "target force: beyond small-strain Hertz; lower the pressure or stiffen the material"
+            )
+
+    # ------------------------------------------------------------------ deck
+    def deck(self, name: str = "pack") -> Deck:
+        law = self.material
+        dt = self.timestep
+        b = DeckBuilder("random packing preparation (thesis ch. 5.3)", [
+            f"n = {self.n}, radii {', '.join(repr(r) for r in self.radii)} m in counts {self.counts}, rho = {self.density!r} kg/m^3",
+            f"Hertz-Mindlin E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}; friction {self.friction!r} "
+            f"(during compression {self.prep_friction!r}); target pressure {self.pressure!r} Pa; seed {self.seed}",
+            f"timestep {dt!r} s; deform/pressure gain {self.gain:.6g} 1/s; gamma_n {self.gamma_n:.6g}; "
+            f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
+        ])
+        L0 = self.box_at(self.psi_insert)
+        b.section("system")
+        b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
+        b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
+        b.cmd("comm_modify", "vel yes")
+        b.cmd("region", "box", "block", f"0 {num(L0[0])} 0 {num(L0[1])} 0 {num(L0[2])}", "units box")
+        nt = len(self.radii)
+        b.cmd("create_box", str(nt), "box")
+        b.cmd("neighbor", num(0.2 * self.r_min), "bin")
+        kn = 4.0 / 3.0 * law.effective_modulus
+        kt = 8.0 * law.effective_shear_modulus
+        gn = self.gamma_n
+
+        def pair(mu: float) -> None:
+            b.cmd("pair_style", "gran/hertz/history", num(kn), num(kt), num(gn), "0.0", num(mu), "1")
+
+        pair(self.prep_friction)
+        b.cmd("pair_coeff", "* *")
+        b.needs("pair", "gran/hertz/history")
+        seed = self.seed
+        for t, (k, r) in enumerate(zip(self.counts, self.radii), start=1):
+            if k == 0:
+                continue
+            b.cmd("create_atoms", str(t), "random", str(k), str(seed + t), "NULL", "overlap", num(2.0 * self.r_max), "maxtry 1000")
+            b.cmd("set", f"type {t} diameter", num(2.0 * r))
+            b.cmd("set", f"type {t} density", num(self.density))
+        b.section("integration and damping (preparation only)")
+        b.cmd("fix", "integrate all nve/sphere")
+        b.needs("fix", "nve/sphere")
+        b.comment(f"background damping: gamma = m_mean / (2 t_c) = {self.viscous_gamma:.6g} kg/s, about critical for the packing's lowest modes")
+        b.cmd("fix", "damp all viscous", num(self.viscous_gamma))
+        b.cmd("timestep", num(dt))
+        b.section("monitoring")
+        b.cmd("compute", "pv all pressure NULL virial")
+        b.cmd("compute", "cn all contact/atom")
+        b.cmd("compute", "zsum all reduce sum c_cn")
+        b.cmd("variable", "vs", "equal", num(self.solid_volume))
+        b.cmd("variable", "psi", "equal", '"v_vs / vol"')
+        b.cmd("variable", "Z", "equal", '"c_zsum / atoms"')
+        b.cmd("variable", "kin", "equal", "ke")
+        every = self.monitor_every
+        b.comment("c_pv enters fix ave/time directly, so that the virial is tallied on its steps")
+        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "file",
+              b.output("monitor", "monitor.txt"), 'format " %.10g"')
+        b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
+        b.cmd("dump", "contacts all local", str(every), b.output("contacts", "contacts.dump"), "c_pairs[1] c_pairs[2]")
+        b.needs("compute", "contact/atom").needs("compute", "pair/local")
+        b.cmd("thermo_style", "custom step time v_psi c_pv ke v_Z")
+        b.cmd("thermo", str(every))
+        b.cmd("thermo_modify", "lost error norm no flush yes")
+        b.cmd("variable", "unstable", "equal", f'"(ke != ke) || (c_pv > {num(100.0 * self.pressure)})"')
+        b.cmd("fix", "unstable all halt", str(every), "v_unstable > 0.5 error soft message yes")
+        Lg = self.box_at(self.psi_gas)
+        b.section("2. gas compression")
+        b.cmd("fix", "squeeze all deform 1", f"x final 0 {num(Lg[0])} y final 0 {num(Lg[1])} z final 0 {num(Lg[2])}", "remap x")
+        n_gas = math.ceil(math.log(L0[0] / Lg[0]) / self.rate_gas / dt)
+        b.cmd("run", str(n_gas))
+        b.cmd("unfix", "squeeze")
+        b.section("3. jamming at a slower rate, until p > p_t/2")
+        b.cmd("fix", "squeeze all deform 1", f"x trate {num(-self.rate_jam)} y trate {num(-self.rate_jam)} z trate {num(-self.rate_jam)}", "remap x")
+        b.cmd("fix", "pwatch all ave/time 10 10 100 c_pv")
+        b.cmd("variable", "pj", "equal", "f_pwatch")
+        b.cmd("fix", "jammed all halt 100 v_pj >", num(0.5 * self.pressure), "error continue message yes")
+        n_jam = math.ceil(math.log(Lg[0] / self.box_at(0.70)[0]) / self.rate_jam / dt)
+        b.cmd("run", str(n_jam))
+        b.cmd("unfix", "jammed").cmd("unfix", "pwatch").cmd("unfix", "squeeze")
+        tol_p = num(self.pressure_tol * self.pressure)
+        b.comment("stage 4 only brings the frictionless packing to within 5 % of the target pressure: a frictionless")
+        b.comment("packing creeps denser for a long time under pressure; friction (stage 5) stops that and is relaxed strictly")
+        b.cmd("variable", "near_rest", "equal", f'"abs(c_pv - {num(self.pressure)}) < {num(0.05 * self.pressure)}"')
+        b.cmd("variable", "at_rest", "equal", f'"(abs(c_pv - {num(self.pressure)}) < {tol_p}) && (ke < {num(self.ke_threshold)})"')
+        ctrl = (f"x pressure {num(self.pressure)} {num(self.gain)} y pressure {num(self.pressure)} {num(self.gain)} "
+                f"z pressure {num(self.pressure)} {num(self.gain)} couple xyz normalize/pressure yes "
+                f"max/rate {num(self.rate_jam)} remap x")
+        b.needs("fix", "deform/pressure")
+        b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
+        b.cmd("fix", "servo all deform/pressure 1", ctrl)
+        b.cmd("fix", "rest all halt", str(every), "v_near_rest > 0.5 error continue message yes")
+        b.cmd("run", str(self.max_steps))
+        b.cmd("print", '"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g)"', "append", b.output("result", "pack_result.txt"), "screen no")
+        b.cmd("unfix", "rest")
+        b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
+        pair(self.friction)
+        b.cmd("fix", "rest all halt", str(every), "v_at_rest > 0.5 error continue message yes")
+        b.cmd("run", str(self.max_steps))
+        b.cmd("print", '"stage5 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g) psi $(v_psi:%.10g) Z $(v_Z:%.6g) '
+              'lx $(lx:%.12g) ly $(ly:%.12g) lz $(lz:%.12g)"', "append", "pack_result.txt", "screen no")
+        b.section("save")
+        b.cmd("write_restart", b.output("restart", "packing.restart"))
+        b.cmd("write_data", b.output("data", "packing.data"))
+        meta = {
+            "scene": "packing",
+            "dt": dt,
+            "n": self.n,
+            "pressure": self.pressure,
+            "pressure_tol": self.pressure_tol,
+            "ke_threshold": self.ke_threshold,
+            "max_steps": self.max_steps,
+            "solid_volume": self.solid_volume,
+            "monitor_every": every,
+            "seed": self.seed,
+        }
+        return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta)

@@ -1,0 +1,182 @@
+"""Preparing a random packing and reading back what it became.
+
+:func:`prepare_packing` runs a :class:`~granwave.scenes.packing.PackingSpec`,
+then reads the monitor file, the contact dumps and the final state into a
+:class:`PackingResult` (ψ, p, Z, Z_mech, rattlers, wall time, and their
+history over the preparation), writes ``packing.json`` (the spec, the
+result, the runner's record) atomically, and plots the history (the thesis'
+Fig. 5.2) to ``preparation.png``. The restart and data files it leaves are
+what later steps reload.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._atomic import atomic_write_json
+from ..errors import ReadError, RunError
+from ..lammps.runners import LibraryRunner
+from ..scenes.packing import PackingSpec
+from ..signal.network import network_stats
+
+__all__ = ["PackingResult", "prepare_packing", "read_packing", "read_contact_frames", "THESIS_TABLE_5_5"]
+
+THESIS_TABLE_5_5 = {"volume_fraction": (0.622, 0.624), "Z": (5.26, 5.38), "rattler_fraction": (0.05, 0.06)}
+"""Thesis Table 5.5 ranges over its three samples (TRUBAL; ψ, Z, rattler fraction)."""
+
+
+@dataclass(frozen=True)
+class PackingResult:
+    """Final state of a prepared packing (SI) and its preparation history.
+
+    ``history`` maps step (nf,), psi, pressure [Pa], kinetic [J], Z (contact/atom),
+    and, from the contact dumps, Z_mech and rattler_fraction, each (nf,).
+    """
+
+    n: int
+    pressure: float
+    volume_fraction: float
+    Z: float
+    Z_mech: float
+    rattler_fraction: float
+    kinetic: float
+    box: tuple[float, float, float]
+    steps: int
+    relaxed: bool
+    wall_s: float
+    seed: int
+    history: dict
+
+    def summary(self) -> dict:
+        """The JSON keys of ``granwave pack --json``."""
+        return {
+            "n": self.n,
+            "pressure": self.pressure,
+            "volume_fraction": self.volume_fraction,
+            "Z": self.Z,
+            "Z_mech": self.Z_mech,
+            "rattler_fraction": self.rattler_fraction,
+            "wall_s": self.wall_s,
+            "kinetic": self.kinetic,
+            "box": list(self.box),
+            "steps": self.steps,
+            "relaxed": self.relaxed,
+            "seed": self.seed,
+        }
+
+
+def read_contact_frames(path: str | Path) -> list[tuple[int, np.ndarray]]:
+    """(step, pairs (nc, 2) of atom IDs) for every frame of a granwave contact dump."""
+    try:
+        lines = Path(path).read_text(encoding="utf-8").splitlines()
+    except OSError as exc:
+        raise ReadError(f"cannot read contact dump {path}: {exc}") from exc
+    frames, i = [], 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            step = int(lines[i + 1])
+            n = int(lines[i + 3])
+            start = i + 9  # TIMESTEP, value, NUMBER OF ENTRIES, value, BOX BOUNDS + 3, ENTRIES header
+            body = " ".join(lines[start : start + n])
+            pairs = np.array(body.split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
+            frames.append((step, pairs))
+            i = start + n
+        else:
+            i += 1
+    if not frames:
+        raise ReadError(f"{path} holds no contact frames")
+    return frames
+
+
+def _monitor(path: Path) -> dict[str, np.ndarray]:
+    a = np.loadtxt(path, comments="#", ndmin=2)
+    return {"step": a[:, 0].astype(np.int64), "psi": a[:, 1], "pressure": a[:, 2], "kinetic": a[:, 3], "Z": a[:, 4]}
+
+
+def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("nan")) -> PackingResult:
+    """Analyse a finished preparation run directory."""
+    d = Path(run_dir)
+    text = (d / "pack_result.txt").read_text(encoding="utf-8") if (d / "pack_result.txt").exists() else ""
+    m = re.search(r"stage5 step (\d+) p (\S+) ke (\S+) psi (\S+) Z (\S+) lx (\S+) ly (\S+) lz (\S+)", text)
+    if not m:
+        raise ReadError(f"{d} holds no finished preparation (pack_result.txt has no final stage line)")
+    step, p, ke, psi = int(m.group(1)), float(m.group(2)), float(m.group(3)), float(m.group(4))
+    box = (float(m.group(6)), float(m.group(7)), float(m.group(8)))
+    hist = _monitor(d / "monitor.txt")
+    frames = read_contact_frames(d / "contacts.dump")
+    zm, rf = [], []
+    by_step = {s: pairs for s, pairs in frames}
+    for s in hist["step"]:
+        pairs = by_step.get(int(s))
+        if pairs is None:
+            zm.append(np.nan)
+            rf.append(np.nan)
+            continue
+        st = network_stats(spec.n, pairs)
+        zm.append(st.Z_mech)
+        rf.append(st.rattler_fraction)
+    hist["Z_mech"] = np.array(zm)
+    hist["rattler_fraction"] = np.array(rf)
+    final = network_stats(spec.n, frames[-1][1])
+    relaxed = abs(p - spec.pressure) <= spec.pressure_tol * spec.pressure and ke <= spec.ke_threshold
+    return PackingResult(spec.n, p, psi, final.Z, final.Z_mech, final.rattler_fraction, ke, box, step, relaxed, wall_s,
+                         spec.seed, hist)
+
+
+def plot_preparation(result: PackingResult, path: Path) -> None:
+    """ψ, p, Z, Z_mech and rattler fraction over the preparation (thesis Fig. 5.2)."""
+    from ..plotting import plt, save_figure
+
+    h = result.history
+    fig, axes = plt.subplots(4, 1, figsize=(6.4, 8.0), sharex=True)
+    axes[0].plot(h["step"], h["psi"], lw=1)
+    axes[0].set_ylabel("volume fraction ψ")
+    axes[1].semilogy(h["step"], np.maximum(h["pressure"], 1.0), lw=1)
+    axes[1].axhline(result.pressure, color="grey", ls=":", lw=0.8)
+    axes[1].set_ylabel("pressure p [Pa]")
+    axes[2].plot(h["step"], h["Z"], lw=1, label="Z (all contacts)")
+    axes[2].plot(h["step"], h["Z_mech"], lw=1, label="Z_mech (no rattlers)")
+    axes[2].set_ylabel("coordination")
+    axes[2].legend(fontsize=7)
+    axes[3].plot(h["step"], h["rattler_fraction"], lw=1)
+    axes[3].set_ylabel("rattler fraction")
+    axes[3].set_xlabel("time step")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].set_title(f"preparation of {result.n} particles to {result.pressure:.4g} Pa (seed {result.seed})")
+    save_figure(fig, path)
+
+
+def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: bool = True) -> PackingResult:
+    """Run the preparation into ``out_dir`` and analyse it; raises RunError if it did not relax."""
+    runner = runner or LibraryRunner()
+    deck = spec.deck("pack")
+    t0 = time.perf_counter()
+    record = runner.run(deck, out_dir)
+    wall = time.perf_counter() - t0
+    result = read_packing(out_dir, spec, wall)
+    atomic_write_json(Path(out_dir) / "packing.json", {
+        "spec": _spec_dict(spec),
+        "result": result.summary(),
+        "history": {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in result.history.items()},
+        "run": record.to_dict(),
+    })
+    if plot:
+        plot_preparation(result, Path(out_dir) / "preparation.png")
+    if not result.relaxed:
+        raise RunError(
+            f"the packing did not relax within {spec.max_steps} steps per stage: p = {result.pressure:.6g} Pa "
+            f"(target {spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps"
+        )
+    return result
+
+
+def _spec_dict(spec: PackingSpec) -> dict:
+    d = asdict(spec)
+    d["material"] = {"law": "hertz-mindlin", **asdict(spec.material)}
+    return d

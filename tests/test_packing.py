@@ -1,0 +1,110 @@
+"""Random packings: spec checks, contact-network statistics, and a small
+preparation run end to end (pressure target, rest, reproducibility)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from granwave import HertzMindlin, InputError
+from granwave.cli import main
+from granwave.scenes.packing import PackingSpec, walton_moduli
+from granwave.signal.network import network_stats
+from granwave.studies.packing import prepare_packing
+
+SMALL = dict(n=150, aspect=(1.0, 1.0, 1.5), monitor_every=500)
+
+
+def test_counts_box_and_timestep():
+    s = PackingSpec()
+    assert s.counts == (667, 667, 666) and sum(s.counts) == 2000
+    box = s.box_at(0.622)
+    assert box[0] == pytest.approx(6.23e-3, rel=2e-3) and box[2] == pytest.approx(32.4e-3, rel=2e-3)  # the thesis box
+    assert s.timestep <= 0.2 * HertzMindlin().rayleigh_time(0.4e-3, 2500.0)
+
+
+def test_walton_formula():
+    w = walton_moduli(6.0, 0.63, 2e5, 59e9 / 2.4, 0.2)
+    K = (36 * 0.63**2 * (59e9 / 2.4) ** 2 * 2e5 / (18 * math.pi**2 * 0.64)) ** (1 / 3)
+    assert w["K"] == pytest.approx(K, rel=1e-12)
+    assert w["G_smooth"] == pytest.approx(0.6 * K) and w["G_rough"] == pytest.approx(3 * 4.2 / (5 * 1.8) * K)
+
+
+def test_deck_protocol():
+    t = PackingSpec(**SMALL).deck().text
+    for needle in ("gran/hertz/history", "create_atoms 1 random", "fix squeeze all deform 1", "deform/pressure",
+                   "couple xyz normalize/pressure yes", "write_restart packing.restart", "write_data packing.data",
+                   "fix damp all viscous", "compute pairs all property/local patom1 patom2 cutoff radius"):
+        assert needle in t, needle
+    lines = [ln for ln in t.splitlines() if ln.startswith("pair_style")]
+    assert lines[0].endswith(" 0.0 1") and lines[-1].endswith(" 0.3 1")  # frictionless, then mu = 0.3
+
+
+@pytest.mark.parametrize(
+    "kw,match",
+    [
+        (dict(n=5), "too few particles"),
+        (dict(n=40), "two particle diameters"),
+        (dict(fractions=(0.5, 0.5)), "one entry per radius"),
+        (dict(fractions=(0.5, 0.4, 0.2)), "sum to 1"),
+        (dict(radii=(0.1e-3, 1e-3)), "exclusion spheres"),
+        (dict(pressure=-1.0), "pressure"),
+        (dict(material=HertzMindlin(1e6, 0.2), pressure=1e8), "beyond small-strain Hertz"),
+        (dict(friction=-0.1), "friction"),
+        (dict(aspect=(1.0, 1.0)), "aspect"),
+        (dict(seed=0), "seed"),
+    ],
+)
+def test_bad_specs(kw, match):
+    with pytest.raises(InputError, match=match):
+        PackingSpec(**kw)
+
+
+def test_network_rattlers_are_removed_iteratively():
+    # a complete core of five (4 contacts each), particle 6 on three of them and on 7, 7 on 6 only:
+    core = [(i, j) for i in range(1, 6) for j in range(i + 1, 6)]
+    hang = [(1, 6), (2, 6), (3, 6), (6, 7)]
+    st = network_stats(7, np.array(core + hang))
+    assert st.Z == pytest.approx(2 * 14 / 7)
+    # 7 goes first (1 contact); then 6 is left with 3 and goes too: removal iterates
+    assert list(np.flatnonzero(st.rattler) + 1) == [6, 7]
+    assert st.rattler_fraction == pytest.approx(2 / 7) and st.Z_mech == pytest.approx(2 * 10 / 5)
+    # with a fourth core contact 6 stays
+    st1 = network_stats(7, np.array(core + hang + [(4, 6)]))
+    assert list(np.flatnonzero(st1.rattler) + 1) == [7]
+    # duplicates (both sides listed) and self pairs are ignored
+    st2 = network_stats(7, np.array(core + hang + [(j, i) for i, j in core] + [(3, 3)]))
+    assert st2.n_contacts == st.n_contacts
+
+
+@pytest.mark.lammps
+def test_small_packing_end_to_end(tmp_path):
+    spec = PackingSpec(**SMALL)
+    r = prepare_packing(spec, tmp_path / "a")
+    assert r.relaxed
+    assert abs(r.pressure / spec.pressure - 1) < 1e-2 and abs(r.pressure / spec.pressure - 1) <= spec.pressure_tol
+    assert r.kinetic <= spec.ke_threshold
+    assert 0.55 < r.volume_fraction < 0.66
+    assert r.Z > 4.0 and r.Z_mech >= 4.0 and 0.0 <= r.rattler_fraction < 0.25
+    rec = json.loads((tmp_path / "a" / "packing.json").read_text())
+    assert rec["result"]["volume_fraction"] == r.volume_fraction and rec["spec"]["seed"] == spec.seed
+    for f in ("packing.restart", "packing.data", "preparation.png", "monitor.txt", "contacts.dump"):
+        assert (tmp_path / "a" / f).exists(), f
+    # the same seed reproduces the packing (one rank)
+    r2 = prepare_packing(spec, tmp_path / "b", plot=False)
+    assert r2.volume_fraction == r.volume_fraction and r2.box == r.box and r2.Z == r.Z
+
+
+@pytest.mark.lammps
+def test_pack_cli_json(tmp_path, capsys):
+    assert main(["pack", "--n", "150", "--aspect", "1", "1", "1.5", "--seed", "7", "--out", str(tmp_path / "p"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for k in ("n", "pressure", "volume_fraction", "Z", "Z_mech", "rattler_fraction", "wall_s"):
+        assert k in out
+    assert out["n"] == 150 and out["relaxed"] is True
+
+
+def test_pack_cli_bad_input(capsys):
+    assert main(["pack", "--n", "3"]) == 2
+    assert "too few particles" in capsys.readouterr().err
