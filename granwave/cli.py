@@ -110,6 +110,14 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
     pp.add_argument("--json", action="store_true", help="print JSON")
 
+    pr = sub.add_parser("probe", help="strain probe of a prepared packing: M11, M22, M33, G, v_P (thesis ch. 5.4)")
+    pr.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
+    pr.add_argument("--strain", type=float, default=1e-5, help="strain magnitude (default 1e-5)")
+    pr.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
+    pr.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
+    pr.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    pr.add_argument("--json", action="store_true", help="print JSON")
+
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
     pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
     pk.add_argument("--check", action="store_true", help="only report stale decks; exit 1 if any")
@@ -439,6 +447,23 @@ def cmd_pack(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_probe(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .lammps.runners import make_runner
+    from .studies.probe import probe_packing
+
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
+    result = probe_packing(args.pack_dir, out, args.strain, make_runner(args.runner, args.ranks))
+    summary = {**result.summary(), "run_dir": str(out)}
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        for k, v in summary.items():
+            print(f"{k:10s} {v}")
+    return 0
+
+
 def cmd_decks(args: argparse.Namespace) -> int:
     from .studies.reference_decks import stale_reference_decks, write_reference_decks
 
@@ -461,6 +486,7 @@ COMMANDS = {
     "simulate": cmd_simulate,
     "validate": cmd_validate,
     "pack": cmd_pack,
+    "probe": cmd_probe,
     "decks": cmd_decks,
 }
 

@@ -108,3 +108,30 @@ def test_pack_cli_json(tmp_path, capsys):
 def test_pack_cli_bad_input(capsys):
     assert main(["pack", "--n", "3"]) == 2
     assert "too few particles" in capsys.readouterr().err
+
+
+@pytest.mark.lammps
+def test_probe_small_packing(tmp_path, capsys):
+    """Strain probe: M11, M22, M33 and G positive, the same at two strains in the linear
+    regime, and isotropic within the scatter of a 150-particle sample."""
+    from granwave.studies.probe import probe_packing
+
+    prepare_packing(PackingSpec(**SMALL), tmp_path / "pack", plot=False)
+    a = probe_packing(tmp_path / "pack", tmp_path / "p1", 1e-6)
+    b = probe_packing(tmp_path / "pack", tmp_path / "p2", 1e-5)
+    assert all(m > 0 for m in a.M) and all(g > 0 for g in a.G)
+    # at strain 1e-6 the stress increments are ~100 Pa and the rest criterion leaves ~0.1 Pa of residual
+    # stress: agreement to a few 1e-3 is what the measurement resolves (measured: M 3e-4, G 1.4e-3)
+    np.testing.assert_allclose(a.M, b.M, rtol=3e-3)
+    np.testing.assert_allclose(a.G, b.G, rtol=3e-3)
+    assert a.isotropy < 0.2
+    assert a.v_P == pytest.approx(math.sqrt(np.mean(a.M) / a.rho_bulk))
+    assert main(["probe", str(tmp_path / "pack"), "--out", str(tmp_path / "p3"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for k in ("M11", "M22", "M33", "G", "v_P"):
+        assert k in out
+
+
+def test_probe_needs_a_packing(tmp_path, capsys):
+    assert main(["probe", str(tmp_path)]) == 2
+    assert "granwave pack" in capsys.readouterr().err

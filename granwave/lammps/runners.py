@@ -35,7 +35,7 @@ from pathlib import Path
 from .._atomic import atomic_write_json
 from .._version import __version__
 from ..errors import EngineError, InputError, RunError
-from .deck import Deck
+from .deck import Deck, filename
 from .engine import engine_info, require_styles, start_lammps
 
 __all__ = ["RunRecord", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "make_runner"]
@@ -147,8 +147,10 @@ class _RunnerBase:
         """Run LAMMPS on ``deck_path`` with ``work`` as working directory; raise RunError on failure."""
         raise NotImplementedError
 
-    def run(self, deck: Deck, run_dir: str | os.PathLike) -> RunRecord:
-        """Run ``deck`` in ``run_dir`` (created); raise :class:`RunError` on failure."""
+    def run(self, deck: Deck, run_dir: str | os.PathLike, inputs: dict[str, bytes] | None = None) -> RunRecord:
+        """Run ``deck`` in ``run_dir`` (created); raise :class:`RunError` on failure.
+        ``inputs``: file name → content placed in the working directory first
+        (e.g. a restart file the deck reads); they are not kept afterwards."""
         require_styles({k: list(v) for k, v in deck.styles.items() if k != "atom"})
         run_dir = Path(run_dir).resolve()
         if (run_dir / "record.json").exists():
@@ -159,6 +161,8 @@ class _RunnerBase:
         work.mkdir(parents=True)
         deck_path = work / f"{deck.name}.in"
         deck_path.write_text(deck.text, encoding="utf-8")
+        for fname, content in (inputs or {}).items():
+            (work / filename(fname)).write_bytes(content)
         log_path = work / "log.lammps"
         t0 = time.perf_counter()
         try:
