@@ -114,9 +114,17 @@ def _parser() -> argparse.ArgumentParser:
     pr.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
     pr.add_argument("--strain", type=float, default=1e-5, help="strain magnitude (default 1e-5)")
     pr.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
-    pr.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
+    pr.add_argument("--runner", default="binary", help="binary (default), mpi or mpi-library (restart-reading decks need a fresh process)")
     pr.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
     pr.add_argument("--json", action="store_true", help="print JSON")
+
+    pw = sub.add_parser("wave", help="wave speed of a prepared packing: time of flight and space-time FFT (thesis ch. 5.5-5.6)")
+    pw.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
+    pw.add_argument("--velocity", type=float, default=1e-6, help="kick velocity of the source bin [m/s] (default 1e-6)")
+    pw.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
+    pw.add_argument("--runner", default="binary", help="binary (default), mpi or mpi-library (restart-reading decks need a fresh process)")
+    pw.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    pw.add_argument("--json", action="store_true", help="print JSON")
 
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
     pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
@@ -464,6 +472,24 @@ def cmd_probe(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_wave(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .lammps.runners import make_runner
+    from .studies.random_wave import wave_packing
+
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
+    result = wave_packing(args.pack_dir, out, args.velocity, make_runner(args.runner, args.ranks))
+    summary = {**result.summary(), "run_dir": str(out)}
+    if args.json:
+        print(json.dumps(summary, indent=2, default=_json_default))
+    else:
+        print(f"{'method':>26} {'v_P [m/s]':>11} {'spread':>9} {'n':>5} {'M [Pa]':>12}")
+        for k, v in result.speeds.items():
+            print(f"{k:>26} {v['v_P']:11.5g} {v['spread']:9.3g} {v['n']:5d} {result.M[k]:12.5g}")
+    return 0
+
+
 def cmd_decks(args: argparse.Namespace) -> int:
     from .studies.reference_decks import stale_reference_decks, write_reference_decks
 
@@ -487,6 +513,7 @@ COMMANDS = {
     "validate": cmd_validate,
     "pack": cmd_pack,
     "probe": cmd_probe,
+    "wave": cmd_wave,
     "decks": cmd_decks,
 }
 

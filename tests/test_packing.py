@@ -135,3 +135,34 @@ def test_probe_small_packing(tmp_path, capsys):
 def test_probe_needs_a_packing(tmp_path, capsys):
     assert main(["probe", str(tmp_path)]) == 2
     assert "granwave pack" in capsys.readouterr().err
+
+
+@pytest.mark.lammps
+def test_random_wave_small_packing(tmp_path, capsys):
+    """Linear-response wave in a small packing: speeds of every method finite, positive and
+    within a factor of two of the Walton (rough) prediction from the sample's own Z, ψ, p;
+    independent of the kick amplitude (excited − reference is linear)."""
+    from granwave.studies.random_wave import wave_packing
+
+    spec = PackingSpec(n=300, aspect=(1.0, 1.0, 3.0), monitor_every=500)
+    r = prepare_packing(spec, tmp_path / "pack", plot=False)
+    w = walton_moduli(r.Z_mech, r.volume_fraction, r.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
+    v_walton = math.sqrt(w["M_rough"] / (r.volume_fraction * spec.density))
+    a = wave_packing(tmp_path / "pack", tmp_path / "w1", 1e-6)
+    b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5)
+    for k in ("fit +e3", "fit -e3", "source-centre +e3", "source-centre -e3"):
+        v = a.speeds[k]["v_P"]
+        assert 0.5 * v_walton < v < 2.0 * v_walton, (k, v, v_walton)
+        assert b.speeds[k]["v_P"] == pytest.approx(v, rel=1e-4), k
+    assert main(["wave", str(tmp_path / "pack"), "--out", str(tmp_path / "w3"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert "fit +e3" in out["v_P"] and "M" in out
+
+
+def test_library_runner_refuses_restart_decks(tmp_path):
+    from granwave import EngineError
+    from granwave.lammps.deck import Deck
+    from granwave.lammps.runners import LibraryRunner
+
+    with pytest.raises(EngineError, match="binary"):
+        LibraryRunner(progress=False).run(Deck("r", "read_restart x.restart\n", 0, 1.0), tmp_path / "r")

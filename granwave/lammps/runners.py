@@ -231,6 +231,13 @@ class LibraryRunner(_RunnerBase):
     name = "library"
 
     def _execute(self, deck, work, deck_path, log_path):
+        if re.search(r"^read_restart ", deck.text, flags=re.M):
+            raise EngineError(
+                f"deck {deck.name} reads a restart file: in-process, a second LAMMPS instance (or a second "
+                "clear + read_restart) in the same Python process does not restore granular contact history "
+                "(measured: the packing's kinetic energy jumps from 2e-11 J to 3e-8 J); run it with the binary "
+                "or mpi runner, which start a fresh process"
+            )
         lmp = start_lammps(["-log", str(log_path), "-screen", "none", "-nocite"])
         error: list[BaseException] = []
 

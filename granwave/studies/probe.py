@@ -13,7 +13,7 @@ import numpy as np
 
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError, RunError
-from ..lammps.runners import LibraryRunner
+from ..lammps.runners import BinaryRunner
 from ..scenes.probe import AXES, CASES, SHEARS, ProbeSpec
 
 __all__ = ["ProbeResult", "probe_packing"]
@@ -55,9 +55,6 @@ def _parse(path: Path) -> dict[str, dict]:
         if m:
             v = [float(x) for x in m.groups()[2:]]
             rows[m.group(1)] = {"step": int(m.group(2)), "ke": v[0], "s": dict(zip(("xx", "yy", "zz", "xy", "xz", "yz"), v[1:]))}
-    missing = [c for c in CASES if c not in rows]
-    if missing:
-        raise ReadError(f"{path} lacks probe cases {missing}")
     return rows
 
 
@@ -78,17 +75,19 @@ def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = 1e-
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
     probe = ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
                       min_steps=min_steps)
-    deck = probe.deck()
-    runner = runner or LibraryRunner()
+    runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
+    restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
-    # the deck reads packing.restart from its working directory: give the run a copy
-    from ..lammps.deck import Deck
-
-    restart_bytes = (pack_dir / "packing.restart").read_bytes()
-    deck = Deck(deck.name, deck.text, deck.steps, deck.timestep, deck.outputs, deck.styles, {**deck.meta, "packing": str(pack_dir)})
-    record = runner.run(deck, out_dir, inputs={"packing.restart": restart_bytes})
+    rows, records = {}, {}
+    for case in CASES:
+        deck = probe.deck(case)
+        rec = runner.run(deck, out_dir / deck.name, inputs=restart)
+        rows.update(_parse(rec.outputs["result"]))
+        records[case] = rec.to_dict()
     wall = time.perf_counter() - t0
-    rows = _parse(record.outputs["result"])
+    missing = [c for c in CASES if c not in rows]
+    if missing:
+        raise ReadError(f"probe cases {missing} wrote no result")
     for c, r in rows.items():
         if r["step"] >= probe.max_steps and r["ke"] > probe.ke_tol:
             raise RunError(f"probe case {c} did not relax within {probe.max_steps} steps (E_kin {r['ke']:.3g} J)")
@@ -98,5 +97,5 @@ def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = 1e-
     rho = res["volume_fraction"] * spec["density"]
     out = ProbeResult(M, G, math.sqrt(np.mean(M) / rho), math.sqrt(max(np.mean(G), 0.0) / rho),
                       float(np.std(M) / np.mean(M)), rho, e, {c: r["step"] for c, r in rows.items()}, wall)
-    atomic_write_json(out_dir / "probe.json", {"result": out.summary(), "cases": rows, "run": record.to_dict()})
+    atomic_write_json(out_dir / "probe.json", {"result": out.summary(), "cases": rows, "runs": records})
     return out

@@ -1,0 +1,106 @@
+"""Wave through a prepared random packing (thesis ch. 5.5), as a linear response.
+
+Two runs (two decks, two LAMMPS instances) from the same ``packing.restart``, both undamped
+(contact damping and background damping off), box fixed, all velocities
+zeroed at t = 0:
+
+- *reference*: nothing else — the packing's residual forces make it move;
+- *excited*: the same, plus velocity ``velocity`` along +z given to every
+  particle whose centre lies in a bin 2 r_max thick at mid-height.
+
+On one rank both runs are deterministic, so excited − reference is the wave
+alone (the residual motion cancels; the thesis' 3.16e-11 m/s kick drowned
+in it). The bin kick sends a compressional pulse up (+e3) and, since the
+box is periodic, an equal and opposite pulse down (−e3).
+
+Outputs at one stride: per-particle axial velocity of every particle
+(``dump``, float64; ids sorted) for each run, and the initial positions and
+contact counts (``initial.dump``) for receiver selection.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .. import _checks
+from ..errors import InputError
+from ..lammps.deck import Deck, DeckBuilder, filename, num
+
+__all__ = ["RandomWaveSpec", "RUNS"]
+
+RUNS = ("reference", "excited")
+
+
+@dataclass(frozen=True)
+class RandomWaveSpec:
+    """``restart`` file name; ``velocity`` v0 [m/s] of the bin; ``bin_center``
+    (from the box's lower z bound) and ``bin_half`` [m] along z; ``steps``, ``stride``; ``timestep`` [s];
+    ``skin`` [m]; ``pair`` the gran/hertz/history settings (Kn, Kt, mu) with the
+    damping removed."""
+
+    restart: str
+    velocity: float
+    bin_center: float
+    bin_half: float
+    steps: int
+    stride: int
+    timestep: float
+    skin: float
+    kn: float
+    kt: float
+    friction: float
+
+    def __post_init__(self) -> None:
+        filename(self.restart)
+        _checks.positive("velocity", self.velocity, "m/s")
+        _checks.positive("bin_half", self.bin_half, "m")
+        _checks.positive_int("steps", self.steps)
+        _checks.positive_int("stride", self.stride)
+        _checks.positive("timestep", self.timestep, "s")
+        _checks.positive("skin", self.skin, "m")
+        if self.velocity > 1e-3:
+            raise InputError(f"velocity {self.velocity!r} m/s: the random-packing wave is a linear response, use <= 1e-3 m/s")
+
+    def deck(self, run: str) -> Deck:
+        """The deck of one run, ``reference`` or ``excited``. Separate LAMMPS instances: a
+        second ``clear`` + ``read_restart`` in one instance loses the contact history."""
+        if run not in RUNS:
+            raise InputError(f"unknown run {run!r}; valid choices: {', '.join(RUNS)}")
+        b = DeckBuilder(f"wave through a random packing as a linear response (thesis ch. 5.5): {run} run", [
+            f"packing {self.restart}; kick v0 = {self.velocity!r} m/s along +z for centres in z = zlo + {self.bin_center!r} +- {self.bin_half!r} m",
+            f"undamped, {self.steps} steps, dt = {self.timestep!r} s, output every {self.stride}",
+        ])
+        b.section(run)
+        b.cmd("read_restart", self.restart)
+        b.cmd("reset_timestep", "0")
+        b.cmd("comm_modify", "vel yes")
+        b.cmd("neighbor", num(self.skin), "bin")
+        b.comment("undamped: same stiffness and friction as the preparation, damping set to zero")
+        b.cmd("pair_style", "gran/hertz/history", num(self.kn), num(self.kt), "0.0 0.0", num(self.friction), "1")
+        b.cmd("pair_coeff", "* *")
+        b.cmd("fix", "integrate all nve/sphere")
+        b.cmd("timestep", num(self.timestep))
+        b.cmd("velocity", "all set 0.0 0.0 0.0 units box")
+        b.cmd("set", "group all omega 0.0 0.0 0.0")
+        if run == "excited":
+            lo, hi = self.bin_center - self.bin_half, self.bin_center + self.bin_half
+            b.comment("bin_center is measured from the box's lower z bound")
+            b.cmd("region", "r_bin block INF INF INF INF", f"$(zlo+{num(lo)})", f"$(zlo+{num(hi)})", "units box")
+            b.cmd("group", "source region r_bin")
+            b.cmd("velocity", "source set NULL NULL", num(self.velocity), "units box")
+        else:
+            b.cmd("compute", "cn all contact/atom")
+            b.cmd("run", "0 post no")
+            b.cmd("write_dump", "all custom", b.output("initial", "initial.dump"), "id x y z radius c_cn",
+                  "modify sort id format float %.16g")
+        b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), "id x y z vz")
+        b.cmd("dump_modify", "d_run sort id format float %.16g")
+        b.cmd("thermo_style", "custom step ke")
+        b.cmd("thermo", str(max(1, self.steps // 10)))
+        b.cmd("thermo_modify", "norm no flush yes lost error")
+        b.cmd("run", str(self.steps))
+        b.needs("pair", "gran/hertz/history").needs("fix", "nve/sphere").needs("compute", "contact/atom")
+        meta = {"scene": "random_wave", "run": run, "dt": self.timestep, "stride": self.stride, "velocity": self.velocity,
+                "bin_center": self.bin_center, "bin_half": self.bin_half, "steps": self.steps}
+        return b.build(f"wave_{run}", self.steps, self.timestep, meta)

@@ -1,0 +1,165 @@
+"""Wave speed of a prepared random packing: time of flight and space-time FFT.
+
+The signal is excited − reference (see :mod:`granwave.scenes.random_wave`):
+the axial velocity difference Δv of every particle. Receivers: particles
+with more than five contacts (the thesis' choice) that are not rattlers.
+Distances are measured along z from the kicked bin's centre (or from its
+boundary) in each direction, +e3 above and −e3 below, through the periodic
+box. Speeds:
+
+- ``source``: d / t for each receiver at distances L/6 … 5L/12 from the bin
+  (the thesis' heights 0.5–2/6 and 4–5.5/6 of the sample), mean ± std — the
+  thesis' method, from the bin centre and from its boundary;
+- ``fit``: least squares of t against d over the same receivers, ± standard error;
+- ``fourier``: Δv binned along z into slabs of half a mean diameter, periodic
+  space-time FFT, ridge, ω/k = v + a k² fitted for k ≤ k_fit.
+
+Arrival: onset-then-first-peak of ½ m Δv² (:func:`granwave.signal.arrival.first_peak_samples`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._atomic import atomic_write_json
+from ..contact import HertzMindlin
+from ..errors import InputError, ReadError
+from ..io.dump import read_dump
+from ..lammps.runners import BinaryRunner
+from ..scenes.packing import PackingSpec, walton_moduli
+from ..scenes.random_wave import RUNS, RandomWaveSpec
+from ..signal.arrival import first_peak_samples, linear_fit_speed
+from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
+from ..signal.network import network_stats
+from .packing import read_contact_frames
+
+__all__ = ["RandomWaveResult", "wave_packing", "load_spec"]
+
+
+def load_spec(pack_dir: Path) -> tuple[PackingSpec, dict]:
+    """The PackingSpec and result record of a prepared packing."""
+    rec_path = Path(pack_dir) / "packing.json"
+    if not rec_path.exists():
+        raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); run `granwave pack` first")
+    rec = json.loads(rec_path.read_text())
+    spec = dict(rec["spec"])
+    mat = spec.pop("material")
+    ps = PackingSpec(**{**spec, "material": HertzMindlin(mat["youngs_modulus"], mat["poisson_ratio"]),
+                        "radii": tuple(spec["radii"]), "fractions": tuple(spec["fractions"]), "aspect": tuple(spec["aspect"])})
+    return ps, rec
+
+
+@dataclass(frozen=True)
+class RandomWaveResult:
+    """``speeds``: method → {"v_P", "spread" (std or standard error), "n"} in m/s;
+    ``M``: method → ρ_bulk v² [Pa]; ``rho_bulk``; ``velocity`` of the kick; ``wall_s``."""
+
+    speeds: dict
+    M: dict
+    rho_bulk: float
+    velocity: float
+    wall_s: float
+
+    def summary(self) -> dict:
+        return {"v_P": {k: v["v_P"] for k, v in self.speeds.items()}, "spread": {k: v["spread"] for k, v in self.speeds.items()},
+                "n": {k: v["n"] for k, v in self.speeds.items()}, "M": self.M, "rho_bulk": self.rho_bulk,
+                "velocity": self.velocity, "wall_s": self.wall_s}
+
+
+def _initial(path: Path) -> dict[str, np.ndarray]:
+    lines = path.read_text().splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
+    cols = lines[i].split()[2:]
+    a = np.loadtxt(lines[i + 1 :], ndmin=2)
+    order = np.argsort(a[:, 0])
+    return {c: a[order, j] for j, c in enumerate(cols)}
+
+
+def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
+                 duration_factor: float = 1.3) -> RandomWaveResult:
+    """Run and analyse the linear-response wave of the packing in ``pack_dir``."""
+    pack_dir, out_dir = Path(pack_dir), Path(out_dir)
+    ps, rec = load_spec(pack_dir)
+    res = rec["result"]
+    lx, ly, lz = res["box"]
+    rho = res["volume_fraction"] * ps.density
+    w = walton_moduli(res["Z_mech"], res["volume_fraction"], res["pressure"], ps.material.shear_modulus, ps.material.poisson_ratio)
+    v_slow = 0.6 * math.sqrt(w["M_rough"] / rho)  # Walton overpredicts: 0.6 of it bounds the real speed from below
+    dt = ps.timestep
+    steps = math.ceil(duration_factor * 0.5 * lz / v_slow / dt)
+    stride = 5
+    d_mean = 2.0 * float(np.dot(ps.fractions, ps.radii))
+    spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
+                          4.0 / 3.0 * ps.material.effective_modulus, 8.0 * ps.material.effective_shear_modulus, ps.friction)
+    runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
+    restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
+    t0 = time.perf_counter()
+    recs = {run: runner.run(spec.deck(run), out_dir / run, inputs=restart) for run in RUNS}
+    wall = time.perf_counter() - t0
+    ref = read_dump(recs["reference"].outputs["velocity"], ["vz"], dt)
+    exc = read_dump(recs["excited"].outputs["velocity"], ["vz"], dt)
+    if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
+        raise ReadError("the reference and excited runs do not hold the same particles and frames")
+    record_initial = recs["reference"].outputs["initial"]
+    dv = exc["vz"] - ref["vz"]  # (nf, n)
+    t = exc.time
+    init = _initial(record_initial)
+    z0, cn, rad = init["z"], init["c_cn"], init["radius"]
+    pairs = read_contact_frames(pack_dir / "contacts.dump")[-1][1]
+    rattler = network_stats(ps.n, pairs).rattler
+    mass = ps.density * 4.0 / 3.0 * math.pi * rad**3
+    ke = 0.5 * mass[None, :] * dv**2
+    zc = spec.bin_center
+    box_lo = _box_lo(record_initial)
+    up = np.mod(z0 - (box_lo + zc), lz)  # distance above the bin centre through the period
+    down = np.mod((box_lo + zc) - z0, lz)
+    receivers = (cn > 5) & ~rattler
+    lo_d, hi_d = lz / 6.0, 5.0 * lz / 12.0
+    speeds: dict[str, dict] = {}
+    for name, dist in (("+e3", up), ("-e3", down)):
+        sel = receivers & (dist >= lo_d) & (dist <= hi_d)
+        idx = np.flatnonzero(sel)
+        if len(idx) < 3:
+            raise ReadError(f"only {len(idx)} receivers in the {name} window: the sample is too small or rattler-dominated")
+        ta = np.array([first_peak_samples(ke[:, i], 0.1) for i in idx]) * (t[1] - t[0])
+        ok = np.isfinite(ta) & (ta > 0)
+        d = dist[idx][ok]
+        ta = ta[ok]
+        for ref_name, dd in (("centre", d), ("boundary", d - spec.bin_half)):
+            v = dd / ta
+            speeds[f"source-{ref_name} {name}"] = {"v_P": float(np.mean(v)), "spread": float(np.std(v)), "n": int(len(v))}
+        fit = linear_fit_speed(d, ta)
+        speeds[f"fit {name}"] = {"v_P": float(fit.v), "spread": float(fit.v_err), "n": int(fit.n)}
+    # space-time FFT of the slab-averaged velocity difference
+    nb = max(16, int(round(lz / (0.5 * d_mean))))
+    slab = np.minimum((np.mod(z0 - box_lo, lz) / lz * nb).astype(int), nb - 1)
+    counts = np.bincount(slab, minlength=nb)
+    if np.any(counts == 0):
+        raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
+    field = np.stack([np.bincount(slab, weights=dv[f], minlength=nb) / counts for f in range(dv.shape[0])])
+    k_fit = 2.0 * math.pi / (8.0 * d_mean)
+    for name, fld in (("+e3", field), ("-e3", field[:, ::-1])):
+        spec_ = space_time_spectrum(fld, t[1] - t[0], lz / nb, "periodic")
+        ridge = pick_ridge(spec_, min_rel_amplitude=0.05)
+        try:
+            f = low_k_speed(ridge, k_fit, order=1)
+            speeds[f"fourier {name}"] = {"v_P": f.v, "spread": f.v_err, "n": f.n}
+        except InputError as exc_:
+            speeds[f"fourier {name}"] = {"v_P": float("nan"), "spread": float("nan"), "n": 0, "note": str(exc_)}
+    M = {k: rho * v["v_P"] ** 2 for k, v in speeds.items()}
+    out = RandomWaveResult(speeds, M, rho, velocity, wall)
+    atomic_write_json(out_dir / "wave.json", {**out.summary(), "walton": w, "steps": steps,
+                                              "runs": {k: r.to_dict() for k, r in recs.items()}})
+    return out
+
+
+def _box_lo(initial_dump: Path) -> float:
+    lines = Path(initial_dump).read_text().splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: BOX BOUNDS"))
+    return float(lines[i + 3].split()[0])
