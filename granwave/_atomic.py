@@ -10,6 +10,12 @@ from collections.abc import Callable
 from pathlib import Path
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write(path: str | os.PathLike, writer: Callable[[str], None], suffix: str = "") -> Path:
     """Call ``writer(tmp_path)`` and move the result onto ``path`` atomically."""
     target = Path(path)
@@ -18,6 +24,7 @@ def atomic_write(path: str | os.PathLike, writer: Callable[[str], None], suffix:
     os.close(fd)
     try:
         writer(tmp)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; results are meant to be shared
         os.replace(tmp, target)
     except BaseException:
         if os.path.exists(tmp):

@@ -126,6 +126,14 @@ def _parser() -> argparse.ArgumentParser:
     pw.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
     pw.add_argument("--json", action="store_true", help="print JSON")
 
+    py = sub.add_parser("study", help="the random-packing ensemble study: pack, probe and wave per seed, one summary")
+    py.add_argument("study", metavar="STUDY", help="random")
+    py.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5], help="seeds (default 1 2 3 4 5)")
+    py.add_argument("--n", type=int, default=2000, help="particles per sample (default 2000)")
+    py.add_argument("--out", default="runs/study_random", help="output directory (default runs/study_random)")
+    py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
+    py.add_argument("--json", action="store_true", help="print the summary as JSON")
+
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
     pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
     pk.add_argument("--check", action="store_true", help="only report stale decks; exit 1 if any")
@@ -490,6 +498,23 @@ def cmd_wave(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    from ._checks import choice
+    from .studies.random_study import random_study
+
+    choice("study", args.study, ("random",))
+    if len(set(args.seeds)) != len(args.seeds):
+        raise InputError(f"--seeds must be distinct, got {args.seeds}")
+    s = random_study(args.seeds, args.out, n=args.n, ranks=args.ranks)
+    if args.json:
+        print(json.dumps({k: v for k, v in s.items() if k != "samples"}, indent=2, default=_json_default))
+    else:
+        from pathlib import Path
+
+        print((Path(args.out) / "summary.md").read_text())
+    return 0
+
+
 def cmd_decks(args: argparse.Namespace) -> int:
     from .studies.reference_decks import stale_reference_decks, write_reference_decks
 
@@ -514,6 +539,7 @@ COMMANDS = {
     "pack": cmd_pack,
     "probe": cmd_probe,
     "wave": cmd_wave,
+    "study": cmd_study,
     "decks": cmd_decks,
 }
 

@@ -166,3 +166,20 @@ def test_library_runner_refuses_restart_decks(tmp_path):
 
     with pytest.raises(EngineError, match="binary"):
         LibraryRunner(progress=False).run(Deck("r", "read_restart x.restart\n", 0, 1.0), tmp_path / "r")
+
+
+@pytest.mark.lammps
+def test_ensemble_study_small(tmp_path, capsys):
+    """`granwave study random` on two small samples: one summary with every method."""
+    assert main(["study", "random", "--seeds", "3", "4", "--n", "200", "--out", str(tmp_path), "--np", "1", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    for m in ("hooke", "wave-fit", "wave-source-centre", "wave-source-boundary", "fourier", "walton-rough", "walton-smooth"):
+        assert m in s["methods"] and s["methods"][m]["v_P"] > 0
+    assert 0.5 < s["methods"]["wave-fit"]["v_P"] / s["methods"]["walton-rough"]["v_P"] < 2.0
+    assert abs(s["state"]["pressure"][0] / 2e5 - 1) < 1e-2
+    assert (tmp_path / "summary.png").exists() and (tmp_path / "summary.md").exists()
+
+
+def test_study_rejects_repeated_seeds(capsys):
+    assert main(["study", "random", "--seeds", "1", "1"]) == 2
+    assert "distinct" in capsys.readouterr().err

@@ -79,8 +79,8 @@ class RunRecord:
 class _Progress:
     """Step-driven progress: tqdm on a terminal, sparse lines otherwise."""
 
-    def __init__(self, total: int, label: str, enabled: bool = True):
-        self.total, self.label, self.enabled = max(1, total), label, enabled
+    def __init__(self, total: int, label: str, enabled: bool = True, is_limit: bool = False):
+        self.total, self.label, self.enabled, self.is_limit = max(1, total), label, enabled, is_limit
         self.bar = None
         self.last_report = -1
         self.start = time.perf_counter()
@@ -97,8 +97,15 @@ class _Progress:
             self.bar.n = step
             self.bar.refresh()
             return
+        elapsed = time.perf_counter() - self.start
+        if self.is_limit:  # the run ends on a criterion: report every 30 s, against the safety limit
+            slot = int(elapsed // 30.0)
+            if slot > self.last_report:
+                self.last_report = slot
+                print(f"{self.label}: step {step} (stops on its criterion; limit {self.total})", file=sys.stderr, flush=True)
+            return
         decile = 10 * step // self.total
-        if decile > self.last_report and time.perf_counter() - self.start > 5.0:
+        if decile > self.last_report and elapsed > 5.0:
             self.last_report = decile
             print(f"{self.label}: step {step}/{self.total} ({100 * step // self.total} %)", file=sys.stderr, flush=True)
 
@@ -252,7 +259,7 @@ class LibraryRunner(_RunnerBase):
             except BaseException as exc:  # the LAMMPS exception, re-raised below
                 error.append(exc)
 
-        bar = _Progress(deck.steps, deck.name, self.progress)
+        bar = _Progress(deck.steps, deck.name, self.progress, bool(deck.meta.get("steps_are_limit")))
         thread = threading.Thread(target=target, daemon=True)
         thread.start()
         try:
@@ -298,7 +305,7 @@ class BinaryRunner(_RunnerBase):
         cmd = self._command(deck_path, log_path)
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "1")
-        bar = _Progress(deck.steps, deck.name, self.progress)
+        bar = _Progress(deck.steps, deck.name, self.progress, bool(deck.meta.get("steps_are_limit")))
         try:
             proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
         except OSError as exc:

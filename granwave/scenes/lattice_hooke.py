@@ -194,7 +194,7 @@ class LatticeHooke:
         result = b.output("result", "hooke_result.txt")
         b.cmd("print", '"step $(step) ke $(ke:%.17g) dl $(v_dl:%.17g) force ' + num(F) + '"', "file", result, "screen no")
         meta = {
-            "scene": "lattice_hooke",
+            "scene": "lattice_hooke", "steps_are_limit": True,
             "dt": s.time_step.dt,
             "force": F,
             "area": self.top_area,

@@ -348,7 +348,7 @@ class PackingSpec:
         b.cmd("write_restart", b.output("restart", "packing.restart"))
         b.cmd("write_data", b.output("data", "packing.data"))
         meta = {
-            "scene": "packing",
+            "scene": "packing", "steps_are_limit": True,
             "dt": dt,
             "n": self.n,
             "pressure": self.pressure,

@@ -105,5 +105,5 @@ class ProbeSpec:
         b.cmd("print", f'"{case} step $(step) ke $(ke:%.6g) sxx $(c_pv[1]:%.12g) syy $(c_pv[2]:%.12g) szz $(c_pv[3]:%.12g) '
               f'sxy $(c_pv[4]:%.12g) sxz $(c_pv[5]:%.12g) syz $(c_pv[6]:%.12g)"', "file", out, "screen no")
         b.needs("fix", "nve/sphere").needs("fix", "viscous")
-        meta = {"scene": "probe", "case": case, "strain": e, "ke_tol": self.ke_tol, "max_steps": self.max_steps}
+        meta = {"scene": "probe", "steps_are_limit": True, "case": case, "strain": e, "ke_tol": self.ke_tol, "max_steps": self.max_steps}
         return b.build(f"probe_{case.replace('+', 'p').replace('-', 'm')}", self.max_steps, self.timestep, meta)

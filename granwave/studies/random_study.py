@@ -1,0 +1,154 @@
+"""The random-packing ensemble study (thesis ch. 5, with more samples and a cleaner wave).
+
+For each seed: prepare the packing, probe it (quasi-static M, G), and send
+the linear-response wave through it (time of flight and FFT, both
+directions). The summary gives, per method, the mean ± standard deviation
+of v_P and M over the samples, beside the thesis' values, the Walton
+effective-medium predictions (smooth and rough) from the samples' own
+Z_mech, ψ and p, and the laboratory band; ``summary.png`` shows them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from .._atomic import atomic_write_json, atomic_write_text
+from ..lammps.runners import BinaryRunner, MpiRunner
+from ..scenes.packing import PackingSpec, walton_moduli
+from .packing import THESIS_TABLE_5_5, prepare_packing
+from .probe import probe_packing
+from .random_wave import wave_packing
+
+__all__ = ["random_study", "THESIS_RANDOM", "LAB_BAND"]
+
+THESIS_RANDOM = {"hooke": (527.0, None, 432e6), "wave": (642.0, 127.0, None), "fourier": (580.0, None, None)}
+"""Thesis ch. 5 results: (v_P [m/s], spread [m/s], M [Pa])."""
+
+LAB_BAND = (672.0, 746.0)
+"""Measured v_P of the glass beads in the triaxial cell, 1.95–2.00 bar [m/s] (thesis ch. 5.1)."""
+
+METHODS = ("hooke", "wave-fit", "wave-source-centre", "wave-source-boundary", "fourier")
+
+
+def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
+    w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
+    rho = pack.volume_fraction * spec.density
+
+    def both(prefix):
+        v = [wave.speeds[f"{prefix} {d}"]["v_P"] for d in ("+e3", "-e3")]
+        return float(np.nanmean(v))
+
+    return {
+        "seed": pack.seed,
+        "volume_fraction": pack.volume_fraction,
+        "pressure": pack.pressure,
+        "Z": pack.Z,
+        "Z_mech": pack.Z_mech,
+        "rattler_fraction": pack.rattler_fraction,
+        "rho_bulk": rho,
+        "M11": probe.M[0], "M22": probe.M[1], "M33": probe.M[2], "G": float(np.mean(probe.G)),
+        "v_P": {
+            "hooke": probe.v_P,
+            "wave-fit": both("fit"),
+            "wave-source-centre": both("source-centre"),
+            "wave-source-boundary": both("source-boundary"),
+            "fourier": both("fourier"),
+            "walton-rough": math.sqrt(w["M_rough"] / rho),
+            "walton-smooth": math.sqrt(w["M_smooth"] / rho),
+        },
+        "walton": w,
+        "wall_s": {"pack": pack.wall_s, "probe": probe.wall_s, "wave": wave.wall_s},
+    }
+
+
+def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velocity: float = 1e-6, strain: float = 1e-5) -> dict:
+    """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``."""
+    out = Path(out_dir)
+    runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+    base = PackingSpec(n=n)
+    samples = []
+    t0 = time.perf_counter()
+    for seed in seeds:
+        spec = replace(base, seed=int(seed))
+        d = out / f"seed_{seed}"
+        pack = prepare_packing(spec, d / "pack", runner)
+        probe = probe_packing(d / "pack", d / "probe", strain, runner)
+        wave = wave_packing(d / "pack", d / "wave", velocity, runner)
+        samples.append(_per_sample(pack, probe, wave, spec))
+    total = time.perf_counter() - t0
+    keys = METHODS + ("walton-rough", "walton-smooth")
+    stats = {}
+    for k in keys:
+        v = np.array([s["v_P"][k] for s in samples])
+        M = np.array([s["v_P"][k] ** 2 * s["rho_bulk"] for s in samples])
+        stats[k] = {"v_P": float(np.mean(v)), "v_std": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"),
+                    "M": float(np.mean(M)), "M_std": float(np.std(M, ddof=1)) if len(M) > 1 else float("nan")}
+    state = {k: (float(np.mean([s[k] for s in samples])), float(np.std([s[k] for s in samples], ddof=1)) if len(samples) > 1 else float("nan"))
+             for k in ("volume_fraction", "pressure", "Z", "Z_mech", "rattler_fraction")}
+    iso = [float(np.std([s["M11"], s["M22"], s["M33"]]) / np.mean([s["M11"], s["M22"], s["M33"]])) for s in samples]
+    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "state": state, "isotropy": iso,
+               "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
+    atomic_write_json(out / "summary.json", summary)
+    atomic_write_text(out / "summary.md", _markdown(summary))
+    _plot(summary, out / "summary.png")
+    return summary
+
+
+def _markdown(s: dict) -> str:
+    st = s["state"]
+    lines = [
+        f"# Random glass-bead packings: {len(s['samples'])} samples of {s['n']} particles",
+        "",
+        f"Seeds {', '.join(map(str, s['seeds']))}; whole study {s['wall_s']:.0f} s. Mean ± standard deviation over samples.",
+        "",
+        "## State (thesis Table 5.5: ψ 0.622–0.624, Z 5.26–5.38, rattlers 5–6 %)",
+        "",
+        "| quantity | mean | std |",
+        "|---|---|---|",
+    ]
+    for k, (m, sd) in st.items():
+        lines.append(f"| {k} | {m:.5g} | {sd:.2g} |")
+    lines += [
+        f"| isotropy std(M_ii)/mean | {np.mean(s['isotropy']):.3g} | {np.std(s['isotropy']):.2g} |",
+        "",
+        "## Wave speed and modulus by method",
+        "",
+        "| method | v_P [m/s] | std | M [MPa] | std | thesis v_P [m/s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    thesis = {"hooke": "527 (M 432 MPa)", "wave-source-centre": "642 ± 127", "wave-source-boundary": "642 ± 127", "fourier": "≈ 580"}
+    for k, v in s["methods"].items():
+        lines.append(f"| {k} | {v['v_P']:.4g} | {v['v_std']:.2g} | {v['M'] / 1e6:.4g} | {v['M_std'] / 1e6:.2g} | {thesis.get(k, '-')} |")
+    lines += ["", f"Laboratory (thesis ch. 5.1): v_P = {s['lab_band'][0]:g}–{s['lab_band'][1]:g} m/s at 1.95–2.00 bar.", ""]
+    return "\n".join(lines)
+
+
+def _plot(s: dict, path: Path) -> None:
+    from ..plotting import plt, save_figure
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    names = list(s["methods"])
+    x = np.arange(len(names))
+    for i, k in enumerate(names):
+        vals = [smp["v_P"][k] for smp in s["samples"]]
+        ax.plot(np.full(len(vals), i) + np.linspace(-0.15, 0.15, len(vals)), vals, "o", ms=3, color="grey", alpha=0.7)
+        m = s["methods"][k]
+        ax.errorbar(i, m["v_P"], yerr=m["v_std"], fmt="s", color="tab:blue", capsize=4, label="granwave mean ± std" if i == 0 else None)
+    th = {"hooke": 527.0, "wave-source-centre": 642.0, "fourier": 580.0}
+    for k, v in th.items():
+        if k in names:
+            ax.plot(names.index(k), v, "r*", ms=10, label="thesis" if k == "hooke" else None)
+    ax.errorbar(names.index("wave-source-centre") + 0.25, 642.0, yerr=127.0, fmt="none", ecolor="red", capsize=3)
+    ax.axhspan(*s["lab_band"], color="green", alpha=0.15, label="laboratory 672–746 m/s")
+    ax.set_xticks(x)
+    ax.set_xticklabels(names, rotation=25, ha="right", fontsize=8)
+    ax.set_ylabel("v_P [m/s]")
+    ax.set_title(f"{len(s['samples'])} random packings of {s['n']} glass beads at 2 bar")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left")
+    save_figure(fig, path)
