@@ -97,6 +97,7 @@ def _parser() -> argparse.ArgumentParser:
     pp = sub.add_parser("pack", help="prepare a random glass-bead packing under isotropic pressure (thesis ch. 5.3)")
     pp.add_argument("--n", type=int, default=2000, help="number of particles (default 2000)")
     pp.add_argument("--radii", type=float, nargs="+", default=None, help="radius classes [m] (default 0.40e-3 0.45e-3 0.50e-3, equal thirds)")
+    pp.add_argument("--uniform", action="store_true", help="radii uniformly distributed between the two --radii values")
     pp.add_argument("--pressure", type=float, default=2e5, help="target isotropic pressure [Pa] (default 2e5)")
     pp.add_argument("--friction", type=float, default=0.3, help="friction coefficient after preparation (default 0.3)")
     pp.add_argument("--prep-friction", type=float, default=0.0, help="friction while compressing (default 0: frictionless)")
@@ -132,6 +133,7 @@ def _parser() -> argparse.ArgumentParser:
     py.add_argument("--n", type=int, default=2000, help="particles per sample (default 2000)")
     py.add_argument("--out", default="runs/study_random", help="output directory (default runs/study_random)")
     py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
+    py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
     py.add_argument("--json", action="store_true", help="print the summary as JSON")
 
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
@@ -449,8 +451,15 @@ def cmd_pack(args: argparse.Namespace) -> int:
         kw["radii"] = tuple(args.radii)
     if args.aspect is not None:
         kw["aspect"] = tuple(args.aspect)
+    from .scenes.packing import available_pressure_control
+
+    if args.uniform:
+        if args.radii is None or len(args.radii) != 2:
+            raise InputError("--uniform needs --radii R_MIN R_MAX [m]")
+        kw["distribution"] = "uniform"
     spec = PackingSpec(n=args.n, pressure=args.pressure, friction=args.friction, prep_friction=args.prep_friction,
-                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed, **kw)
+                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed,
+                       pressure_control=available_pressure_control(), **kw)
     runner = make_runner(args.runner, args.ranks)
     out = Path(args.out) if args.out else Path("runs") / f"pack_{args.seed}_{_time.strftime('%Y%m%d-%H%M%S')}"
     result = prepare_packing(spec, out, runner)
@@ -505,7 +514,7 @@ def cmd_study(args: argparse.Namespace) -> int:
     choice("study", args.study, ("random",))
     if len(set(args.seeds)) != len(args.seeds):
         raise InputError(f"--seeds must be distinct, got {args.seeds}")
-    s = random_study(args.seeds, args.out, n=args.n, ranks=args.ranks)
+    s = random_study(args.seeds, args.out, n=args.n, ranks=args.ranks, aspect=args.aspect)
     if args.json:
         print(json.dumps({k: v for k, v in s.items() if k != "samples"}, indent=2, default=_json_default))
     else:

@@ -171,7 +171,9 @@ def test_library_runner_refuses_restart_decks(tmp_path):
 @pytest.mark.lammps
 def test_ensemble_study_small(tmp_path, capsys):
     """`granwave study random` on two small samples: one summary with every method."""
-    assert main(["study", "random", "--seeds", "3", "4", "--n", "200", "--out", str(tmp_path), "--np", "1", "--json"]) == 0
+    # 300 particles in a long box (30 mm): enough k bins below 2π/(8 d) for the FFT fit
+    assert main(["study", "random", "--seeds", "3", "4", "--n", "300", "--aspect", "1", "1", "12", "--out", str(tmp_path),
+                 "--np", "1", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
     for m in ("hooke", "wave-fit", "wave-source-centre", "wave-source-boundary", "fourier", "walton-rough", "walton-smooth"):
         assert m in s["methods"] and s["methods"][m]["v_P"] > 0
@@ -183,3 +185,29 @@ def test_ensemble_study_small(tmp_path, capsys):
 def test_study_rejects_repeated_seeds(capsys):
     assert main(["study", "random", "--seeds", "1", "1"]) == 2
     assert "distinct" in capsys.readouterr().err
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize(
+    "kw",
+    [dict(distribution="uniform", radii=(0.4e-3, 0.5e-3)), dict(pressure_control="press/berendsen")],
+    ids=["uniform-radii", "berendsen-fallback"],
+)
+def test_packing_variants(tmp_path, kw):
+    """A continuous size distribution, and the press/berendsen fallback for engines without
+    fix deform/pressure: both reach the target pressure at rest."""
+    spec = PackingSpec(n=300, aspect=(1.0, 1.0, 2.0), monitor_every=500, **kw)
+    r = prepare_packing(spec, tmp_path / "p", plot=False)
+    assert r.relaxed and abs(r.pressure / spec.pressure - 1) <= spec.pressure_tol
+    assert 0.55 < r.volume_fraction < 0.66 and r.Z_mech >= 4.0
+    text = (tmp_path / "p" / "pack.in").read_text()
+    commands = "\n".join(ln for ln in text.splitlines() if not ln.startswith("#"))
+    if "pressure_control" in kw:
+        assert "press/berendsen iso" in commands and "deform/pressure" not in commands
+    else:
+        assert "random(0.0, 1.0" in text
+
+
+def test_uniform_needs_two_radii():
+    with pytest.raises(InputError, match="r_min < r_max"):
+        PackingSpec(distribution="uniform", radii=(0.5e-3, 0.4e-3))

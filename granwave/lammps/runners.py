@@ -100,7 +100,7 @@ class _Progress:
         elapsed = time.perf_counter() - self.start
         if self.is_limit:  # the run ends on a criterion: report every 30 s, against the safety limit
             slot = int(elapsed // 30.0)
-            if slot > self.last_report:
+            if slot >= 1 and slot > self.last_report:
                 self.last_report = slot
                 print(f"{self.label}: step {step} (stops on its criterion; limit {self.total})", file=sys.stderr, flush=True)
             return

@@ -42,7 +42,14 @@ from ..contact import HertzMindlin
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, num
 
-__all__ = ["PackingSpec", "walton_moduli"]
+__all__ = ["PackingSpec", "walton_moduli", "available_pressure_control"]
+
+
+def available_pressure_control() -> str:
+    """``deform/pressure`` where the engine has it, else the ``press/berendsen`` fallback."""
+    from ..lammps.engine import engine_info
+
+    return "deform/pressure" if engine_info().has("fix", "deform/pressure") else "press/berendsen"
 
 THESIS_RADII = (0.40e-3, 0.45e-3, 0.50e-3)
 THESIS_BOX = (6.23e-3, 6.23e-3, 32.4e-3)
@@ -63,7 +70,10 @@ class PackingSpec:
     """A random packing to prepare (SI).
 
     ``n`` particles; ``radii`` [m] with ``fractions`` (number fractions,
-    default equal); ``density`` [kg/m³]; ``material`` Hertz–Mindlin E, ν;
+    default equal) for ``distribution="discrete"``, or ``radii = (r_min, r_max)``
+    drawn uniformly for ``distribution="uniform"``; ``pressure_control``:
+    ``"deform/pressure"`` or the fallback ``"press/berendsen"`` (for engines
+    without fix deform/pressure); ``density`` [kg/m³]; ``material`` Hertz–Mindlin E, ν;
     ``friction`` μ after preparation; ``prep_friction`` μ while compressing
     (0: frictionless, denser; larger: looser packings); ``pressure`` target
     [Pa]; ``aspect`` box length ratios (x:y:z); ``seed``.
@@ -72,6 +82,8 @@ class PackingSpec:
     n: int = 2000
     radii: tuple[float, ...] = THESIS_RADII
     fractions: tuple[float, ...] | None = None
+    distribution: str = "discrete"
+    pressure_control: str = "deform/pressure"
     density: float = 2500.0
     material: HertzMindlin = field(default_factory=HertzMindlin)
     friction: float = 0.3
@@ -95,6 +107,14 @@ class PackingSpec:
         if not radii:
             raise InputError("radii must list at least one radius [m]")
         object.__setattr__(self, "radii", radii)
+        _checks.choice("distribution", self.distribution, ("discrete", "uniform"))
+        _checks.choice("pressure_control", self.pressure_control, ("deform/pressure", "press/berendsen"))
+        if self.distribution == "uniform":
+            if len(radii) != 2 or not radii[0] < radii[1]:
+                raise InputError(f"a uniform distribution needs radii = (r_min, r_max) with r_min < r_max, got {radii!r}")
+            if self.fractions is not None and tuple(self.fractions) != (1.0, 0.0):
+                raise InputError("fractions apply to a discrete distribution, not to a uniform one")
+            object.__setattr__(self, "fractions", (1.0, 0.0))
         fr = self.fractions if self.fractions is not None else tuple(1.0 / len(radii) for _ in radii)
         if len(fr) != len(radii):
             raise InputError(f"fractions must have one entry per radius ({len(radii)}), got {len(fr)}")
@@ -129,8 +149,22 @@ class PackingSpec:
 
     # ------------------------------------------------------------------ derived
     @property
+    def mean_cube(self) -> float:
+        """⟨r³⟩ of the size distribution, m³."""
+        if self.distribution == "uniform":
+            a, b = self.radii
+            return (b**4 - a**4) / (4.0 * (b - a))
+        return float(np.dot(self.fractions, np.array(self.radii) ** 3))
+
+    @property
+    def mean_radius(self) -> float:
+        if self.distribution == "uniform":
+            return 0.5 * (self.radii[0] + self.radii[1])
+        return float(np.dot(self.fractions, self.radii))
+
+    @property
     def counts(self) -> tuple[int, ...]:
-        """Particles per radius class (rounded, summing to n)."""
+        """Particles per radius class (rounded, summing to n); uniform: all in class 0."""
         raw = np.array(self.fractions) * self.n
         c = np.floor(raw).astype(int)
         c[np.argsort(-(raw - c))[: self.n - c.sum()]] += 1
@@ -138,8 +172,9 @@ class PackingSpec:
 
     @property
     def solid_volume(self) -> float:
-        """Σ (4/3)π r³ over the particles, m³."""
-        return float(sum(k * 4.0 / 3.0 * math.pi * r**3 for k, r in zip(self.counts, self.radii)))
+        """Σ (4/3)π r³ over the particles, m³ (the expected value for a uniform distribution;
+        the deck measures the actual one)."""
+        return float(self.n * 4.0 / 3.0 * math.pi * self.mean_cube)
 
     def box_at(self, psi: float) -> tuple[float, float, float]:
         """Box lengths [m] of the given aspect ratio holding the solid at volume fraction ψ."""
@@ -150,10 +185,14 @@ class PackingSpec:
 
     @property
     def r_min(self) -> float:
+        if self.distribution == "uniform":
+            return self.radii[0]
         return min(r for r, k in zip(self.radii, self.counts) if k)
 
     @property
     def r_max(self) -> float:
+        if self.distribution == "uniform":
+            return self.radii[1]
         return max(r for r, k in zip(self.radii, self.counts) if k)
 
     @property
@@ -164,7 +203,7 @@ class PackingSpec:
         """Typical contact force at the pressure, N: p (2 r̄)² π / (Z ψ) with Z = 6, ψ = 0.63
         (σ = Z ψ ⟨f l⟩ / (π d³) for a random packing)."""
         p = self.pressure if pressure is None else pressure
-        d = 2.0 * float(np.dot(self.fractions, self.radii))
+        d = 2.0 * self.mean_radius
         return p * math.pi * d**2 / (6.0 * 0.63)
 
     def _hertz_at(self, force: float, r: float) -> tuple[float, float]:
@@ -202,7 +241,7 @@ class PackingSpec:
     @property
     def gamma_n(self) -> float:
         """gran/hertz/history normal damping for ``damping_ratio`` at the target overlap, 1/(s m)."""
-        r = float(np.dot(self.fractions, self.radii))
+        r = self.mean_radius
         d, kn = self._hertz_at(self.contact_force(), r)
         m_eff = 0.5 * self.density * 4.0 / 3.0 * math.pi * r**3
         reff = 0.5 * r
@@ -212,7 +251,7 @@ class PackingSpec:
     @property
     def viscous_gamma(self) -> float:
         """fix viscous coefficient during preparation, kg/s: m̄ / (2 t_c) at the target contact force."""
-        r = float(np.dot(self.fractions, self.radii))
+        r = self.mean_radius
         m = self.density * 4.0 / 3.0 * math.pi * r**3
         _, kn = self._hertz_at(self.contact_force(), r)
         return m / (2.0 * math.pi * math.sqrt(m / kn))
@@ -233,7 +272,7 @@ class PackingSpec:
                 "particles or a less elongated aspect"
             )
         ratio = self.r_max / self.r_min
-        psi_eff = self.psi_insert * self.r_max**3 / (self.solid_volume / (self.n * 4.0 / 3.0 * math.pi))
+        psi_eff = self.psi_insert * self.r_max**3 / self.mean_cube
         if psi_eff > 0.3:
             raise InputError(
                 f"random insertion with spacing 2 r_max at psi_insert = {self.psi_insert:g} would fill {psi_eff:.2f} of "
@@ -254,7 +293,7 @@ class PackingSpec:
             f"n = {self.n}, radii {', '.join(repr(r) for r in self.radii)} m in counts {self.counts}, rho = {self.density!r} kg/m^3",
             f"Hertz-Mindlin E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}; friction {self.friction!r} "
             f"(during compression {self.prep_friction!r}); target pressure {self.pressure!r} Pa; seed {self.seed}",
-            f"timestep {dt!r} s; deform/pressure gain {self.gain:.6g} 1/s; gamma_n {self.gamma_n:.6g}; "
+            f"timestep {dt!r} s; pressure servo ({self.pressure_control}) gain {self.gain:.6g} 1/s; gamma_n {self.gamma_n:.6g}; "
             f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
         ])
         L0 = self.box_at(self.psi_insert)
@@ -277,12 +316,19 @@ class PackingSpec:
         b.cmd("pair_coeff", "* *")
         b.needs("pair", "gran/hertz/history")
         seed = self.seed
-        for t, (k, r) in enumerate(zip(self.counts, self.radii), start=1):
-            if k == 0:
-                continue
-            b.cmd("create_atoms", str(t), "random", str(k), str(seed + t), "NULL", "overlap", num(2.0 * self.r_max), "maxtry 1000")
-            b.cmd("set", f"type {t} diameter", num(2.0 * r))
-            b.cmd("set", f"type {t} density", num(self.density))
+        if self.distribution == "uniform":
+            a, c = self.radii
+            b.cmd("create_atoms", "1 random", str(self.n), str(seed + 1), "NULL", "overlap", num(2.0 * c), "maxtry 1000")
+            b.cmd("variable", "dia", "atom", f'"2.0 * ({num(a)} + {num(c - a)} * random(0.0, 1.0, {seed + 7}))"')
+            b.cmd("set", "group all diameter v_dia")
+            b.cmd("set", "group all density", num(self.density))
+        else:
+            for t, (k, r) in enumerate(zip(self.counts, self.radii), start=1):
+                if k == 0:
+                    continue
+                b.cmd("create_atoms", str(t), "random", str(k), str(seed + t), "NULL", "overlap", num(2.0 * self.r_max), "maxtry 1000")
+                b.cmd("set", f"type {t} diameter", num(2.0 * r))
+                b.cmd("set", f"type {t} density", num(self.density))
         b.section("integration and damping (preparation only)")
         b.cmd("fix", "integrate all nve/sphere")
         b.needs("fix", "nve/sphere")
@@ -293,8 +339,9 @@ class PackingSpec:
         b.cmd("compute", "pv all pressure NULL virial")
         b.cmd("compute", "cn all contact/atom")
         b.cmd("compute", "zsum all reduce sum c_cn")
-        b.cmd("variable", "vs", "equal", num(self.solid_volume))
-        b.cmd("variable", "psi", "equal", '"v_vs / vol"')
+        b.cmd("variable", "vp", "atom", '"4.0 / 3.0 * PI * radius^3"')
+        b.cmd("compute", "vsolid all reduce sum v_vp")
+        b.cmd("variable", "psi", "equal", '"c_vsolid / vol"')
         b.cmd("variable", "Z", "equal", '"c_zsum / atoms"')
         b.cmd("variable", "kin", "equal", "ke")
         every = self.monitor_every
@@ -331,9 +378,18 @@ class PackingSpec:
         ctrl = (f"x pressure {num(self.pressure)} {num(self.gain)} y pressure {num(self.pressure)} {num(self.gain)} "
                 f"z pressure {num(self.pressure)} {num(self.gain)} couple xyz normalize/pressure yes "
                 f"max/rate {num(self.rate_jam)} remap x")
-        b.needs("fix", "deform/pressure")
         b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
-        b.cmd("fix", "servo all deform/pressure 1", ctrl)
+        if self.pressure_control == "deform/pressure":
+            b.needs("fix", "deform/pressure")
+            b.cmd("fix", "servo all deform/pressure 1", ctrl)
+        else:
+            # fallback: Berendsen barostat with the Walton bulk modulus; its relaxation time 1/(K k/p) matches the gain above
+            # Berendsen: dV/V = (P - P_t) dt / (K Pdamp); deform/pressure: dV/V = 3 k (P - P_t)/P_t dt
+            tdamp = self.pressure / (3.0 * self.gain * self.walton["K"])
+            b.comment(f"fallback for engines without fix deform/pressure: press/berendsen, modulus = Walton K, Pdamp = {tdamp:.4g} s")
+            b.needs("fix", "press/berendsen")
+            b.cmd("fix", "servo all press/berendsen iso", num(self.pressure), num(self.pressure), num(tdamp),
+                  "modulus", num(self.walton["K"]), "dilate all")
         b.cmd("fix", "rest all halt", str(every), "v_near_rest > 0.5 error continue message yes")
         b.cmd("run", str(self.max_steps))
         b.cmd("print", '"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g)"', "append", b.output("result", "pack_result.txt"), "screen no")

@@ -66,11 +66,18 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
     }
 
 
-def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velocity: float = 1e-6, strain: float = 1e-5) -> dict:
-    """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``."""
+def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velocity: float = 1e-6, strain: float = 1e-5,
+                 aspect: tuple[float, float, float] | None = None) -> dict:
+    """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
+    ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT."""
     out = Path(out_dir)
     runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
-    base = PackingSpec(n=n)
+    from ..scenes.packing import available_pressure_control
+
+    kw = {"pressure_control": available_pressure_control()}
+    if aspect is not None:
+        kw["aspect"] = tuple(aspect)
+    base = PackingSpec(n=n, **kw)
     samples = []
     t0 = time.perf_counter()
     for seed in seeds:
@@ -83,15 +90,22 @@ def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velo
     total = time.perf_counter() - t0
     keys = METHODS + ("walton-rough", "walton-smooth")
     stats = {}
+    notes = []
     for k in keys:
         v = np.array([s["v_P"][k] for s in samples])
-        M = np.array([s["v_P"][k] ** 2 * s["rho_bulk"] for s in samples])
+        if np.any(~np.isfinite(v)):
+            notes.append(f"{k}: no value for {int(np.sum(~np.isfinite(v)))} of {len(v)} samples (see their wave.json notes)")
+            v = v[np.isfinite(v)]
+        if len(v) == 0:
+            stats[k] = {"v_P": float("nan"), "v_std": float("nan"), "M": float("nan"), "M_std": float("nan")}
+            continue
+        M = np.array([s["v_P"][k] ** 2 * s["rho_bulk"] for s in samples if np.isfinite(s["v_P"][k])])
         stats[k] = {"v_P": float(np.mean(v)), "v_std": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"),
                     "M": float(np.mean(M)), "M_std": float(np.std(M, ddof=1)) if len(M) > 1 else float("nan")}
     state = {k: (float(np.mean([s[k] for s in samples])), float(np.std([s[k] for s in samples], ddof=1)) if len(samples) > 1 else float("nan"))
              for k in ("volume_fraction", "pressure", "Z", "Z_mech", "rattler_fraction")}
     iso = [float(np.std([s["M11"], s["M22"], s["M33"]]) / np.mean([s["M11"], s["M22"], s["M33"]])) for s in samples]
-    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "state": state, "isotropy": iso,
+    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "state": state, "isotropy": iso, "notes": notes,
                "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "summary.md", _markdown(summary))
@@ -125,6 +139,8 @@ def _markdown(s: dict) -> str:
     for k, v in s["methods"].items():
         lines.append(f"| {k} | {v['v_P']:.4g} | {v['v_std']:.2g} | {v['M'] / 1e6:.4g} | {v['M_std'] / 1e6:.2g} | {thesis.get(k, '-')} |")
     lines += ["", f"Laboratory (thesis ch. 5.1): v_P = {s['lab_band'][0]:g}–{s['lab_band'][1]:g} m/s at 1.95–2.00 bar.", ""]
+    if s.get("notes"):
+        lines += ["**Warnings:** " + "; ".join(s["notes"]), ""]
     return "\n".join(lines)
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -151,7 +152,9 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
             f = low_k_speed(ridge, k_fit, order=1)
             speeds[f"fourier {name}"] = {"v_P": f.v, "spread": f.v_err, "n": f.n}
         except InputError as exc_:
-            speeds[f"fourier {name}"] = {"v_P": float("nan"), "spread": float("nan"), "n": 0, "note": str(exc_)}
+            note = f"fourier {name}: too few ridge points for a low-k fit ({exc_}); the sample is too short along z"
+            warnings.warn(note, stacklevel=2)
+            speeds[f"fourier {name}"] = {"v_P": float("nan"), "spread": float("nan"), "n": 0, "note": note}
     M = {k: rho * v["v_P"] ** 2 for k, v in speeds.items()}
     out = RandomWaveResult(speeds, M, rho, velocity, wall)
     atomic_write_json(out_dir / "wave.json", {**out.summary(), "walton": w, "steps": steps,
