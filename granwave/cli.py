@@ -122,6 +122,7 @@ def _parser() -> argparse.ArgumentParser:
     pw = sub.add_parser("wave", help="wave speed of a prepared packing: time of flight and space-time FFT (thesis ch. 5.5-5.6)")
     pw.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
     pw.add_argument("--velocity", type=float, default=1e-6, help="kick velocity of the source bin [m/s] (default 1e-6)")
+    pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="drive the bin with a Ricker wavelet of this centre frequency [Hz] instead of a kick")
     pw.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
     pw.add_argument("--runner", default="binary", help="binary (default), mpi or mpi-library (restart-reading decks need a fresh process)")
     pw.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
@@ -496,7 +497,7 @@ def cmd_wave(args: argparse.Namespace) -> int:
     from .studies.random_wave import wave_packing
 
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
-    result = wave_packing(args.pack_dir, out, args.velocity, make_runner(args.runner, args.ranks))
+    result = wave_packing(args.pack_dir, out, args.velocity, make_runner(args.runner, args.ranks), wavelet_frequency=args.wavelet)
     summary = {**result.summary(), "run_dir": str(out)}
     if args.json:
         print(json.dumps(summary, indent=2, default=_json_default))

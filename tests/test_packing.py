@@ -211,3 +211,35 @@ def test_packing_variants(tmp_path, kw):
 def test_uniform_needs_two_radii():
     with pytest.raises(InputError, match="r_min < r_max"):
         PackingSpec(distribution="uniform", radii=(0.5e-3, 0.4e-3))
+
+
+def test_random_wave_decks():
+    from granwave.scenes.random_wave import RandomWaveSpec
+
+    base = ("packing.restart", 1e-6, 0.016, 5e-4, 1000, 5, 4.6e-8, 8e-5, 4.1e10, 1.1e10, 0.3)
+    kick = RandomWaveSpec(*base).deck("excited").text
+    assert "velocity source set NULL NULL 1e-06 units box" in kick and "addforce" not in kick
+    ref = RandomWaveSpec(*base).deck("reference").text
+    assert "velocity source" not in ref and "write_dump all local forces.dump" in ref
+    for t in (kick, ref):
+        assert "pair_style gran/hertz/history 41000000000.0 11000000000.0 0.0 0.0 0.3 1" in t  # undamped
+        assert "velocity all set 0.0 0.0 0.0" in t and "fix damp" not in t
+    ricker = RandomWaveSpec(*base, wavelet_frequency=1e5, wavelet_amplitude=1e-6).deck("excited").text
+    assert "fix source_force source addforce 0.0 0.0 v_fz" in ricker and "velocity source" not in ricker
+    with pytest.raises(InputError, match="linear response"):
+        RandomWaveSpec("packing.restart", 1.0, *base[2:])
+    with pytest.raises(InputError, match="unknown run"):
+        RandomWaveSpec(*base).deck("both")
+
+
+def test_force_chain_receivers_and_per_height(tmp_path):
+    from granwave.studies.random_wave import _force_chain_mask, _per_height
+
+    p = tmp_path / "forces.dump"
+    p.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
+                 "ITEM: ENTRIES c_pairs[1] c_pairs[2] c_pforce\n1 2 1.0\n2 3 3.0\n3 4 0.5\n")
+    # per-particle means: 1: 1.0, 2: 2.0, 3: 1.75, 4: 0.5; their mean 1.3125 -> particles 2 and 3
+    assert list(_force_chain_mask(p, 5)) == [False, True, True, False, False]
+    d = np.linspace(1.0, 2.0, 50)
+    rows = _per_height(d, d / 500.0, 1.0, 2.0 + 1e-9, nbins=5)
+    assert sum(r["n"] for r in rows) == 50 and all(r["v_mean"] == pytest.approx(500.0) for r in rows)

@@ -37,7 +37,9 @@ class RandomWaveSpec:
     """``restart`` file name; ``velocity`` v0 [m/s] of the bin; ``bin_center``
     (from the box's lower z bound) and ``bin_half`` [m] along z; ``steps``, ``stride``; ``timestep`` [s];
     ``skin`` [m]; ``pair`` the gran/hertz/history settings (Kn, Kt, mu) with the
-    damping removed."""
+    damping removed; ``wavelet_frequency`` [Hz] switches the excitation from a
+    velocity kick to a Ricker wavelet force of peak ``wavelet_amplitude`` [N] per
+    bin particle, centred at t0 = 1.5/f: F(t) = A (1 − 2π²f²(t−t0)²) e^{−π²f²(t−t0)²}."""
 
     restart: str
     velocity: float
@@ -50,6 +52,8 @@ class RandomWaveSpec:
     kn: float
     kt: float
     friction: float
+    wavelet_frequency: float | None = None
+    wavelet_amplitude: float | None = None
 
     def __post_init__(self) -> None:
         filename(self.restart)
@@ -59,6 +63,9 @@ class RandomWaveSpec:
         _checks.positive_int("stride", self.stride)
         _checks.positive("timestep", self.timestep, "s")
         _checks.positive("skin", self.skin, "m")
+        if self.wavelet_frequency is not None:
+            _checks.positive("wavelet_frequency", self.wavelet_frequency, "Hz")
+            _checks.positive("wavelet_amplitude", self.wavelet_amplitude, "N")
         if self.velocity > 1e-3:
             raise InputError(f"velocity {self.velocity!r} m/s: the random-packing wave is a linear response, use <= 1e-3 m/s")
 
@@ -88,19 +95,33 @@ class RandomWaveSpec:
             b.comment("bin_center is measured from the box's lower z bound")
             b.cmd("region", "r_bin block INF INF INF INF", f"$(zlo+{num(lo)})", f"$(zlo+{num(hi)})", "units box")
             b.cmd("group", "source region r_bin")
-            b.cmd("velocity", "source set NULL NULL", num(self.velocity), "units box")
+            if self.wavelet_frequency is None:
+                b.cmd("velocity", "source set NULL NULL", num(self.velocity), "units box")
+            else:
+                f, A = self.wavelet_frequency, self.wavelet_amplitude
+                t0 = 1.5 / f
+                b.comment(f"Ricker wavelet, centre frequency {f!r} Hz, peak force {A!r} N per bin particle, centred at t0 = {t0!r} s")
+                b.cmd("variable", "arg", "equal", f'"(PI * {num(f)} * (time - {num(t0)}))^2"')
+                b.cmd("variable", "fz", "equal", f'"{num(A)} * (1.0 - 2.0 * v_arg) * exp(-v_arg)"')
+                b.cmd("fix", "source_force source addforce 0.0 0.0 v_fz")
         else:
             b.cmd("compute", "cn all contact/atom")
+            b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
+            b.cmd("compute", "pforce all pair/local force cutoff radius")
             b.cmd("run", "0 post no")
             b.cmd("write_dump", "all custom", b.output("initial", "initial.dump"), "id x y z radius c_cn",
                   "modify sort id format float %.16g")
+            b.comment("contact forces at t = 0, for force-chain receivers")
+            b.cmd("write_dump", "all local", b.output("forces", "forces.dump"), "c_pairs[1] c_pairs[2] c_pforce",
+                  "modify format float %.16g")
         b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), "id x y z vz")
         b.cmd("dump_modify", "d_run sort id format float %.16g")
         b.cmd("thermo_style", "custom step ke")
         b.cmd("thermo", str(max(1, self.steps // 10)))
         b.cmd("thermo_modify", "norm no flush yes lost error")
         b.cmd("run", str(self.steps))
-        b.needs("pair", "gran/hertz/history").needs("fix", "nve/sphere").needs("compute", "contact/atom")
+        b.needs("pair", "gran/hertz/history").needs("fix", "nve/sphere").needs("compute", "contact/atom").needs("compute", "pair/local")
         meta = {"scene": "random_wave", "run": run, "dt": self.timestep, "stride": self.stride, "velocity": self.velocity,
+                "wavelet_frequency": self.wavelet_frequency,
                 "bin_center": self.bin_center, "bin_half": self.bin_half, "steps": self.steps}
         return b.build(f"wave_{run}", self.steps, self.timestep, meta)
