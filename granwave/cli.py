@@ -137,6 +137,18 @@ def _parser() -> argparse.ArgumentParser:
     py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
     py.add_argument("--json", action="store_true", help="print the summary as JSON")
 
+    pn = sub.add_parser("run", help="run a TOML scene file (see `granwave examples`)")
+    pn.add_argument("scene_file", metavar="SCENE.toml")
+    pn.add_argument("--out", default=None, help="run directory (overrides [run] out)")
+    pn.add_argument("--json", action="store_true", help="print the result as JSON")
+
+    pq = sub.add_parser("deck", help="write the LAMMPS deck of a TOML scene file without running it")
+    pq.add_argument("scene_file", metavar="SCENE.toml")
+    pq.add_argument("-o", "--output", required=True, help="deck file to write")
+
+    pe = sub.add_parser("examples", help="list the built-in example scene files, or print one")
+    pe.add_argument("name", nargs="?", default=None, help="example name (e.g. lattice_wave)")
+
     pk = sub.add_parser("decks", help="regenerate the reference decks in lammps_inputs/ (or --check them)")
     pk.add_argument("--dir", default="lammps_inputs", help="deck directory (default lammps_inputs)")
     pk.add_argument("--check", action="store_true", help="only report stale decks; exit 1 if any")
@@ -525,6 +537,113 @@ def cmd_study(args: argparse.Namespace) -> int:
     return 0
 
 
+def _single_deck(sf):
+    if sf.scene not in ("lattice-wave", "lattice-hooke", "pack"):
+        raise InputError(f"scene {sf.scene!r} runs several decks or reads a packing; use `granwave run` instead")
+    default = {"lattice-wave": "lattice_wave", "lattice-hooke": "lattice_hooke", "pack": "pack"}[sf.scene]
+    return sf.objects["scene"].deck(sf.label or default)
+
+
+def cmd_deck(args: argparse.Namespace) -> int:
+    from ._atomic import atomic_write_text
+    from .scenefile import load_scene
+
+    deck = _single_deck(load_scene(args.scene_file))
+    atomic_write_text(args.output, deck.text)
+    print(f"deck written to {args.output} ({deck.steps} steps, dt = {deck.timestep:.6g} s)")
+    return 0
+
+
+def cmd_examples(args: argparse.Namespace) -> int:
+    from .scenefile import EXAMPLES_DIR
+
+    files = sorted(EXAMPLES_DIR.glob("*.toml"))
+    if args.name is None:
+        for f in files:
+            print(f"{f.stem:20s} {f}")
+        return 0
+    from ._checks import choice
+
+    name = choice("example", args.name, [f.stem for f in files])
+    print((EXAMPLES_DIR / f"{name}.toml").read_text(), end="")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    import time as _time
+    from pathlib import Path
+
+    from .lammps.runners import make_runner
+    from .scenefile import load_scene
+
+    sf = load_scene(args.scene_file)
+    run = sf.run
+    out = Path(args.out or run.get("out") or Path("runs") / f"{sf.label or sf.scene}_{_time.strftime('%Y%m%d-%H%M%S')}")
+    ranks = run.get("ranks", 2)
+    kind = run.get("runner", "binary" if sf.scene in ("probe", "wave") else "library")
+    result: dict
+    if sf.scene in ("lattice-wave", "lattice-hooke"):
+        scene = sf.objects["scene"]
+        deck = _single_deck(sf)
+        record = make_runner(kind, ranks).run(deck, out)
+        th = scene.system.theory
+        result = {"run_dir": str(out), "steps": record.steps, "wall_s": record.wall_s, "v_P_theory": th.v_P, "M_theory": th.M}
+        if sf.scene == "lattice-hooke":
+            from .signal.hooke import hooke_modulus
+
+            h = hooke_modulus(record.outputs["result"], deck.meta)
+            result.update({"M": h.M, "v_P": h.v_P(th.rho_bulk), "rel_error": h.v_P(th.rho_bulk) / th.v_P - 1, "relaxed": h.relaxed})
+        else:
+            from .studies.lattice_validation import analyse_wave
+
+            wa, _ = analyse_wave(scene.system, record.outputs["layers"], deck.timestep)
+            result["v_P"] = {k: v[0] for k, v in wa.speeds.items()}
+            result["rel_error"] = {k: v[0] / th.v_P - 1 for k, v in wa.speeds.items()}
+    elif sf.scene == "pack":
+        from .studies.packing import prepare_packing
+
+        result = {**prepare_packing(sf.objects["scene"], out, make_runner(kind, ranks)).summary(), "run_dir": str(out)}
+    elif sf.scene == "probe":
+        from .studies.probe import probe_packing
+
+        st = sf.objects["settings"]
+        result = {**probe_packing(st["pack_dir"], out, st.get("strain", 1e-5), make_runner(kind, ranks)).summary(), "run_dir": str(out)}
+    elif sf.scene == "wave":
+        from .studies.random_wave import wave_packing
+
+        st = sf.objects["settings"]
+        r = wave_packing(st["pack_dir"], out, st.get("velocity", 1e-6), make_runner(kind, ranks),
+                         wavelet_frequency=st.get("wavelet_frequency"))
+        result = {**r.summary(), "run_dir": str(out)}
+    elif sf.scene == "validate-lattices":
+        from .studies.lattice_validation import SIZES, format_table, validate_lattices
+        from ._checks import choice
+
+        st = sf.objects["settings"]
+        size = choice("size", st.get("size", "small"), SIZES)
+        names = tuple(choice("lattice", n, LATTICES) for n in st.get("lattices", list(LATTICES)))
+        rows = validate_lattices(size, out, make_runner(kind, ranks), None, names)
+        if not args.json:
+            print(format_table(rows))
+            return 0
+        result = {"rows": [r.to_dict() for r in rows]}
+    else:  # study-random
+        from .studies.random_study import random_study
+
+        st = sf.objects["settings"]
+        seeds = st.get("seeds", [1, 2, 3, 4, 5])
+        if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
+            raise InputError(f"[study]: seeds must be distinct integers, got {seeds!r}")
+        s = random_study(seeds, out, n=st.get("n", 2000), ranks=ranks, aspect=st.get("aspect"))
+        result = {k: v for k, v in s.items() if k != "samples"}
+    if args.json:
+        print(json.dumps(result, indent=2, default=_json_default))
+    else:
+        for k, v in result.items():
+            print(f"{k:14s} {v}")
+    return 0
+
+
 def cmd_decks(args: argparse.Namespace) -> int:
     from .studies.reference_decks import stale_reference_decks, write_reference_decks
 
@@ -550,6 +669,9 @@ COMMANDS = {
     "probe": cmd_probe,
     "wave": cmd_wave,
     "study": cmd_study,
+    "run": cmd_run,
+    "deck": cmd_deck,
+    "examples": cmd_examples,
     "decks": cmd_decks,
 }
 
