@@ -678,8 +678,24 @@ COMMANDS = {
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``granwave`` command; returns the exit status."""
+    import warnings
+
     ap = _parser()
     args = ap.parse_args(argv)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            return _dispatch(args)
+        finally:
+            seen = set()
+            for w in caught:
+                msg = str(w.message)
+                if msg not in seen and issubclass(w.category, UserWarning):
+                    seen.add(msg)
+                    print(f"granwave: warning: {msg}", file=sys.stderr)
+
+
+def _dispatch(args: argparse.Namespace) -> int:
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:
@@ -698,6 +714,17 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`
         sys.stderr.close()
         return 0
+    except OSError as exc:  # a file that cannot be written or read
+        if args.debug:
+            traceback.print_exc()
+        print(f"granwave: error: {exc.strerror or exc}{f': {exc.filename}' if exc.filename else ''}", file=sys.stderr)
+        return 1
+    except Exception as exc:  # a bug: say so, without a traceback unless asked
+        if args.debug:
+            traceback.print_exc()
+        print(f"granwave: internal error: {type(exc).__name__}: {exc} (run with --debug for the traceback, and please "
+              "report it)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

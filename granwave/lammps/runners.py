@@ -136,10 +136,9 @@ def _lammps_error(log: str) -> str | None:
 
 def _explain_halt(fix_id: str, step: str, deck: Deck) -> str:
     if fix_id == "unstable":
-        return (
-            f"the run went unstable at step {step}: the energy exceeded {deck.meta.get('energy_limit', 'its limit')} J "
-            f"(or became NaN); reduce the time step (now {deck.timestep:.4g} s) or the excitation"
-        )
+        why = deck.meta.get("unstable_criterion", "its stability guard tripped")
+        advice = deck.meta.get("unstable_advice", f"reduce the time step (now {deck.timestep:.4g} s)")
+        return f"the run went unstable at step {step}: {why}; {advice}"
     return f"fix halt {fix_id} stopped the run at step {step}"
 
 

@@ -204,5 +204,7 @@ class LatticeHooke:
             "check_every": n,
             "steps_limit": self.steps_limit,
             "M_theory": s.theory.M,
+            "unstable_criterion": f"the kinetic energy exceeded {10 * self.expected_work:.4g} J (10 x the expected work) or became NaN",
+            "unstable_advice": f"reduce the time step (now {s.time_step.dt:.4g} s) or the load",
         }
         return b.build(name, self.steps_limit, s.time_step.dt, meta)

@@ -210,5 +210,7 @@ class LatticeWave:
             "v_P_theory": s.theory.v_P,
             "injected_energy": self.injected_energy,
             "energy_limit": e_lim,
+            "unstable_criterion": f"the {'total' if isinstance(s.contact, LinearSpring) else 'kinetic'} energy exceeded {e_lim:.4g} J ({self.energy_limit:g} x the injected energy) or became NaN",
+            "unstable_advice": f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation",
         }
         return b.build(name, self.steps, s.time_step.dt, meta)

@@ -249,6 +249,14 @@ class PackingSpec:
         return self.damping_ratio * 2.0 * math.sqrt(kn * m_eff) / (math.sqrt(d * reff) * m_eff)
 
     @property
+    def pressure_limit(self) -> float:
+        """Pressure [Pa] at which the typical contact would overlap 10 % of the smallest radius:
+        beyond it the run is declared unstable (a physical bound, independent of the target)."""
+        r = self.r_min
+        f_max = self.material.force(0.1 * r, r)
+        return self.pressure * f_max / self.contact_force()
+
+    @property
     def viscous_gamma(self) -> float:
         """fix viscous coefficient during preparation, kg/s: m̄ / (2 t_c) at the target contact force."""
         r = self.mean_radius
@@ -354,7 +362,9 @@ class PackingSpec:
         b.cmd("thermo_style", "custom step time v_psi c_pv ke v_Z")
         b.cmd("thermo", str(every))
         b.cmd("thermo_modify", "lost error norm no flush yes")
-        b.cmd("variable", "unstable", "equal", f'"(ke != ke) || (c_pv > {num(100.0 * self.pressure)})"')
+        p_max = self.pressure_limit
+        b.comment(f"unstable: NaN, or a pressure of {p_max:.4g} Pa, where contacts would overlap 10 % of the smallest radius")
+        b.cmd("variable", "unstable", "equal", f'"(ke != ke) || (c_pv > {num(p_max)})"')
         b.cmd("fix", "unstable all halt", str(every), "v_unstable > 0.5 error soft message yes")
         Lg = self.box_at(self.psi_gas)
         b.section("2. gas compression")
@@ -414,5 +424,7 @@ class PackingSpec:
             "solid_volume": self.solid_volume,
             "monitor_every": every,
             "seed": self.seed,
+            "unstable_criterion": f"the pressure exceeded {p_max:.4g} Pa, where contacts overlap 10 % of the smallest radius, or became NaN",
+            "unstable_advice": "lower the compression rates (rate_gas, rate_jam) or the time step",
         }
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import re
 import time
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -25,6 +26,9 @@ from ..scenes.packing import PackingSpec
 from ..signal.network import network_stats
 
 __all__ = ["PackingResult", "prepare_packing", "read_packing", "read_contact_frames", "THESIS_TABLE_5_5"]
+
+RATTLER_WARNING = 0.2
+"""Rattler fraction above which a packing is reported as rattler-dominated."""
 
 THESIS_TABLE_5_5 = {"volume_fraction": (0.622, 0.624), "Z": (5.26, 5.38), "rattler_fraction": (0.05, 0.06)}
 """Thesis Table 5.5 ranges over its three samples (TRUBAL; ψ, Z, rattler fraction)."""
@@ -123,6 +127,12 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
     hist["Z_mech"] = np.array(zm)
     hist["rattler_fraction"] = np.array(rf)
     final = network_stats(spec.n, frames[-1][1])
+    if final.rattler_fraction > RATTLER_WARNING:
+        warnings.warn(
+            f"{final.rattler_fraction:.0%} of the particles are rattlers (fewer than 4 contacts): the sample is "
+            "rattler-dominated and its moduli rest on a thin load-bearing network",
+            stacklevel=2,
+        )
     relaxed = abs(p - spec.pressure) <= spec.pressure_tol * spec.pressure and ke <= spec.ke_threshold
     return PackingResult(spec.n, p, psi, final.Z, final.Z_mech, final.rattler_fraction, ke, box, step, relaxed, wall_s,
                          spec.seed, hist)
