@@ -253,6 +253,16 @@ def _finite_or_none(x):
     return x
 
 
+def _emit(summary: dict, as_json: bool) -> None:
+    """Print a result: JSON, or one ``key value`` line per entry."""
+    if as_json:
+        print(json.dumps(summary, indent=2, default=_json_default))
+        return
+    width = max((len(k) for k in summary), default=0) + 2
+    for k, v in summary.items():
+        print(f"{k:{width}s}{v}")
+
+
 def cmd_theory(args: argparse.Namespace) -> int:
     reports = [_report(args, n)[0] for n in _lattice_names(args.lattice, allow_all=True)]
     if args.json:
@@ -423,11 +433,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         h = hooke_modulus(record.outputs["result"], deck.meta)
         summary.update({"M": h.M, "v_P": h.v_P(scene.system.theory.rho_bulk), "rel_error": h.M / scene.system.theory.M - 1.0,
                         "relaxed": h.relaxed})
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
-        for k, v in summary.items():
-            print(f"{k:12s} {v}")
+    _emit(summary, args.json)
     return 0
 
 
@@ -477,11 +483,7 @@ def cmd_pack(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"pack_{args.seed}_{_time.strftime('%Y%m%d-%H%M%S')}"
     result = prepare_packing(spec, out, runner)
     summary = {**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
-        for k, v in summary.items():
-            print(f"{k:18s} {v}")
+    _emit(summary, args.json)
     return 0
 
 
@@ -494,11 +496,7 @@ def cmd_probe(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
     result = probe_packing(args.pack_dir, out, args.strain, make_runner(args.runner, args.ranks))
     summary = {**result.summary(), "run_dir": str(out)}
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
-        for k, v in summary.items():
-            print(f"{k:10s} {v}")
+    _emit(summary, args.json)
     return 0
 
 
@@ -636,11 +634,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise InputError(f"[study]: seeds must be distinct integers, got {seeds!r}")
         s = random_study(seeds, out, n=st.get("n", 2000), ranks=ranks, aspect=st.get("aspect"))
         result = {k: v for k, v in s.items() if k != "samples"}
-    if args.json:
-        print(json.dumps(result, indent=2, default=_json_default))
-    else:
-        for k, v in result.items():
-            print(f"{k:14s} {v}")
+    _emit(result, args.json)
     return 0
 
 
