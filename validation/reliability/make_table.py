@@ -103,7 +103,7 @@ def main() -> None:
                 L = read_ave_chunk(rec.outputs["layers"], sc.system.time_step.dt)
                 ok = bool(np.all(np.isfinite(L["vz"])))
                 md.append(f"| {kn:g} | {r:g} | {v0:g} | ran {rec.steps} steps, finite: {ok}, max |v|/v0 = {np.abs(L['vz']).max() / v0:.6f} |")
-    md += ["", "## Extreme random packings (small samples)", "", "| case | outcome | wall [s] |", "|---|---|---|"]
+    md += ["", "## Extreme random packings (small samples)", "", "", ""]
     cases = [
         ("radius ratio 10 (0.05–0.5 mm)", dict(n=200, radii=(0.05e-3, 0.5e-3))),
         ("radius ratio 10, insertion at ψ = 0.05", dict(n=200, radii=(0.05e-3, 0.5e-3), psi_insert=0.05, psi_gas=0.3, aspect=(1, 1, 1))),
@@ -115,16 +115,23 @@ def main() -> None:
         ("a handful of particles (n = 12)", dict(n=12)),
         ("very rough preparation (prep_friction = 10)", dict(n=200, prep_friction=10.0, aspect=(1, 1, 2))),
     ]
+    import warnings
+
+    md[-2] = "| case | outcome | warnings shown | wall [s] |"
+    md[-1] = "|---|---|---|---|"
     for name, kw in cases:
         t0 = time.perf_counter()
-        try:
-            spec = PackingSpec(monitor_every=500, **kw)
-            r = prepare_packing(spec, tmp / f"p_{len(md)}", plot=False)
-            out = (f"completed: p = {r.pressure:.6g} Pa (target {spec.pressure:g}), ψ = {r.volume_fraction:.4f}, "
-                   f"Z_mech = {r.Z_mech:.3f}, rattlers {r.rattler_fraction:.1%}, at rest: {r.relaxed}, {r.steps} steps")
-        except GranwaveError as exc:
-            out = f"stopped: {esc(str(exc).splitlines()[0])}"
-        md.append(f"| {name} | {out} | {time.perf_counter() - t0:.1f} |")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                spec = PackingSpec(monitor_every=500, **kw)
+                r = prepare_packing(spec, tmp / f"p_{len(md)}", plot=False)
+                out = (f"completed: p = {r.pressure:.6g} Pa (target {spec.pressure:g}), ψ = {r.volume_fraction:.4f}, "
+                       f"Z_mech = {r.Z_mech:.3f}, rattlers {r.rattler_fraction:.1%}, at rest: {r.relaxed}, {r.steps} steps")
+            except GranwaveError as exc:
+                out = f"stopped: {esc(str(exc).splitlines()[0])}"
+        shown = "; ".join(sorted({esc(str(w.message)) for w in caught if issubclass(w.category, UserWarning)})) or "-"
+        md.append(f"| {name} | {out} | {shown} | {time.perf_counter() - t0:.1f} |")
     md += ["", "An impossible target volume fraction cannot be asked for: ψ is not an input (it follows from the protocol "
            "and `prep_friction`), so that case does not arise.", ""]
     atomic_write_text(HERE / "table.md", "\n".join(md))
