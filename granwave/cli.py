@@ -18,13 +18,11 @@ from importlib import metadata
 import numpy as np
 
 from . import __version__
-from .contact import CONTACT_LAWS, HertzMindlin, Hooke, LinearSpring
+from .contact import CONTACT_LAWS, DEFAULT_HERTZ_PRESSURE, HertzMindlin, Hooke, LinearSpring
 from .errors import EngineError, GranwaveError, InputError
 from .lattice import LATTICES, Lattice
 from .theory.report import THESIS_PARAMETERS, TheoryReport, lattice_report
 
-DEFAULT_HERTZ_PRESSURE = 2e5
-"""Confining pressure [Pa] of Hertz–Mindlin lattices when no load is given (the thesis' 2 bar)."""
 
 
 # --------------------------------------------------------------------------- parsing

@@ -172,16 +172,17 @@ class HertzMindlin:
 
 ContactLaw = LinearSpring | Hooke | HertzMindlin
 
+DEFAULT_HERTZ_PRESSURE = 2e5
+"""Confining pressure [Pa] of a Hertz–Mindlin lattice when none is given (the thesis' 2 bar)."""
+
 CONTACT_LAWS = {"spring": LinearSpring, "hooke": Hooke, "hertz": HertzMindlin}
 
 
-def _preloaded(law: ContactLaw, what: str) -> Hooke | HertzMindlin:
-    if isinstance(law, LinearSpring):
-        raise InputError(
-            f"{what}: the linear spring contact (tension-capable mass-spring lattice) takes no "
-            "confining load; choose the 'hooke' or 'hertz' contact to confine the lattice"
-        )
-    return law
+def _refuse_load(what: str) -> None:
+    raise InputError(
+        f"{what}: the linear spring contact (tension-capable mass-spring lattice) takes no "
+        "confining load; choose the 'hooke' or 'hertz' contact to confine the lattice"
+    )
 
 
 def confine(
@@ -205,7 +206,7 @@ def confine(
     given = {k: v for k, v in (("pressure", pressure), ("force", force), ("overlap", overlap)) if v is not None}
     if isinstance(law, LinearSpring):
         if given:
-            _preloaded(law, next(iter(given)))
+            _refuse_load(next(iter(given)))
         return lattice.with_spacing(2.0 * lattice.radius), law.state()
     if len(given) != 1:
         raise InputError(

@@ -28,7 +28,7 @@ from functools import cached_property
 import numpy as np
 
 from .. import _checks
-from ..contact import CONTACT_LAWS, ContactLaw, ContactState, HertzMindlin, Hooke, LinearSpring, confine
+from ..contact import CONTACT_LAWS, DEFAULT_HERTZ_PRESSURE, ContactLaw, ContactState, HertzMindlin, Hooke, LinearSpring, confine
 from ..errors import InputError
 from ..lattice import LATTICES, Lattice
 from ..lammps.deck import DeckBuilder, num
@@ -41,8 +41,6 @@ __all__ = ["LatticeSystem", "write_lattice", "THESIS_SHAPE", "DEFAULT_HERTZ_PRES
 THESIS_SHAPE = {2: (3, 200), 3: (4, 4, 200)}
 """Thesis sample sizes: 2D 3 × 200, 3D 4 × 4 × 200 (200 layers along the last axis)."""
 
-DEFAULT_HERTZ_PRESSURE = 2e5
-"""Confining pressure [Pa] of a Hertz–Mindlin lattice when none is given (2 bar)."""
 
 # orthogonal repeat cell of each lattice in units of l, and its basis (fractional)
 _CELL = {
@@ -250,7 +248,7 @@ def _region_along(axis_index: int, dim: int, lo: float, hi: float) -> str:
 
 def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
     """Write units, box, atoms, contacts and the groups bottom, source, top, probe."""
-    lat, st = system.geometry, system.state
+    lat = system.geometry
     lay = system.layout
     d = system.dim
     ax = d - 1

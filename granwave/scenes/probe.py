@@ -14,7 +14,6 @@ LAMMPS reports pressure, in Pa.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from .. import _checks

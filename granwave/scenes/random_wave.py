@@ -20,7 +20,6 @@ contact counts (``initial.dump``) for receiver selection.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from .. import _checks

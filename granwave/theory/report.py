@@ -14,12 +14,13 @@ import numpy as np
 
 from ..contact import ContactLaw, ContactState, confine
 from ..lattice import Lattice
+from ..thesis import THESIS_LATTICE_PARAMETERS
 from .dispersion import Dispersion, dispersion
 from .stiffness import modulus_along, stiffness_tensor, voigt, wave_speeds
 
 __all__ = ["TheoryReport", "lattice_report", "state_report", "THESIS_PARAMETERS"]
 
-THESIS_PARAMETERS = {"radius": 1e-3, "density": 2000.0, "k_n": 1e5}
+THESIS_PARAMETERS = {k: THESIS_LATTICE_PARAMETERS[k] for k in ("radius", "density", "k_n")}
 """Thesis Table 4.3: r = 1 mm, ρ = 2000 kg/m³, k = 1e5 N/m, frictionless."""
 
 

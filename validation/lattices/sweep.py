@@ -115,7 +115,6 @@ def main() -> None:
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=6, ncol=2)
     ax = axes[2]
-    ref = {m: {} for m in METHODS}
     for m in METHODS:
         for lat in ("hexagonal", "bcc", "sc"):
             rr = [r for r in rows["amplitude"] if r["lattice"] == lat and "refused" not in r]
