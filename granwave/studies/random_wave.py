@@ -122,7 +122,7 @@ def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int 
 
 def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
                  duration_factor: float = 1.3, wavelet_frequency: float | None = None,
-                 check_resolution: bool = True) -> RandomWaveResult:
+                 check_resolution: bool = True, plot: bool = True) -> RandomWaveResult:
     """Run and analyse the linear-response wave of the packing in ``pack_dir``; with
     ``wavelet_frequency`` [Hz] the bin is driven by a Ricker wavelet whose peak force gives
     the bin particles a velocity of the order of ``velocity``. A kick too small for the
@@ -186,6 +186,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     t_start = (1.5 - 1.0 / (math.sqrt(2.0) * math.pi)) / wavelet_frequency if wavelet_frequency else 0.0
     speeds: dict[str, dict] = {}
     per_height: dict[str, list] = {}
+    picks: dict[str, tuple] = {}
     for set_name, receivers in sets.items():
         for name, dist in (("+e3", up), ("-e3", down)):
             sel = receivers & (dist >= lo_d) & (dist <= hi_d)
@@ -203,6 +204,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
             speeds[f"{set_name}fit {name}"] = {"v_P": float(fit.v), "spread": float(fit.v_err), "n": int(fit.n)}
             if not set_name:
                 per_height[name] = _per_height(d, ta, lo_d, hi_d)
+                picks[name] = (d, ta, fit)
     # space-time FFT of the slab-averaged velocity difference
     nb = max(16, int(round(lz / (0.5 * d_mean))))
     slab = np.minimum((np.mod(z0 - box_lo, lz) / lz * nb).astype(int), nb - 1)
@@ -223,9 +225,34 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
             speeds[f"fourier {name}"] = {"v_P": float("nan"), "spread": float("nan"), "n": 0, "note": note}
     M = {k: rho * v["v_P"] ** 2 for k, v in speeds.items()}
     out = RandomWaveResult(speeds, M, rho, velocity, wall, per_height)
+    if plot:
+        _plot_arrivals(picks, per_height, out_dir / "arrivals.png", wavelet_frequency)
     atomic_write_json(out_dir / "wave.json", {**out.summary(), "per_height": per_height, "walton": w, "steps": steps,
                                               "runs": {k: r.to_dict() for k, r in recs.items()}})
     return out
+
+
+def _plot_arrivals(picks: dict, per_height: dict, path: Path, wavelet_frequency) -> None:
+    """Arrival time against travel distance for both directions, with per-height mean ± std and
+    the linear fit (the thesis' Figs. 5.7 and 5.9)."""
+    from ..plotting import plt, save_figure
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, (name, (d, ta, fit)) in zip(axes, picks.items()):
+        ax.plot(d * 1e3, ta * 1e6, ".", ms=2, color="grey", alpha=0.6, label="receivers (> 5 contacts, no rattlers)")
+        rows = [r for r in per_height[name] if r["n"]]
+        mid = np.array([0.5 * (r["d_lo"] + r["d_hi"]) for r in rows])
+        ax.errorbar(mid * 1e3, [r["t_mean"] * 1e6 for r in rows], yerr=[r["t_std"] * 1e6 for r in rows], fmt="s",
+                    color="tab:blue", capsize=3, label="per-height mean ± std")
+        xx = np.linspace(d.min(), d.max(), 2)
+        c = np.mean(ta - d / fit.v)
+        ax.plot(xx * 1e3, (xx / fit.v + c) * 1e6, "r-", lw=1, label=f"fit: v = {fit.v:.4g} ± {fit.v_err:.2g} m/s")
+        ax.set_xlabel("distance from the bin centre [mm]")
+        ax.set_title(f"{name} ({'Ricker %.3g kHz' % (wavelet_frequency / 1e3) if wavelet_frequency else 'velocity kick'})")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("first kinetic-energy peak [µs]")
+    save_figure(fig, path)
 
 
 def _box_lo(initial_dump: Path) -> float:

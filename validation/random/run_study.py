@@ -1,4 +1,4 @@
-"""Regenerate validation/random/summary.{md,json,png} and preparation_seed1.png:
+"""Regenerate validation/random/summary.{md,json,png}, preparation_seed1.png and arrivals_seed1.png:
 the ensemble study of five 2000-particle packings (about 6 minutes on 2 cores).
 
     python validation/random/run_study.py
@@ -24,6 +24,7 @@ def main() -> None:
     for name in ("summary.md", "summary.json", "summary.png"):
         shutil.copyfile(tmp / name, HERE / name)
     shutil.copyfile(tmp / "seed_1" / "pack" / "preparation.png", HERE / "preparation_seed1.png")
+    shutil.copyfile(tmp / "seed_1" / "wave" / "arrivals.png", HERE / "arrivals_seed1.png")
     shutil.rmtree(tmp, ignore_errors=True)
     print((HERE / "summary.md").read_text())
 
