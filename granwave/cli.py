@@ -55,6 +55,13 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool 
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
 
 
+def _add_runner_options(p: argparse.ArgumentParser, default: str = "library") -> None:
+    restart = " (restart-reading decks need a fresh process)" if default == "binary" else ""
+    choices = "library, binary, mpi or mpi-library" if default == "library" else "binary, mpi or mpi-library"
+    p.add_argument("--runner", default=default, help=f"{choices} (default {default}){restart}")
+    p.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners (default 2)")
+
+
 def _parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(
         prog="granwave",
@@ -79,8 +86,7 @@ def _parser() -> argparse.ArgumentParser:
     ps.add_argument("scene", metavar="SCENE", help="wave or hooke")
     _add_lattice_options(ps, allow_all=False, dem=True)
     ps.add_argument("--out", default=None, help="run directory (default runs/<scene>_<lattice>_<time>)")
-    ps.add_argument("--runner", default="library", help="library (in-process, default), binary (lmp), mpi (mpirun lmp) or mpi-library")
-    ps.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners (default 2)")
+    _add_runner_options(ps)
 
     pv = sub.add_parser("validate", help="validate all five methods on the lattices against the theory")
     pv.add_argument("study", metavar="STUDY", help="lattices")
@@ -89,8 +95,7 @@ def _parser() -> argparse.ArgumentParser:
     pv.add_argument("--json", metavar="FILE", default=None, help="write the rows as a JSON list")
     pv.add_argument("--plots", metavar="DIR", default=None, help="write k-omega, kinetic-energy and arrival plots")
     pv.add_argument("--workdir", default="runs/validate", help="where the runs go (default runs/validate)")
-    pv.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
-    pv.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    _add_runner_options(pv)
 
     pp = sub.add_parser("pack", help="prepare a random glass-bead packing under isotropic pressure (thesis ch. 5.3)")
     pp.add_argument("--n", type=int, default=2000, help="number of particles (default 2000)")
@@ -105,16 +110,14 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default 1 1 5.2, the thesis box)")
     pp.add_argument("--seed", type=int, default=12345, help="random seed (default 12345)")
     pp.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
-    pp.add_argument("--runner", default="library", help="library (default), binary, mpi or mpi-library")
-    pp.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    _add_runner_options(pp)
     pp.add_argument("--json", action="store_true", help="print JSON")
 
     pr = sub.add_parser("probe", help="strain probe of a prepared packing: M11, M22, M33, G, v_P (thesis ch. 5.4)")
     pr.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
     pr.add_argument("--strain", type=float, default=1e-5, help="strain magnitude (default 1e-5)")
     pr.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
-    pr.add_argument("--runner", default="binary", help="binary (default), mpi or mpi-library (restart-reading decks need a fresh process)")
-    pr.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    _add_runner_options(pr, "binary")
     pr.add_argument("--json", action="store_true", help="print JSON")
 
     pw = sub.add_parser("wave", help="wave speed of a prepared packing: time of flight and space-time FFT (thesis ch. 5.5-5.6)")
@@ -122,8 +125,7 @@ def _parser() -> argparse.ArgumentParser:
     pw.add_argument("--velocity", type=float, default=1e-6, help="kick velocity of the source bin [m/s] (default 1e-6)")
     pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="drive the bin with a Ricker wavelet of this centre frequency [Hz] instead of a kick")
     pw.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
-    pw.add_argument("--runner", default="binary", help="binary (default), mpi or mpi-library (restart-reading decks need a fresh process)")
-    pw.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners")
+    _add_runner_options(pw, "binary")
     pw.add_argument("--json", action="store_true", help="print JSON")
 
     py = sub.add_parser("study", help="the random-packing ensemble study: pack, probe and wave per seed, one summary")
