@@ -112,6 +112,7 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
     _add_runner_options(pp)
     pp.add_argument("--json", action="store_true", help="print JSON")
+    pp.add_argument("--resume", metavar="DIR", default=None, help="continue the interrupted preparation in DIR from its latest checkpoint")
 
     pr = sub.add_parser("probe", help="strain probe of a prepared packing: M11, M22, M33, G, v_P (thesis ch. 5.4)")
     pr.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
@@ -465,6 +466,16 @@ def cmd_pack(args: argparse.Namespace) -> int:
     from .scenes.packing import PackingSpec
     from .studies.packing import THESIS_TABLE_5_5, prepare_packing
 
+    if args.resume:
+        from .studies.packing import load_spec_file
+
+        out = Path(args.resume)
+        spec = load_spec_file(out / "spec.json")
+        kind = "binary" if args.runner == "library" else args.runner  # a restart needs a fresh process
+        result = prepare_packing(spec, out, make_runner(kind, args.ranks), resume=True)
+        _emit({**result.summary(), "run_dir": str(out), "resumed": True}, args.json)
+        return 0
+
     kw = {}
     if args.radii is not None:
         kw["radii"] = tuple(args.radii)
@@ -481,7 +492,11 @@ def cmd_pack(args: argparse.Namespace) -> int:
                        pressure_control=available_pressure_control(), **kw)
     runner = make_runner(args.runner, args.ranks)
     out = Path(args.out) if args.out else Path("runs") / f"pack_{args.seed}_{_time.strftime('%Y%m%d-%H%M%S')}"
-    result = prepare_packing(spec, out, runner)
+    try:
+        result = prepare_packing(spec, out, runner)
+    except KeyboardInterrupt:
+        print(f"granwave: interrupted; what ran is kept in {out}; continue with: granwave pack --resume {out}", file=sys.stderr)
+        return 130
     summary = {**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}
     _emit(summary, args.json)
     return 0

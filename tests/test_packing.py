@@ -243,3 +243,57 @@ def test_force_chain_receivers_and_per_height(tmp_path):
     d = np.linspace(1.0, 2.0, 50)
     rows = _per_height(d, d / 500.0, 1.0, 2.0 + 1e-9, nbins=5)
     assert sum(r["n"] for r in rows) == 50 and all(r["v_mean"] == pytest.approx(500.0) for r in rows)
+
+
+@pytest.mark.lammps
+def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys):
+    """Kill a preparation (SIGKILL to its process group) after its first stage-4 checkpoint;
+    `granwave pack --resume` continues from that checkpoint and ends where an uninterrupted
+    run ends: the same step count, pressure, ψ and Z, the box to 1e-9 (a restart is exact in
+    positions; the neighbour lists it rebuilds sum forces in another order)."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from granwave.lammps.runners import BinaryRunner
+
+    spec = PackingSpec(n=300, aspect=(1.0, 1.0, 2.0), monitor_every=500)
+    a = prepare_packing(spec, tmp_path / "a", BinaryRunner(progress=False), plot=False)
+    b_dir = tmp_path / "b"
+    code = ("from granwave.scenes.packing import PackingSpec; from granwave.studies.packing import prepare_packing; "
+            "from granwave.lammps.runners import BinaryRunner; "
+            f"prepare_packing(PackingSpec(n=300, aspect=(1.0, 1.0, 2.0), monitor_every=500), {str(b_dir)!r}, "
+            "BinaryRunner(progress=False), plot=False)")
+    p = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    run = Path(b_dir) / ".running"
+    t0 = time.time()
+    killed = False
+    while time.time() - t0 < 120 and p.poll() is None:
+        st = run / "stages.txt"
+        if st.exists() and "stage 4" in st.read_text():
+            s4 = int(next(ln for ln in st.read_text().splitlines() if ln.startswith("stage 4")).split()[2])
+            if any(int(q.name.split(".")[1]) > s4 for q in run.glob("ckpt.*")):
+                os.killpg(p.pid, signal.SIGKILL)
+                killed = True
+                break
+        time.sleep(0.02)
+    p.wait()
+    assert killed, "the preparation finished before it could be interrupted"
+    assert not (b_dir / "record.json").exists()
+    assert main(["pack", "--resume", str(b_dir), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["resumed"] is True and out["steps"] == a.steps and out["relaxed"] is True
+    assert out["pressure"] == pytest.approx(a.pressure, rel=1e-9)
+    assert out["volume_fraction"] == pytest.approx(a.volume_fraction, rel=1e-9)
+    assert out["Z"] == a.Z and out["Z_mech"] == a.Z_mech
+    np.testing.assert_allclose(out["box"], a.box, rtol=1e-9)
+    assert (b_dir / "record.json").exists() and not (b_dir / "failed").exists()
+
+
+def test_resume_needs_an_interrupted_run(tmp_path, capsys):
+    (tmp_path / "spec.json").write_text(json.dumps(__import__("granwave.studies.packing", fromlist=["_spec_dict"])._spec_dict(PackingSpec(**SMALL))))
+    assert main(["pack", "--resume", str(tmp_path)]) == 2
+    assert "no interrupted preparation" in capsys.readouterr().err

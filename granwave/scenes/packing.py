@@ -40,7 +40,7 @@ import numpy as np
 from .. import _checks
 from ..contact import HertzMindlin
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, num
+from ..lammps.deck import Deck, DeckBuilder, filename, num
 
 __all__ = ["PackingSpec", "walton_moduli", "available_pressure_control"]
 
@@ -294,7 +294,12 @@ class PackingSpec:
             )
 
     # ------------------------------------------------------------------ deck
-    def deck(self, name: str = "pack") -> Deck:
+    def deck(self, name: str = "pack", resume: tuple[str, int] | None = None) -> Deck:
+        """The preparation deck; ``resume = (restart_file, stage)`` continues an interrupted
+        preparation from a checkpoint taken in stage 4 or 5 (those stages are memoryless:
+        a servo, damping, and criteria), appending to the interrupted run's outputs."""
+        if resume is not None and (not isinstance(resume, tuple) or len(resume) != 2 or resume[1] not in (4, 5)):
+            raise InputError(f"resume must be (restart file, stage 4 or 5), got {resume!r}")
         law = self.material
         dt = self.timestep
         b = DeckBuilder("random packing preparation (thesis ch. 5.3)", [
@@ -305,13 +310,15 @@ class PackingSpec:
             f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
         ])
         L0 = self.box_at(self.psi_insert)
-        b.section("system")
-        b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
-        b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
+        b.section("system" + (f" (resumed from {resume[0]}, stage {resume[1]})" if resume else ""))
+        if resume:
+            b.cmd("read_restart", filename(resume[0]))
+        else:
+            b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
+            b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
+            b.cmd("region", "box", "block", f"0 {num(L0[0])} 0 {num(L0[1])} 0 {num(L0[2])}", "units box")
+            b.cmd("create_box", str(len(self.radii)), "box")
         b.cmd("comm_modify", "vel yes")
-        b.cmd("region", "box", "block", f"0 {num(L0[0])} 0 {num(L0[1])} 0 {num(L0[2])}", "units box")
-        nt = len(self.radii)
-        b.cmd("create_box", str(nt), "box")
         b.cmd("neighbor", num(0.2 * self.r_min), "bin")
         kn = 4.0 / 3.0 * law.effective_modulus
         kt = 8.0 * law.effective_shear_modulus
@@ -320,11 +327,13 @@ class PackingSpec:
         def pair(mu: float) -> None:
             b.cmd("pair_style", "gran/hertz/history", num(kn), num(kt), num(gn), "0.0", num(mu), "1")
 
-        pair(self.prep_friction)
+        pair(self.friction if resume and resume[1] == 5 else self.prep_friction)
         b.cmd("pair_coeff", "* *")
         b.needs("pair", "gran/hertz/history")
         seed = self.seed
-        if self.distribution == "uniform":
+        if resume:
+            pass
+        elif self.distribution == "uniform":
             a, c = self.radii
             b.cmd("create_atoms", "1 random", str(self.n), str(seed + 1), "NULL", "overlap", num(2.0 * c), "maxtry 1000")
             b.cmd("variable", "dia", "atom", f'"2.0 * ({num(a)} + {num(c - a)} * random(0.0, 1.0, {seed + 7}))"')
@@ -354,10 +363,12 @@ class PackingSpec:
         b.cmd("variable", "kin", "equal", "ke")
         every = self.monitor_every
         b.comment("c_pv enters fix ave/time directly, so that the virial is tallied on its steps")
-        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "file",
+        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "append" if resume else "file",
               b.output("monitor", "monitor.txt"), 'format " %.10g"')
         b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
         b.cmd("dump", "contacts all local", str(every), b.output("contacts", "contacts.dump"), "c_pairs[1] c_pairs[2]")
+        if resume:
+            b.cmd("dump_modify", "contacts append yes first no")
         b.needs("compute", "contact/atom").needs("compute", "pair/local")
         b.cmd("thermo_style", "custom step time v_psi c_pv ke v_Z")
         b.cmd("thermo", str(every))
@@ -367,50 +378,15 @@ class PackingSpec:
         b.cmd("variable", "unstable", "equal", f'"(ke != ke) || (c_pv > {num(p_max)})"')
         b.cmd("fix", "unstable all halt", str(every), "v_unstable > 0.5 error soft message yes")
         Lg = self.box_at(self.psi_gas)
-        b.section("2. gas compression")
-        b.cmd("fix", "squeeze all deform 1", f"x final 0 {num(Lg[0])} y final 0 {num(Lg[1])} z final 0 {num(Lg[2])}", "remap x")
-        n_gas = math.ceil(math.log(L0[0] / Lg[0]) / self.rate_gas / dt)
-        b.cmd("run", str(n_gas))
-        b.cmd("unfix", "squeeze")
-        b.section("3. jamming at a slower rate, until p > p_t/2")
-        b.cmd("fix", "squeeze all deform 1", f"x trate {num(-self.rate_jam)} y trate {num(-self.rate_jam)} z trate {num(-self.rate_jam)}", "remap x")
-        b.cmd("fix", "pwatch all ave/time 10 10 100 c_pv")
-        b.cmd("variable", "pj", "equal", "f_pwatch")
-        b.cmd("fix", "jammed all halt 100 v_pj >", num(0.5 * self.pressure), "error continue message yes")
-        n_jam = math.ceil(math.log(Lg[0] / self.box_at(0.70)[0]) / self.rate_jam / dt)
-        b.cmd("run", str(n_jam))
-        b.cmd("unfix", "jammed").cmd("unfix", "pwatch").cmd("unfix", "squeeze")
-        tol_p = num(self.pressure_tol * self.pressure)
-        b.comment("stage 4 only brings the frictionless packing to within 5 % of the target pressure: a frictionless")
-        b.comment("packing creeps denser for a long time under pressure; friction (stage 5) stops that and is relaxed strictly")
-        b.cmd("variable", "near_rest", "equal", f'"abs(c_pv - {num(self.pressure)}) < {num(0.05 * self.pressure)}"')
-        b.cmd("variable", "at_rest", "equal", f'"(abs(c_pv - {num(self.pressure)}) < {tol_p}) && (ke < {num(self.ke_threshold)})"')
-        ctrl = (f"x pressure {num(self.pressure)} {num(self.gain)} y pressure {num(self.pressure)} {num(self.gain)} "
-                f"z pressure {num(self.pressure)} {num(self.gain)} couple xyz normalize/pressure yes "
-                f"max/rate {num(self.rate_jam)} remap x")
-        b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
-        if self.pressure_control == "deform/pressure":
-            b.needs("fix", "deform/pressure")
-            b.cmd("fix", "servo all deform/pressure 1", ctrl)
+        stages = b.output("stages", "stages.txt")
+        n_gas = n_jam = 0
+        if resume:
+            self._stages_4_5(b, resume[1], every, stages, ckpt_every=self.checkpoint_every)
         else:
-            # fallback: Berendsen barostat with the Walton bulk modulus; its relaxation time 1/(K k/p) matches the gain above
-            # Berendsen: dV/V = (P - P_t) dt / (K Pdamp); deform/pressure: dV/V = 3 k (P - P_t)/P_t dt
-            tdamp = self.pressure / (3.0 * self.gain * self.walton["K"])
-            b.comment(f"fallback for engines without fix deform/pressure: press/berendsen, modulus = Walton K, Pdamp = {tdamp:.4g} s")
-            b.needs("fix", "press/berendsen")
-            b.cmd("fix", "servo all press/berendsen iso", num(self.pressure), num(self.pressure), num(tdamp),
-                  "modulus", num(self.walton["K"]), "dilate all")
-        b.cmd("fix", "rest all halt", str(every), "v_near_rest > 0.5 error continue message yes")
-        b.cmd("run", str(self.max_steps))
-        b.cmd("print", '"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g)"', "append", b.output("result", "pack_result.txt"), "screen no")
-        b.cmd("unfix", "rest")
-        b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
-        pair(self.friction)
-        b.cmd("fix", "rest all halt", str(every), "v_at_rest > 0.5 error continue message yes")
-        b.cmd("run", str(self.max_steps))
-        b.cmd("print", '"stage5 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g) psi $(v_psi:%.10g) Z $(v_Z:%.6g) '
-              'lx $(lx:%.12g) ly $(ly:%.12g) lz $(lz:%.12g)"', "append", "pack_result.txt", "screen no")
+            n_gas, n_jam = self._stages_2_3(b, L0, Lg, dt, stages)
+            self._stages_4_5(b, 4, every, stages, ckpt_every=self.checkpoint_every)
         b.section("save")
+        b.cmd("restart", "0")
         b.cmd("write_restart", b.output("restart", "packing.restart"))
         b.cmd("write_data", b.output("data", "packing.data"))
         meta = {
@@ -424,7 +400,76 @@ class PackingSpec:
             "solid_volume": self.solid_volume,
             "monitor_every": every,
             "seed": self.seed,
-            "unstable_criterion": f"the pressure exceeded {p_max:.4g} Pa, where contacts overlap 10 % of the smallest radius, or became NaN",
+            "resumed": list(resume) if resume else None,
+            "unstable_criterion": f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, or became NaN",
             "unstable_advice": "lower the compression rates (rate_gas, rate_jam) or the time step",
         }
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta)
+
+    @property
+    def checkpoint_every(self) -> int:
+        """Steps between checkpoints (restart files) in stages 4 and 5: a multiple of the monitor stride."""
+        return self.monitor_every * max(1, 20_000 // self.monitor_every)
+
+    def _stages_2_3(self, b: DeckBuilder, L0, Lg, dt: float, stages: str) -> tuple[int, int]:
+        b.cmd("print", '"stage 2 $(step)"', "file", stages, "screen no")
+        b.section("2. gas compression")
+        b.cmd("fix", "squeeze all deform 1", f"x final 0 {num(Lg[0])} y final 0 {num(Lg[1])} z final 0 {num(Lg[2])}", "remap x")
+        n_gas = math.ceil(math.log(L0[0] / Lg[0]) / self.rate_gas / dt)
+        b.cmd("run", str(n_gas))
+        b.cmd("unfix", "squeeze")
+        b.section("3. jamming at a slower rate, until p > p_t/2")
+        b.cmd("fix", "squeeze all deform 1", f"x trate {num(-self.rate_jam)} y trate {num(-self.rate_jam)} z trate {num(-self.rate_jam)}", "remap x")
+        b.cmd("fix", "pwatch all ave/time 10 10 100 c_pv")
+        b.cmd("variable", "pj", "equal", "f_pwatch")
+        b.cmd("fix", "jammed all halt 100 v_pj >", num(0.5 * self.pressure), "error continue message yes")
+        n_jam = math.ceil(math.log(Lg[0] / self.box_at(0.70)[0]) / self.rate_jam / dt)
+        b.cmd("run", str(n_jam))
+        b.cmd("unfix", "jammed").cmd("unfix", "pwatch").cmd("unfix", "squeeze")
+        return n_gas, n_jam
+
+    def _stages_4_5(self, b: DeckBuilder, first: int, every: int, stages: str, ckpt_every: int) -> None:
+        """Stages 4 (frictionless servo) and 5 (friction on), from ``first``; checkpoints
+        ``ckpt.<step>`` every ``ckpt_every`` steps and a marker line per stage in ``stages``."""
+        tol_p = num(self.pressure_tol * self.pressure)
+        b.comment("stage 4 only brings the frictionless packing to within 5 % of the target pressure: a frictionless")
+        b.comment("packing creeps denser for a long time under pressure; friction (stage 5) stops that and is relaxed strictly")
+        b.cmd("variable", "near_rest", "equal", f'"abs(c_pv - {num(self.pressure)}) < {num(0.05 * self.pressure)}"')
+        b.cmd("variable", "at_rest", "equal", f'"(abs(c_pv - {num(self.pressure)}) < {tol_p}) && (ke < {num(self.ke_threshold)})"')
+        ctrl = (f"x pressure {num(self.pressure)} {num(self.gain)} y pressure {num(self.pressure)} {num(self.gain)} "
+                f"z pressure {num(self.pressure)} {num(self.gain)} couple xyz normalize/pressure yes "
+                f"max/rate {num(self.rate_jam)} remap x")
+        b.comment(f"checkpoints for --resume: ckpt.<step> every {ckpt_every} steps (removed with the run's scratch directory)")
+        b.cmd("restart", str(ckpt_every), "ckpt.*")
+        if first == 4:
+            b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
+        if self.pressure_control == "deform/pressure":
+            b.needs("fix", "deform/pressure")
+            b.cmd("fix", "servo all deform/pressure 1", ctrl)
+        else:
+            # fallback: Berendsen barostat with the Walton bulk modulus; its relaxation time 1/(K k/p) matches the gain above
+            # Berendsen: dV/V = (P - P_t) dt / (K Pdamp); deform/pressure: dV/V = 3 k (P - P_t)/P_t dt
+            tdamp = self.pressure / (3.0 * self.gain * self.walton["K"])
+            b.comment(f"fallback for engines without fix deform/pressure: press/berendsen, modulus = Walton K, Pdamp = {tdamp:.4g} s")
+            b.needs("fix", "press/berendsen")
+            b.cmd("fix", "servo all press/berendsen iso", num(self.pressure), num(self.pressure), num(tdamp),
+                  "modulus", num(self.walton["K"]), "dilate all")
+        result = b.output("result", "pack_result.txt")
+        if first == 4:
+            b.cmd("print", '"stage 4 $(step)"', "append", stages, "screen no")
+            b.cmd("fix", "rest all halt", str(every), "v_near_rest > 0.5 error continue message yes")
+            b.cmd("run", str(self.max_steps))
+            b.cmd("print", '"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g)"', "append", result, "screen no")
+            b.cmd("unfix", "rest")
+            b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
+            law = self.material
+            b.cmd("pair_style", "gran/hertz/history", num(4.0 / 3.0 * law.effective_modulus), num(8.0 * law.effective_shear_modulus),
+                  num(self.gamma_n), "0.0", num(self.friction), "1")
+            b.cmd("write_restart", "stage5.restart")
+        else:
+            b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure (resumed)")
+        b.cmd("print", '"stage 5 $(step)"', "append", stages, "screen no")
+        b.cmd("fix", "rest all halt", str(every), "v_at_rest > 0.5 error continue message yes")
+        b.cmd("run", str(self.max_steps))
+        b.cmd("print", '"stage5 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g) psi $(v_psi:%.10g) Z $(v_Z:%.6g) '
+              'lx $(lx:%.12g) ly $(ly:%.12g) lz $(lz:%.12g)"', "append", result, "screen no")

@@ -6,11 +6,13 @@ then reads the monitor file, the contact dumps and the final state into a
 history over the preparation), writes ``packing.json`` (the spec, the
 result, the runner's record) atomically, and plots the history (the thesis'
 Fig. 5.2) to ``preparation.png``. The restart and data files it leaves are
-what later steps reload.
+what later steps reload. An interrupted preparation resumes from its latest
+checkpoint (``prepare_packing(..., resume=True)``, ``granwave pack --resume DIR``).
 """
 
 from __future__ import annotations
 
+import json
 import re
 import time
 import warnings
@@ -20,12 +22,13 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import atomic_write_json
-from ..errors import ReadError, RunError
+from ..errors import InputError, ReadError, RunError
 from ..lammps.runners import LibraryRunner
+from ..contact import HertzMindlin
 from ..scenes.packing import PackingSpec
 from ..signal.network import network_stats
 
-__all__ = ["PackingResult", "prepare_packing", "read_packing", "read_contact_frames", "THESIS_TABLE_5_5"]
+__all__ = ["PackingResult", "prepare_packing", "read_packing", "read_contact_frames", "load_spec", "load_spec_file", "THESIS_TABLE_5_5"]
 
 RATTLER_WARNING = 0.2
 """Rattler fraction above which a packing is reported as rattler-dominated."""
@@ -162,13 +165,73 @@ def plot_preparation(result: PackingResult, path: Path) -> None:
     save_figure(fig, path)
 
 
-def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: bool = True) -> PackingResult:
-    """Run the preparation into ``out_dir`` and analyse it; raises RunError if it did not relax."""
+def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
+    """The checkpoint to resume from and the interrupted run's outputs, cut at its step."""
+    scratch = next((d for d in (out_dir / ".running", out_dir / "failed") if (d / "stages.txt").exists()), None)
+    if scratch is None:
+        raise InputError(f"{out_dir} holds no interrupted preparation to resume (no .running/ or failed/ with stages.txt)")
+    marks = [ln.split() for ln in (scratch / "stages.txt").read_text().splitlines() if ln.startswith("stage ")]
+    starts = {int(m[1]): int(m[2]) for m in marks}
+    cands = [(int(p.name.split(".")[1]), p) for p in scratch.glob("ckpt.*") if p.name.split(".")[1].isdigit()]
+    if (scratch / "stage5.restart").exists() and 5 in starts:
+        cands.append((starts[5], scratch / "stage5.restart"))
+    cands = [(st, p) for st, p in cands if 4 in starts and st >= starts[4]]
+    if not cands:
+        raise InputError(
+            f"the preparation in {out_dir} stopped before its first checkpoint (stages 4 and 5 are checkpointed): "
+            "start it again without --resume"
+        )
+    step, path = max(cands)
+    stage = 5 if 5 in starts and step >= starts[5] else 4
+    inputs = {path.name: path.read_bytes()}
+    mon = (scratch / "monitor.txt").read_text().splitlines(keepends=True)
+    inputs["monitor.txt"] = "".join(ln for ln in mon if ln.startswith("#") or int(ln.split()[0]) <= step).encode()
+    frames = [(st, pairs) for st, pairs in read_contact_frames(scratch / "contacts.dump") if st <= step]
+    inputs["contacts.dump"] = (scratch / "contacts.dump").read_bytes()[: _dump_prefix_length(scratch / "contacts.dump", frames[-1][0])]
+    res = (scratch / "pack_result.txt").read_text() if (scratch / "pack_result.txt").exists() else ""
+    inputs["pack_result.txt"] = "".join(ln + "\n" for ln in res.splitlines() if int(ln.split()[2]) <= step).encode()
+    inputs["stages.txt"] = "".join(f"stage {k} {v}\n" for k, v in sorted(starts.items()) if v <= step).encode()
+    return (path.name, stage), inputs
+
+
+def _dump_prefix_length(path: Path, last_step: int) -> int:
+    """Bytes of a local dump up to and including the frame of ``last_step``."""
+    data = path.read_bytes()
+    marker = b"ITEM: TIMESTEP\n"
+    pos, end = 0, len(data)
+    while True:
+        i = data.find(marker, pos)
+        if i < 0:
+            return end
+        step = int(data[i + len(marker): data.index(b"\n", i + len(marker))])
+        if step > last_step:
+            return i
+        pos = i + len(marker)
+
+
+def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: bool = True, resume: bool = False) -> PackingResult:
+    """Run the preparation into ``out_dir`` and analyse it; raises RunError if it did not relax.
+
+    ``resume=True`` continues a preparation that was interrupted (killed, Ctrl-C) in stage 4
+    or 5 from its latest checkpoint; it needs a fresh-process runner (binary or mpi)."""
+    out_dir = Path(out_dir)
     runner = runner or LibraryRunner()
-    deck = spec.deck("pack")
+    if resume:
+        point, inputs = _resume_inputs(out_dir)
+        deck = spec.deck("pack", resume=point)
+    else:
+        if (out_dir / "record.json").exists():
+            raise InputError(f"{out_dir} already holds a finished packing; choose a new directory")
+        out_dir.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(out_dir / "spec.json", _spec_dict(spec))
+        deck, inputs = spec.deck("pack"), None
     t0 = time.perf_counter()
-    record = runner.run(deck, out_dir)
+    record = runner.run(deck, out_dir, inputs=inputs)
     wall = time.perf_counter() - t0
+    if resume and (out_dir / "failed").exists():
+        import shutil
+
+        shutil.rmtree(out_dir / "failed")
     result = read_packing(out_dir, spec, wall)
     atomic_write_json(Path(out_dir) / "packing.json", {
         "spec": _spec_dict(spec),
@@ -184,6 +247,31 @@ def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: b
             f"(target {spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps"
         )
     return result
+
+
+def spec_from_dict(spec: dict) -> PackingSpec:
+    """A PackingSpec from its JSON form (``packing.json`` or ``spec.json``)."""
+    spec = dict(spec)
+    mat = spec.pop("material")
+    mat = {k: v for k, v in mat.items() if k != "law"}
+    return PackingSpec(**{**spec, "material": HertzMindlin(**mat), "radii": tuple(spec["radii"]),
+                          "fractions": tuple(spec["fractions"]), "aspect": tuple(spec["aspect"])})
+
+
+def load_spec_file(path: Path) -> PackingSpec:
+    """The PackingSpec stored at ``path`` (a preparation's ``spec.json``)."""
+    if not Path(path).exists():
+        raise InputError(f"{path} is missing: that directory holds no granwave preparation")
+    return spec_from_dict(json.loads(Path(path).read_text()))
+
+
+def load_spec(pack_dir: Path) -> tuple[PackingSpec, dict]:
+    """The PackingSpec and result record of a prepared packing."""
+    rec_path = Path(pack_dir) / "packing.json"
+    if not rec_path.exists():
+        raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); run `granwave pack` first")
+    rec = json.loads(rec_path.read_text())
+    return spec_from_dict(rec["spec"]), rec
 
 
 def _spec_dict(spec: PackingSpec) -> dict:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 import re
 import time
@@ -12,9 +11,10 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import atomic_write_json
-from ..errors import InputError, ReadError, RunError
+from ..errors import ReadError, RunError
 from ..lammps.runners import BinaryRunner
 from ..scenes.probe import AXES, CASES, SHEARS, ProbeSpec
+from .packing import load_spec
 
 __all__ = ["ProbeResult", "probe_packing"]
 
@@ -61,17 +61,8 @@ def _parse(path: Path) -> dict[str, dict]:
 def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = 1e-5, runner=None) -> ProbeResult:
     """Probe the packing prepared in ``pack_dir``; the run goes into ``out_dir``."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
-    rec_path = pack_dir / "packing.json"
-    if not rec_path.exists():
-        raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); run `granwave pack` first")
-    rec = json.loads(rec_path.read_text())
+    ps, rec = load_spec(pack_dir)
     spec, res = rec["spec"], rec["result"]
-    from ..contact import HertzMindlin
-    from ..scenes.packing import PackingSpec
-
-    mat = spec["material"]
-    ps = PackingSpec(**{**spec, "material": HertzMindlin(mat["youngs_modulus"], mat["poisson_ratio"]),
-                        "radii": tuple(spec["radii"]), "fractions": tuple(spec["fractions"]), "aspect": tuple(spec["aspect"])})
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
     probe = ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
                       min_steps=min_steps)

@@ -19,7 +19,6 @@ Arrival: onset-then-first-peak of ½ m Δv² (:func:`granwave.signal.arrival.fir
 
 from __future__ import annotations
 
-import json
 import math
 import time
 import warnings
@@ -29,35 +28,21 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import atomic_write_json
-from ..contact import HertzMindlin
 from ..errors import InputError, ReadError
 from ..io.dump import read_dump
 from ..lammps.runners import BinaryRunner
-from ..scenes.packing import PackingSpec, walton_moduli
+from ..scenes.packing import walton_moduli
 from ..scenes.random_wave import RUNS, RandomWaveSpec
 from ..signal.arrival import first_peak_samples, linear_fit_speed
 from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
 from ..signal.network import network_stats
-from .packing import read_contact_frames
+from .packing import load_spec, read_contact_frames
 
-__all__ = ["RandomWaveResult", "wave_packing", "load_spec", "RESOLUTION_DIGITS"]
+__all__ = ["RandomWaveResult", "wave_packing", "RESOLUTION_DIGITS"]
 
 RESOLUTION_DIGITS = 1e3
 """The kicked bin must move by at least this many times the position round-off (measured:
 1e-8 m/s, ~3e3 ×, gives the same speeds as 1e-4 m/s; 3.16e-11 m/s, ~10 ×, does not)."""
-
-
-def load_spec(pack_dir: Path) -> tuple[PackingSpec, dict]:
-    """The PackingSpec and result record of a prepared packing."""
-    rec_path = Path(pack_dir) / "packing.json"
-    if not rec_path.exists():
-        raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); run `granwave pack` first")
-    rec = json.loads(rec_path.read_text())
-    spec = dict(rec["spec"])
-    mat = spec.pop("material")
-    ps = PackingSpec(**{**spec, "material": HertzMindlin(mat["youngs_modulus"], mat["poisson_ratio"]),
-                        "radii": tuple(spec["radii"]), "fractions": tuple(spec["fractions"]), "aspect": tuple(spec["aspect"])})
-    return ps, rec
 
 
 @dataclass(frozen=True)
