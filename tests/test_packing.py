@@ -246,11 +246,13 @@ def test_force_chain_receivers_and_per_height(tmp_path):
 
 
 @pytest.mark.lammps
-def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys):
-    """Kill a preparation (SIGKILL to its process group) after its first stage-4 checkpoint;
-    `granwave pack --resume` continues from that checkpoint and ends where an uninterrupted
-    run ends: the same step count, pressure, ψ and Z, the box to 1e-9 (a restart is exact in
-    positions; the neighbour lists it rebuilds sum forces in another order)."""
+@pytest.mark.parametrize("kill_stage", [2, 4])
+def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys, kill_stage):
+    """Kill a preparation (SIGKILL to its process group) after a checkpoint in stage 2 (gas
+    compression) or 4 (servo); `granwave pack --resume` continues from that checkpoint and ends
+    where an uninterrupted run ends: the same step count and Z, pressure, ψ and box to 1e-8
+    (a restart is exact in positions, but the neighbour lists it rebuilds sum forces in another
+    order; measured 2e-9 from stage 2, 1e-11 from stage 4)."""
     import os
     import signal
     import subprocess
@@ -273,9 +275,9 @@ def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys):
     killed = False
     while time.time() - t0 < 120 and p.poll() is None:
         st = run / "stages.txt"
-        if st.exists() and "stage 4" in st.read_text():
-            s4 = int(next(ln for ln in st.read_text().splitlines() if ln.startswith("stage 4")).split()[2])
-            if any(int(q.name.split(".")[1]) > s4 for q in run.glob("ckpt.*")):
+        marks = {int(ln.split()[1]): int(ln.split()[2]) for ln in st.read_text().splitlines() if ln.startswith("stage ")} if st.exists() else {}
+        if kill_stage in marks and max(marks) == kill_stage:
+            if any(int(q.name.split(".")[1]) > marks[kill_stage] for q in run.glob("ckpt.*")):
                 os.killpg(p.pid, signal.SIGKILL)
                 killed = True
                 break
@@ -286,10 +288,10 @@ def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys):
     assert main(["pack", "--resume", str(b_dir), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["resumed"] is True and out["steps"] == a.steps and out["relaxed"] is True
-    assert out["pressure"] == pytest.approx(a.pressure, rel=1e-9)
-    assert out["volume_fraction"] == pytest.approx(a.volume_fraction, rel=1e-9)
+    assert out["pressure"] == pytest.approx(a.pressure, rel=1e-8)
+    assert out["volume_fraction"] == pytest.approx(a.volume_fraction, rel=1e-8)
     assert out["Z"] == a.Z and out["Z_mech"] == a.Z_mech
-    np.testing.assert_allclose(out["box"], a.box, rtol=1e-9)
+    np.testing.assert_allclose(out["box"], a.box, rtol=1e-8)
     assert (b_dir / "record.json").exists() and not (b_dir / "failed").exists()
 
 

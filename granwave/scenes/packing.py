@@ -294,12 +294,14 @@ class PackingSpec:
             )
 
     # ------------------------------------------------------------------ deck
-    def deck(self, name: str = "pack", resume: tuple[str, int] | None = None) -> Deck:
-        """The preparation deck; ``resume = (restart_file, stage)`` continues an interrupted
-        preparation from a checkpoint taken in stage 4 or 5 (those stages are memoryless:
-        a servo, damping, and criteria), appending to the interrupted run's outputs."""
-        if resume is not None and (not isinstance(resume, tuple) or len(resume) != 2 or resume[1] not in (4, 5)):
-            raise InputError(f"resume must be (restart file, stage 4 or 5), got {resume!r}")
+    def deck(self, name: str = "pack", resume: tuple | None = None) -> Deck:
+        """The preparation deck; ``resume = (restart_file, stage, done)`` continues an
+        interrupted preparation from a checkpoint taken ``done`` steps into ``stage`` (2-5),
+        appending to the interrupted run's outputs. Stage 2 (``fix deform final``) and 3
+        (``trate``) continue on the same box path; 4 and 5 are memoryless (servo, damping,
+        criteria)."""
+        if resume is not None and (not isinstance(resume, tuple) or len(resume) not in (2, 3) or resume[1] not in (2, 3, 4, 5)):
+            raise InputError(f"resume must be (restart file, stage 2-5[, steps already run in that stage]), got {resume!r}")
         law = self.material
         dt = self.timestep
         b = DeckBuilder("random packing preparation (thesis ch. 5.3)", [
@@ -380,11 +382,13 @@ class PackingSpec:
         Lg = self.box_at(self.psi_gas)
         stages = b.output("stages", "stages.txt")
         n_gas = n_jam = 0
-        if resume:
-            self._stages_4_5(b, resume[1], every, stages, ckpt_every=self.checkpoint_every)
-        else:
-            n_gas, n_jam = self._stages_2_3(b, L0, Lg, dt, stages)
-            self._stages_4_5(b, 4, every, stages, ckpt_every=self.checkpoint_every)
+        ck = self.checkpoint_every
+        b.comment(f"checkpoints for --resume: ckpt.<step> every {ck} steps (removed with the run's scratch directory)")
+        b.cmd("restart", str(ck), "ckpt.*")
+        stage, done = (resume[1], resume[2] if len(resume) > 2 else 0) if resume else (2, 0)
+        if stage <= 3:
+            n_gas, n_jam = self._stages_2_3(b, L0, Lg, dt, stages, first=stage, done=done)
+        self._stages_4_5(b, max(stage, 4), every, stages)
         b.section("save")
         b.cmd("restart", "0")
         b.cmd("write_restart", b.output("restart", "packing.restart"))
@@ -408,29 +412,36 @@ class PackingSpec:
 
     @property
     def checkpoint_every(self) -> int:
-        """Steps between checkpoints (restart files) in stages 4 and 5: a multiple of the monitor stride."""
-        return self.monitor_every * max(1, 20_000 // self.monitor_every)
+        """Steps between checkpoints (restart files): a multiple of the monitor stride and of 100."""
+        m = math.lcm(self.monitor_every, 100)
+        return m * max(1, 20_000 // m)
 
-    def _stages_2_3(self, b: DeckBuilder, L0, Lg, dt: float, stages: str) -> tuple[int, int]:
-        b.cmd("print", '"stage 2 $(step)"', "file", stages, "screen no")
-        b.section("2. gas compression")
-        b.cmd("fix", "squeeze all deform 1", f"x final 0 {num(Lg[0])} y final 0 {num(Lg[1])} z final 0 {num(Lg[2])}", "remap x")
+    def _stages_2_3(self, b: DeckBuilder, L0, Lg, dt: float, stages: str, first: int = 2, done: int = 0) -> tuple[int, int]:
         n_gas = math.ceil(math.log(L0[0] / Lg[0]) / self.rate_gas / dt)
-        b.cmd("run", str(n_gas))
-        b.cmd("unfix", "squeeze")
-        b.section("3. jamming at a slower rate, until p > p_t/2")
+        n_jam = math.ceil(math.log(Lg[0] / self.box_at(0.70)[0]) / self.rate_jam / dt)
+        if first == 2:
+            if done == 0:
+                b.cmd("print", '"stage 2 $(step)"', "file", stages, "screen no")
+            b.section("2. gas compression" + (f" (resumed after {done} steps)" if done else ""))
+            b.comment("fix deform final interpolates linearly in time: from a checkpoint, the same path to the same box")
+            b.cmd("fix", "squeeze all deform 1", f"x final 0 {num(Lg[0])} y final 0 {num(Lg[1])} z final 0 {num(Lg[2])}", "remap x")
+            b.cmd("run", str(max(n_gas - done, 0)))
+            b.cmd("unfix", "squeeze")
+            done = 0
+        if done == 0:
+            b.cmd("print", '"stage 3 $(step)"', "append", stages, "screen no")
+        b.section("3. jamming at a slower rate, until p > p_t/2" + (f" (resumed after {done} steps)" if done else ""))
         b.cmd("fix", "squeeze all deform 1", f"x trate {num(-self.rate_jam)} y trate {num(-self.rate_jam)} z trate {num(-self.rate_jam)}", "remap x")
         b.cmd("fix", "pwatch all ave/time 10 10 100 c_pv")
         b.cmd("variable", "pj", "equal", "f_pwatch")
         b.cmd("fix", "jammed all halt 100 v_pj >", num(0.5 * self.pressure), "error continue message yes")
-        n_jam = math.ceil(math.log(Lg[0] / self.box_at(0.70)[0]) / self.rate_jam / dt)
-        b.cmd("run", str(n_jam))
+        b.cmd("run", str(max(n_jam - done, 0)))
         b.cmd("unfix", "jammed").cmd("unfix", "pwatch").cmd("unfix", "squeeze")
         return n_gas, n_jam
 
-    def _stages_4_5(self, b: DeckBuilder, first: int, every: int, stages: str, ckpt_every: int) -> None:
-        """Stages 4 (frictionless servo) and 5 (friction on), from ``first``; checkpoints
-        ``ckpt.<step>`` every ``ckpt_every`` steps and a marker line per stage in ``stages``."""
+    def _stages_4_5(self, b: DeckBuilder, first: int, every: int, stages: str) -> None:
+        """Stages 4 (frictionless servo) and 5 (friction on), from ``first``, with a marker
+        line per stage in ``stages``."""
         tol_p = num(self.pressure_tol * self.pressure)
         b.comment("stage 4 only brings the frictionless packing to within 5 % of the target pressure: a frictionless")
         b.comment("packing creeps denser for a long time under pressure; friction (stage 5) stops that and is relaxed strictly")
@@ -439,8 +450,6 @@ class PackingSpec:
         ctrl = (f"x pressure {num(self.pressure)} {num(self.gain)} y pressure {num(self.pressure)} {num(self.gain)} "
                 f"z pressure {num(self.pressure)} {num(self.gain)} couple xyz normalize/pressure yes "
                 f"max/rate {num(self.rate_jam)} remap x")
-        b.comment(f"checkpoints for --resume: ckpt.<step> every {ckpt_every} steps (removed with the run's scratch directory)")
-        b.cmd("restart", str(ckpt_every), "ckpt.*")
         if first == 4:
             b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
         if self.pressure_control == "deform/pressure":

@@ -166,7 +166,8 @@ def plot_preparation(result: PackingResult, path: Path) -> None:
 
 
 def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
-    """The checkpoint to resume from and the interrupted run's outputs, cut at its step."""
+    """(restart file, stage, steps done in that stage) to resume from, and the interrupted
+    run's outputs cut at that step."""
     scratch = next((d for d in (out_dir / ".running", out_dir / "failed") if (d / "stages.txt").exists()), None)
     if scratch is None:
         raise InputError(f"{out_dir} holds no interrupted preparation to resume (no .running/ or failed/ with stages.txt)")
@@ -175,14 +176,15 @@ def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
     cands = [(int(p.name.split(".")[1]), p) for p in scratch.glob("ckpt.*") if p.name.split(".")[1].isdigit()]
     if (scratch / "stage5.restart").exists() and 5 in starts:
         cands.append((starts[5], scratch / "stage5.restart"))
-    cands = [(st, p) for st, p in cands if 4 in starts and st >= starts[4]]
+    cands = [(st, p) for st, p in cands if st > 0 and starts]
     if not cands:
         raise InputError(
-            f"the preparation in {out_dir} stopped before its first checkpoint (stages 4 and 5 are checkpointed): "
-            "start it again without --resume"
+            f"the preparation in {out_dir} stopped before its first checkpoint: start it again without --resume"
         )
     step, path = max(cands)
-    stage = 5 if 5 in starts and step >= starts[5] else 4
+    stage = max(k for k, v in starts.items() if v <= step)
+    if path.name == "stage5.restart":
+        stage = 5
     inputs = {path.name: path.read_bytes()}
     mon = (scratch / "monitor.txt").read_text().splitlines(keepends=True)
     inputs["monitor.txt"] = "".join(ln for ln in mon if ln.startswith("#") or int(ln.split()[0]) <= step).encode()
@@ -191,7 +193,7 @@ def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
     res = (scratch / "pack_result.txt").read_text() if (scratch / "pack_result.txt").exists() else ""
     inputs["pack_result.txt"] = "".join(ln + "\n" for ln in res.splitlines() if int(ln.split()[2]) <= step).encode()
     inputs["stages.txt"] = "".join(f"stage {k} {v}\n" for k, v in sorted(starts.items()) if v <= step).encode()
-    return (path.name, stage), inputs
+    return (path.name, stage, step - starts[stage]), inputs
 
 
 def _dump_prefix_length(path: Path, last_step: int) -> int:
