@@ -305,8 +305,10 @@ class BinaryRunner(_RunnerBase):
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "1")
         bar = _Progress(deck.steps, deck.name, self.progress, bool(deck.meta.get("steps_are_limit")))
+        err_path = work / "stderr.txt"  # a file, not a pipe: a chatty MPI launcher cannot block on a full pipe
         try:
-            proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+            with open(err_path, "w", encoding="utf-8") as err_file:
+                proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.DEVNULL, stderr=err_file, text=True, env=env)
         except OSError as exc:
             raise EngineError(f"could not start {cmd[0]}: {exc}") from exc
         try:
@@ -317,7 +319,7 @@ class BinaryRunner(_RunnerBase):
                     break
                 except subprocess.TimeoutExpired:
                     bar.update(_last_step(log_path))
-            stderr = proc.stderr.read() if proc.stderr else ""
+            stderr = err_path.read_text(encoding="utf-8", errors="replace")
         except KeyboardInterrupt:
             proc.terminate()
             proc.wait()
