@@ -164,6 +164,11 @@ class HertzMindlin:
             d,
         )
 
+    def gran_coefficients(self) -> tuple[float, float]:
+        """(Kn, Kt) of LAMMPS ``gran/hertz/history``: Kn = (4/3)E*, Kt = 8G*, so that the
+        engine's k_n = 2E*a and k_t = 8G*a match :meth:`state_at_overlap`, Pa."""
+        return 4.0 / 3.0 * self.effective_modulus, 8.0 * self.effective_shear_modulus
+
     def rayleigh_time(self, radius: float, density: float) -> float:
         """Rayleigh time step T_R = π r √(ρ/G) / (0.1631 ν + 0.8766), s."""
         nu = self.poisson_ratio

@@ -303,8 +303,8 @@ def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
             b.comment(f"one-sided Hooke contacts: F_n = k_n overlap, k_n = {kn!r} N/m" + (f", k_t = {kt!r} N/m, mu = {mu!r}" if system.frictional else ", frictionless"))
         else:
             style = "gran/hertz/history"
-            kn = 4.0 / 3.0 * law.effective_modulus
-            kt = 8.0 * law.effective_shear_modulus if system.frictional else 0.0
+            kn, kt = law.gran_coefficients()
+            kt = kt if system.frictional else 0.0
             b.comment(f"Hertz-Mindlin: Kn = (4/3)E* = {kn:.8g} Pa, Kt = 8G* = {kt:.8g} Pa (k_n = 2E*a, k_t = 8G*a), mu = {mu!r}")
         b.comment("no damping (gamma_n = gamma_t = 0): an elastic wave run")
         b.cmd("pair_style", style, num(kn), num(kt), "0.0 0.0", num(mu), "0")

@@ -322,14 +322,7 @@ class PackingSpec:
             b.cmd("create_box", str(len(self.radii)), "box")
         b.cmd("comm_modify", "vel yes")
         b.cmd("neighbor", num(0.2 * self.r_min), "bin")
-        kn = 4.0 / 3.0 * law.effective_modulus
-        kt = 8.0 * law.effective_shear_modulus
-        gn = self.gamma_n
-
-        def pair(mu: float) -> None:
-            b.cmd("pair_style", "gran/hertz/history", num(kn), num(kt), num(gn), "0.0", num(mu), "1")
-
-        pair(self.friction if resume and resume[1] == 5 else self.prep_friction)
+        self._pair(b, self.friction if resume and resume[1] == 5 else self.prep_friction)
         b.cmd("pair_coeff", "* *")
         b.needs("pair", "gran/hertz/history")
         seed = self.seed
@@ -410,6 +403,11 @@ class PackingSpec:
         }
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta)
 
+    def _pair(self, b: DeckBuilder, mu: float) -> None:
+        """The preparation's contact law with friction ``mu`` (damped: gamma_n)."""
+        kn, kt = self.material.gran_coefficients()
+        b.cmd("pair_style", "gran/hertz/history", num(kn), num(kt), num(self.gamma_n), "0.0", num(mu), "1")
+
     @property
     def checkpoint_every(self) -> int:
         """Steps between checkpoints (restart files): a multiple of the monitor stride and of 100."""
@@ -471,9 +469,7 @@ class PackingSpec:
             b.cmd("print", '"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g)"', "append", result, "screen no")
             b.cmd("unfix", "rest")
             b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
-            law = self.material
-            b.cmd("pair_style", "gran/hertz/history", num(4.0 / 3.0 * law.effective_modulus), num(8.0 * law.effective_shear_modulus),
-                  num(self.gamma_n), "0.0", num(self.friction), "1")
+            self._pair(b, self.friction)
             b.cmd("write_restart", "stage5.restart")
         else:
             b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure (resumed)")

@@ -66,13 +66,16 @@ class RandomWaveResult:
                 "velocity": self.velocity, "wall_s": self.wall_s}
 
 
-def _initial(path: Path) -> dict[str, np.ndarray]:
-    lines = path.read_text().splitlines()
+def _initial(path: Path) -> tuple[dict[str, np.ndarray], float]:
+    """Columns of a one-frame custom dump, sorted by id, and the box's lower z bound [m]."""
+    lines = Path(path).read_text().splitlines()
+    k = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: BOX BOUNDS"))
+    z_lo = float(lines[k + 3].split()[0])
     i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
     cols = lines[i].split()[2:]
     a = np.loadtxt(lines[i + 1 :], ndmin=2)
     order = np.argsort(a[:, 0])
-    return {c: a[order, j] for j, c in enumerate(cols)}
+    return {c: a[order, j] for j, c in enumerate(cols)}, z_lo
 
 
 def _force_chain_mask(forces_dump: Path, n: int) -> np.ndarray:
@@ -139,7 +142,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
         m_mean = ps.density * 4.0 / 3.0 * math.pi * ps.mean_cube
         amp = 2.0 * math.pi * wavelet_frequency * m_mean * velocity
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
-                          4.0 / 3.0 * ps.material.effective_modulus, 8.0 * ps.material.effective_shear_modulus, ps.friction,
+                          *ps.material.gran_coefficients(), ps.friction,
                           wavelet_frequency, amp)
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
@@ -153,14 +156,13 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     record_initial = recs["reference"].outputs["initial"]
     dv = exc["vz"] - ref["vz"]  # (nf, n)
     t = exc.time
-    init = _initial(record_initial)
+    init, box_lo = _initial(record_initial)
     z0, cn, rad = init["z"], init["c_cn"], init["radius"]
     pairs = read_contact_frames(pack_dir / "contacts.dump")[-1][1]
     rattler = network_stats(ps.n, pairs).rattler
     mass = ps.density * 4.0 / 3.0 * math.pi * rad**3
     ke = 0.5 * mass[None, :] * dv**2
     zc = spec.bin_center
-    box_lo = _box_lo(record_initial)
     up = np.mod(z0 - (box_lo + zc), lz)  # distance above the bin centre through the period
     down = np.mod((box_lo + zc) - z0, lz)
     fc = _force_chain_mask(recs["reference"].outputs["forces"], ps.n) & ~rattler
@@ -238,9 +240,3 @@ def _plot_arrivals(picks: dict, per_height: dict, path: Path, wavelet_frequency)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("first kinetic-energy peak [µs]")
     save_figure(fig, path)
-
-
-def _box_lo(initial_dump: Path) -> float:
-    lines = Path(initial_dump).read_text().splitlines()
-    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: BOX BOUNDS"))
-    return float(lines[i + 3].split()[0])
