@@ -285,6 +285,9 @@ def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys, kill_sta
     p.wait()
     assert killed, "the preparation finished before it could be interrupted"
     assert not (b_dir / "record.json").exists()
+    # a kill during a checkpoint write leaves a truncated file: resume must fall back to the previous one
+    newest = max(run.glob("ckpt.*"), key=lambda q: int(q.name.split(".")[1]))
+    (run / f"ckpt.{int(newest.name.split('.')[1]) + 1}").write_bytes(newest.read_bytes()[: newest.stat().st_size // 2])
     assert main(["pack", "--resume", str(b_dir), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["resumed"] is True and out["steps"] == a.steps and out["relaxed"] is True

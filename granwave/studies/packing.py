@@ -181,7 +181,11 @@ def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
         raise InputError(
             f"the preparation in {out_dir} stopped before its first checkpoint: start it again without --resume"
         )
-    step, path = max(cands)
+    # a kill can land while LAMMPS writes a checkpoint: take the newest one that reads back whole
+    readable = [(st, p) for st, p in sorted(cands, reverse=True) if _restart_readable(p)]
+    if not readable:
+        raise InputError(f"none of the checkpoints in {scratch} can be read back: start the preparation again")
+    step, path = readable[0]
     stage = max(k for k, v in starts.items() if v <= step)
     if path.name == "stage5.restart":
         stage = 5
@@ -194,6 +198,25 @@ def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
     inputs["pack_result.txt"] = "".join(ln + "\n" for ln in res.splitlines() if int(ln.split()[2]) <= step).encode()
     inputs["stages.txt"] = "".join(f"stage {k} {v}\n" for k, v in sorted(starts.items()) if v <= step).encode()
     return (path.name, stage, step - starts[stage]), inputs
+
+
+def _restart_readable(path: Path) -> bool:
+    """Whether LAMMPS reads the restart file ``path`` without error (in a fresh ``lmp`` process:
+    an in-process read would spoil later in-process restart reads, see LibraryRunner)."""
+    import subprocess
+    import tempfile
+
+    from ..lammps.runners import _venv_tool
+
+    lmp = _venv_tool("lmp")
+    if lmp is None:
+        return True  # cannot check here; the resumed run itself reports an unreadable file
+    with tempfile.TemporaryDirectory() as tmp:
+        deck = Path(tmp) / "check.in"
+        deck.write_text(f"read_restart {path.resolve()}\n")
+        p = subprocess.run([lmp, "-in", str(deck), "-log", "none", "-screen", "none", "-nocite"], cwd=tmp,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
+    return p.returncode == 0
 
 
 def _dump_prefix_length(path: Path, last_step: int) -> int:
