@@ -91,7 +91,7 @@ def _parser() -> argparse.ArgumentParser:
     pv = sub.add_parser("validate", help="validate all five methods on the lattices against the theory")
     pv.add_argument("study", metavar="STUDY", help="lattices")
     pv.add_argument("--size", default="small", help="small (CI: 2D 3x40, 3D 3x3x40) or thesis (2D 3x200, 3D 4x4x200)")
-    pv.add_argument("--lattice", action="append", default=None, help="only this lattice (repeatable; default all)")
+    pv.add_argument("--lattice", action="append", default=None, help="only this sample (repeatable; default all): square, hexagonal, sc, bcc, fcc, fcc-hertz, fcc-hertz-frictionless")
     pv.add_argument("--json", metavar="FILE", default=None, help="write the rows as a JSON list")
     pv.add_argument("--plots", metavar="DIR", default=None, help="write k-omega, kinetic-energy and arrival plots")
     pv.add_argument("--workdir", default="runs/validate", help="where the runs go (default runs/validate)")
@@ -116,7 +116,7 @@ def _parser() -> argparse.ArgumentParser:
 
     pr = sub.add_parser("probe", help="strain probe of a prepared packing: M11, M22, M33, G, v_P (thesis ch. 5.4)")
     pr.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
-    pr.add_argument("--strain", type=float, default=1e-5, help="strain magnitude (default 1e-5)")
+    pr.add_argument("--strain", type=float, default=1e-6, help="strain magnitude (default 1e-6; the loaded probe is linear to ~3e-6, microslip shows at 1e-5)")
     pr.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
     _add_runner_options(pr, "binary")
     pr.add_argument("--json", action="store_true", help="print JSON")
@@ -442,18 +442,17 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from ._atomic import atomic_write_json
     from ._checks import choice
     from .lammps.runners import make_runner
-    from .studies.lattice_validation import SIZES, format_table, validate_lattices
+    from .studies.lattice_validation import SAMPLES, SIZES, format_table, validate_lattices
 
     choice("study", args.study, ("lattices",))
     choice("size", args.size, SIZES)
-    names = None if args.lattice is None else tuple(choice("lattice", n, LATTICES) for n in args.lattice)
+    names = None if args.lattice is None else tuple(choice("lattice", n, SAMPLES) for n in args.lattice)
     runner = make_runner(args.runner, args.ranks)
     rows = validate_lattices(args.size, args.workdir, runner, args.plots, names)
     print(f"granwave {__version__}: lattice validation, size {args.size}; rel_error against the analytical long-wave v_P")
     print(format_table(rows))
     if args.json:
-        keys = ("lattice", "method", "v_P", "M", "rel_error", "wall_s", "v_err", "v_ref")
-        atomic_write_json(args.json, [{k: _finite_or_none(r.to_dict()[k]) for k in keys} for r in rows])
+        atomic_write_json(args.json, [{k: _finite_or_none(v) for k, v in r.to_dict().items()} for r in rows])
         print(f"rows written to {args.json}")
     return 0
 
@@ -620,7 +619,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         from .studies.probe import probe_packing
 
         st = sf.objects["settings"]
-        result = {**probe_packing(st["pack_dir"], out, st.get("strain", 1e-5), make_runner(kind, ranks)).summary(), "run_dir": str(out)}
+        result = {**probe_packing(st["pack_dir"], out, st.get("strain", 1e-6), make_runner(kind, ranks)).summary(), "run_dir": str(out)}
     elif sf.scene == "wave":
         from .studies.random_wave import wave_packing
 
@@ -629,12 +628,12 @@ def cmd_run(args: argparse.Namespace) -> int:
                          wavelet_frequency=st.get("wavelet_frequency"))
         result = {**r.summary(), "run_dir": str(out)}
     elif sf.scene == "validate-lattices":
-        from .studies.lattice_validation import SIZES, format_table, validate_lattices
+        from .studies.lattice_validation import SAMPLES, SIZES, format_table, validate_lattices
         from ._checks import choice
 
         st = sf.objects["settings"]
         size = choice("size", st.get("size", "small"), SIZES)
-        names = tuple(choice("lattice", n, LATTICES) for n in st.get("lattices", list(LATTICES)))
+        names = tuple(choice("lattice", n, SAMPLES) for n in st.get("lattices", list(SAMPLES)))
         rows = validate_lattices(size, out, make_runner(kind, ranks), None, names)
         if not args.json:
             print(format_table(rows))

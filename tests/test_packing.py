@@ -112,24 +112,42 @@ def test_pack_cli_bad_input(capsys):
 
 @pytest.mark.lammps
 def test_probe_small_packing(tmp_path, capsys):
-    """Strain probe: M11, M22, M33 and G positive, the same at two strains in the linear
-    regime, and isotropic within the scatter of a 150-particle sample."""
+    """Strain probe: the same stiffness at two strains in the linear regime, positive M and G,
+    a symmetric stiffness matrix, and the affine response above the relaxed one (non-affine
+    relaxation only lowers the stiffness); an interrupted probe continues from its finished cases."""
     from granwave.studies.probe import probe_packing
 
     prepare_packing(PackingSpec(**SMALL), tmp_path / "pack", plot=False)
-    a = probe_packing(tmp_path / "pack", tmp_path / "p1", 1e-6)
-    b = probe_packing(tmp_path / "pack", tmp_path / "p2", 1e-5)
+    a = probe_packing(tmp_path / "pack", tmp_path / "p1", 1e-7)
+    b = probe_packing(tmp_path / "pack", tmp_path / "p2", 1e-6)
     assert all(m > 0 for m in a.M) and all(g > 0 for g in a.G)
-    # at strain 1e-6 the stress increments are ~100 Pa and the rest criterion leaves ~0.1 Pa of residual
-    # stress: agreement to a few 1e-3 is what the measurement resolves (measured: M 3e-4, G 1.4e-3)
-    np.testing.assert_allclose(a.M, b.M, rtol=3e-3)
-    np.testing.assert_allclose(a.G, b.G, rtol=3e-3)
+    # the loaded probe is linear below ~3e-6 (measured on 300 beads: 1e-7 vs 1e-6 agree to 1e-6, 1e-5 is
+    # 0.3 % softer from microslip); the rest criterion leaves ~1e-4 of the 1e-7 increments
+    np.testing.assert_allclose(a.M, b.M, rtol=1e-3)
+    np.testing.assert_allclose(a.G, b.G, rtol=1e-3)
+    C = b.C_voigt
+    assert np.max(np.abs(C - C.T)) < 0.05 * np.max(np.abs(np.diag(C)))
+    assert np.all(np.diag(b.C_affine) > np.diag(C))
     assert a.isotropy < 0.2
     assert a.v_P == pytest.approx(math.sqrt(np.mean(a.M) / a.rho_bulk))
     assert main(["probe", str(tmp_path / "pack"), "--out", str(tmp_path / "p3"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    for k in ("M11", "M22", "M33", "G", "v_P"):
+    for k in ("M11", "M22", "M33", "G", "v_P", "v_S", "C_voigt"):
         assert k in out
+    assert np.array(out["C_voigt"]).shape == (6, 6)
+    # an interrupted probe: remove two finished cases' records; the rerun reuses the rest
+    import shutil
+
+    for case in ("probe_zp", "probe_yzm"):
+        shutil.rmtree(tmp_path / "p2" / case)
+    (tmp_path / "p2" / "probe.json").unlink()
+    c = probe_packing(tmp_path / "pack", tmp_path / "p2", 1e-6)
+    assert "reusing 11 finished cases" in capsys.readouterr().err
+    np.testing.assert_allclose(c.C_voigt, b.C_voigt, rtol=1e-12, atol=1e-6 * np.max(np.abs(C)))
+    with pytest.raises(InputError, match="strain"):
+        probe_packing(tmp_path / "pack", tmp_path / "p2", 2e-6)
+    with pytest.raises(InputError, match="not small"):
+        probe_packing(tmp_path / "pack", tmp_path / "p4", 2e-3)
 
 
 def test_probe_needs_a_packing(tmp_path, capsys):

@@ -154,3 +154,124 @@ def test_hooke_modulus(tmp_path):
     h = hooke_modulus(p, {"force": 0.5, "length": 0.1, "area": 1e-4, "steps_limit": 5000})
     assert h.M == pytest.approx(0.5 * 0.1 / (1e-4 * 2e-6)) and h.relaxed
     assert h.v_P(1000.0) == pytest.approx(math.sqrt(h.M / 1000.0))
+
+
+# --- the low-k fit: conditioning (issue 9: raw k gave a ~1e14 condition number for 0.45 mm grains)
+
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from granwave.signal.fourier import Ridge
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    log_scale=st.floats(1.0, 5.0),  # k scale 1e1 ... 1e5 rad/m
+    v=st.floats(10.0, 5000.0),
+    a=st.floats(-0.2, 0.05),  # relative dispersion at the largest k: a (k/k_s)^2
+    b=st.floats(-0.05, 0.05),
+    n=st.integers(6, 40),
+)
+def test_low_k_fit_recovers_v_at_any_k_scale(log_scale, v, a, b, n):
+    """Synthetic ω(k) = v k (1 + a' k² + b' k⁴) with k up to 10^log_scale rad/m: the scaled
+    fit of order 2 recovers v to 1e-6, whatever the grain size sets k to."""
+    ks = 10.0**log_scale
+    k = np.linspace(ks / n, ks, n)
+    a_si, b_si = a / ks**2, b / ks**4
+    omega = v * k * (1.0 + a_si * k**2 + b_si * k**4)
+    fit = low_k_speed(Ridge(k, omega, np.ones(n)), k_max=ks, order=2)
+    assert fit.v == pytest.approx(v, rel=1e-6)
+    assert fit.coefficients[1] == pytest.approx(v * a_si, rel=1e-4, abs=1e-6 * v / ks**2)
+    assert fit.condition < 1e4
+
+
+def test_low_k_fit_of_sub_millimetre_grains():
+    """The Hertz FCC glass lattice's scale (h ~ 0.6 mm, k up to ~2.6e3 rad/m, v ~ 800 m/s):
+    the unscaled fit returned ~3e-10 m/s here; the scaled one returns v."""
+    h = 0.636e-3
+    k = (2 * np.arange(1, 50) - 1) * math.pi / ((2 * 200 - 1) * h)
+    k = k[k <= 0.5 * math.pi / h]
+    omega = 2.0 * 817.0 / h * np.sin(k * h / 2.0)  # a chain-like branch: ω/k = v (1 - (kh)²/24 + ...)
+    fit = low_k_speed(Ridge(k, omega, np.ones_like(k)), 0.5 * math.pi / h)
+    assert fit.v == pytest.approx(817.0, rel=1e-5)
+
+
+def test_ill_conditioned_low_k_fit_is_refused():
+    """Points crowded at one k cannot fix a constant and two slopes: refused, not returned."""
+    k = 1e3 * (1.0 + 1e-7 * np.arange(8))
+    with pytest.raises(InputError, match="ill-conditioned"):
+        low_k_speed(Ridge(k, 500.0 * k, np.ones(8)), 2e3, order=2)
+
+
+# --- pickers (issue 9): every picker on a pulse of known speed
+
+
+@pytest.mark.parametrize("shape", ["gauss", "ricker"])
+def test_every_picker_recovers_a_nondispersive_speed(shape):
+    """A pulse g(t - x/v) that keeps its shape: onset, first peak and cross-correlation all give
+    v, and the dominant frequency is the pulse's own (a Ricker wavelet's spectrum peaks at f0)."""
+    from granwave.signal.arrival import dominant_frequency, onset_samples, xcorr_delays
+
+    v, dx, dt, f0 = 600.0, 1e-3, 5e-8, 40e3
+    x = np.arange(2, 30) * dx
+    t = np.arange(8000) * dt
+    tau = t[:, None] - 2e-5 - x[None, :] / v
+    if shape == "gauss":
+        sig = np.exp(-0.5 * (tau / 4e-6) ** 2)
+    else:
+        a = (math.pi * f0 * tau) ** 2
+        sig = (1 - 2 * a) * np.exp(-a)
+    energy = sig**2
+    on = np.array([onset_samples(energy[:, j], 0.1) for j in range(len(x))]) * dt
+    pk = np.array([first_peak_samples(energy[:, j], 0.1) for j in range(len(x))]) * dt
+    xc = xcorr_delays(sig, sig[:, 0]) * dt
+    for picks in (on, pk, xc):
+        assert linear_fit_speed(x, picks).v == pytest.approx(v, rel=1e-4)
+    if shape == "ricker":
+        assert dominant_frequency(sig[:, 5], dt) == pytest.approx(f0, rel=1e-3)
+
+
+def test_onset_is_interpolated_and_reports_silence():
+    from granwave.signal.arrival import onset_samples
+
+    ramp = np.array([0.0, 0.0, 0.25, 0.5, 1.0])
+    assert onset_samples(ramp, 0.375) == pytest.approx(2.5)
+    assert onset_samples(np.array([1.0, 0.5]), 0.5) == 0.0
+    assert math.isnan(onset_samples(np.zeros(5), 0.1))
+    with pytest.raises(InputError, match="rel_height"):
+        onset_samples(ramp, 0.0)
+
+
+# --- per-mode fits in time (issue 9: a windowed FFT peak fails for modes with < 2 periods)
+
+
+def test_mode_fit_recovers_a_damped_cosine():
+    from granwave.signal.modes import fit_mode
+
+    t = np.arange(3000) * 4e-8
+    for f, g in ((18e3, 2e3), (35e3, 8e3), (80e3, 2e4)):
+        w = 2 * math.pi * f
+        y = 3e-9 * np.exp(-g * t) * np.cos(w * t + 0.3)
+        m = fit_mode(t, y)
+        assert m.omega == pytest.approx(w, rel=1e-8) and m.decay == pytest.approx(g, rel=1e-6)
+        assert m.amplitude == pytest.approx(3e-9, rel=1e-6) and m.trusted == (m.periods >= 2)
+    short = fit_mode(t[:1000], np.cos(2 * math.pi * 18e3 * t[:1000]))
+    assert short.periods == pytest.approx(18e3 * 1000 * 4e-8, rel=1e-6) and not short.trusted
+
+
+def test_mode_projection_separates_the_modes():
+    """Cos modes of a periodic column about the kicked bin: each projection holds its own mode."""
+    from granwave.signal.modes import fit_mode, mode_amplitudes
+
+    L, n = 0.0324, 72
+    z = (np.arange(n) + 0.5) * L / n
+    z0 = 0.37 * L
+    km = 2 * math.pi * np.arange(1, 6) / L
+    om = 580.0 * km * (1 - 0.02 * np.arange(5))
+    t = np.arange(4000) * 5e-8
+    field = sum(np.cos(km[m] * (z[None, :] - z0)) * np.cos(om[m] * t[:, None]) for m in range(5))
+    a = mode_amplitudes(field, z, km, "cos", z0)
+    for m in range(5):
+        fit = fit_mode(t, a[:, m])
+        # exact up to the least-squares convergence (measured 5e-10)
+        assert fit.omega == pytest.approx(om[m], rel=1e-8) and fit.amplitude == pytest.approx(1.0, rel=1e-8)

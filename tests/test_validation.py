@@ -7,8 +7,12 @@ import json
 
 import pytest
 
+import numpy as np
+
 from granwave.cli import main
-from granwave.studies.lattice_validation import METHODS, validate_lattices
+from granwave.studies.lattice_validation import METHODS, SAMPLES, sample_system, validate_lattices
+from granwave.theory.static import static_moduli
+from granwave.theory.stiffness import prestress_tensor, stiffness_tensor
 
 pytestmark = pytest.mark.lammps
 
@@ -16,6 +20,10 @@ BOUND_SMALL = {
     "virtual-displacement": 1e-12,
     "dispersion": 1e-7,
     "hooke": 1e-4,
+    # the periodic probe of a Bravais lattice is exact up to the rest criterion and O(strain^2):
+    # measured <= 2e-7 (Hertz fcc), ~1e-10 (springs)
+    "probe": 1e-6,
+    "probe-shear": 1e-6,
     "wave": 1e-3,
     "wave-ke-1": 5e-2,  # the thesis' method (1): biased by the front's x^(1/3) lag, worst on short samples
     "wave-ke-2": 1e-2,
@@ -28,20 +36,54 @@ def rows(tmp_path_factory):
     return validate_lattices("small", tmp_path_factory.mktemp("validate"))
 
 
+def _expected_methods(sample: str) -> set[str]:
+    """Probe rows exist for 3D samples; the shear row only where C44 > 0 (not frictionless sc)."""
+    methods = set(METHODS)
+    if sample in ("square", "hexagonal"):
+        methods -= {"probe", "probe-shear"}
+    if sample == "sc":
+        methods -= {"probe-shear"}
+    return methods
+
+
 def test_every_lattice_and_method_is_there(rows):
-    got = {(r.lattice, r.method) for r in rows}
-    for lattice in ("square", "hexagonal", "sc", "bcc", "fcc"):
-        for m in METHODS:
-            assert (lattice, m) in got
+    for sample in SAMPLES:
+        got = {r.method for r in rows if r.lattice == sample}
+        assert got == _expected_methods(sample), sample
 
 
 @pytest.mark.parametrize("method", METHODS)
 def test_error_bound(rows, method):
-    for r in rows:
-        if r.method == method:
-            assert abs(r.rel_error) < BOUND_SMALL[method], r
-            assert r.M == pytest.approx(r.v_P**2 * (r.M / r.v_P**2))
-            assert r.wall_s >= 0
+    mine = [r for r in rows if r.method == method]
+    assert mine
+    for r in mine:
+        if method == "virtual-displacement" and r.lattice.startswith("fcc-hertz"):
+            # C_3333 alone omits the preload's initial-stress term P_3333 of the wave equation:
+            # the expected offset is sqrt(C / (C + P)) - 1 (4e-5 with friction, 8e-5 without)
+            s = sample_system(r.lattice, (3, 3, 4))
+            C = stiffness_tensor(s.geometry, s.state)[2, 2, 2, 2]
+            P = prestress_tensor(s.geometry, s.state)[2, 2, 2, 2]
+            assert r.rel_error == pytest.approx(np.sqrt(C / (C + P)) - 1.0, rel=1e-6), r
+            continue
+        assert abs(r.rel_error) < BOUND_SMALL[method], r
+        assert r.M == pytest.approx(r.v**2 * sample_system(r.lattice, (3, 3, 4) if r.lattice not in ("square", "hexagonal") else (3, 4)).theory.rho_bulk)
+        assert r.polarization == ("S" if method == "probe-shear" else "P")
+
+
+def test_probe_rows_hold_the_tangential_stiffness(rows):
+    """Regression for issue 9 (the remap probe loaded the normal springs only): on the Hertz FCC
+    lattice the probe's C33 and C44 meet the static response *with* k_t, which differs from the
+    frictionless one by tens of per cent, far beyond the probe's bound."""
+    with_kt = sample_system("fcc-hertz", (3, 3, 4))
+    without = sample_system("fcc-hertz-frictionless", (3, 3, 4))
+    C_kt = static_moduli(with_kt.geometry, with_kt.state)
+    C_0 = static_moduli(without.geometry, without.state)
+    assert C_kt[2, 2] / C_0[2, 2] - 1 > 0.5 and C_kt[3, 3] / C_0[3, 3] - 1 > 0.5
+    got = {r.method: r for r in rows if r.lattice == "fcc-hertz"}
+    rho = with_kt.theory.rho_bulk
+    assert got["probe"].M == pytest.approx(C_kt[2, 2], rel=1e-6)
+    assert got["probe-shear"].M == pytest.approx(C_kt[3, 3], rel=1e-6)
+    assert got["probe-shear"].v_ref == pytest.approx(np.sqrt(C_kt[3, 3] / rho), rel=1e-12)
 
 
 def test_cli_json(tmp_path, capsys):
@@ -51,8 +93,8 @@ def test_cli_json(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "fourier" in text and "rel_error" in text
     data = json.loads(out.read_text())
-    assert {d["method"] for d in data} == set(METHODS)
+    assert {d["method"] for d in data} == _expected_methods("sc")
     for d in data:
-        assert set(d) >= {"lattice", "method", "v_P", "M", "rel_error", "wall_s"}
+        assert set(d) >= {"lattice", "method", "v_P", "v", "polarization", "v_ref", "M", "rel_error", "wall_s"}
     for p in ("kw_sc.png", "ke_sc.png", "arrival_sc.png"):
         assert (tmp_path / "plots" / p).stat().st_size > 10_000

@@ -283,6 +283,26 @@ def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
     else:
         b.cmd("set", "type 1 diameter", num(2 * lat.radius))
         b.cmd("set", "type 1 mass", num(lat.mass))
+    write_contacts(b, system)
+    b.section("groups")
+    b.cmd("region", "r_bottom", "block", _region_along(ax, d, -0.5 * h, 0.5 * h), "units box")
+    b.cmd("region", "r_source", "block", _region_along(ax, d, 0.5 * h, 1.5 * h), "units box")
+    b.cmd("region", "r_top", "block", _region_along(ax, d, (N - 1.5) * h, (N - 0.5) * h), "units box")
+    probe = ["0", num(cx * l), "0", num(cy * l), "INF", "INF"] if d == 3 else ["0", num(cx * l), "INF", "INF", "INF", "INF"]
+    b.cmd("region", "r_probe", "block", " ".join(probe), "units box")
+    for g in ("bottom", "source", "top", "probe"):
+        b.cmd("group", g, "region", f"r_{g}")
+    b.comment(f"layer index 0..{N - 1} from the initial position along {lay.axis}; probe = one particle per layer")
+    b.cmd("variable", "layer", "atom", f'"round({lay.axis}/{num(h)})"')
+    return lay
+
+
+def write_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
+    """Write the contact representation of ``system`` (atoms must exist): bonds for springs,
+    the lightest granular pair style otherwise."""
+    lat = system.geometry
+    l = lat.spacing
+    spring = isinstance(system.contact, LinearSpring)
     b.section("contacts")
     if spring:
         b.comment(f"tension-capable linear springs k = {system.contact.k_n!r} N/m between nearest neighbours (LAMMPS K = k/2)")
@@ -312,14 +332,3 @@ def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
         b.cmd("comm_modify", "vel yes")
         b.cmd("neighbor", num(0.2 * lat.radius), "bin")
         b.needs("pair", style)
-    b.section("groups")
-    b.cmd("region", "r_bottom", "block", _region_along(ax, d, -0.5 * h, 0.5 * h), "units box")
-    b.cmd("region", "r_source", "block", _region_along(ax, d, 0.5 * h, 1.5 * h), "units box")
-    b.cmd("region", "r_top", "block", _region_along(ax, d, (N - 1.5) * h, (N - 0.5) * h), "units box")
-    probe = ["0", num(cx * l), "0", num(cy * l), "INF", "INF"] if d == 3 else ["0", num(cx * l), "INF", "INF", "INF", "INF"]
-    b.cmd("region", "r_probe", "block", " ".join(probe), "units box")
-    for g in ("bottom", "source", "top", "probe"):
-        b.cmd("group", g, "region", f"r_{g}")
-    b.comment(f"layer index 0..{N - 1} from the initial position along {lay.axis}; probe = one particle per layer")
-    b.cmd("variable", "layer", "atom", f'"round({lay.axis}/{num(h)})"')
-    return lay

@@ -7,6 +7,19 @@ that receiver's largest value) and the first local maximum from there,
 refined to sub-sample precision by a parabola through the peak and its
 neighbours. The kicked source layer starts at its maximum: its pick is t = 0.
 
+Pickers (every speed names the one it used, since in a dispersive medium
+they measure different bands):
+
+- ``peak``: :func:`first_peak_samples`, the first local maximum after the
+  onset — follows the pulse's dominant band;
+- ``onset``: :func:`onset_samples`, the first crossing of ``rel_height`` of
+  the maximum, interpolated linearly — follows the fast leading edge;
+- ``xcorr``: :func:`xcorr_delays`, the lag of the cross-correlation maximum
+  against a reference trace — the delay of the whole waveform.
+
+:func:`dominant_frequency` gives the frequency [Hz] of a pulse's spectral
+peak, the band a pick belongs to.
+
 Speed estimators (all return m/s):
 
 - :func:`two_point_speed`: distance / time difference of two receivers —
@@ -27,6 +40,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 from scipy import stats
 from scipy.signal import find_peaks
@@ -36,6 +51,10 @@ from ..errors import InputError
 __all__ = [
     "kinetic_energy",
     "first_peak_samples",
+    "onset_samples",
+    "xcorr_delays",
+    "dominant_frequency",
+    "PICKERS",
     "arrival_times",
     "two_point_speed",
     "SpeedFit",
@@ -84,6 +103,73 @@ def first_peak_samples(trace: np.ndarray, rel_height: float = 0.01) -> float:
     den = y0 - 2.0 * y1 + y2
     shift = 0.5 * (y0 - y2) / den if den != 0.0 else 0.0
     return i + float(np.clip(shift, -0.5, 0.5))
+
+
+PICKERS = ("onset", "peak", "xcorr")
+
+
+def onset_samples(trace: np.ndarray, rel_height: float = 0.1) -> float:
+    """Fractional sample index where ``trace`` (1D, non-negative characteristic function)
+    first reaches ``rel_height`` × its maximum, by linear interpolation between the samples
+    around the crossing; 0 when it starts there, NaN for a trace that never rises above zero."""
+    x = np.asarray(trace, dtype=float)
+    if x.ndim != 1 or len(x) < 2:
+        raise InputError(f"trace must be 1D with at least 2 samples, got shape {x.shape}")
+    if not 0.0 < rel_height <= 1.0:
+        raise InputError(f"rel_height must lie in (0, 1], got {rel_height!r}")
+    top = float(np.max(x))
+    if not top > 0.0:
+        return float("nan")
+    level = rel_height * top
+    i = int(np.argmax(x >= level))
+    if i == 0:
+        return 0.0
+    return (i - 1) + (level - x[i - 1]) / (x[i] - x[i - 1])
+
+
+def xcorr_delays(signals: np.ndarray, reference: np.ndarray) -> np.ndarray:
+    """Delay of each column of ``signals`` (nt, nr) behind ``reference`` (nt,), in fractional
+    samples (nr,): the lag of the cross-correlation maximum, refined by a parabola. Positive
+    when the column arrives later."""
+    from scipy.signal import correlate, correlation_lags
+
+    s = np.asarray(signals, dtype=float)
+    r = np.asarray(reference, dtype=float)
+    if s.ndim != 2 or r.shape != (s.shape[0],):
+        raise InputError(f"signals must be (nt, nr) and reference (nt,), got {s.shape} and {r.shape}")
+    nt = s.shape[0]
+    lags = correlation_lags(nt, nt, mode="full")
+    out = np.empty(s.shape[1])
+    for j in range(s.shape[1]):
+        c = correlate(s[:, j], r, mode="full", method="fft")
+        i = int(np.argmax(c))
+        shift = 0.0
+        if 0 < i < len(c) - 1:
+            den = c[i - 1] - 2.0 * c[i] + c[i + 1]
+            shift = 0.5 * (c[i - 1] - c[i + 1]) / den if den != 0.0 else 0.0
+        out[j] = lags[i] + float(np.clip(shift, -0.5, 0.5))
+    return out
+
+
+def dominant_frequency(signal: np.ndarray, dt: float, pad: int = 8) -> np.ndarray:
+    """Frequency [Hz] of the spectral peak of each column of ``signal`` ((nt,) or (nt, nr)),
+    sampled every ``dt`` [s], from a zero-padded FFT with parabolic refinement; the mean is
+    not removed (a pulse's mean is part of its spectrum)."""
+    y = np.asarray(signal, dtype=float)
+    one = y.ndim == 1
+    y = y[:, None] if one else y
+    if not dt > 0:
+        raise InputError(f"dt must be > 0 s, got {dt!r}")
+    n = int(pad) * (1 << math.ceil(math.log2(y.shape[0])))
+    A = np.abs(np.fft.rfft(y, n=n, axis=0))
+    i = np.argmax(A[1:], axis=0) + 1
+    cols = np.arange(A.shape[1])
+    ii = np.clip(i, 1, A.shape[0] - 2)
+    y0, y1, y2 = A[ii - 1, cols], A[ii, cols], A[ii + 1, cols]
+    den = y0 - 2.0 * y1 + y2
+    shift = np.where(den != 0.0, 0.5 * (y0 - y2) / np.where(den != 0.0, den, 1.0), 0.0)
+    f = (ii + np.clip(shift, -0.5, 0.5)) / (n * dt)
+    return f[0] if one else f
 
 
 def arrival_times(signal: np.ndarray, time: np.ndarray, rel_height: float = 0.01) -> np.ndarray:

@@ -117,19 +117,33 @@ def pick_ridge(spec: Spectrum, min_rel_amplitude: float = 1e-3, omega_min_bins: 
 @dataclass(frozen=True)
 class LowKFit:
     """``v`` ± ``v_err`` [m/s]: the k → 0 limit of the phase velocity ω/k fitted as
-    v + a k² + b k⁴ on ``n`` ridge points with k ≤ ``k_max`` [rad/m]."""
+    v + a k² + b k⁴ on ``n`` ridge points with k ≤ ``k_max`` [rad/m]; ``coefficients``
+    (v, a, b, ...) of the unscaled k, SI (the p-th in m/s · (m/rad)^2p); ``condition``: the
+    condition number of the scaled, weighted design matrix."""
 
     v: float
     v_err: float
     n: int
     k_max: float
     coefficients: tuple[float, ...]
+    condition: float = float("nan")
+
+
+MAX_CONDITION = 1e8
+"""A low-k fit whose scaled design matrix is worse conditioned than this is refused: its
+constant would be decided by round-off (with raw k, r = 0.45 mm grains gave ~1e14)."""
 
 
 def low_k_speed(ridge: Ridge, k_max: float, order: int = 2) -> LowKFit:
-    """Long-wave speed from the ridge: weighted least squares of ω/k against k²
-    (``order`` terms beyond the constant), weights k (a fixed ω error gives a
-    phase-velocity error ∝ 1/k)."""
+    """Long-wave speed from the ridge: weighted least squares of ω/k against (k/k_s)²ᵖ
+    (``order`` terms beyond the constant), k_s the largest k used, weights k (a fixed ω
+    error gives a phase-velocity error ∝ 1/k). Scaling k by k_s keeps the design matrix's
+    columns O(1) whatever the grain size; a fit still ill-conditioned (too few distinct k
+    for the order) is refused with an :class:`InputError` rather than returned."""
+    if not (isinstance(order, int) and order >= 0):
+        raise InputError(f"order must be an integer >= 0, got {order!r}")
+    if not k_max > 0:
+        raise InputError(f"k_max must be > 0 rad/m, got {k_max!r}")
     sel = (ridge.k > 0) & (ridge.k <= k_max) & (ridge.omega > 0)
     k, w = ridge.k[sel], ridge.omega[sel]
     n_par = order + 1
@@ -139,10 +153,20 @@ def low_k_speed(ridge: Ridge, k_max: float, order: int = 2) -> LowKFit:
             f"least {n_par + 2}: record longer or use more receivers"
         )
     c = w / k
-    A = np.column_stack([k ** (2 * p) for p in range(n_par)])
-    W = k / k.max()
-    coef, *_ = np.linalg.lstsq(A * W[:, None], c * W, rcond=None)
+    ks = float(k.max())
+    x = (k / ks) ** 2
+    A = np.column_stack([x**p for p in range(n_par)])
+    W = k / ks
+    Aw = A * W[:, None]
+    cond = float(np.linalg.cond(Aw))
+    if not cond < MAX_CONDITION:
+        raise InputError(
+            f"the low-k fit of order {order} on {len(k)} ridge points is ill-conditioned (condition number {cond:.3g} "
+            f">= {MAX_CONDITION:g}): lower the order or give the ridge more distinct k (a longer sample)"
+        )
+    coef, *_ = np.linalg.lstsq(Aw, c * W, rcond=None)
     res = (c - A @ coef) * W
     dof = max(len(k) - n_par, 1)
-    cov = float(res @ res) / dof * np.linalg.inv((A * W[:, None]).T @ (A * W[:, None]))
-    return LowKFit(float(coef[0]), float(math.sqrt(cov[0, 0])), len(k), float(k_max), tuple(float(x) for x in coef))
+    cov = float(res @ res) / dof * np.linalg.inv(Aw.T @ Aw)
+    si = tuple(float(coef[p]) / ks ** (2 * p) for p in range(n_par))
+    return LowKFit(float(coef[0]), float(math.sqrt(max(cov[0, 0], 0.0))), len(k), float(k_max), si, cond)

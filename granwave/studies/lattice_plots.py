@@ -12,9 +12,10 @@ from ..plotting import plt, save_figure
 from ..signal.arrival import front_fit_speed, kinetic_energy
 
 
-def plot_wave_analysis(system, wa, disp, out: Path) -> list[Path]:
-    """Write kw_, ke_ and arrival_<lattice>.png into ``out``; returns the paths."""
-    name = system.lattice
+def plot_wave_analysis(system, wa, disp, out: Path, label: str | None = None) -> list[Path]:
+    """Write kw_, ke_ and arrival_<label>.png into ``out`` (label: default the lattice's name);
+    returns the paths."""
+    name = label or system.lattice
     h = system.layout.h
     v_ref = system.theory.v_P
     paths = []

@@ -10,6 +10,13 @@ method                 what
 virtual-displacement   √(C_dddd / ρ_bulk) from the stiffness tensor (no simulation)
 dispersion             small-k slope of the dynamical matrix's P branch
 hooke                  LAMMPS Hooke scene: M = F l / (A Δl), v = √(M/ρ_bulk)
+probe                  LAMMPS strain probe of the fully periodic lattice (the random
+                       packing's probe, :mod:`granwave.scenes.lattice_probe`):
+                       v = √(C33/ρ_bulk) (3D lattices)
+probe-shear            the same probe's C44 (yz shear), an S row: v = √(C44/ρ_bulk)
+                       against √(C44/ρ_bulk) of the exact static response
+                       (:func:`granwave.theory.static.static_moduli`); lattices
+                       without shear stiffness (frictionless sc) have no such row
 wave                   LAMMPS wave scene: displacement first-peak arrivals, front fit
                        t = d/v + b d^{1/3} + c over the interior layers
 wave-ke-1, wave-ke-2   the thesis' kinetic-energy picks: source → top layer (1),
@@ -17,6 +24,12 @@ wave-ke-1, wave-ke-2   the thesis' kinetic-energy picks: source → top layer (1
 fourier                the same run's velocity field, fixed-free space-time FFT,
                        ridge, ω/k = v + a k² + b k⁴ fitted for k ≤ π/(2h)
 =====================  =============================================================
+
+Samples: the five thesis lattices (linear springs, r = 1 mm, ρ = 2000 kg/m³,
+k = 1e5 N/m) and the confined Hertz–Mindlin FCC glass lattice of the random
+packing's grains (r = 0.45 mm, ρ = 2500 kg/m³, E = 59 GPa, ν = 0.2, 2 bar),
+with friction μ = 0.3 (``fcc-hertz``, k_t = 8G*a) and frictionless
+(``fcc-hertz-frictionless``, k_t = 0).
 
 Wall times: the theory rows time their computation; the DEM rows time the
 run (deck, LAMMPS, record) plus their own analysis; wave, wave-ke-* and
@@ -32,41 +45,70 @@ from pathlib import Path
 
 import numpy as np
 
+from ..contact import HertzMindlin
 from ..errors import InputError
 from ..io.chunks import read_ave_chunk
 from ..lattice import LATTICES
 from ..lammps.runners import LibraryRunner
 from ..scenes.lattice import LatticeSystem
 from ..scenes.lattice_hooke import LatticeHooke
+from ..scenes.lattice_probe import LatticeProbe
 from ..scenes.lattice_wave import LatticeWave
 from ..signal.arrival import arrival_times, front_fit_speed, kinetic_energy, two_point_speed
 from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
 from ..signal.hooke import hooke_modulus
 from ..theory.dispersion import dispersion
+from ..theory.static import static_moduli
 from ..theory.stiffness import modulus_along, stiffness_tensor
 
-__all__ = ["MethodResult", "SIZES", "validate_lattices", "validate_lattice", "format_table", "WaveAnalysis", "analyse_wave"]
+__all__ = ["MethodResult", "SIZES", "SAMPLES", "sample_system", "validate_lattices", "validate_lattice", "format_table",
+           "WaveAnalysis", "analyse_wave"]
 
 SIZES = {"small": {2: (3, 40), 3: (3, 3, 40)}, "thesis": {2: (3, 200), 3: (4, 4, 200)}}
-METHODS = ("virtual-displacement", "dispersion", "hooke", "wave", "wave-ke-1", "wave-ke-2", "fourier")
+METHODS = ("virtual-displacement", "dispersion", "hooke", "probe", "probe-shear", "wave", "wave-ke-1", "wave-ke-2", "fourier")
+HERTZ_GLASS = {"radius": 4.5e-4, "density": 2500.0, "contact": HertzMindlin(59e9, 0.2), "pressure": 2e5}
+"""The random packing's grains as an FCC lattice: r = 0.45 mm glass, E = 59 GPa, ν = 0.2, at 2 bar."""
+SAMPLES = tuple(LATTICES) + ("fcc-hertz", "fcc-hertz-frictionless")
+"""Validation samples: the five spring lattices (thesis parameters) and the Hertz–Mindlin FCC glass
+lattice with friction 0.3 and frictionless."""
+HERTZ_VELOCITY = 1e-3
+"""Kick of the Hertz lattice's wave [m/s]: a wave strain ~1e-6, 0.5 % of the static contact strain."""
+PROBE_CASES = ("z+", "z-", "yz+", "yz-")
+
+
+def sample_system(name: str, shape: tuple[int, ...]) -> LatticeSystem:
+    """The :class:`LatticeSystem` of validation sample ``name`` (one of :data:`SAMPLES`)."""
+    if name == "fcc-hertz":
+        return LatticeSystem("fcc", shape, friction=0.3, **HERTZ_GLASS)
+    if name == "fcc-hertz-frictionless":
+        return LatticeSystem("fcc", shape, friction=0.0, **HERTZ_GLASS)
+    if name not in LATTICES:
+        raise InputError(f"unknown validation sample {name!r}; valid choices: {', '.join(SAMPLES)}")
+    return LatticeSystem(name, shape)
 
 
 @dataclass(frozen=True)
 class MethodResult:
-    """One row: ``v_P`` [m/s] (± ``v_err``, NaN if the method has none), ``M`` = ρ v² [Pa],
-    ``rel_error`` = v_P / v_ref − 1 against the analytical ``v_ref``, ``wall_s`` [s]."""
+    """One row: the measured speed ``v`` [m/s] (± ``v_err``, NaN if the method has none) of
+    ``polarization`` "P" or "S", ``M`` = ρ v² [Pa] (C44 for an S row), ``rel_error`` =
+    v / v_ref − 1 against the analytical ``v_ref``, ``wall_s`` [s]."""
 
     lattice: str
     method: str
-    v_P: float
+    v: float
     M: float
     rel_error: float
     wall_s: float
     v_err: float
     v_ref: float
+    polarization: str = "P"
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """The row as JSON-ready data; P rows also carry the speed as ``v_P``."""
+        d = asdict(self)
+        if self.polarization == "P":
+            d["v_P"] = self.v
+        return d
 
 
 @dataclass(frozen=True)
@@ -121,14 +163,42 @@ def analyse_wave(system: LatticeSystem, layers_file, dt: float) -> tuple[WaveAna
     return WaveAnalysis(x, t, u, v, t_u, t_ke, speeds, ridge, spec), timing
 
 
-def _row(lattice, method, v, v_err, ref, rho, wall) -> MethodResult:
-    return MethodResult(lattice, method, float(v), float(rho * v * v), float(v / ref - 1.0), float(wall), float(v_err), float(ref))
+def _row(lattice, method, v, v_err, ref, rho, wall, polarization="P") -> MethodResult:
+    return MethodResult(lattice, method, float(v), float(rho * v * v), float(v / ref - 1.0), float(wall), float(v_err),
+                        float(ref), polarization)
 
 
-def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_dir: Path | None = None) -> list[MethodResult]:
-    """All methods for one lattice sample; runs go under ``workdir``."""
+def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list[MethodResult]:
+    """The strain probe's C33 (a P row against the theory's v_P) and C44 (an S row against the
+    exact static response) of the periodic ``system``; none for 2D lattices."""
+    from .probe import run_cases
+
+    if system.dim != 3:
+        return []
+    th = system.theory
+    rho = th.rho_bulk
+    probe = LatticeProbe(system)
+    t0 = time.perf_counter()
+    rows, _, _ = run_cases({c: probe.deck(c, f"probe_{label}_{c.replace('+', 'p').replace('-', 'm')}") for c in PROBE_CASES},
+                           workdir, runner, workers=1)
+    P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
+    e = probe.strain
+    C33 = (P["z+"][2] - P["z-"][2]) / (2 * e)  # '+' compresses: the pressure rises
+    C44 = -(P["yz+"][5] - P["yz-"][5]) / (2 * e)  # pressure is minus the tension-positive stress
+    wall = time.perf_counter() - t0
+    out = [_row(label, "probe", math.sqrt(C33 / rho), float("nan"), th.v_P, rho, wall)]
+    C44_ref = static_moduli(system.geometry, system.state)[3, 3]
+    if C44_ref > 1e-9 * th.M:
+        out.append(_row(label, "probe-shear", math.sqrt(max(C44, 0.0) / rho), float("nan"), math.sqrt(C44_ref / rho), rho, wall, "S"))
+    return out
+
+
+def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_dir: Path | None = None,
+                     label: str | None = None) -> list[MethodResult]:
+    """All methods for one lattice sample; runs go under ``workdir``; ``label`` names the rows
+    (default the lattice's name)."""
     runner = runner or LibraryRunner(progress=True)
-    name = system.lattice
+    name = label or system.lattice
     th = system.theory
     ref, rho = th.v_P, th.rho_bulk
     rows = []
@@ -148,8 +218,10 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     if not h.relaxed:
         raise InputError(f"the {name} Hooke run did not come to rest within {deck.meta['steps_limit']} steps")
     rows.append(_row(name, "hooke", h.v_P(rho), float("nan"), ref, rho, time.perf_counter() - t0))
+    rows += probe_rows(system, name, workdir, runner)
 
-    wave = LatticeWave(system, probes=False)
+    velocity = HERTZ_VELOCITY if isinstance(system.contact, HertzMindlin) else None
+    wave = LatticeWave(system, probes=False, **({"velocity": velocity} if velocity else {}))
     wdeck = wave.deck(f"wave_{name}")
     t0 = time.perf_counter()
     wrec = runner.run(wdeck, workdir / f"wave_{name}")
@@ -162,7 +234,7 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     if plots_dir is not None:
         from .lattice_plots import plot_wave_analysis
 
-        plot_wave_analysis(system, wa, disp, Path(plots_dir))
+        plot_wave_analysis(system, wa, disp, Path(plots_dir), name)
     return rows
 
 
@@ -170,26 +242,30 @@ def validate_lattices(
     size: str = "small", workdir: str | Path = "runs/validate", runner=None, plots_dir: str | Path | None = None,
     lattices: tuple[str, ...] | None = None,
 ) -> list[MethodResult]:
-    """Run the study for ``lattices`` (default all) at ``size`` ('small' or 'thesis')."""
+    """Run the study for the samples ``lattices`` (default all of :data:`SAMPLES`) at ``size``
+    ('small' or 'thesis')."""
     if size not in SIZES:
         raise InputError(f"unknown size {size!r}; valid choices: {', '.join(SIZES)}")
-    names = tuple(LATTICES) if lattices is None else lattices
+    names = SAMPLES if lattices is None else lattices
     for n in names:
-        if n not in LATTICES:
-            raise InputError(f"unknown lattice {n!r}; valid choices: {', '.join(LATTICES)}")
+        if n not in SAMPLES:
+            raise InputError(f"unknown lattice {n!r}; valid choices: {', '.join(SAMPLES)}")
     workdir = Path(workdir)
     stamp = time.strftime("%Y%m%d-%H%M%S")
     rows: list[MethodResult] = []
     for n in names:
-        system = LatticeSystem(n, SIZES[size][LATTICES[n].dim])
-        rows += validate_lattice(system, workdir / f"{size}_{stamp}", runner, None if plots_dir is None else Path(plots_dir))
+        dim = LATTICES[n.split("-")[0]].dim
+        system = sample_system(n, SIZES[size][dim])
+        rows += validate_lattice(system, workdir / f"{size}_{stamp}", runner, None if plots_dir is None else Path(plots_dir), n)
     return rows
 
 
 def format_table(rows: list[MethodResult]) -> str:
-    """The study's table: lattice, method, v_P, M, relative error, wall time."""
-    head = f"{'lattice':>10} {'method':>21} {'v_P [m/s]':>14} {'M [Pa]':>13} {'rel_error':>11} {'wall_s':>8}"
+    """The study's table: sample, method, polarization, v, its reference, M, relative error, wall time."""
+    head = (f"{'lattice':>22} {'method':>21} {'pol':>3} {'v [m/s]':>14} {'v_ref [m/s]':>14} {'M [Pa]':>13} "
+            f"{'rel_error':>11} {'wall_s':>8}")
     lines = [head, "-" * len(head)]
     for r in rows:
-        lines.append(f"{r.lattice:>10} {r.method:>21} {r.v_P:14.7g} {r.M:13.6g} {r.rel_error:+11.2e} {r.wall_s:8.3f}")
+        lines.append(f"{r.lattice:>22} {r.method:>21} {r.polarization:>3} {r.v:14.7g} {r.v_ref:14.7g} {r.M:13.6g} "
+                     f"{r.rel_error:+11.2e} {r.wall_s:8.3f}")
     return "\n".join(lines)

@@ -1,35 +1,55 @@
-"""Strain probe of a prepared packing: M11, M22, M33 and G with v = √(M/ρ_bulk)."""
+"""Strain probe of a prepared packing: the stiffness matrix, M11, M22, M33 and G with v = √(M/ρ_bulk).
+
+The 13 cases are independent LAMMPS processes; they run concurrently, as
+many at a time as this process may use cores (each case one rank, or
+``cores // ranks`` MPI jobs). A case whose run directory already holds a
+finished run at the same strain is read back instead of run again, so an
+interrupted probe continues where it stopped: finished cases keep their
+``record.json``, the interrupted one lies in its ``failed/`` folder, and
+``probe.json`` is written only once every case is in.
+"""
 
 from __future__ import annotations
 
+import json
 import math
+import os
 import re
+import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .._atomic import atomic_write_json
-from ..errors import ReadError, RunError
+from ..errors import InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner
-from ..scenes.probe import AXES, CASES, SHEARS, ProbeSpec
+from ..scenes.probe import CASES, ProbeSpec
+from ..scenes.strain import result_line
+from ..signal.probe import stiffness_from_cases
 from .packing import load_spec
 
-__all__ = ["ProbeResult", "probe_packing"]
+__all__ = ["ProbeResult", "probe_packing", "run_cases", "parse_results", "available_cores"]
 
-_LINE = re.compile(r"^(\S+) step (\d+) ke (\S+) sxx (\S+) syy (\S+) szz (\S+) sxy (\S+) sxz (\S+) syz (\S+)$")
+_LINE = re.compile(result_line())
 
 
 @dataclass(frozen=True)
 class ProbeResult:
     """Moduli [Pa] and speeds [m/s] from a strain probe.
 
-    ``M`` (3,) = M11, M22, M33; ``G`` (3,) for the xy, xz, yz planes; ``v_P`` =
-    √(mean M / ρ_bulk); ``v_S`` = √(mean G / ρ_bulk); ``isotropy`` = std(M)/mean(M);
-    ``rho_bulk`` [kg/m³]; ``strain``; ``steps`` per case; ``wall_s``.
+    ``C_voigt`` (6, 6): relaxed stiffness matrix (Voigt 11 22 33 23 13 12, engineering
+    shears); ``C_affine`` (6, 6): the same right after the affine ramp, before relaxation;
+    ``M`` (3,) = C11, C22, C33; ``G`` (3,) for the xy, xz, yz planes (C66, C55, C44);
+    ``v_P`` = √(mean M / ρ_bulk); ``v_S`` = √(mean G / ρ_bulk); ``isotropy`` =
+    std(M)/mean(M) (an anisotropy: 0 for an isotropic sample); ``rho_bulk`` [kg/m³];
+    ``strain``; ``steps`` per case; ``wall_s``; ``concurrency`` cases run at a time.
     """
 
+    C_voigt: np.ndarray
+    C_affine: np.ndarray
     M: tuple[float, float, float]
     G: tuple[float, float, float]
     v_P: float
@@ -39,54 +59,110 @@ class ProbeResult:
     strain: float
     steps: dict
     wall_s: float
+    concurrency: int
 
     def summary(self) -> dict:
         return {
             "M11": self.M[0], "M22": self.M[1], "M33": self.M[2], "G": float(np.mean(self.G)),
             "G_planes": list(self.G), "v_P": self.v_P, "v_S": self.v_S, "isotropy": self.isotropy,
-            "rho_bulk": self.rho_bulk, "strain": self.strain, "wall_s": self.wall_s,
+            "C_voigt": self.C_voigt.tolist(), "C_affine": self.C_affine.tolist(),
+            "rho_bulk": self.rho_bulk, "strain": self.strain, "wall_s": self.wall_s, "concurrency": self.concurrency,
         }
 
 
-def _parse(path: Path) -> dict[str, dict]:
-    rows = {}
-    for line in path.read_text(encoding="utf-8").splitlines():
+def available_cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def parse_results(path: Path) -> dict[str, dict]:
+    """``{case: {stage: {"step", "ke", "p" (6,) xx yy zz xy xz yz [Pa]}}}`` from a result file."""
+    rows: dict[str, dict] = {}
+    for line in Path(path).read_text(encoding="utf-8").splitlines():
         m = _LINE.match(line.strip())
         if m:
-            v = [float(x) for x in m.groups()[2:]]
-            rows[m.group(1)] = {"step": int(m.group(2)), "ke": v[0], "s": dict(zip(("xx", "yy", "zz", "xy", "xz", "yz"), v[1:]))}
+            g = m.groups()
+            rows.setdefault(g[0], {})[g[1]] = {"step": int(g[2]), "ke": float(g[3]), "p": [float(x) for x in g[4:]]}
     return rows
 
 
-def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = 1e-5, runner=None) -> ProbeResult:
-    """Probe the packing prepared in ``pack_dir``; the run goes into ``out_dir``."""
+def _finished(run_dir: Path, strain: float) -> dict | None:
+    """The parsed result of a finished case at ``strain`` in ``run_dir``, else None."""
+    rec = run_dir / "record.json"
+    if not rec.exists():
+        return None
+    meta = json.loads(rec.read_text(encoding="utf-8")).get("meta", {})
+    if meta.get("strain") != strain:
+        raise InputError(f"{run_dir} holds a probe case at strain {meta.get('strain')!r}, not {strain!r}: "
+                         "choose another --out directory")
+    return parse_results(run_dir / "probe_result.txt")
+
+
+def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, strain: float | None = None,
+              workers: int | None = None) -> tuple[dict, dict, int]:
+    """Run the case decks ``{case: Deck}`` concurrently into ``out_dir/<deck name>``; cases already
+    finished there at ``strain`` are read back. Returns (parsed results, run records, workers)."""
+    ranks = getattr(runner, "ranks", 1)
+    workers = workers or max(1, min(len(decks), available_cores() // max(ranks, 1)))
+    rows: dict[str, dict] = {}
+    records: dict[str, dict] = {}
+    todo = {}
+    for case, deck in decks.items():
+        done = _finished(out_dir / deck.name, strain) if strain is not None else None
+        if done and case in done:
+            rows.update(done)
+            records[case] = json.loads((out_dir / deck.name / "record.json").read_text(encoding="utf-8"))["run"]
+        else:
+            todo[case] = deck
+    if len(todo) < len(decks):
+        print(f"probe: reusing {len(decks) - len(todo)} finished cases in {out_dir}", file=sys.stderr)
+
+    def one(item):
+        case, deck = item
+        return case, runner.run(deck, out_dir / deck.name, inputs=inputs)
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        for case, rec in pool.map(one, todo.items()):
+            rows.update(parse_results(rec.outputs["result"]))
+            records[case] = rec.to_dict()
+    return rows, records, workers
+
+
+def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = 1e-6, runner=None,
+                  workers: int | None = None) -> ProbeResult:
+    """Probe the packing prepared in ``pack_dir``; the runs go into ``out_dir``."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
     ps, rec = load_spec(pack_dir)
     spec, res = rec["spec"], rec["result"]
+    if not (pack_dir / "packing.restart").exists():
+        raise InputError(f"{pack_dir} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
+    # rotations damped on the same time scale as translations: I/γ_rot = m/γ
+    rot = ps.viscous_gamma * 0.4 * ps.mean_radius**2
     probe = ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
-                      min_steps=min_steps)
+                      rot_damping=rot, min_steps=min_steps)
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
-    rows, records = {}, {}
-    for case in CASES:
-        deck = probe.deck(case)
-        rec = runner.run(deck, out_dir / deck.name, inputs=restart)
-        rows.update(_parse(rec.outputs["result"]))
-        records[case] = rec.to_dict()
+    rows, records, workers = run_cases({c: probe.deck(c) for c in CASES}, out_dir, runner, restart, strain, workers)
     wall = time.perf_counter() - t0
-    missing = [c for c in CASES if c not in rows]
+    missing = [c for c in CASES if "relaxed" not in rows.get(c, {})]
     if missing:
         raise ReadError(f"probe cases {missing} wrote no result")
     for c, r in rows.items():
-        if r["step"] >= probe.max_steps and r["ke"] > probe.ke_tol:
-            raise RunError(f"probe case {c} did not relax within {probe.max_steps} steps (E_kin {r['ke']:.3g} J)")
-    e = strain
-    M = tuple((rows[f"{a}+"]["s"][a * 2] - rows[f"{a}-"]["s"][a * 2]) / (2 * e) for a in AXES)
-    G = tuple(-(rows[f"{p}+"]["s"][p] - rows[f"{p}-"]["s"][p]) / (2 * e) for p in SHEARS)
+        last = r["relaxed"]
+        if last["step"] >= probe.max_steps and last["ke"] > probe.ke_tol:
+            raise RunError(f"probe case {c} did not relax within {probe.max_steps} steps (E_kin {last['ke']:.3g} J)")
+    C = stiffness_from_cases({c: np.array(r["relaxed"]["p"]) for c, r in rows.items() if c != "ref"}, strain)
+    Ca = stiffness_from_cases({c: np.array(r["affine"]["p"]) for c, r in rows.items() if c != "ref"}, strain)
+    M = (float(C[0, 0]), float(C[1, 1]), float(C[2, 2]))
+    G = (float(C[5, 5]), float(C[4, 4]), float(C[3, 3]))
     rho = res["volume_fraction"] * spec["density"]
-    out = ProbeResult(M, G, math.sqrt(np.mean(M) / rho), math.sqrt(max(np.mean(G), 0.0) / rho),
-                      float(np.std(M) / np.mean(M)), rho, e, {c: r["step"] for c, r in rows.items()}, wall)
+    out = ProbeResult(C, Ca, M, G, math.sqrt(np.mean(M) / rho), math.sqrt(max(np.mean(G), 0.0) / rho),
+                      float(np.std(M) / np.mean(M)), rho, strain, {c: r["relaxed"]["step"] for c, r in rows.items()}, wall,
+                      workers)
     atomic_write_json(out_dir / "probe.json", {"result": out.summary(), "cases": rows, "runs": records})
     return out

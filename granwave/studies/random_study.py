@@ -66,7 +66,7 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
     }
 
 
-def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velocity: float = 1e-6, strain: float = 1e-5,
+def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velocity: float = 1e-6, strain: float = 1e-6,
                  aspect: tuple[float, float, float] | None = None) -> dict:
     """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
     ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT."""

@@ -1,0 +1,136 @@
+"""Strain probe of a fully periodic lattice: the random packing's probe on a known answer.
+
+The sample is ``cells`` repeat cells of the lattice along each axis,
+periodic in all three, at its working (confined) spacing, so the periods
+carry the confining pressure and the sample starts at rest. Each case of
+:mod:`granwave.scenes.strain` (one deck, one LAMMPS run) strains it by an
+affine velocity ramp with forces held and relaxes it with translational and
+rotational damping. A Bravais lattice stays uniform under a homogeneous
+strain, so the measured stiffness has an exact reference:
+:func:`granwave.theory.static.static_moduli`, which is the stiffness tensor
+of :func:`granwave.theory.stiffness.stiffness_tensor` plus the preload's
+static terms of order f₀/l. The probe must load the tangential springs to
+meet it: with the tangential increment dropped, sc's C44 falls to its
+frictionless value (−p) and fcc's C33 to its frictionless one.
+
+Damping: γ = m/t_c (t_c = π√(m/k_n)) and γ_rot = γ·I/m, so that rotations
+relax as fast as translations; rest when the kinetic energy (with the
+rotational part) falls below ``rest_tolerance`` × the strain energy
+½ C33 ε² V.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .. import _checks
+from ..contact import LinearSpring
+from ..errors import InputError
+from ..lammps.deck import Deck, DeckBuilder, num
+from .lattice import _CELL, LatticeSystem, write_contacts
+from .strain import CASES, RelaxCriterion, write_strain_case
+
+__all__ = ["LatticeProbe"]
+
+
+@dataclass(frozen=True)
+class LatticeProbe:
+    """``system`` a 3D :class:`LatticeSystem` (its ``shape`` is not used: the probe sample is
+    ``cells`` repeat cells per axis, fully periodic); ``strain`` ε of each case; ``ramp_steps``
+    of the affine ramp; ``rest_tolerance`` relative kinetic energy counted as rest;
+    ``min_t_c``, ``max_t_c``: relaxation length bounds in contact times t_c."""
+
+    system: LatticeSystem = field(default_factory=LatticeSystem)
+    cells: int = 4
+    strain: float = 1e-6
+    ramp_steps: int = 200
+    rest_tolerance: float = 1e-12
+    min_t_c: float = 100.0
+    max_t_c: float = 5000.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.system, LatticeSystem):
+            raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.system.dim != 3:
+            raise InputError(f"the lattice probe is 3D (sc, bcc, fcc); {self.system.lattice} is {self.system.dim}D")
+        n = _checks.positive_int("cells", self.cells)
+        if n < 3:
+            raise InputError(f"cells = {n}: a periodic probe sample needs at least 3 cells per axis, or a contact "
+                             "would meet its own periodic image")
+        _checks.in_open_interval("strain", self.strain, 0.0, 1e-3)
+        _checks.positive_int("ramp_steps", self.ramp_steps)
+        _checks.in_open_interval("rest_tolerance", self.rest_tolerance, 0.0, 1e-2)
+        _checks.positive("min_t_c", self.min_t_c)
+        if not self.max_t_c > self.min_t_c:
+            raise InputError(f"max_t_c must exceed min_t_c = {self.min_t_c!r}, got {self.max_t_c!r}")
+
+    @property
+    def box(self) -> tuple[float, float, float]:
+        """Box lengths [m]."""
+        l = self.system.geometry.spacing
+        return tuple(self.cells * c * l for c in _CELL[self.system.lattice][0])
+
+    @property
+    def volume(self) -> float:
+        return math.prod(self.box)
+
+    @property
+    def spheres(self) -> bool:
+        """Finite-size particles with rotations (granular contacts), or bonded points."""
+        return not isinstance(self.system.contact, LinearSpring)
+
+    @property
+    def relax(self) -> RelaxCriterion:
+        sys_, ts = self.system, self.system.time_step
+        m = sys_.geometry.mass
+        gamma = m / ts.t_c
+        energy = 0.5 * sys_.theory.M_affine * self.strain**2 * self.volume
+        steps = lambda t: max(1, math.ceil(t * ts.t_c / ts.dt))  # noqa: E731
+        rot = gamma * sys_.geometry.inertia / m if self.spheres else None
+        return RelaxCriterion(gamma, self.rest_tolerance * energy, rot, steps(self.min_t_c), max(1, steps(1.0)),
+                              max(1000, steps(self.max_t_c)))
+
+    def deck(self, case: str, name: str | None = None) -> Deck:
+        """The deck of one probe case (``ref``, ``x+``, ..., ``yz-``)."""
+        if case not in CASES:
+            raise InputError(f"unknown probe case {case!r}; valid choices: {', '.join(CASES)}")
+        sys_ = self.system
+        lat, ts = sys_.geometry, sys_.time_step
+        l = lat.spacing
+        (cx, cy, cz), basis = _CELL[sys_.lattice]
+        b = DeckBuilder(f"strain probe of a periodic {sys_.lattice} lattice, case {case}", sys_.describe()[:4] + [
+            f"sample {self.cells}^3 repeat cells, periodic in x, y, z; box {' x '.join(f'{x:.8g}' for x in self.box)} m",
+            f"strain +-{self.strain!r}: affine velocity ramp over {self.ramp_steps} steps with forces held, then relaxed",
+        ])
+        out = b.output("result", "probe_result.txt")
+        b.section("system")
+        b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
+        b.cmd("atom_style", "sphere" if self.spheres else "bond")
+        if not self.spheres:
+            b.needs("atom", "bond")
+        b.cmd("atom_modify", "map array")
+        basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
+        b.cmd("lattice", "custom", num(l), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt,
+              "origin 0.25 0.25 0.25")
+        b.cmd("region", "box", "block", " ".join(f"0 {num(x)}" for x in self.box), "units box")
+        if self.spheres:
+            b.cmd("create_box", "1 box")
+        else:
+            b.cmd("create_box", "1 box", f"bond/types 1 extra/bond/per/atom {lat.coordination}")
+        b.cmd("create_atoms", "1 box")
+        if self.spheres:
+            b.cmd("set", "type 1 diameter", num(2 * lat.radius))
+            b.cmd("set", "type 1 mass", num(lat.mass))
+        else:
+            b.cmd("mass", "1", num(lat.mass))
+        write_contacts(b, sys_)
+        if not self.spheres:
+            b.cmd("comm_modify", "vel yes")
+        b.cmd("timestep", num(ts.dt))
+        write_strain_case(b, case, self.strain, self.ramp_steps, ts.dt, self.relax, out)
+        relax = self.relax
+        meta = {"scene": "lattice_probe", "steps_are_limit": True, "case": case, "strain": self.strain,
+                "lattice": sys_.lattice, "ke_tol": relax.ke_tol, "max_steps": relax.max_steps}
+        label = name or f"probe_{sys_.lattice}_{case.replace('+', 'p').replace('-', 'm')}"
+        return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta)

@@ -1,0 +1,92 @@
+"""Static response of a homogeneously strained lattice: what a strain probe must measure.
+
+A Bravais lattice strained by a uniform displacement gradient H stays
+uniform: every particle moves affinely (translation symmetry balances the
+forces) and all particles turn by the same angle θ, fixed by torque balance.
+Each contact c of branch vector b = l n then has
+
+    b' = (I + H) b,   l' = |b'|,   n' = b'/l',
+    f_n = f₀ + k_n (l − l')                   (compressive normal force),
+    δ_t = (I − n'n')(H b − 2 r θ × n)          (tangential spring stretch),
+
+and the lattice carries the virial (Cauchy) stress, tension positive,
+
+    σ = −(1 / 2V') Σ_c l' n' ⊗ (f_n n' − k_t δ_t),   V' = V det(I + H).
+
+θ solves Σ_c n × δ_t = 0 (its lever arm r cancels from the result). This is
+the independent reference for the DEM probe: it contains the stiffness
+tensor of :func:`granwave.theory.stiffness.stiffness_tensor` plus the terms
+of order f₀/l that the preload adds to a *static* stress increment (the
+change of volume and the turning of loaded branches), which differ from the
+initial-stress term of the wave equation. With f₀ = 0 it reduces to C
+exactly (tested). Units: Pa; strains dimensionless, shears engineering.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact import ContactState
+from ..errors import InputError
+from ..lattice import Lattice
+
+__all__ = ["VOIGT_PAIRS", "displacement_gradient", "strained_stress", "static_moduli"]
+
+VOIGT_PAIRS = ((0, 0), (1, 1), (2, 2), (1, 2), (0, 2), (0, 1))
+"""Voigt order 11, 22, 33, 23, 13, 12; a shear (i, j) is the displacement u_i = γ x_j
+(LAMMPS' tilt factors yz, xz, xy)."""
+
+
+def displacement_gradient(index: int, strain: float) -> np.ndarray:
+    """H (3, 3) of Voigt strain component ``index`` (0-5) of size ``strain``: a stretch
+    ε along an axis (0-2, tension positive) or an engineering shear γ (3-5)."""
+    if index not in range(6):
+        raise InputError(f"Voigt index must be 0-5, got {index!r}")
+    H = np.zeros((3, 3))
+    i, j = VOIGT_PAIRS[index]
+    H[i, j] = strain
+    return H
+
+
+def _stress_at(b: np.ndarray, H: np.ndarray, theta: np.ndarray, state: ContactState, radius: float, volume: float) -> np.ndarray:
+    l0 = np.linalg.norm(b, axis=1)
+    n0 = b / l0[:, None]
+    bp = b @ (np.eye(3) + H).T
+    lp = np.linalg.norm(bp, axis=1)
+    n = bp / lp[:, None]
+    fn = state.force + state.k_n * (l0 - lp)
+    rel = b @ H.T - 2.0 * radius * np.cross(theta[None, :], n0)
+    dt = rel - n * np.sum(n * rel, axis=1)[:, None]
+    force = fn[:, None] * n - state.k_t * dt
+    vol = volume * np.linalg.det(np.eye(3) + H)
+    return -np.einsum("c,ci,cj->ij", lp, n, force) / (2.0 * vol), np.cross(n, dt).sum(axis=0)
+
+
+def strained_stress(lattice: Lattice, state: ContactState, H: np.ndarray) -> np.ndarray:
+    """Cauchy stress (3, 3) [Pa], tension positive, of the lattice under displacement
+    gradient ``H`` (3, 3) with particle rotations relaxed (torque-free)."""
+    if lattice.dim != 3:
+        raise InputError(f"the static response is implemented for 3D lattices; {lattice.name} is {lattice.dim}D")
+    H = np.asarray(H, dtype=float)
+    b = lattice.branch_vectors
+    r, V = lattice.radius, lattice.cell_volume
+    theta = np.zeros(3)
+    if state.k_t > 0:
+        # torque is linear in θ: solve A θ = -τ(0) with A from unit rotations
+        tau0 = _stress_at(b, H, theta, state, r, V)[1]
+        A = np.column_stack([_stress_at(b, H, e, state, r, V)[1] - tau0 for e in np.eye(3)])
+        theta = np.linalg.lstsq(A, -tau0, rcond=None)[0]
+    return _stress_at(b, H, theta, state, r, V)[0]
+
+
+def static_moduli(lattice: Lattice, state: ContactState, strain: float = 1e-7) -> np.ndarray:
+    """The probe's stiffness matrix (6, 6) [Pa]: column j = [σ(+e_j) − σ(−e_j)] / 2e in Voigt
+    order (tension-positive stress and strain, engineering shears), by central differences of
+    :func:`strained_stress` (exact for linear springs up to O(e²) geometry)."""
+    C = np.empty((6, 6))
+    for j in range(6):
+        sp = strained_stress(lattice, state, displacement_gradient(j, strain))
+        sm = strained_stress(lattice, state, displacement_gradient(j, -strain))
+        d = (sp - sm) / (2.0 * strain)
+        C[:, j] = [d[p] for p in VOIGT_PAIRS]
+    return C
