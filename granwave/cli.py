@@ -526,9 +526,18 @@ def cmd_wave(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2, default=_json_default))
     else:
-        print(f"{'method':>26} {'v_P [m/s]':>11} {'spread':>9} {'n':>5} {'M [Pa]':>12}")
+        w = max(len(k) for k in result.speeds)
+        rec = result.record
+        print(f"long-wave reference: {rec['speed_estimate']:.5g} m/s from {rec['speed_estimate_from']}; "
+              f"record {rec['duration_s'] * 1e6:.4g} us = {rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of k1")
+        print(f"{'method':>{w}} {'v_P [m/s]':>10} {'spread':>8} {'n':>5} {'picker':>8} {'band [kHz]':>10} {'M [Pa]':>11} {'vs ref':>8}")
         for k, v in result.speeds.items():
-            print(f"{k:>26} {v['v_P']:11.5g} {v['spread']:9.3g} {v['n']:5d} {result.M[k]:12.5g}")
+            rel = v["v_P"] / rec["speed_estimate"] - 1.0
+            print(f"{k:>{w}} {v['v_P']:10.5g} {v['spread']:8.3g} {v['n']:5d} {v['picker']:>8} {v['f_dominant'] / 1e3:10.4g} "
+                  f"{result.M[k]:11.5g} {rel:+8.2%}")
+        for m in result.modes:
+            print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
+                  f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
     return 0
 
 

@@ -157,24 +157,41 @@ def test_probe_needs_a_packing(tmp_path, capsys):
 
 @pytest.mark.lammps
 def test_random_wave_small_packing(tmp_path, capsys):
-    """Linear-response wave in a small packing: speeds of every method finite, positive and
-    within a factor of two of the Walton (rough) prediction from the sample's own Z, ψ, p;
-    independent of the kick amplitude (excited − reference is linear)."""
+    """Linear-response wave in a small packing: speeds of every time-of-flight method finite,
+    positive and within a factor of two of the Walton (rough) prediction from the sample's own
+    Z, ψ, p; independent of the kick amplitude (excited − reference is linear); every speed
+    names its picker and band; the FFT of a sample this short is refused with the input to
+    raise, not returned as a number."""
     from granwave.studies.random_wave import wave_packing
 
     spec = PackingSpec(n=300, aspect=(1.0, 1.0, 3.0), monitor_every=500)
     r = prepare_packing(spec, tmp_path / "pack", plot=False)
     w = walton_moduli(r.Z_mech, r.volume_fraction, r.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
     v_walton = math.sqrt(w["M_rough"] / (r.volume_fraction * spec.density))
-    a = wave_packing(tmp_path / "pack", tmp_path / "w1", 1e-6)
-    b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5)
-    for k in ("fit +e3", "fit -e3", "source-centre +e3", "source-centre -e3"):
+    with pytest.warns(UserWarning, match="raise the sample's length along z"):
+        a = wave_packing(tmp_path / "pack", tmp_path / "w1", 1e-6)
+    with pytest.warns(UserWarning, match="raise periods"):
+        b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5)
+    tof = [k for k, v in a.speeds.items() if v["picker"] in ("peak", "onset", "xcorr")]
+    assert len(tof) == 20
+    for k in tof:
         v = a.speeds[k]["v_P"]
         assert 0.5 * v_walton < v < 2.0 * v_walton, (k, v, v_walton)
         assert b.speeds[k]["v_P"] == pytest.approx(v, rel=1e-4), k
+        assert 1e4 < a.speeds[k]["f_dominant"] < 1e6, k  # Hz: the pulse's band
+    for k in ("fourier +e3", "fourier -e3", "fourier-modes"):
+        assert math.isnan(a.speeds[k]["v_P"]) and "raise" in a.speeds[k]["note"]
+    # regression guard (measured on this and the 2000-bead packing, not an independent answer): the onset
+    # picker follows the fast leading edge, the peak picker the slower dominant band
+    for d in ("+e3", "-e3"):
+        assert a.speeds[f"fit-onset {d}"]["v_P"] > a.speeds[f"fit {d}"]["v_P"]
+        assert a.speeds[f"coherent fit-onset {d}"]["v_P"] > a.speeds[f"coherent fit-peak {d}"]["v_P"]
+    assert a.record["speed_estimate_from"] == "walton-smooth"
+    assert a.modes and all(m["periods"] > 2 for m in a.modes[:1])
     assert main(["wave", str(tmp_path / "pack"), "--out", str(tmp_path / "w3"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert "fit +e3" in out["v_P"] and "M" in out
+    assert "fit +e3" in out["v_P"] and "M" in out and "rho_bulk" in out
+    assert any("fourier" in k for k in out["v_P"]) and out["picker"]["coherent fit-xcorr +e3"] == "xcorr"
 
 
 def test_library_runner_refuses_restart_decks(tmp_path):

@@ -225,3 +225,33 @@ def test_relative_run_directory(tmp_path, monkeypatch):
     deck = LatticeWave(LatticeSystem("sc", (3, 3, 12)), probes=False).deck()
     rec = LibraryRunner(progress=False).run(deck, "runs/relative")
     assert rec.run_dir == (tmp_path / "runs" / "relative") and rec.outputs["layers"].exists()
+
+
+@pytest.mark.parametrize("name, v0", [("sc", 1e-2), ("fcc", 2e-4)])
+def test_mode_fits_of_a_lattice_column_meet_the_dispersion(name, v0, tmp_path):
+    """The per-mode time fit used on packings (issue 9), on a case with a known answer: a
+    fixed-free lattice column's modes sin(k_m x), k_m = (2m-1)π/((2N-1)h), oscillate at the
+    dispersion's ω(k_m) (a LAMMPS run, the velocity field projected and fitted in time)."""
+    from granwave.signal.modes import fit_mode, mode_amplitudes
+    from granwave.theory.dispersion import dispersion
+
+    system = LatticeSystem(name, (3, 3, 40))
+    # the lowest mode: 3 periods; fcc gets a small kick, since its inclined springs couple the modes at the
+    # wave's strain (measured: v0 = 0.01 m/s shifts fcc's first mode by 4e-6, 1e-4 m/s by 7e-8); sc's
+    # axial chains are exactly linear
+    scene = LatticeWave(system, probes=False, duration_factor=12.0, velocity=v0)
+    rec = LibraryRunner(progress=False).run(scene.deck(), tmp_path / "run")
+    L = read_ave_chunk(rec.outputs["layers"], system.time_step.dt)
+    h, N = system.layout.h, system.n_layers
+    x = np.arange(N) * h
+    km = (2 * np.arange(1, 6) - 1) * np.pi / ((2 * N - 1) * h)
+    a = mode_amplitudes(L["vz"], x, km, "sin", 0.0)
+    disp = dispersion(system.geometry, system.state, k=km)
+    omega_P = disp.omega[disp.branch("P")][0]
+    dt = system.time_step.dt
+    # velocity Verlet runs each mode at (2/dt) arcsin(ω dt / 2): 1.3e-5 above ω for sc's third mode
+    omega_verlet = 2.0 / dt * np.arcsin(omega_P * dt / 2.0)
+    for m in range(5):
+        fit = fit_mode(L.time, a[:, m], omega_guess=system.theory.v_P * km[m])
+        assert fit.trusted
+        assert fit.omega == pytest.approx(omega_verlet[m], rel=2e-7), m

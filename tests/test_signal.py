@@ -212,12 +212,12 @@ def test_every_picker_recovers_a_nondispersive_speed(shape):
     v, and the dominant frequency is the pulse's own (a Ricker wavelet's spectrum peaks at f0)."""
     from granwave.signal.arrival import dominant_frequency, onset_samples, xcorr_delays
 
-    v, dx, dt, f0 = 600.0, 1e-3, 5e-8, 40e3
+    v, dx, dt, f0, width = 600.0, 1e-3, 5e-8, 40e3, 4e-6
     x = np.arange(2, 30) * dx
     t = np.arange(8000) * dt
-    tau = t[:, None] - 2e-5 - x[None, :] / v
+    tau = t[:, None] - 6e-5 - x[None, :] / v  # the whole wavelet inside the record
     if shape == "gauss":
-        sig = np.exp(-0.5 * (tau / 4e-6) ** 2)
+        sig = np.exp(-0.5 * (tau / width) ** 2)
     else:
         a = (math.pi * f0 * tau) ** 2
         sig = (1 - 2 * a) * np.exp(-a)
@@ -227,8 +227,10 @@ def test_every_picker_recovers_a_nondispersive_speed(shape):
     xc = xcorr_delays(sig, sig[:, 0]) * dt
     for picks in (on, pk, xc):
         assert linear_fit_speed(x, picks).v == pytest.approx(v, rel=1e-4)
-    if shape == "ricker":
-        assert dominant_frequency(sig[:, 5], dt) == pytest.approx(f0, rel=1e-3)
+    # the band: the centroid of the amplitude spectrum, 1/(π√(2π) σ) for a Gaussian, 2 f0/√π for a Ricker
+    expected = 2 * f0 / math.sqrt(math.pi) if shape == "ricker" else 1 / (math.pi * math.sqrt(2 * math.pi) * width)
+    assert dominant_frequency(sig[:, 5], dt) == pytest.approx(expected, rel=2e-3)
+    np.testing.assert_allclose(dominant_frequency(sig, dt), expected, rtol=2e-3)
 
 
 def test_onset_is_interpolated_and_reports_silence():

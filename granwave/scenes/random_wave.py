@@ -13,9 +13,17 @@ alone (the residual motion cancels; the thesis' 3.16e-11 m/s kick drowned
 in it). The bin kick sends a compressional pulse up (+e3) and, since the
 box is periodic, an equal and opposite pulse down (−e3).
 
-Outputs at one stride: per-particle axial velocity of every particle
-(``dump``, float64; ids sorted) for each run, and the initial positions and
-contact counts (``initial.dump``) for receiver selection.
+Outputs, at one stride, each only as long as its analysis needs it:
+
+- ``velocity``: per-particle axial velocity (``dump``, float64, ids sorted)
+  for the first ``tof_steps``, the time-of-flight window;
+- ``slabs``: the axial velocity averaged over ``slabs`` equal slabs along z
+  (``fix ave/chunk``, particles assigned once, by their initial position,
+  so both runs average the same particles) over the whole run, long enough
+  for the column's lowest modes (the space-time FFT and per-mode fits);
+- ``initial`` (positions, radii and contact counts, for receiver
+  selection) and ``forces`` (contact forces at t = 0, for force-chain
+  receivers) from the reference run.
 """
 
 from __future__ import annotations
@@ -36,7 +44,8 @@ class RandomWaveSpec:
     """``restart`` file name; ``velocity`` v0 [m/s] of the bin; ``bin_center``
     (from the box's lower z bound) and ``bin_half`` [m] along z; ``steps``, ``stride``; ``timestep`` [s];
     ``skin`` [m]; ``pair`` the gran/hertz/history settings (Kn, Kt, mu) with the
-    damping removed; ``wavelet_frequency`` [Hz] switches the excitation from a
+    damping removed; ``tof_steps`` of per-particle output (default all ``steps``);
+    ``slabs`` along z for the averaged output; ``wavelet_frequency`` [Hz] switches the excitation from a
     velocity kick to a Ricker wavelet force of peak ``wavelet_amplitude`` [N] per
     bin particle, centred at t0 = 1.5/f: F(t) = A (1 − 2π²f²(t−t0)²) e^{−π²f²(t−t0)²}."""
 
@@ -53,6 +62,8 @@ class RandomWaveSpec:
     friction: float
     wavelet_frequency: float | None = None
     wavelet_amplitude: float | None = None
+    tof_steps: int | None = None
+    slabs: int = 64
 
     def __post_init__(self) -> None:
         filename(self.restart)
@@ -65,6 +76,11 @@ class RandomWaveSpec:
         if self.wavelet_frequency is not None:
             _checks.positive("wavelet_frequency", self.wavelet_frequency, "Hz")
             _checks.positive("wavelet_amplitude", self.wavelet_amplitude, "N")
+        if self.tof_steps is not None:
+            _checks.positive_int("tof_steps", self.tof_steps)
+            if self.tof_steps > self.steps:
+                raise InputError(f"tof_steps {self.tof_steps} exceeds the run's {self.steps} steps")
+        _checks.positive_int("slabs", self.slabs, 4)
         if self.velocity > 1e-3:
             raise InputError(f"velocity {self.velocity!r} m/s: the random-packing wave is a linear response, use <= 1e-3 m/s")
 
@@ -113,14 +129,29 @@ class RandomWaveSpec:
             b.comment("contact forces at t = 0, for force-chain receivers")
             b.cmd("write_dump", "all local", b.output("forces", "forces.dump"), "c_pairs[1] c_pairs[2] c_pforce",
                   "modify format float %.16g")
+        n = self.slabs
+        b.comment(f"{n} slabs along z, each particle assigned once by its initial position")
+        b.cmd("variable", "slab_f", "atom", f'"floor((z - zlo) * {n} / lz)"')
+        b.cmd("variable", "slab_id", "atom", f'"v_slab_f - (v_slab_f >= {n}) + 1"')
+        b.cmd("compute", "slabs all chunk/atom v_slab_id nchunk once ids once discard yes")
+        b.cmd("fix", "slab_out all ave/chunk", str(self.stride), "1", str(self.stride), "slabs vz",
+              "norm all ave one file", b.output("slabs", f"{run}_slabs.txt"), 'format " %.16g"')
+        tof = self.steps if self.tof_steps is None else self.tof_steps
         b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), "id x y z vz")
         b.cmd("dump_modify", "d_run sort id format float %.16g")
         b.cmd("thermo_style", "custom step ke")
         b.cmd("thermo", str(max(1, self.steps // 10)))
         b.cmd("thermo_modify", "norm no flush yes lost error")
-        b.cmd("run", str(self.steps))
+        if tof < self.steps:
+            b.comment(f"per-particle output for the time of flight only ({tof} steps); the slabs run on")
+            b.cmd("run", str(tof))
+            b.cmd("undump", "d_run")
+            b.cmd("run", str(self.steps - tof))
+        else:
+            b.cmd("run", str(self.steps))
         b.needs("pair", "gran/hertz/history").needs("fix", "nve/sphere").needs("compute", "contact/atom").needs("compute", "pair/local")
+        b.needs("compute", "chunk/atom").needs("fix", "ave/chunk")
         meta = {"scene": "random_wave", "run": run, "dt": self.timestep, "stride": self.stride, "velocity": self.velocity,
-                "wavelet_frequency": self.wavelet_frequency,
-                "bin_center": self.bin_center, "bin_half": self.bin_half, "steps": self.steps}
-        return b.build(f"wave_{run}", self.steps, self.timestep, meta)
+                "wavelet_frequency": self.wavelet_frequency, "bin_center": self.bin_center, "bin_half": self.bin_half,
+                "steps": self.steps, "tof_steps": tof, "slabs": n}
+        return b.build(f"wave_{run}", self.steps - tof if tof < self.steps else self.steps, self.timestep, meta)

@@ -17,8 +17,8 @@ they measure different bands):
 - ``xcorr``: :func:`xcorr_delays`, the lag of the cross-correlation maximum
   against a reference trace — the delay of the whole waveform.
 
-:func:`dominant_frequency` gives the frequency [Hz] of a pulse's spectral
-peak, the band a pick belongs to.
+:func:`dominant_frequency` gives the band [Hz] a pulse lives in, the
+centroid of its amplitude spectrum: the band a pick belongs to.
 
 Speed estimators (all return m/s):
 
@@ -54,6 +54,7 @@ __all__ = [
     "onset_samples",
     "xcorr_delays",
     "dominant_frequency",
+    "pulse_band",
     "PICKERS",
     "arrival_times",
     "two_point_speed",
@@ -151,25 +152,48 @@ def xcorr_delays(signals: np.ndarray, reference: np.ndarray) -> np.ndarray:
     return out
 
 
-def dominant_frequency(signal: np.ndarray, dt: float, pad: int = 8) -> np.ndarray:
-    """Frequency [Hz] of the spectral peak of each column of ``signal`` ((nt,) or (nt, nr)),
-    sampled every ``dt`` [s], from a zero-padded FFT with parabolic refinement; the mean is
-    not removed (a pulse's mean is part of its spectrum)."""
+def dominant_frequency(signal: np.ndarray, dt: float, pad: int = 4) -> np.ndarray:
+    """The band a pulse lives in [Hz]: the centroid ∫ f |S(f)| df / ∫ |S(f)| df of the amplitude
+    spectrum of each column of ``signal`` ((nt,) or (nt, nr)), sampled every ``dt`` [s]
+    (zero-padded FFT). A centroid rather than the spectral peak: the velocity pulse a kick
+    sends out is unipolar, and its spectrum peaks at 0 Hz (a Gaussian pulse of width σ has its
+    centroid at 1/(π√(2π) σ); a Ricker wavelet of peak frequency f₀ at 2f₀/√π)."""
     y = np.asarray(signal, dtype=float)
-    one = y.ndim == 1
-    y = y[:, None] if one else y
+    if y.ndim not in (1, 2) or y.shape[0] < 4:
+        raise InputError(f"signal must be (nt,) or (nt, nr) with nt >= 4, got shape {y.shape}")
     if not dt > 0:
         raise InputError(f"dt must be > 0 s, got {dt!r}")
     n = int(pad) * (1 << math.ceil(math.log2(y.shape[0])))
     A = np.abs(np.fft.rfft(y, n=n, axis=0))
-    i = np.argmax(A[1:], axis=0) + 1
-    cols = np.arange(A.shape[1])
-    ii = np.clip(i, 1, A.shape[0] - 2)
-    y0, y1, y2 = A[ii - 1, cols], A[ii, cols], A[ii + 1, cols]
-    den = y0 - 2.0 * y1 + y2
-    shift = np.where(den != 0.0, 0.5 * (y0 - y2) / np.where(den != 0.0, den, 1.0), 0.0)
-    f = (ii + np.clip(shift, -0.5, 0.5)) / (n * dt)
-    return f[0] if one else f
+    f = np.fft.rfftfreq(n, dt)
+    wgt = np.ones_like(f)
+    wgt[[0, -1]] = 0.5  # trapezoidal integration over [0, Nyquist]
+    if y.ndim == 2:
+        f, wgt = f[:, None], wgt[:, None]
+    total = (wgt * A).sum(axis=0)
+    return np.divide((wgt * f * A).sum(axis=0), total, out=np.full(np.shape(total), np.nan), where=total > 0)
+
+
+def pulse_band(signals: np.ndarray, onset: np.ndarray, peak: np.ndarray, dt: float) -> np.ndarray:
+    """The band [Hz] of each received pulse: :func:`dominant_frequency` of column j of
+    ``signals`` (nt, nr) under a Hann window centred on its ``peak[j]`` and 4 (peak − onset)
+    wide (fractional samples, from :func:`first_peak_samples` and :func:`onset_samples` of the
+    column's energy), so that neither the quiet lead-in nor the coda sets the band. NaN where a
+    pick is missing."""
+    s = np.asarray(signals, dtype=float)
+    onset, peak = np.asarray(onset, dtype=float), np.asarray(peak, dtype=float)
+    if s.ndim != 2 or onset.shape != (s.shape[1],) or peak.shape != onset.shape:
+        raise InputError(f"signals must be (nt, nr) with one onset and peak per column, got {s.shape}, {onset.shape}, {peak.shape}")
+    out = np.full(s.shape[1], np.nan)
+    idx = np.arange(s.shape[0], dtype=float)
+    for j in range(s.shape[1]):
+        half = 2.0 * (peak[j] - onset[j])
+        if not (np.isfinite(half) and half >= 2.0):
+            continue
+        w = np.clip(1.0 - np.abs(idx - peak[j]) / half, 0.0, None)  # support [peak - half, peak + half]
+        w = np.where(w > 0, 0.5 - 0.5 * np.cos(np.pi * w), 0.0)  # Hann shape over that support
+        out[j] = dominant_frequency(s[:, j] * w, dt)
+    return out
 
 
 def arrival_times(signal: np.ndarray, time: np.ndarray, rel_height: float = 0.01) -> np.ndarray:

@@ -39,7 +39,7 @@ BOUNDARIES = ("periodic", "fixed-free")
 class Spectrum:
     """|F(k, ω)| on k ≥ 0, ω ≥ 0: ``k`` (nk,) rad/m, ``omega`` (nw,) rad/s,
     ``amplitude`` (nw, nk) (units of the field × samples), and the bin
-    widths ``dk``, ``domega``."""
+    widths ``dk``, ``domega``; ``duration`` [s] of the record (before padding)."""
 
     k: np.ndarray
     omega: np.ndarray
@@ -47,6 +47,7 @@ class Spectrum:
     dk: float
     domega: float
     boundary: str
+    duration: float = float("nan")
 
 
 def space_time_spectrum(
@@ -76,7 +77,7 @@ def space_time_spectrum(
         amp = amp + F[:, :nk]
     dk = 2.0 * math.pi / (nx * dx)
     dw = 2.0 * math.pi / (nt_pad * dt)
-    return Spectrum(np.arange(nk) * dk, np.arange(F.shape[0]) * dw, amp, dk, dw, boundary)
+    return Spectrum(np.arange(nk) * dk, np.arange(F.shape[0]) * dw, amp, dk, dw, boundary, nt * dt)
 
 
 @dataclass(frozen=True)
@@ -88,28 +89,40 @@ class Ridge:
     amplitude: np.ndarray
 
 
-def pick_ridge(spec: Spectrum, min_rel_amplitude: float = 1e-3, omega_min_bins: int = 2) -> Ridge:
+def pick_ridge(spec: Spectrum, min_rel_amplitude: float = 1e-3, omega_min_bins: int = 2,
+               min_phase_velocity: float = 0.0, min_periods: float = 0.0) -> Ridge:
     """The ω of largest amplitude in every k column (k > 0) that carries at least
     ``min_rel_amplitude`` of the strongest column's peak, refined by a parabola
     through the log-amplitudes; ω bins below ``omega_min_bins`` are ignored
-    (the window's leakage of a static offset)."""
+    (the window's leakage of a static offset), and so is ω < ``min_phase_velocity`` × k
+    [m/s] (slow drift in a weak column). A pick whose mode the record holds for fewer
+    than ``min_periods`` periods (ω · duration / 2π) is dropped: its windowed spectrum is
+    too flat for its peak to mean anything."""
     A = spec.amplitude
     if not 0 < min_rel_amplitude < 1:
         raise InputError(f"min_rel_amplitude must lie in (0, 1), got {min_rel_amplitude!r}")
+    if min_periods > 0 and not math.isfinite(spec.duration):
+        raise InputError("min_periods needs the record's duration in the spectrum")
     sub = A[omega_min_bins:, 1:]
     col_max = sub.max(axis=0)
     keep = col_max >= min_rel_amplitude * col_max.max()
     ks, ws, amps = [], [], []
+    w_axis = spec.omega[omega_min_bins:]
     for j in np.flatnonzero(keep):
-        col = sub[:, j]
+        col = np.where(w_axis >= min_phase_velocity * spec.k[j + 1], sub[:, j], 0.0)
         i = int(np.argmax(col))
+        if col[i] <= 0:
+            continue
         shift = 0.0
         if 0 < i < len(col) - 1 and np.all(col[i - 1 : i + 2] > 0):
             y0, y1, y2 = np.log(col[i - 1 : i + 2])
             den = y0 - 2 * y1 + y2
             shift = 0.5 * (y0 - y2) / den if den != 0 else 0.0
+        w = (i + omega_min_bins + float(np.clip(shift, -0.5, 0.5))) * spec.domega
+        if w * spec.duration / (2.0 * math.pi) < min_periods:
+            continue
         ks.append(spec.k[j + 1])
-        ws.append((i + omega_min_bins + float(np.clip(shift, -0.5, 0.5))) * spec.domega)
+        ws.append(w)
         amps.append(col[i])
     return Ridge(np.array(ks), np.array(ws), np.array(amps))
 

@@ -1,24 +1,36 @@
-"""Wave speed of a prepared random packing: time of flight and space-time FFT.
+"""Wave speed of a prepared random packing: time of flight, space-time FFT and per-mode fits.
 
 The signal is excited − reference (see :mod:`granwave.scenes.random_wave`):
-the axial velocity difference Δv of every particle. Receivers: particles
-with more than five contacts (the thesis' choice) that are not rattlers.
-Distances are measured along z from the kicked bin's centre (or from its
-boundary) in each direction, +e3 above and −e3 below, through the periodic
-box. Speeds:
+the axial velocity difference Δv of every particle (over the time-of-flight
+window) and of slab means along z (over the whole record). Receivers:
+particles with more than five contacts (the thesis' choice) that are not
+rattlers. Distances are measured along z from the kicked bin's centre (or
+from its boundary) in each direction, +e3 above and −e3 below, through the
+periodic box, at L/6 … 5L/12 (the thesis' heights 0.5–2/6 and 4–5.5/6).
 
-- ``source``: d / t for each receiver at distances L/6 … 5L/12 from the bin
-  (the thesis' heights 0.5–2/6 and 4–5.5/6 of the sample), mean ± std — the
-  thesis' method, from the bin centre and from its boundary;
-- ``fit``: least squares of t against d over the same receivers, ± standard error;
-- ``fourier``: Δv binned along z into slabs of half a mean diameter, periodic
-  space-time FFT, ridge, ω/k = v + a k² fitted for k ≤ k_fit.
+The column is dispersive, so each speed names its picker and the band it
+follows (``f_dominant``, the spectral peak of the received pulse):
 
-Arrival: onset-then-first-peak of ½ m Δv² (:func:`granwave.signal.arrival.first_peak_samples`).
+- ``source-centre``, ``source-boundary`` (±e3): d / t per receiver, mean ± std,
+  peak picker (first kinetic-energy peak) — the thesis' method;
+- ``fit`` (±e3): least squares of t against d, peak picker; ``fit-onset``: the
+  same with the onset picker (10 % of the receiver's energy peak), the fast
+  leading edge;
+- ``coherent fit-onset``, ``coherent fit-peak``, ``coherent fit-xcorr`` (±e3):
+  the slab means (the coherent wave) picked by onset, first peak, or
+  cross-correlation with the nearest slab;
+- ``fourier`` (±e3): periodic space-time FFT of the slab means, ridge,
+  ω/k = v + a k² fitted for k ≤ 2π/(8 d̄);
+- ``fourier-modes``: each mode k_m = 2π m/L_z projected out and fitted in
+  time (:mod:`granwave.signal.modes`), its phase velocity ω_m/k_m, and the
+  k → 0 limit of those with k ≤ 2π/(8 d̄) and at least two periods in the
+  record. The record is sized for that: ``periods`` periods of k₁ at the
+  loaded probe's speed when the packing has been probed.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 import warnings
@@ -27,14 +39,17 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _checks
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError
+from ..io.chunks import read_ave_chunk
 from ..io.dump import read_dump
 from ..lammps.runners import BinaryRunner
 from ..scenes.packing import walton_moduli
 from ..scenes.random_wave import RUNS, RandomWaveSpec
-from ..signal.arrival import first_peak_samples, linear_fit_speed
-from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
+from ..signal.arrival import PICKERS, first_peak_samples, linear_fit_speed, onset_samples, pulse_band, xcorr_delays
+from ..signal.fourier import Ridge, low_k_speed, pick_ridge, space_time_spectrum
+from ..signal.modes import MIN_PERIODS, fit_mode, mode_amplitudes
 from ..signal.network import network_stats
 from .packing import load_spec, read_contact_frames
 
@@ -47,11 +62,15 @@ RESOLUTION_DIGITS = 1e3
 
 @dataclass(frozen=True)
 class RandomWaveResult:
-    """``speeds``: method → {"v_P", "spread" (std or standard error), "n"} in m/s
-    (methods prefixed ``force-chains`` use the force-chain receivers);
-    ``M``: method → ρ_bulk v² [Pa]; ``rho_bulk``; ``velocity`` of the kick; ``wall_s``;
-    ``per_height``: direction → rows {d_lo, d_hi [m], n, t_mean, t_std [s], v_mean, v_std [m/s]}
-    (the thesis' Tables A.4–A.9)."""
+    """``speeds``: method → {"v_P" [m/s], "spread" (std or standard error) [m/s], "n", "picker"
+    (peak, onset, xcorr, ridge, mode-fit), "signal" (receivers: per particle; coherent: slab
+    means), "f_dominant" [Hz] (the band the pick follows), optional "band" [Hz, Hz]}
+    (methods prefixed ``force-chains`` use the force-chain receivers); ``M``: method →
+    ρ_bulk v² [Pa]; ``rho_bulk``; ``velocity`` of the kick; ``wall_s``; ``per_height``:
+    direction → rows {d_lo, d_hi [m], n, t_mean, t_std [s], v_mean, v_std [m/s]} (the
+    thesis' Tables A.4–A.9, peak picker); ``modes``: per-mode rows {m, k [rad/m], f [Hz],
+    omega, omega_err [rad/s], c, c_err [m/s], decay [1/s], periods, trusted, used};
+    ``record``: how the record was sized (speed estimate and its source, steps, duration)."""
 
     speeds: dict
     M: dict
@@ -59,11 +78,15 @@ class RandomWaveResult:
     velocity: float
     wall_s: float
     per_height: dict
+    modes: list
+    record: dict
 
     def summary(self) -> dict:
-        return {"v_P": {k: v["v_P"] for k, v in self.speeds.items()}, "spread": {k: v["spread"] for k, v in self.speeds.items()},
-                "n": {k: v["n"] for k, v in self.speeds.items()}, "M": self.M, "rho_bulk": self.rho_bulk,
-                "velocity": self.velocity, "wall_s": self.wall_s}
+        keys = ("spread", "n", "picker", "signal", "f_dominant")
+        return {"v_P": {k: v["v_P"] for k, v in self.speeds.items()},
+                **{key: {k: v[key] for k, v in self.speeds.items()} for key in keys},
+                "M": self.M, "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
+                "modes": self.modes, "record": self.record}
 
 
 def _initial(path: Path) -> tuple[dict[str, np.ndarray], float]:
@@ -108,20 +131,48 @@ def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int 
     return rows
 
 
+def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | None) -> tuple[float, str]:
+    """The long-wave speed [m/s] that sizes the record, and where it came from: ``speed`` if
+    given, else the loaded probe's √(M33/ρ_bulk) from a probe of this packing (DIR/probe*/probe.json),
+    else Walton's smooth estimate (below the measured speeds of 2 bar glass packings; the mode
+    fits then count each mode's periods with its own measured frequency)."""
+    if speed is not None:
+        return _checks.positive("speed", speed, "m/s"), "given"
+    found = sorted(Path(pack_dir).glob("probe*/probe.json"))
+    for f in found:
+        r = json.loads(f.read_text(encoding="utf-8")).get("result", {})
+        if r.get("M33", 0) > 0 and "C_voigt" in r:  # a probe that loaded the tangential springs
+            return math.sqrt(r["M33"] / rho), f"probe ({f.parent.name})"
+    return math.sqrt(walton["M_smooth"] / rho), "walton-smooth"
+
+
+def _entry(v: float, spread: float, n: int, picker: str, signal: str, f_dom: float, **extra) -> dict:
+    return {"v_P": float(v), "spread": float(spread), "n": int(n), "picker": picker, "signal": signal,
+            "f_dominant": float(f_dom), **extra}
+
+
 def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
                  duration_factor: float = 1.3, wavelet_frequency: float | None = None,
-                 check_resolution: bool = True, plot: bool = True) -> RandomWaveResult:
+                 check_resolution: bool = True, plot: bool = True, speed: float | None = None,
+                 periods: float = 4.0) -> RandomWaveResult:
     """Run and analyse the linear-response wave of the packing in ``pack_dir``; with
     ``wavelet_frequency`` [Hz] the bin is driven by a Ricker wavelet whose peak force gives
-    the bin particles a velocity of the order of ``velocity``. A kick too small for the
-    position round-off is refused unless ``check_resolution`` is False (for demonstrations)."""
+    the bin particles a velocity of the order of ``velocity``. The record holds ``periods``
+    periods of the column's lowest mode at the long-wave speed of :func:`_speed_estimate`
+    (``speed`` [m/s] overrides it). A kick too small for the position round-off is refused
+    unless ``check_resolution`` is False (for demonstrations)."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
     ps, rec = load_spec(pack_dir)
+    if not (pack_dir / "packing.restart").exists():
+        raise InputError(f"{pack_dir} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
+    _checks.positive("periods", periods)
+    if periods < MIN_PERIODS:
+        raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
     res = rec["result"]
     lx, ly, lz = res["box"]
     rho = res["volume_fraction"] * ps.density
     w = walton_moduli(res["Z_mech"], res["volume_fraction"], res["pressure"], ps.material.shear_modulus, ps.material.poisson_ratio)
-    v_slow = 0.6 * math.sqrt(w["M_rough"] / rho)  # Walton overpredicts: 0.6 of it bounds the real speed from below
+    v_est, v_from = _speed_estimate(pack_dir, rho, w, speed)
     dt = ps.timestep
     # the displacement scale of the kicked bin, v0 t_c / 2, against the round-off of absolute positions
     t_c = math.pi * math.sqrt(ps.density * 4.0 / 3.0 * math.pi * ps.mean_cube / ps._hertz_at(ps.contact_force(), ps.mean_radius)[1])
@@ -134,16 +185,20 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
             f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s"
         )
     t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
-    steps = math.ceil((duration_factor * 0.5 * lz / v_slow + t_extra) / dt)
+    # time of flight: the first arrival at 5L/12 from the bin, with margin, at 0.8 of the long-wave speed
+    tof_steps = math.ceil((duration_factor * 0.5 * lz / (0.8 * v_est) + t_extra) / dt)
+    # modes: `periods` periods of k1 = 2π/L_z at 0.9 of the long-wave speed (the packing is dispersive:
+    # its k1 phase velocity is within a few % of the long-wave limit)
+    steps = max(tof_steps, math.ceil((periods * lz / (0.9 * v_est) + t_extra) / dt))
     stride = 5
     d_mean = 2.0 * ps.mean_radius
+    nb = max(16, int(round(lz / (0.5 * d_mean))))
     amp = None
     if wavelet_frequency:
         m_mean = ps.density * 4.0 / 3.0 * math.pi * ps.mean_cube
         amp = 2.0 * math.pi * wavelet_frequency * m_mean * velocity
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
-                          *ps.material.gran_coefficients(), ps.friction,
-                          wavelet_frequency, amp)
+                          *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb)
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
@@ -153,10 +208,18 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     exc = read_dump(recs["excited"].outputs["velocity"], ["vz"], dt)
     if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
         raise ReadError("the reference and excited runs do not hold the same particles and frames")
-    record_initial = recs["reference"].outputs["initial"]
     dv = exc["vz"] - ref["vz"]  # (nf, n)
     t = exc.time
-    init, box_lo = _initial(record_initial)
+    ts = t[1] - t[0]
+    s_ref = read_ave_chunk(recs["reference"].outputs["slabs"], dt)
+    s_exc = read_ave_chunk(recs["excited"].outputs["slabs"], dt)
+    if not np.array_equal(s_ref.count, s_exc.count):
+        raise ReadError("the reference and excited runs do not average the same particles per slab")
+    if np.any(s_ref.count[0] == 0):
+        raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
+    field = s_exc["vz"] - s_ref["vz"]  # (nf_long, nb), slab means
+    t_long = s_exc.time
+    init, box_lo = _initial(recs["reference"].outputs["initial"])
     z0, cn, rad = init["z"], init["c_cn"], init["radius"]
     pairs = read_contact_frames(pack_dir / "contacts.dump")[-1][1]
     rattler = network_stats(ps.n, pairs).rattler
@@ -181,42 +244,109 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
             if len(idx) < 3:
                 raise ReadError(f"only {len(idx)} {set_name or 'contact '}receivers in the {name} window: the sample is "
                                 "too small or rattler-dominated")
-            ta = np.array([first_peak_samples(ke[:, i], 0.1) for i in idx]) * (t[1] - t[0]) - t_start
-            ok = np.isfinite(ta) & (ta > 0)
-            d, ta = dist[idx][ok], ta[ok]
-            for ref_name, dd in (("centre", d), ("boundary", d - spec.bin_half)):
-                v = dd / ta
-                speeds[f"{set_name}source-{ref_name} {name}"] = {"v_P": float(np.mean(v)), "spread": float(np.std(v)), "n": int(len(v))}
+            i_pk = np.array([first_peak_samples(ke[:, i], 0.1) for i in idx])
+            i_on = np.array([onset_samples(ke[:, i], 0.1) for i in idx])
+            f_dom = float(np.nanmedian(pulse_band(dv[:, idx], i_on, i_pk, ts)))
+            for picker, samples in (("peak", i_pk), ("onset", i_on)):
+                if set_name and picker == "onset":
+                    continue
+                ta = samples * ts - t_start
+                ok = np.isfinite(ta) & (ta > 0)
+                d, ta = dist[idx][ok], ta[ok]
+                fit = linear_fit_speed(d, ta)
+                if picker == "peak":
+                    for ref_name, dd in (("centre", d), ("boundary", d - spec.bin_half)):
+                        v = dd / ta
+                        speeds[f"{set_name}source-{ref_name} {name}"] = _entry(np.mean(v), np.std(v), len(v), "peak",
+                                                                               "receivers", f_dom)
+                    speeds[f"{set_name}fit {name}"] = _entry(fit.v, fit.v_err, fit.n, "peak", "receivers", f_dom)
+                    if not set_name:
+                        per_height[name] = _per_height(d, ta, lo_d, hi_d)
+                        picks[name] = (d, ta, fit)
+                else:
+                    speeds[f"fit-onset {name}"] = _entry(fit.v, fit.v_err, fit.n, "onset", "receivers", f_dom)
+    # the coherent signal: slab means of Δv along the same windows, before the pulse sent the other way
+    # round the period reaches the farthest one (at L - 5L/12, its leading edge at up to 1.25 x the speed)
+    t_cut = t_extra + (lz - hi_d) / (1.25 * v_est)
+    z_slab = (np.arange(nb) + 0.5) * lz / nb
+    for name, dist in (("+e3", np.mod(z_slab - zc, lz)), ("-e3", np.mod(zc - z_slab, lz))):
+        idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
+        idx = idx[np.argsort(dist[idx])]
+        d = dist[idx]
+        sig = field[:, idx] * (t_long <= t_cut)[:, None]
+        energy = sig**2
+        i_pk = np.array([first_peak_samples(energy[:, j], 0.1) for j in range(len(idx))])
+        i_on = np.array([onset_samples(energy[:, j], 0.1) for j in range(len(idx))])
+        f_dom = float(np.nanmedian(pulse_band(sig, i_on, i_pk, ts)))
+        for picker in PICKERS:
+            if picker == "xcorr":
+                ta = xcorr_delays(sig, sig[:, 0]) * ts
+            else:
+                ta = (i_pk if picker == "peak" else i_on) * ts - t_start
             fit = linear_fit_speed(d, ta)
-            speeds[f"{set_name}fit {name}"] = {"v_P": float(fit.v), "spread": float(fit.v_err), "n": int(fit.n)}
-            if not set_name:
-                per_height[name] = _per_height(d, ta, lo_d, hi_d)
-                picks[name] = (d, ta, fit)
-    # space-time FFT of the slab-averaged velocity difference
-    nb = max(16, int(round(lz / (0.5 * d_mean))))
-    slab = np.minimum((np.mod(z0 - box_lo, lz) / lz * nb).astype(int), nb - 1)
-    counts = np.bincount(slab, minlength=nb)
-    if np.any(counts == 0):
-        raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
-    field = np.stack([np.bincount(slab, weights=dv[f], minlength=nb) / counts for f in range(dv.shape[0])])
+            speeds[f"coherent fit-{picker} {name}"] = _entry(fit.v, fit.v_err, fit.n, picker, "coherent", f_dom)
+    # space-time FFT of the slab-averaged velocity difference over the whole record
     k_fit = 2.0 * math.pi / (8.0 * d_mean)
     for name, fld in (("+e3", field), ("-e3", field[:, ::-1])):
-        spec_ = space_time_spectrum(fld, t[1] - t[0], lz / nb, "periodic")
-        ridge = pick_ridge(spec_, min_rel_amplitude=0.05)
+        spec_ = space_time_spectrum(fld, t_long[1] - t_long[0], lz / nb, "periodic")
+        # no acoustic mode below k_fit is slower than half the long-wave speed; modes with fewer than two
+        # periods in the record are dropped
+        ridge = pick_ridge(spec_, min_rel_amplitude=0.05, min_phase_velocity=0.5 * v_est, min_periods=MIN_PERIODS)
+        band = ridge.omega[(ridge.k <= k_fit)] / (2 * math.pi)
         try:
             f = low_k_speed(ridge, k_fit, order=1)
-            speeds[f"fourier {name}"] = {"v_P": f.v, "spread": f.v_err, "n": f.n}
+            speeds[f"fourier {name}"] = _entry(f.v, f.v_err, f.n, "ridge", "coherent", float(np.mean(band)),
+                                               band=[float(band.min()), float(band.max())])
         except InputError as exc_:
-            note = f"fourier {name}: too few ridge points for a low-k fit ({exc_}); the sample is too short along z"
+            note = (f"fourier {name}: no low-k fit ({exc_}); raise the sample's length along z (aspect) so that more "
+                    f"wave numbers fall below k = {k_fit:.4g} rad/m, or the record's length (periods, now {periods:g})")
             warnings.warn(note, stacklevel=2)
-            speeds[f"fourier {name}"] = {"v_P": float("nan"), "spread": float("nan"), "n": 0, "note": note}
+            speeds[f"fourier {name}"] = _entry(float("nan"), float("nan"), 0, "ridge", "coherent", float("nan"), note=note)
+    modes, mode_fit = _mode_speeds(field, t_long, z_slab, zc, lz, v_est, k_fit, t_extra)
+    if mode_fit is not None:
+        used = [m for m in modes if m["used"]]
+        speeds["fourier-modes"] = _entry(mode_fit.v, mode_fit.v_err, mode_fit.n, "mode-fit", "coherent",
+                                         float(np.mean([m["f"] for m in used])),
+                                         band=[min(m["f"] for m in used), max(m["f"] for m in used)])
+    else:
+        note = ("fourier-modes: fewer than 4 low-k modes with >= 2 periods in the record; raise periods (now "
+                f"{periods:g}) or the sample's length along z")
+        warnings.warn(note, stacklevel=2)
+        speeds["fourier-modes"] = _entry(float("nan"), float("nan"), 0, "mode-fit", "coherent", float("nan"), note=note)
     M = {k: rho * v["v_P"] ** 2 for k, v in speeds.items()}
-    out = RandomWaveResult(speeds, M, rho, velocity, wall, per_height)
+    record = {"speed_estimate": v_est, "speed_estimate_from": v_from, "steps": steps, "tof_steps": tof_steps,
+              "duration_s": steps * dt, "lowest_mode_period_s": lz / v_est, "slabs": nb}
+    out = RandomWaveResult(speeds, M, rho, velocity, wall, per_height, modes, record)
     if plot:
         _plot_arrivals(picks, per_height, out_dir / "arrivals.png", wavelet_frequency)
-    atomic_write_json(out_dir / "wave.json", {**out.summary(), "per_height": per_height, "walton": w, "steps": steps,
+    atomic_write_json(out_dir / "wave.json", {**out.summary(), "per_height": per_height, "walton": w,
                                               "runs": {k: r.to_dict() for k, r in recs.items()}})
     return out
+
+
+def _mode_speeds(field, t, z, zc, lz, v_est, k_fit, t_free, n_modes: int = 8):
+    """Per-mode phase velocities of the periodic column: the slab field projected on
+    cos(k_m (z − z_bin)), k_m = 2π m / L_z, each fitted in time from ``t_free`` (the end of a
+    wavelet's drive); the long-wave limit from the trusted modes with k ≤ ``k_fit``.
+    Returns (rows, LowKFit or None)."""
+    k = 2.0 * math.pi * np.arange(1, n_modes + 1) / lz
+    free = t >= t_free
+    a = mode_amplitudes(field[free], z, k, "cos", zc)
+    rows = []
+    for m in range(n_modes):
+        try:
+            fit = fit_mode(t[free], a[:, m], omega_guess=v_est * k[m])
+        except InputError:
+            continue
+        rows.append({"m": m + 1, "k": float(k[m]), "f": fit.frequency, "omega": fit.omega, "omega_err": fit.omega_err,
+                     "c": fit.omega / k[m], "c_err": fit.omega_err / k[m], "decay": fit.decay, "periods": fit.periods,
+                     "trusted": fit.trusted, "used": bool(fit.trusted and k[m] <= k_fit * (1 + 1e-12))})
+    used = [r for r in rows if r["used"]]
+    if len(used) < 4:
+        return rows, None
+    kk = np.array([r["k"] for r in used])
+    ww = np.array([r["omega"] for r in used])
+    return rows, low_k_speed(Ridge(kk, ww, np.ones_like(kk)), k_fit * (1 + 1e-12), order=1)
 
 
 def _plot_arrivals(picks: dict, per_height: dict, path: Path, wavelet_frequency) -> None:

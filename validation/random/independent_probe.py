@@ -75,7 +75,8 @@ def packing_parameters(pack_dir: Path) -> dict:
     E, nu = float(mat["youngs_modulus"]), float(mat["poisson_ratio"])
     e_star = E / (2.0 * (1.0 - nu**2))
     g_star = E / (2.0 * (1.0 + nu)) / (2.0 * (2.0 - nu))
-    for name, got, want in (("Kn", kn, 4.0 / 3.0 * e_star), ("Kt", kt, 8.0 * g_star), ("mu", mu, float(spec["friction"]))):
+    expected = (("Kn", kn, 4.0 / 3.0 * e_star), ("Kt", kt, 8.0 * g_star), ("mu", mu, float(spec["friction"])))
+    for name, got, want in expected:
         if abs(got - want) > 1e-9 * abs(want):
             raise SystemExit(f"pack.in's final pair_style has {name} = {got!r}, the spec gives {want!r}")
     dt = float(_last(r"^timestep\s+(\S+)\s*$", deck, "a timestep line").group(1))
@@ -226,7 +227,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("pack_dir", type=Path)
     ap.add_argument("--strain", type=float, default=1e-5)
-    ap.add_argument("--crossings", type=float, default=20.0, help="ramp length in (estimated) sound-crossing times along z")
+    ap.add_argument("--crossings", type=float, default=20.0,
+                    help="ramp length in (estimated) sound-crossing times along z")
     ap.add_argument("--rate-check", action="store_true", help="also run with the ramp twice as long")
     ap.add_argument("--json", type=Path, help="write the results here")
     ap.add_argument("--keep", type=Path, help="run in this directory and keep it (default: a temporary one)")
@@ -247,7 +249,8 @@ def main(argv=None) -> int:
     print(f"packing {a.pack_dir}: n = {par['n']}, phi = {par['phi']:.6f}, p0 = {par['p0']:.6g} Pa, box z {lz:.6g} m")
     print(f"pair_style gran/hertz/history {par['pair']} (from pack.in, checked against the spec); "
           f"timestep {par['timestep']:.6g} s; damping {par['gamma']:.6g} kg/s, rot {par['gamma_rot']:.4g} kg m^2/s")
-    print(f"sound-speed estimate {par['v_est']:.1f} m/s: crossing time {t_cross:.4g} s = {t_cross / par['timestep']:.0f} steps; "
+    print(f"sound-speed estimate {par['v_est']:.1f} m/s: crossing time {t_cross:.4g} s = "
+          f"{t_cross / par['timestep']:.0f} steps; "
           f"ramp {ramp} steps; rest at E_kin < {ke_tol:.3g} J after >= {min_relax} steps")
     results = {}
     for r in ([ramp, 2 * ramp] if a.rate_check else [ramp]):
