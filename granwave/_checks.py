@@ -60,9 +60,12 @@ def choice(name: str, value: object, allowed: Iterable[str]) -> str:
     if not isinstance(value, str) or value not in allowed:
         hint = ""
         if isinstance(value, str):
-            close = difflib.get_close_matches(value, allowed, n=1)
+            folded = [a for a in allowed if a.lower() == value.lower()]
+            close = folded or difflib.get_close_matches(value, allowed, n=1) or difflib.get_close_matches(
+                value.lower(), [a.lower() for a in allowed], n=1)
             if close:
-                hint = f" (did you mean {close[0]!r}?)"
+                match = next((a for a in allowed if a.lower() == close[0].lower()), close[0])
+                hint = f" (did you mean {match!r}?)"
         raise InputError(
             f"unknown {name} {value!r}{hint}; valid choices: {', '.join(allowed)}"
         )
@@ -83,3 +86,35 @@ def unit_vector(name: str, value: Sequence[float] | np.ndarray, dim: int) -> np.
     if n == 0.0:
         raise InputError(f"{name} must be a non-zero vector, got {value!r}")
     return v / n
+
+
+FIGURE_FORMATS = ("png", "pdf", "svg", "jpg", "jpeg")
+
+
+def figure_path(name: str, value: object) -> str:
+    """A figure file name whose suffix matplotlib can write (png, pdf, svg, jpg)."""
+    import os
+
+    if not isinstance(value, (str, os.PathLike)) or not str(value):
+        raise InputError(f"{name} must be a file name, got {value!r}")
+    ext = os.path.splitext(str(value))[1].lstrip(".").lower()
+    if ext not in FIGURE_FORMATS:
+        raise InputError(f"{name} {str(value)!r}: unknown figure format {ext or '(none)'!r}; use a file ending in "
+                         f"{', '.join('.' + f for f in FIGURE_FORMATS)}")
+    return str(value)
+
+
+def output_folder(name: str, path) -> "os.PathLike":
+    """The folder that will hold ``path`` (a file), created if missing, with a note on stderr."""
+    import os
+    import sys
+    from pathlib import Path
+
+    folder = Path(path).parent
+    if not folder.exists():
+        try:
+            folder.mkdir(parents=True)
+        except OSError as exc:
+            raise InputError(f"{name}: cannot create the folder {folder} ({exc.strerror or exc})") from None
+        print(f"granwave: created the folder {folder} for {name}", file=sys.stderr)
+    return folder

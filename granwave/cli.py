@@ -11,6 +11,7 @@ import argparse
 import json
 import math
 import platform
+import re
 import sys
 import traceback
 from importlib import metadata
@@ -26,6 +27,15 @@ from .theory.report import THESIS_PARAMETERS, TheoryReport, lattice_report
 
 
 # --------------------------------------------------------------------------- parsing
+class _Parser(argparse.ArgumentParser):
+    """argparse, with negative numbers in e-notation read as values: argparse's own test
+    (``-1`` or ``-.5``) takes ``--radius -1e-3`` for an option and stops with a usage dump."""
+
+    def __init__(self, *a, **kw):
+        super().__init__(*a, **kw)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
+
 def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool = False) -> None:
     names = list(LATTICES) + (["all"] if allow_all else [])
     p.add_argument("lattice", metavar="LATTICE", help=f"one of: {', '.join(names)}")
@@ -63,13 +73,18 @@ def _add_runner_options(p: argparse.ArgumentParser, default: str = "library") ->
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(
+    ap = _Parser(
         prog="granwave",
         description="Elastic waves in granular materials: lattice theory and LAMMPS DEM studies (SI units).",
     )
     ap.add_argument("--version", action="version", version=f"granwave {__version__}")
     ap.add_argument("--debug", action="store_true", help="show tracebacks on errors")
-    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    # --debug is accepted after the command too, where the error messages tell users to add it
+    debug = _Parser(add_help=False)
+    debug.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
+    add = sub.add_parser
+    sub.add_parser = lambda *a, **kw: add(*a, parents=[debug, *kw.pop("parents", [])], **kw)
     sub.required = True
 
     pi = sub.add_parser("info", help="versions of granwave, LAMMPS (packages, styles), MPI and libraries")
@@ -275,11 +290,16 @@ def cmd_theory(args: argparse.Namespace) -> int:
 
 
 def cmd_dispersion(args: argparse.Namespace) -> int:
+    from ._checks import figure_path, output_folder
+
     (name,) = _lattice_names(args.lattice, allow_all=False)
+    if args.plot:
+        figure_path("--plot", args.plot)
     report, disp = _report(args, name)
     if args.plot:
         from .plotting import plot_dispersion
 
+        output_folder("--plot", args.plot)
         plot_dispersion(disp, args.plot)
     if args.json:
         vg = [[_finite_or_none(float(x)) for x in row] for row in disp.group_velocity]
@@ -569,7 +589,10 @@ def cmd_deck(args: argparse.Namespace) -> int:
     from ._atomic import atomic_write_text
     from .scenefile import load_scene
 
+    from ._checks import output_folder
+
     deck = _single_deck(load_scene(args.scene_file))
+    output_folder("-o", args.output)
     atomic_write_text(args.output, deck.text)
     print(f"deck written to {args.output} ({deck.steps} steps, dt = {deck.timestep:.6g} s)")
     return 0
@@ -712,13 +735,29 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"granwave: warning: {msg}", file=sys.stderr)
 
 
+_OPTION_OF = {"poisson_ratio": "--nu", "youngs_modulus": "--E", "k_n": "--kn", "k_t": "--kt", "radius": "--radius",
+              "density": "--density", "pressure": "--pressure", "friction": "--friction", "timestep": "--timestep",
+              "velocity": "--velocity", "strain": "--strain", "duration_factor": "--duration-factor", "n": "--n",
+              "seed": "--seed", "prep_friction": "--prep-friction", "n_layers": "--layers"}
+"""Parameter names in the library's messages → the option a command-line user typed."""
+
+
+def _in_user_terms(message: str, command: str) -> str:
+    """The message with a leading library parameter name replaced by its command-line option."""
+    if command in ("run", "deck"):  # scene files use the library's key names
+        return message
+    head, sep, rest = message.partition(" ")
+    bare = head.split("[")[0]
+    return f"{_OPTION_OF[bare]}{head[len(bare):]}{sep}{rest}" if bare in _OPTION_OF else message
+
+
 def _dispatch(args: argparse.Namespace) -> int:
     try:
         return COMMANDS[args.command](args)
     except InputError as exc:
         if args.debug:
             traceback.print_exc()
-        print(f"granwave: error: {exc}", file=sys.stderr)
+        print(f"granwave: error: {_in_user_terms(str(exc), args.command)}", file=sys.stderr)
         return 2
     except GranwaveError as exc:
         if args.debug:

@@ -191,7 +191,11 @@ def parse_scene(text: str, source: str = "<string>") -> SceneFile:
     if label is not None:
         if not isinstance(label, str):
             raise InputError(f"{source}: label must be a string, got {label!r}")
-        safe_name(label)
+        try:
+            safe_name(label)
+        except InputError as exc:
+            raise InputError(f"{source}: label {label!r} is not allowed: use a letter, then letters, digits or '_' "
+                             "(at most 64); it names the deck and its run directory") from None
     run = _table(doc, "run")
     for k, v in run.items():
         if k not in RUN_KEYS:

@@ -77,19 +77,19 @@ def test_dispersion_table(capsys):
         (["theory", "hcp"], "unknown lattice 'hcp'"),
         (["theory", "sc", "--radius", "-1"], "radius must be > 0"),
         (["theory", "sc", "--density", "0"], "density must be > 0"),
-        (["theory", "sc", "--kn", "0"], "k_n must be > 0"),
-        (["theory", "sc", "--kt", "-5"], "k_t must be >= 0"),
-        (["theory", "sc", "--contact", "hertz", "--nu", "0.7"], "poisson_ratio must lie in the open interval (-1, 0.5)"),
-        (["theory", "sc", "--contact", "hertz", "--nu", "-1"], "poisson_ratio"),
+        (["theory", "sc", "--kn", "0"], "--kn must be > 0"),
+        (["theory", "sc", "--kt", "-5"], "--kt must be >= 0"),
+        (["theory", "sc", "--contact", "hertz", "--nu", "0.7"], "--nu must lie in the open interval (-1, 0.5)"),
+        (["theory", "sc", "--contact", "hertz", "--nu", "-1"], "--nu"),
         (["theory", "sc", "--direction", "0", "0", "0"], "direction must be a non-zero vector"),
         (["theory", "sc", "--direction", "0", "1"], "--direction needs 3 components"),
         (["theory", "sc", "--pressure", "1e5"], "linear spring"),
         (["theory", "sc", "--contact", "hooke"], "exactly one load"),
         (["theory", "sc", "--contact", "hertz", "--kn", "1e5"], "--kn does not apply to the hertz contact"),
         (["theory", "sc", "--contact", "rubber"], "unknown contact 'rubber'"),
-        (["theory", "sc", "--radius", "nan"], "radius must be finite"),
+        (["theory", "sc", "--radius", "nan"], "--radius must be finite"),
         (["dispersion", "all"], "unknown lattice 'all'"),
-        (["dispersion", "sc", "--layers", "1"], "n_layers must be an integer >= 2"),
+        (["dispersion", "sc", "--layers", "1"], "--layers must be an integer >= 2"),
     ],
 )
 def test_bad_input_is_a_clean_error(args, needle, capsys):
@@ -103,7 +103,7 @@ def test_bad_input_is_a_clean_error(args, needle, capsys):
 def test_bad_input_subprocess_has_no_traceback():
     rc, out, err = run("theory", "sc", "--contact", "hertz", "--nu", "0.5")
     assert rc == 2
-    assert "poisson_ratio" in err and "Traceback" not in err
+    assert "--nu" in err and "Traceback" not in err
     rc, out, err = run("theory", "sc", "--radius", "abc")  # argparse type error
     assert rc == 2 and "Traceback" not in err and "--radius" in err
 
@@ -165,3 +165,51 @@ def test_decks_check(capsys):
     root = Path(__file__).resolve().parents[1]
     assert main(["decks", "--check", "--dir", str(root / "lammps_inputs")]) == 0
     assert "current" in capsys.readouterr().out
+
+
+# --- issue 14, user findings 2 and 3: each has its regression test
+
+
+def test_negative_numbers_in_e_notation_are_values(capsys):
+    """`--radius -1e-3` reached argparse's usage dump ("expected one argument")."""
+    assert main(["theory", "sc", "--radius", "-1e-3"]) == 2
+    err = capsys.readouterr().err
+    assert "--radius must be > 0 m, got -0.001" in err and "usage" not in err
+
+
+def test_debug_after_the_command(capsys):
+    assert main(["theory", "sc", "--radius", "-1", "--debug"]) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" in err and "--radius must be > 0" in err
+
+
+def test_lattice_name_in_the_wrong_case_gets_a_suggestion(capsys):
+    assert main(["theory", "FCC"]) == 2
+    assert "did you mean 'fcc'?" in capsys.readouterr().err
+
+
+def test_messages_name_the_option_typed(capsys):
+    assert main(["theory", "fcc", "--contact", "hertz", "--nu", "0.7"]) == 2
+    err = capsys.readouterr().err
+    assert "--nu must lie in" in err and "poisson_ratio" not in err
+
+
+def test_unknown_figure_format_is_refused_before_work(tmp_path, capsys):
+    assert main(["dispersion", "sc", "--plot", str(tmp_path / "k.jpgx")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown figure format 'jpgx'" in err and "internal error" not in err
+
+
+def test_output_into_a_missing_folder_is_created_and_said(tmp_path, capsys):
+    target = tmp_path / "new" / "deeper" / "k.png"
+    assert main(["dispersion", "sc", "--plot", str(target)]) == 0
+    assert target.stat().st_size > 1000
+    assert f"created the folder {target.parent}" in capsys.readouterr().err
+
+
+def test_bad_scene_label_names_the_key(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text('scene = "lattice-wave"\nlabel = "two words"\n')
+    assert main(["deck", str(f), "-o", str(tmp_path / "d.in")]) == 2
+    err = capsys.readouterr().err
+    assert "label 'two words' is not allowed" in err

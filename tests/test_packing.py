@@ -210,9 +210,15 @@ def test_ensemble_study_small(tmp_path, capsys):
     assert main(["study", "random", "--seeds", "3", "4", "--n", "300", "--aspect", "1", "1", "12", "--out", str(tmp_path),
                  "--np", "1", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
-    for m in ("hooke", "wave-fit", "wave-source-centre", "wave-source-boundary", "fourier", "walton-rough", "walton-smooth"):
-        assert m in s["methods"] and s["methods"][m]["v_P"] > 0
+    from granwave.studies.random_study import METHODS
+
+    for m in tuple(METHODS) + ("walton-rough", "walton-smooth"):
+        assert m in s["methods"] and s["methods"][m]["v_P"] > 0, m
     assert 0.5 < s["methods"]["wave-fit"]["v_P"] / s["methods"]["walton-rough"]["v_P"] < 2.0
+    # the long-wave dynamic speed and the loaded quasi-static probe measure the same modulus: a few per cent
+    # apart (measured on 2000 beads: +2 %), far closer than the remap probe's 0.86 x
+    assert s["methods"]["fourier-modes"]["v_P"] / s["methods"]["probe"]["v_P"] == pytest.approx(1.0, abs=0.08)
+    assert s["methods"]["probe-affine"]["v_P"] > s["methods"]["probe"]["v_P"]
     assert abs(s["state"]["pressure"][0] / 2e5 - 1) < 1e-2
     assert (tmp_path / "summary.png").exists() and (tmp_path / "summary.md").exists()
 

@@ -26,23 +26,47 @@ from .random_wave import wave_packing
 
 __all__ = ["random_study", "THESIS_RANDOM", "LAB_BAND"]
 
-THESIS_RANDOM = {"hooke": (527.0, None, 432e6), "wave": (642.0, 127.0, None), "fourier": (580.0, None, None)}
-"""Thesis ch. 5 results: (v_P [m/s], spread [m/s], M [Pa])."""
+THESIS_RANDOM = {"probe": (527.0, None, 432e6), "wave-source-centre": (642.0, 127.0, None), "fourier": (580.0, None, None)}
+"""Thesis ch. 5 results: (v_P [m/s], spread [m/s], M [Pa]); its Hooke (TRUBAL probe) row is compared with ours."""
 
 LAB_BAND = (672.0, 746.0)
 """Measured v_P of the glass beads in the triaxial cell, 1.95–2.00 bar [m/s] (thesis ch. 5.1)."""
 
-METHODS = ("hooke", "wave-fit", "wave-source-centre", "wave-source-boundary", "fourier")
+METHODS = {
+    # name: (wave.json key without direction, or None for the probe rows; what it measures)
+    "probe": (None, "quasi-static: loaded strain probe, sqrt(M33 / rho_bulk)"),
+    "probe-mean": (None, "quasi-static: sqrt(mean(M11, M22, M33) / rho_bulk)"),
+    "probe-affine": (None, "quasi-static, no relaxation: sqrt(C33 affine / rho_bulk), an upper bound"),
+    "fourier-modes": ("fourier-modes", "long-wave limit of the per-mode phase velocities (k <= 2 pi / 8 d)"),
+    "fourier": ("fourier", "space-time FFT ridge, low-k fit"),
+    "coherent-xcorr": ("coherent fit-xcorr", "slab means, cross-correlation delays"),
+    "coherent-onset": ("coherent fit-onset", "slab means, onset (10 % of the energy peak)"),
+    "coherent-peak": ("coherent fit-peak", "slab means, first energy peak"),
+    "wave-fit-onset": ("fit-onset", "receivers, onset, linear fit"),
+    "wave-fit": ("fit", "receivers, first energy peak, linear fit"),
+    "wave-source-centre": ("source-centre", "receivers, first peak, d/t from the bin centre (thesis)"),
+    "wave-source-boundary": ("source-boundary", "receivers, first peak, d/t from the bin boundary (thesis)"),
+}
 
 
 def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
     w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
     rho = pack.volume_fraction * spec.density
 
-    def both(prefix):
-        v = [wave.speeds[f"{prefix} {d}"]["v_P"] for d in ("+e3", "-e3")]
-        return float(np.nanmean(v))
+    def both(key, field="v_P"):
+        if key == "fourier-modes":
+            return float(wave.speeds[key][field])
+        return float(np.nanmean([wave.speeds[f"{key} {d}"][field] for d in ("+e3", "-e3")]))
 
+    v = {"probe": math.sqrt(probe.M[2] / rho), "probe-mean": math.sqrt(np.mean(probe.M) / rho),
+         "probe-affine": math.sqrt(probe.C_affine[2, 2] / rho)}
+    band = {"probe": 0.0, "probe-mean": 0.0, "probe-affine": 0.0}
+    for name, (key, _) in METHODS.items():
+        if key is not None:
+            v[name] = both(key)
+            band[name] = both(key, "f_dominant")
+    v["walton-rough"] = math.sqrt(w["M_rough"] / rho)
+    v["walton-smooth"] = math.sqrt(w["M_smooth"] / rho)
     return {
         "seed": pack.seed,
         "volume_fraction": pack.volume_fraction,
@@ -52,15 +76,10 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
         "rattler_fraction": pack.rattler_fraction,
         "rho_bulk": rho,
         "M11": probe.M[0], "M22": probe.M[1], "M33": probe.M[2], "G": float(np.mean(probe.G)),
-        "v_P": {
-            "hooke": probe.v_P,
-            "wave-fit": both("fit"),
-            "wave-source-centre": both("source-centre"),
-            "wave-source-boundary": both("source-boundary"),
-            "fourier": both("fourier"),
-            "walton-rough": math.sqrt(w["M_rough"] / rho),
-            "walton-smooth": math.sqrt(w["M_smooth"] / rho),
-        },
+        "C_voigt": probe.C_voigt.tolist(), "C_affine": probe.C_affine.tolist(),
+        "v_P": v,
+        "f_band": band,
+        "modes": wave.modes,
         "walton": w,
         "wall_s": {"pack": pack.wall_s, "probe": probe.wall_s, "wave": wave.wall_s},
     }
@@ -84,11 +103,13 @@ def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velo
         spec = replace(base, seed=int(seed))
         d = out / f"seed_{seed}"
         pack = prepare_packing(spec, d / "pack", runner)
-        probe = probe_packing(d / "pack", d / "probe", strain, runner)
-        wave = wave_packing(d / "pack", d / "wave", velocity, runner)
+        # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
+        probe = probe_packing(d / "pack", d / "probe", strain, BinaryRunner(progress=False))
+        wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=math.sqrt(probe.M[2] / probe.rho_bulk),
+                            speed_from="probe")
         samples.append(_per_sample(pack, probe, wave, spec))
     total = time.perf_counter() - t0
-    keys = METHODS + ("walton-rough", "walton-smooth")
+    keys = tuple(METHODS) + ("walton-rough", "walton-smooth")
     stats = {}
     notes = []
     for k in keys:
@@ -100,8 +121,12 @@ def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velo
             stats[k] = {"v_P": float("nan"), "v_std": float("nan"), "M": float("nan"), "M_std": float("nan")}
             continue
         M = np.array([s["v_P"][k] ** 2 * s["rho_bulk"] for s in samples if np.isfinite(s["v_P"][k])])
+        f = np.array([s["f_band"].get(k, np.nan) for s in samples])
         stats[k] = {"v_P": float(np.mean(v)), "v_std": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"),
-                    "M": float(np.mean(M)), "M_std": float(np.std(M, ddof=1)) if len(M) > 1 else float("nan")}
+                    "v_sem": float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan"),
+                    "M": float(np.mean(M)), "M_std": float(np.std(M, ddof=1)) if len(M) > 1 else float("nan"),
+                    "f_band": float(np.nanmean(f)) if np.any(np.isfinite(f)) else float("nan"),
+                    "what": METHODS[k][1] if k in METHODS else "Walton effective medium from the sample's Z_mech, psi, p"}
     state = {k: (float(np.mean([s[k] for s in samples])), float(np.std([s[k] for s in samples], ddof=1)) if len(samples) > 1 else float("nan"))
              for k in ("volume_fraction", "pressure", "Z", "Z_mech", "rattler_fraction")}
     iso = [float(np.std([s["M11"], s["M22"], s["M33"]]) / np.mean([s["M11"], s["M22"], s["M33"]])) for s in samples]
@@ -132,12 +157,28 @@ def _markdown(s: dict) -> str:
         "",
         "## Wave speed and modulus by method",
         "",
-        "| method | v_P [m/s] | std | M [MPa] | std | thesis v_P [m/s] |",
-        "|---|---|---|---|---|---|",
+        "Standard deviation over samples (std) and the standard error of the mean (sem); band: the mean",
+        "frequency the method follows (the centroid of the received pulse's spectrum, or the mean frequency of",
+        "the modes in a low-k fit); the probe is quasi-static.",
+        "",
+        "| method | v_P [m/s] | std | sem | M [MPa] | std | band [kHz] | thesis v_P [m/s] | what |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    thesis = {"hooke": "527 (M 432 MPa)", "wave-source-centre": "642 ± 127", "wave-source-boundary": "642 ± 127", "fourier": "≈ 580"}
+    thesis = {"probe": "527 (M 432 MPa)", "wave-source-centre": "642 ± 127", "wave-source-boundary": "642 ± 127", "fourier": "≈ 580"}
     for k, v in s["methods"].items():
-        lines.append(f"| {k} | {v['v_P']:.4g} | {v['v_std']:.2g} | {v['M'] / 1e6:.4g} | {v['M_std'] / 1e6:.2g} | {thesis.get(k, '-')} |")
+        band = "static" if k.startswith("probe") else ("-" if not np.isfinite(v["f_band"]) else f"{v['f_band'] / 1e3:.3g}")
+        lines.append(f"| {k} | {v['v_P']:.4g} | {v['v_std']:.2g} | {v['v_sem']:.2g} | {v['M'] / 1e6:.4g} | "
+                     f"{v['M_std'] / 1e6:.2g} | {band} | {thesis.get(k, '-')} | {v['what']} |")
+    modes = [m for smp in s["samples"] for m in smp["modes"]]
+    if modes:
+        lines += ["", "## Per-mode phase velocities (the column's dispersion), mean ± std over samples", "",
+                  "| mode m | f [kHz] | c [m/s] | std | samples | in the low-k fit |", "|---|---|---|---|---|---|"]
+        for m in sorted({r["m"] for r in modes}):
+            rows = [r for r in modes if r["m"] == m]
+            c = np.array([r["c"] for r in rows])
+            lines.append(f"| {m} | {np.mean([r['f'] for r in rows]) / 1e3:.3g} | {np.mean(c):.4g} | "
+                         f"{np.std(c, ddof=1) if len(c) > 1 else float('nan'):.2g} | {len(rows)} | "
+                         f"{sum(r['used'] for r in rows)} of {len(rows)} |")
     lines += ["", f"Laboratory (thesis ch. 5.1): v_P = {s['lab_band'][0]:g}–{s['lab_band'][1]:g} m/s at 1.95–2.00 bar.", ""]
     if s.get("notes"):
         lines += ["**Warnings:** " + "; ".join(s["notes"]), ""]
@@ -147,7 +188,7 @@ def _markdown(s: dict) -> str:
 def _plot(s: dict, path: Path) -> None:
     from ..plotting import plt, save_figure
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    fig, ax = plt.subplots(figsize=(9.5, 4.6))
     names = list(s["methods"])
     x = np.arange(len(names))
     for i, k in enumerate(names):
@@ -155,10 +196,10 @@ def _plot(s: dict, path: Path) -> None:
         ax.plot(np.full(len(vals), i) + np.linspace(-0.15, 0.15, len(vals)), vals, "o", ms=3, color="grey", alpha=0.7)
         m = s["methods"][k]
         ax.errorbar(i, m["v_P"], yerr=m["v_std"], fmt="s", color="tab:blue", capsize=4, label="granwave mean ± std" if i == 0 else None)
-    th = {"hooke": 527.0, "wave-source-centre": 642.0, "fourier": 580.0}
+    th = {"probe": 527.0, "wave-source-centre": 642.0, "fourier": 580.0}
     for k, v in th.items():
         if k in names:
-            ax.plot(names.index(k), v, "r*", ms=10, label="thesis" if k == "hooke" else None)
+            ax.plot(names.index(k), v, "r*", ms=10, label="thesis" if k == "probe" else None)
     ax.errorbar(names.index("wave-source-centre") + 0.25, 642.0, yerr=127.0, fmt="none", ecolor="red", capsize=3)
     ax.axhspan(*s["lab_band"], color="green", alpha=0.15, label="laboratory 672–746 m/s")
     ax.set_xticks(x)

@@ -131,13 +131,13 @@ def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int 
     return rows
 
 
-def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | None) -> tuple[float, str]:
+def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | None, speed_from: str = "given") -> tuple[float, str]:
     """The long-wave speed [m/s] that sizes the record, and where it came from: ``speed`` if
     given, else the loaded probe's √(M33/ρ_bulk) from a probe of this packing (DIR/probe*/probe.json),
     else Walton's smooth estimate (below the measured speeds of 2 bar glass packings; the mode
     fits then count each mode's periods with its own measured frequency)."""
     if speed is not None:
-        return _checks.positive("speed", speed, "m/s"), "given"
+        return _checks.positive("speed", speed, "m/s"), speed_from
     found = sorted(Path(pack_dir).glob("probe*/probe.json"))
     for f in found:
         r = json.loads(f.read_text(encoding="utf-8")).get("result", {})
@@ -154,25 +154,27 @@ def _entry(v: float, spread: float, n: int, picker: str, signal: str, f_dom: flo
 def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
                  duration_factor: float = 1.3, wavelet_frequency: float | None = None,
                  check_resolution: bool = True, plot: bool = True, speed: float | None = None,
-                 periods: float = 4.0) -> RandomWaveResult:
+                 periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> RandomWaveResult:
     """Run and analyse the linear-response wave of the packing in ``pack_dir``; with
     ``wavelet_frequency`` [Hz] the bin is driven by a Ricker wavelet whose peak force gives
     the bin particles a velocity of the order of ``velocity``. The record holds ``periods``
     periods of the column's lowest mode at the long-wave speed of :func:`_speed_estimate`
-    (``speed`` [m/s] overrides it). A kick too small for the position round-off is refused
+    (``speed`` [m/s] overrides it; ``speed_from`` says where it came from). ``onset_level``: the
+    onset picker's threshold, a fraction of each trace's energy peak. A kick too small for the position round-off is refused
     unless ``check_resolution`` is False (for demonstrations)."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
     ps, rec = load_spec(pack_dir)
     if not (pack_dir / "packing.restart").exists():
         raise InputError(f"{pack_dir} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
     _checks.positive("periods", periods)
+    _checks.in_open_interval("onset_level", onset_level, 0.0, 1.0)
     if periods < MIN_PERIODS:
         raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
     res = rec["result"]
     lx, ly, lz = res["box"]
     rho = res["volume_fraction"] * ps.density
     w = walton_moduli(res["Z_mech"], res["volume_fraction"], res["pressure"], ps.material.shear_modulus, ps.material.poisson_ratio)
-    v_est, v_from = _speed_estimate(pack_dir, rho, w, speed)
+    v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from)
     dt = ps.timestep
     # the displacement scale of the kicked bin, v0 t_c / 2, against the round-off of absolute positions
     t_c = math.pi * math.sqrt(ps.density * 4.0 / 3.0 * math.pi * ps.mean_cube / ps._hertz_at(ps.contact_force(), ps.mean_radius)[1])
@@ -245,7 +247,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
                 raise ReadError(f"only {len(idx)} {set_name or 'contact '}receivers in the {name} window: the sample is "
                                 "too small or rattler-dominated")
             i_pk = np.array([first_peak_samples(ke[:, i], 0.1) for i in idx])
-            i_on = np.array([onset_samples(ke[:, i], 0.1) for i in idx])
+            i_on = np.array([onset_samples(ke[:, i], onset_level) for i in idx])
             f_dom = float(np.nanmedian(pulse_band(dv[:, idx], i_on, i_pk, ts)))
             for picker, samples in (("peak", i_pk), ("onset", i_on)):
                 if set_name and picker == "onset":
@@ -276,7 +278,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
         sig = field[:, idx] * (t_long <= t_cut)[:, None]
         energy = sig**2
         i_pk = np.array([first_peak_samples(energy[:, j], 0.1) for j in range(len(idx))])
-        i_on = np.array([onset_samples(energy[:, j], 0.1) for j in range(len(idx))])
+        i_on = np.array([onset_samples(energy[:, j], onset_level) for j in range(len(idx))])
         f_dom = float(np.nanmedian(pulse_band(sig, i_on, i_pk, ts)))
         for picker in PICKERS:
             if picker == "xcorr":
@@ -324,11 +326,12 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     return out
 
 
-def _mode_speeds(field, t, z, zc, lz, v_est, k_fit, t_free, n_modes: int = 8):
+def _mode_speeds(field, t, z, zc, lz, v_est, k_fit, t_free):
     """Per-mode phase velocities of the periodic column: the slab field projected on
     cos(k_m (z − z_bin)), k_m = 2π m / L_z, each fitted in time from ``t_free`` (the end of a
     wavelet's drive); the long-wave limit from the trusted modes with k ≤ ``k_fit``.
     Returns (rows, LowKFit or None)."""
+    n_modes = max(8, math.ceil(1.5 * k_fit * lz / (2.0 * math.pi)))  # to 1.5 k_fit: the fit's range and beyond
     k = 2.0 * math.pi * np.arange(1, n_modes + 1) / lz
     free = t >= t_free
     a = mode_amplitudes(field[free], z, k, "cos", zc)

@@ -9,6 +9,7 @@ Same as `granwave study random --seeds 1 2 3 4 5`, run in a temporary directory
 
 from __future__ import annotations
 
+import argparse
 import shutil
 import tempfile
 from pathlib import Path
@@ -19,13 +20,17 @@ HERE = Path(__file__).resolve().parent
 
 
 def main() -> None:
-    tmp = Path(tempfile.mkdtemp(prefix="granwave-study-"))
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--keep", metavar="DIR", default=None, help="run in DIR and keep the runs (restarts, dumps)")
+    args = ap.parse_args()
+    tmp = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="granwave-study-"))
     random_study([1, 2, 3, 4, 5], tmp, n=2000, ranks=2)
     for name in ("summary.md", "summary.json", "summary.png"):
         shutil.copyfile(tmp / name, HERE / name)
     shutil.copyfile(tmp / "seed_1" / "pack" / "preparation.png", HERE / "preparation_seed1.png")
     shutil.copyfile(tmp / "seed_1" / "wave" / "arrivals.png", HERE / "arrivals_seed1.png")
-    shutil.rmtree(tmp, ignore_errors=True)
+    if not args.keep:
+        shutil.rmtree(tmp, ignore_errors=True)
     print((HERE / "summary.md").read_text())
 
 
