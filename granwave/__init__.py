@@ -30,6 +30,12 @@ _LAZY = {
     "LATTICES": "lattice",
     "Lattice": "lattice",
     "sample_positions": "lattice",
+    "LatticeSystem": "scenes.lattice",
+    "LatticeWave": "scenes.lattice_wave",
+    "LatticeHooke": "scenes.lattice_hooke",
+    "run": "api",
+    "Speed": "results",
+    "SceneResult": "results",
 }
 
 __all__ = ["__version__", "start_lammps", "preload_mpi", *_LAZY]

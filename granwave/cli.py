@@ -54,6 +54,7 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool 
     w = p.add_argument_group("wave")
     if dem:
         w.add_argument("--shape", type=int, nargs="+", default=None, help="particles per sideways row, then layers (default thesis: 3 200 in 2D, 4 4 200 in 3D)")
+        w.add_argument("--layers", type=int, default=None, help="layers along the propagation axis (the last --shape entry; default 200)")
         w.add_argument("--friction", type=float, default=0.5, help="friction coefficient for contacts with k_t > 0 (hertz: 0 = frictionless)")
         w.add_argument("--timestep", type=float, default=None, help="time step [s] (default t_c/50, checked for stability)")
         w.add_argument("--velocity", type=float, default=None, help="wave: source-layer velocity [m/s] (default 0.01)")
@@ -403,9 +404,17 @@ def _scene(args: argparse.Namespace):
     for opt in ("force", "overlap"):
         if getattr(args, opt) is not None:
             raise InputError(f"--{opt}: DEM lattice scenes are confined by --pressure [Pa]")
+    from .scenes.lattice import THESIS_SHAPE
+
+    shape = None if args.shape is None else tuple(args.shape)
+    if args.layers is not None:
+        if shape is not None and shape[-1] != args.layers:
+            raise InputError(f"--layers {args.layers} contradicts --shape {' '.join(map(str, shape))} (its last entry)")
+        dim = LATTICES[name].dim
+        shape = (shape or THESIS_SHAPE[dim])[:-1] + (args.layers,)
     system = LatticeSystem(
         name,
-        shape=None if args.shape is None else tuple(args.shape),
+        shape=shape,
         radius=args.radius,
         density=args.density,
         contact=law,
@@ -427,34 +436,25 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     import time as _time
     from pathlib import Path
 
+    from ._atomic import atomic_write_json
     from .lammps.runners import make_runner
+    from .results import format_speeds
 
     scene = _scene(args)
     runner = make_runner(args.runner, args.ranks)
     out = Path(args.out) if args.out else Path("runs") / f"{args.scene}_{args.lattice}_{_time.strftime('%Y%m%d-%H%M%S')}"
     deck = scene.deck(f"{args.scene}_{args.lattice}")
     record = runner.run(deck, out)
-    summary = {
-        "scene": args.scene,
-        "lattice": args.lattice,
-        "run_dir": str(out),
-        "runner": record.runner,
-        "ranks": record.ranks,
-        "steps": record.steps,
-        "timestep": deck.timestep,
-        "wall_s": record.wall_s,
-        "loop_s": record.loop_s,
-        "outputs": {k: str(v) for k, v in record.outputs.items()},
-        "v_P_theory": scene.system.theory.v_P,
-        "M_theory": scene.system.theory.M,
-    }
-    if args.scene == "hooke":
-        from .signal.hooke import hooke_modulus
-
-        h = hooke_modulus(record.outputs["result"], deck.meta)
-        summary.update({"M": h.M, "v_P": h.v_P(scene.system.theory.rho_bulk), "rel_error": h.M / scene.system.theory.M - 1.0,
-                        "relaxed": h.relaxed})
-    _emit(summary, args.json)
+    result = scene.analyse(record, args.lattice)
+    rows = result.rows()
+    atomic_write_json(out / "result.json", {"scene": args.scene, "rows": rows, "record": record.to_dict()})
+    if args.json:
+        print(json.dumps(rows, indent=2, default=_json_default))
+        return 0
+    print(f"granwave {__version__}: {args.scene} scene, {args.lattice}; rel_error against the analytical long-wave v_P")
+    print(format_speeds(rows))
+    print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
+          f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
     return 0
 
 
@@ -628,21 +628,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     result: dict
     if sf.scene in ("lattice-wave", "lattice-hooke"):
         scene = sf.objects["scene"]
-        deck = _single_deck(sf)
-        record = make_runner(kind, ranks).run(deck, out)
-        th = scene.system.theory
-        result = {"run_dir": str(out), "steps": record.steps, "wall_s": record.wall_s, "v_P_theory": th.v_P, "M_theory": th.M}
-        if sf.scene == "lattice-hooke":
-            from .signal.hooke import hooke_modulus
+        record = make_runner(kind, ranks).run(_single_deck(sf), out)
+        rows = scene.analyse(record, sf.label).rows()
+        if not args.json:
+            from .results import format_speeds
 
-            h = hooke_modulus(record.outputs["result"], deck.meta)
-            result.update({"M": h.M, "v_P": h.v_P(th.rho_bulk), "rel_error": h.v_P(th.rho_bulk) / th.v_P - 1, "relaxed": h.relaxed})
-        else:
-            from .studies.lattice_validation import analyse_wave
-
-            wa, _ = analyse_wave(scene.system, record.outputs["layers"], deck.timestep)
-            result["v_P"] = {k: v[0] for k, v in wa.speeds.items()}
-            result["rel_error"] = {k: v[0] / th.v_P - 1 for k, v in wa.speeds.items()}
+            print(format_speeds(rows))
+            return 0
+        result = {"run_dir": str(out), "rows": rows}
     elif sf.scene == "pack":
         from .studies.packing import prepare_packing
 

@@ -128,9 +128,10 @@ def test_info_reports_lammps():
 def test_simulate_hooke_json(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["simulate", "hooke", "sc", "--shape", "3", "3", "30", "--out", str(out), "--json"]) == 0
-    s = json.loads(capsys.readouterr().out)
-    assert s["relaxed"] is True and abs(s["rel_error"]) < 1e-3
-    assert (out / "record.json").exists() and s["runner"] == "library"
+    (row,) = json.loads(capsys.readouterr().out)
+    assert row["method"] == "hooke" and abs(row["rel_error"]) < 1e-3
+    assert (out / "record.json").exists()
+    assert json.loads((out / "result.json").read_text())["record"]["runner"] == "library"
 
 
 @pytest.mark.lammps
@@ -139,6 +140,36 @@ def test_simulate_wave_binary(tmp_path, capsys):
     assert main(["simulate", "wave", "bcc", "--shape", "3", "3", "30", "--runner", "binary", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "binary" in text and (out / "layers.txt").exists()
+    # issue 14, finding 1: simulate reports the measured speeds with their errors, not only the theory
+    for method in ("wave", "wave-ke-1", "wave-ke-2", "fourier"):
+        assert method in text
+    assert "rel_error" in text and "v_ref [m/s]" in text and "np.float64" not in text
+    # finding 6: by default only what the analysis needs is written (no per-particle probe dump)
+    assert not (out / "probes.dump").exists()
+
+
+def test_simulate_wave_json_rows_have_the_validate_keys(tmp_path, capsys):
+    """Issue 14: `simulate wave fcc --contact hertz ... --json` prints rows with the keys of
+    `validate lattices` rows; the Hertz kick is small enough for a linear wave (front fit within
+    its small-sample bound of the theory)."""
+    out = tmp_path / "run"
+    assert main(["simulate", "wave", "fcc", "--contact", "hertz", "--radius", "4.5e-4", "--density", "2500",
+                 "--layers", "40", "--shape", "3", "3", "40", "--json", "--out", str(out)]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert {r["method"] for r in rows} == {"wave", "wave-ke-1", "wave-ke-2", "fourier"}
+    for r in rows:
+        assert set(r) >= {"lattice", "method", "v_P", "v_ref", "rel_error", "wall_s", "polarization", "v"}
+        assert r["lattice"] == "fcc" and r["v_P"] == r["v"] and r["wall_s"] > 0
+    wave = next(r for r in rows if r["method"] == "wave")
+    assert abs(wave["rel_error"]) < 1e-3
+    assert json.loads((out / "result.json").read_text())["rows"] == rows
+
+
+def test_simulate_layers_option(tmp_path, capsys):
+    assert main(["simulate", "hooke", "sc", "--layers", "30", "--shape", "3", "3", "30", "--out", str(tmp_path / "a")]) == 0
+    assert "hooke" in capsys.readouterr().out
+    assert main(["simulate", "hooke", "sc", "--layers", "30", "--shape", "3", "3", "40"]) == 2
+    assert "--layers 30 contradicts --shape" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

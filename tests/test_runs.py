@@ -13,7 +13,6 @@ from granwave.lammps.deck import Deck
 from granwave.lammps.memory import run_wave_in_memory
 from granwave.lammps.runners import BinaryRunner, LibraryRunner, MpiRunner
 from granwave.scenes import LatticeHooke, LatticeSystem, LatticeWave
-from granwave.signal.hooke import hooke_modulus
 
 pytestmark = pytest.mark.lammps
 
@@ -39,7 +38,7 @@ def runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("runs")
     out = {}
     for name in ("sc", "square"):
-        deck = LatticeWave(LatticeSystem(name, SMALL[name])).deck()
+        deck = LatticeWave(LatticeSystem(name, SMALL[name]), probes=True).deck()
         for runner in (LibraryRunner(progress=False), BinaryRunner(progress=False), MpiRunner(2, "binary", progress=False),
                        MpiRunner(2, "library", progress=False)):
             out[(name, runner.name)] = (deck, runner.run(deck, base / f"{name}_{runner.name}"))
@@ -155,8 +154,8 @@ def test_hooke_scene_recovers_the_modulus(name, tmp_path):
     scene = LatticeHooke(LatticeSystem(name, SMALL[name]))
     deck = scene.deck()
     rec = LibraryRunner(progress=False).run(deck, tmp_path / "run")
-    h = hooke_modulus(rec.outputs["result"], deck.meta)
-    assert h.relaxed and h.steps < deck.meta["steps_limit"]
+    h = scene.hooke(rec)
+    assert h.relaxed and h.steps < scene.steps_limit
     assert h.M == pytest.approx(scene.system.theory.M, rel=1e-3)
 
 
@@ -164,7 +163,7 @@ def test_confined_hertz_hooke(tmp_path):
     scene = LatticeHooke(LatticeSystem("fcc", SMALL["fcc"], density=2500.0, contact=HertzMindlin(), pressure=2e5, friction=0.3))
     deck = scene.deck()
     rec = BinaryRunner(progress=False).run(deck, tmp_path / "run")
-    h = hooke_modulus(rec.outputs["result"], deck.meta)
+    h = scene.hooke(rec)
     # the secant modulus of a Hertz contact exceeds the tangent by ~ strain/(4 strain_0) = 0.025 %
     assert h.relaxed and h.M == pytest.approx(scene.system.theory.M, rel=1e-3)
 

@@ -36,13 +36,14 @@ def test_spring_wave_deck_is_lean():
         assert absent not in "\n".join(commands(t)), absent
     assert has(t, "fix integrate all nve") and has(t, "fix bottom_fixed bottom setforce NULL NULL 0.0")
     assert has(t, "velocity source set NULL NULL 0.01 units box")
-    assert d.outputs == {"layers": "layers.txt", "probes": "probes.dump"}
-    assert "format float %.16g" in t
+    assert d.outputs == {"layers": "layers.txt"}  # the analysis needs only the layer file (issue 14, finding 6)
+    assert 'format " %.16g"' in t
+    assert LatticeWave(LatticeSystem("sc", (3, 3, 40)), probes=True).deck().outputs["probes"] == "probes.dump"
     assert d.styles["bond"] == ("harmonic",)
 
 
 def test_no_probe_dump_when_not_asked():
-    d = LatticeWave(LatticeSystem("sc", (3, 3, 40)), probes=False).deck()
+    d = LatticeWave(LatticeSystem("sc", (3, 3, 40))).deck()
     assert "dump" not in "\n".join(commands(d.text)) and set(d.outputs) == {"layers"}
 
 

@@ -149,11 +149,21 @@ def test_low_k_fit_needs_points():
 
 
 def test_hooke_modulus(tmp_path):
+    from granwave import ReadError
+    from granwave.io.results import read_hooke_result
+
     p = tmp_path / "hooke_result.txt"
     p.write_text("step 1000 ke 1e-20 dl 2e-6 force 0.5\n")
-    h = hooke_modulus(p, {"force": 0.5, "length": 0.1, "area": 1e-4, "steps_limit": 5000})
+    line = read_hooke_result(p)
+    assert (line.steps, line.kinetic, line.dl, line.force) == (1000, 1e-20, 2e-6, 0.5)
+    h = hooke_modulus(0.5, 0.1, 1e-4, line.dl)
     assert h.M == pytest.approx(0.5 * 0.1 / (1e-4 * 2e-6)) and h.relaxed
     assert h.v_P(1000.0) == pytest.approx(math.sqrt(h.M / 1000.0))
+    p.write_text("step 1000 ke 1e-20 dl 0 force 0.5\n")
+    with pytest.raises(ReadError, match="did not move"):
+        read_hooke_result(p)
+    with pytest.raises(InputError, match="dl must be"):
+        hooke_modulus(0.5, 0.1, 1e-4, 0.0)
 
 
 # --- the low-k fit: conditioning (issue 9: raw k gave a ~1e14 condition number for 0.45 mm grains)

@@ -39,6 +39,9 @@ from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeHooke"]
 
+if False:  # typing only
+    from ..signal.hooke import HookeResult  # noqa: F401
+
 DEFAULT_STRAIN = 1e-4
 
 
@@ -208,3 +211,32 @@ class LatticeHooke:
             "unstable_advice": f"reduce the time step (now {s.time_step.dt:.4g} s) or the load",
         }
         return b.build(name, self.steps_limit, s.time_step.dt, meta)
+
+    # ------------------------------------------------------------------ analysis
+    def hooke(self, record) -> "HookeResult":
+        """M = F l / (A Δl) of a finished run (a :class:`granwave.lammps.runners.RunRecord`); the
+        force, length and area are this scene's own, not a side channel of the deck."""
+        from ..io.results import read_hooke_result
+        from ..signal.hooke import hooke_modulus
+
+        line = read_hooke_result(record.outputs["result"])
+        return hooke_modulus(self.total_force, self.system.layout.length, self.top_area, line.dl, line.steps,
+                             line.kinetic, relaxed=line.steps < self.steps_limit)
+
+    def analyse(self, record, label: str | None = None):
+        """The run's :class:`granwave.results.SceneResult`: the ``hooke`` speed √(M/ρ_bulk) against
+        the theory's v_P; a run that did not come to rest is a :class:`RunError`."""
+        import time
+
+        from ..errors import RunError
+        from ..results import SceneResult, Speed
+
+        t0 = time.perf_counter()
+        h = self.hooke(record)
+        if not h.relaxed:
+            raise RunError(f"the {self.system.lattice} Hooke run did not come to rest within {self.steps_limit} steps "
+                           f"(kinetic energy {h.kinetic:.3g} J): raise max_steps or check the load")
+        th = self.system.theory
+        wall = record.wall_s + time.perf_counter() - t0
+        speed = Speed("hooke", h.v_P(th.rho_bulk), reference=th.v_P, wall_s=wall, how="M = F l / (A dl), damped to rest")
+        return SceneResult(label or self.system.lattice, "lattice-hooke", {"hooke": speed}, th.rho_bulk, record.run_dir, wall, h)

@@ -21,16 +21,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, num
 from .lattice import LatticeSystem, write_lattice
 
-__all__ = ["LatticeWave"]
+__all__ = ["LatticeWave", "WaveAnalysis", "analyse_layers"]
 
 DEFAULT_VELOCITY = 0.01
-"""Initial velocity of the source layer [m/s] (thesis)."""
+"""Initial velocity of the source layer [m/s] (thesis) for the spring lattices."""
+
+CONTACT_STRAIN_FRACTION = 5e-3
+"""One-sided contacts stiffen with load: their default kick gives a wave strain of this fraction of
+the static contact strain (the Hertz FCC glass lattice: ~1e-3 m/s; 0.01 m/s, 5 % of it, moves the
+front-fit speed by -8e-4)."""
 
 MAX_STRAIN = 1e-2
 """Largest excitation strain v0/v_P accepted for a linear (small-amplitude) wave."""
@@ -43,27 +50,34 @@ ROUND_OFF_BUDGET = 1e-6
 class LatticeWave:
     """A lattice wave run.
 
-    ``system``: the sample; ``velocity`` v0 [m/s] given to the source layer;
+    ``system``: the sample; ``velocity`` v0 [m/s] given to the source layer (default: the
+    thesis' 0.01 m/s for springs, :data:`CONTACT_STRAIN_FRACTION` of the static contact strain ×
+    v_P for one-sided contacts);
     ``duration`` [s] (default: ``duration_factor`` × travel time to the top);
     ``stride``: output every this many steps (default: 10 samples per
     period of the fastest mode, at least 2.5× Nyquist); ``probes``: also dump
-    one particle per layer; ``energy_limit``: halt when kinetic energy exceeds
+    one particle per layer (off by default: the analysis reads the per-layer file); ``energy_limit``: halt when kinetic energy exceeds
     this multiple of the injected energy; ``max_strain``: largest v0/v_P accepted
     (default 1e-2; a study of amplitude effects may raise it to 0.5).
     """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
-    velocity: float = DEFAULT_VELOCITY
+    velocity: float | None = None
     duration: float | None = None
     duration_factor: float = 1.5
     stride: int | None = None
-    probes: bool = True
+    probes: bool = False
     energy_limit: float = 2.0
     max_strain: float = MAX_STRAIN
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.velocity is None:
+            s = self.system
+            v = DEFAULT_VELOCITY if isinstance(s.contact, LinearSpring) else (
+                CONTACT_STRAIN_FRACTION * s.state.overlap / s.geometry.spacing * s.theory.v_P)
+            object.__setattr__(self, "velocity", v)
         v0 = _checks.positive("velocity", self.velocity, "m/s")
         _checks.positive("duration_factor", self.duration_factor)
         if self.duration is not None:
@@ -214,3 +228,84 @@ class LatticeWave:
             "unstable_advice": f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation",
         }
         return b.build(name, self.steps, s.time_step.dt, meta)
+
+    # ------------------------------------------------------------------ analysis
+    def analyse(self, record, label: str | None = None):
+        """The run's :class:`granwave.results.SceneResult` (a finished
+        :class:`granwave.lammps.runners.RunRecord` of :meth:`deck`): speeds ``wave`` (displacement
+        first-peak arrivals, front fit t = d/v + b d^{1/3} + c over the interior layers),
+        ``wave-ke-1``, ``wave-ke-2`` (the thesis' kinetic-energy picks: source → top, N/4 → 3N/4)
+        and ``fourier`` (fixed-free space-time FFT, ridge, ω/k = v + a k² + b k⁴ for k ≤ π/(2h)),
+        each against the theory's v_P with the run's wall time plus its own analysis time;
+        ``details`` holds the arrays (:class:`WaveAnalysis`)."""
+        from ..results import SceneResult, Speed
+
+        if "layers" not in record.outputs:
+            raise InputError("the run has no layer output (a deck built with outputs=False): nothing to analyse")
+        wa = analyse_layers(self.system, record.outputs["layers"], self.system.time_step.dt)
+        th = self.system.theory
+        how = {"wave": "displacement first peak, front fit", "wave-ke-1": "kinetic-energy peak, source to top (thesis 1)",
+               "wave-ke-2": "kinetic-energy peak, N/4 to 3N/4 (thesis 2)", "fourier": "fixed-free space-time FFT, low-k fit"}
+        speeds = {m: Speed(m, v, err, th.v_P, "P", record.wall_s + wa.timing[m], how[m]) for m, (v, err) in wa.speeds.items()}
+        return SceneResult(label or self.system.lattice, "lattice-wave", speeds, th.rho_bulk, record.run_dir,
+                           record.wall_s + sum(wa.timing.values()), wa)
+
+
+@dataclass(frozen=True)
+class WaveAnalysis:
+    """Everything the wave-based methods read from one run: arrays for the plots too.
+    ``x`` (nl,) layer positions [m]; ``time`` (nt,) [s]; ``u``, ``v`` (nt, nl) axis
+    displacement [m] and velocity [m/s]; ``t_u``, ``t_ke`` (nl,) arrival picks [s];
+    ``speeds`` method → (v, v_err) [m/s]; ``ridge``, ``spectrum`` of the FFT; ``timing``
+    method → analysis time [s]."""
+
+    x: np.ndarray
+    time: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    t_u: np.ndarray
+    t_ke: np.ndarray
+    speeds: dict
+    ridge: object
+    spectrum: object
+    timing: dict
+
+
+def analyse_layers(system: LatticeSystem, layers_file, dt: float) -> WaveAnalysis:
+    """Wave and Fourier speeds from a lattice wave run's per-layer file (``dt`` [s] the time step)."""
+    import time
+
+    from ..io.chunks import read_ave_chunk
+    from ..signal.arrival import arrival_times, front_fit_speed, kinetic_energy, two_point_speed
+    from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
+
+    d = system.dim
+    L = read_ave_chunk(layers_file, dt)
+    ax = "xyz"[d - 1]
+    u, v, t = L[f"c_disp[{d}]"], L[f"v{ax}"], L.time
+    nl = system.n_layers
+    x = np.arange(nl) * system.layout.h
+    timing: dict[str, float] = {}
+    t0 = time.perf_counter()
+    t_u = arrival_times(u, t)
+    interior = slice(2, nl - 3)  # beyond the source, short of the free top's doubling
+    front = front_fit_speed(x[interior], t_u[interior], x_source=x[1])
+    timing["wave"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    t_ke = arrival_times(kinetic_energy(v, system.geometry.mass), t)
+    ke1 = two_point_speed(x[1], t_ke[1], x[-1], t_ke[-1])
+    a, b = nl // 4, (3 * nl) // 4
+    ke2 = two_point_speed(x[a], t_ke[a], x[b], t_ke[b])
+    timing["wave-ke-1"] = timing["wave-ke-2"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    spec = space_time_spectrum(v, t[1] - t[0], system.layout.h, "fixed-free")
+    ridge = pick_ridge(spec)
+    fourier = low_k_speed(ridge, 0.5 * math.pi / system.layout.h)
+    timing["fourier"] = time.perf_counter() - t0
+    speeds = {
+        "wave": (front.v, front.v_err),
+        "wave-ke-1": (ke1, float("nan")),
+        "wave-ke-2": (ke2, float("nan")),
+        "fourier": (fourier.v, fourier.v_err),
+    }
+    return WaveAnalysis(x, t, u, v, t_u, t_ke, speeds, ridge, spec, timing)

@@ -6,11 +6,9 @@ distance [m], A the cross-section [m²] (thesis eq. 4.6: the sideways period,
 from __future__ import annotations
 
 import math
-import os
-import re
 from dataclasses import dataclass
 
-from ..errors import ReadError
+from ..errors import InputError
 
 __all__ = ["HookeResult", "hooke_modulus"]
 
@@ -34,19 +32,11 @@ class HookeResult:
         return math.sqrt(self.M / rho_bulk)
 
 
-def hooke_modulus(result_file: str | os.PathLike, meta: dict) -> HookeResult:
-    """M from a Hooke scene's result file and its deck facts (``force``,
-    ``length``, ``area``, ``rest_threshold``, ``steps_limit``)."""
-    try:
-        text = open(result_file, encoding="utf-8").read()
-    except OSError as exc:
-        raise ReadError(f"cannot read Hooke result {result_file}: {exc}") from exc
-    m = re.search(r"step (\d+) ke (\S+) dl (\S+) force (\S+)", text)
-    if not m:
-        raise ReadError(f"{result_file} is not a Hooke result line")
-    steps, ke, dl = int(m.group(1)), float(m.group(2)), float(m.group(3))
-    F, l, A = float(meta["force"]), float(meta["length"]), float(meta["area"])
-    relaxed = steps < int(meta["steps_limit"])
-    if dl == 0.0 or not math.isfinite(dl):
-        raise ReadError(f"{result_file}: the top layer did not move (dl = {dl}); no modulus")
-    return HookeResult(F * l / (A * dl), F, l, A, dl, steps, ke, relaxed)
+def hooke_modulus(force: float, length: float, area: float, dl: float, steps: int = 0, kinetic: float = 0.0,
+                  relaxed: bool = True) -> HookeResult:
+    """M = F l / (A Δl) [Pa] from the force [N], length [m], cross-section [m²] and shortening [m]."""
+    if not (dl != 0.0 and math.isfinite(dl)):
+        raise InputError(f"dl must be a non-zero finite shortening [m], got {dl!r}")
+    if not (area > 0 and length > 0):
+        raise InputError(f"length and area must be > 0, got {length!r} m and {area!r} m^2")
+    return HookeResult(force * length / (area * dl), force, length, area, dl, steps, kinetic, relaxed)

@@ -40,29 +40,25 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..contact import HertzMindlin
 from ..errors import InputError
-from ..io.chunks import read_ave_chunk
 from ..lattice import LATTICES
 from ..lammps.runners import LibraryRunner
 from ..scenes.lattice import LatticeSystem
 from ..scenes.lattice_hooke import LatticeHooke
 from ..scenes.lattice_probe import LatticeProbe
 from ..scenes.lattice_wave import LatticeWave
-from ..signal.arrival import arrival_times, front_fit_speed, kinetic_energy, two_point_speed
-from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
-from ..signal.hooke import hooke_modulus
+from ..results import Speed, format_speeds
 from ..theory.dispersion import dispersion
 from ..theory.static import static_moduli
 from ..theory.stiffness import modulus_along, stiffness_tensor
 
-__all__ = ["MethodResult", "SIZES", "SAMPLES", "sample_system", "validate_lattices", "validate_lattice", "format_table",
-           "WaveAnalysis", "analyse_wave"]
+__all__ = ["MethodResult", "SIZES", "SAMPLES", "sample_system", "validate_lattices", "validate_lattice", "format_table"]
 
 SIZES = {"small": {2: (3, 40), 3: (3, 3, 40)}, "thesis": {2: (3, 200), 3: (4, 4, 200)}}
 METHODS = ("virtual-displacement", "dispersion", "hooke", "probe", "probe-shear", "wave", "wave-ke-1", "wave-ke-2", "fourier")
@@ -71,8 +67,6 @@ HERTZ_GLASS = {"radius": 4.5e-4, "density": 2500.0, "contact": HertzMindlin(59e9
 SAMPLES = tuple(LATTICES) + ("fcc-hertz", "fcc-hertz-frictionless")
 """Validation samples: the five spring lattices (thesis parameters) and the Hertz–Mindlin FCC glass
 lattice with friction 0.3 and frictionless."""
-HERTZ_VELOCITY = 1e-3
-"""Kick of the Hertz lattice's wave [m/s]: a wave strain ~1e-6, 0.5 % of the static contact strain."""
 PROBE_CASES = ("z+", "z-", "yz+", "yz-")
 
 
@@ -89,83 +83,34 @@ def sample_system(name: str, shape: tuple[int, ...]) -> LatticeSystem:
 
 @dataclass(frozen=True)
 class MethodResult:
-    """One row: the measured speed ``v`` [m/s] (± ``v_err``, NaN if the method has none) of
-    ``polarization`` "P" or "S", ``M`` = ρ v² [Pa] (C44 for an S row), ``rel_error`` =
-    v / v_ref − 1 against the analytical ``v_ref``, ``wall_s`` [s]."""
+    """One row: a :class:`granwave.results.Speed` of sample ``lattice`` and its modulus ``M`` =
+    ρ_bulk v² [Pa] (C44 for an S row); ``v``, ``v_err``, ``v_ref``, ``rel_error``, ``wall_s``,
+    ``method`` and ``polarization`` are the speed's."""
 
     lattice: str
-    method: str
-    v: float
+    speed: Speed
     M: float
-    rel_error: float
-    wall_s: float
-    v_err: float
-    v_ref: float
-    polarization: str = "P"
+
+    method = property(lambda self: self.speed.method)
+    v = property(lambda self: self.speed.value)
+    v_err = property(lambda self: self.speed.error)
+    v_ref = property(lambda self: self.speed.reference)
+    rel_error = property(lambda self: self.speed.rel_error)
+    wall_s = property(lambda self: self.speed.wall_s)
+    polarization = property(lambda self: self.speed.polarization)
 
     def to_dict(self) -> dict:
-        """The row as JSON-ready data; P rows also carry the speed as ``v_P``."""
-        d = asdict(self)
-        if self.polarization == "P":
-            d["v_P"] = self.v
-        return d
+        """The row as JSON-ready data (the keys of :meth:`granwave.results.SceneResult.rows`)."""
+        return {"lattice": self.lattice, **self.speed.to_dict(), "M": self.M}
 
 
-@dataclass(frozen=True)
-class WaveAnalysis:
-    """Everything the wave-based methods read from one run: arrays for the plots too.
-    ``x`` (nl,) layer positions [m]; ``time`` (nt,) [s]; ``u``, ``v`` (nt, nl) axis
-    displacement [m] and velocity [m/s]; ``t_u``, ``t_ke`` (nl,) arrival picks [s]."""
-
-    x: np.ndarray
-    time: np.ndarray
-    u: np.ndarray
-    v: np.ndarray
-    t_u: np.ndarray
-    t_ke: np.ndarray
-    speeds: dict
-    ridge: object
-    spectrum: object
+def _rows(result) -> list[MethodResult]:
+    return [MethodResult(result.sample, s, s.modulus(result.rho_bulk)) for s in result.speeds.values()]
 
 
-def analyse_wave(system: LatticeSystem, layers_file, dt: float) -> tuple[WaveAnalysis, dict[str, float]]:
-    """Wave and Fourier speeds from a wave run's layer file; returns (analysis,
-    per-method analysis time [s])."""
-    d = system.dim
-    L = read_ave_chunk(layers_file, dt)
-    ax = "xyz"[d - 1]
-    u, v, t = L[f"c_disp[{d}]"], L[f"v{ax}"], L.time
-    nl = system.n_layers
-    x = np.arange(nl) * system.layout.h
-    timing: dict[str, float] = {}
-    t0 = time.perf_counter()
-    t_u = arrival_times(u, t)
-    interior = slice(2, nl - 3)  # beyond the source, short of the free top's doubling
-    front = front_fit_speed(x[interior], t_u[interior], x_source=x[1])
-    timing["wave"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    t_ke = arrival_times(kinetic_energy(v, system.geometry.mass), t)
-    ke1 = two_point_speed(x[1], t_ke[1], x[-1], t_ke[-1])
-    a, b = nl // 4, (3 * nl) // 4
-    ke2 = two_point_speed(x[a], t_ke[a], x[b], t_ke[b])
-    timing["wave-ke"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    spec = space_time_spectrum(v, t[1] - t[0], system.layout.h, "fixed-free")
-    ridge = pick_ridge(spec)
-    fourier = low_k_speed(ridge, 0.5 * math.pi / system.layout.h)
-    timing["fourier"] = time.perf_counter() - t0
-    speeds = {
-        "wave": (front.v, front.v_err),
-        "wave-ke-1": (ke1, float("nan")),
-        "wave-ke-2": (ke2, float("nan")),
-        "fourier": (fourier.v, fourier.v_err),
-    }
-    return WaveAnalysis(x, t, u, v, t_u, t_ke, speeds, ridge, spec), timing
-
-
-def _row(lattice, method, v, v_err, ref, rho, wall, polarization="P") -> MethodResult:
-    return MethodResult(lattice, method, float(v), float(rho * v * v), float(v / ref - 1.0), float(wall), float(v_err),
-                        float(ref), polarization)
+def _row(lattice, method, v, v_err, ref, rho, wall, polarization="P", how="") -> MethodResult:
+    return MethodResult(lattice, Speed(method, float(v), float(v_err), float(ref), polarization, float(wall), how),
+                        float(rho * v * v))
 
 
 def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list[MethodResult]:
@@ -211,26 +156,13 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     rows.append(_row(name, "dispersion", disp.v_P, float("nan"), ref, rho, time.perf_counter() - t0))
 
     hooke = LatticeHooke(system)
-    deck = hooke.deck(f"hooke_{name}")
-    t0 = time.perf_counter()
-    rec = runner.run(deck, workdir / f"hooke_{name}")
-    h = hooke_modulus(rec.outputs["result"], deck.meta)
-    if not h.relaxed:
-        raise InputError(f"the {name} Hooke run did not come to rest within {deck.meta['steps_limit']} steps")
-    rows.append(_row(name, "hooke", h.v_P(rho), float("nan"), ref, rho, time.perf_counter() - t0))
+    rows += _rows(hooke.analyse(runner.run(hooke.deck(f"hooke_{name}"), workdir / f"hooke_{name}"), name))
     rows += probe_rows(system, name, workdir, runner)
 
-    velocity = HERTZ_VELOCITY if isinstance(system.contact, HertzMindlin) else None
-    wave = LatticeWave(system, probes=False, **({"velocity": velocity} if velocity else {}))
-    wdeck = wave.deck(f"wave_{name}")
-    t0 = time.perf_counter()
-    wrec = runner.run(wdeck, workdir / f"wave_{name}")
-    run_wall = time.perf_counter() - t0
-    wa, timing = analyse_wave(system, wrec.outputs["layers"], wdeck.timestep)
-    for method in ("wave", "wave-ke-1", "wave-ke-2", "fourier"):
-        v, err = wa.speeds[method]
-        extra = timing["wave-ke"] if method.startswith("wave-ke") else timing[method]
-        rows.append(_row(name, method, v, err, ref, rho, run_wall + extra))
+    wave = LatticeWave(system)
+    result = wave.analyse(runner.run(wave.deck(f"wave_{name}"), workdir / f"wave_{name}"), name)
+    rows += _rows(result)
+    wa = result.details
     if plots_dir is not None:
         from .lattice_plots import plot_wave_analysis
 
@@ -262,10 +194,4 @@ def validate_lattices(
 
 def format_table(rows: list[MethodResult]) -> str:
     """The study's table: sample, method, polarization, v, its reference, M, relative error, wall time."""
-    head = (f"{'lattice':>22} {'method':>21} {'pol':>3} {'v [m/s]':>14} {'v_ref [m/s]':>14} {'M [Pa]':>13} "
-            f"{'rel_error':>11} {'wall_s':>8}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r.lattice:>22} {r.method:>21} {r.polarization:>3} {r.v:14.7g} {r.v_ref:14.7g} {r.M:13.6g} "
-                     f"{r.rel_error:+11.2e} {r.wall_s:8.3f}")
-    return "\n".join(lines)
+    return format_speeds([r.to_dict() for r in rows])

@@ -23,10 +23,10 @@ def reference_scenes() -> dict[str, LatticeWave | LatticeHooke]:
     scenes: dict[str, LatticeWave | LatticeHooke] = {}
     for name in LATTICES:
         system = LatticeSystem(name)
-        scenes[f"wave_{name}"] = LatticeWave(system)
+        scenes[f"wave_{name}"] = LatticeWave(system, probes=True)  # a reference deck keeps the probe dump
         scenes[f"hooke_{name}"] = LatticeHooke(system)
     glass = LatticeSystem("fcc", radius=1e-3, density=2500.0, contact=HertzMindlin(59e9, 0.2), pressure=2e5, friction=0.3)
-    scenes["wave_fcc_hertz"] = LatticeWave(glass, velocity=1e-3)  # 0.5 % of the static contact strain
+    scenes["wave_fcc_hertz"] = LatticeWave(glass, velocity=1e-3, probes=True)  # 0.4 % of the static contact strain
     scenes["hooke_fcc_hertz"] = LatticeHooke(glass)
     return scenes
 

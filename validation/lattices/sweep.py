@@ -26,7 +26,6 @@ from granwave.errors import InputError
 from granwave.lammps.runners import LibraryRunner
 from granwave.plotting import plt, save_figure
 from granwave.scenes import LatticeSystem, LatticeWave
-from granwave.studies.lattice_validation import analyse_wave
 
 HERE = Path(__file__).resolve().parent
 METHODS = ("wave", "wave-ke-1", "fourier")
@@ -36,7 +35,7 @@ def one(system: LatticeSystem, tmp: Path, tag: str, **wave) -> dict:
     row = {"lattice": system.lattice, "layers": system.n_layers, "dt_fraction": system.time_step.dt / system.time_step.t_c}
     row.update({k: v for k, v in wave.items()})
     try:
-        scene = LatticeWave(system, probes=False, **wave)
+        scene = LatticeWave(system, **wave)
     except InputError as exc:
         row["refused"] = str(exc)
         return row
@@ -45,12 +44,11 @@ def one(system: LatticeSystem, tmp: Path, tag: str, **wave) -> dict:
     rec = LibraryRunner(progress=False).run(deck, tmp / tag)
     run_wall = time.perf_counter() - t0
     t0 = time.perf_counter()
-    wa, _ = analyse_wave(system, rec.outputs["layers"], deck.timestep)
+    result = scene.analyse(rec)
     row["wall_s"] = run_wall + (time.perf_counter() - t0)
     row["steps"] = deck.steps
-    ref = system.theory.v_P
     for m in METHODS:
-        row[f"err_{m}"] = wa.speeds[m][0] / ref - 1.0
+        row[f"err_{m}"] = result.speeds[m].rel_error
     shutil.rmtree(tmp / tag)
     return row
 

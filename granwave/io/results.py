@@ -1,0 +1,40 @@
+"""Readers of the one-line result files the scenes' decks print."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass
+
+from ..errors import ReadError
+
+__all__ = ["HookeLine", "read_hooke_result"]
+
+_HOOKE = re.compile(r"step (\d+) ke (\S+) dl (\S+) force (\S+)")
+
+
+@dataclass(frozen=True)
+class HookeLine:
+    """A Hooke scene's final line: ``steps`` run, ``kinetic`` energy [J], top-layer shortening
+    ``dl`` [m], extra top ``force`` [N] as the deck applied it."""
+
+    steps: int
+    kinetic: float
+    dl: float
+    force: float
+
+
+def read_hooke_result(path: str | os.PathLike) -> HookeLine:
+    """The result line of a lattice Hooke run (``hooke_result.txt``)."""
+    try:
+        text = open(path, encoding="utf-8").read()
+    except OSError as exc:
+        raise ReadError(f"cannot read Hooke result {path}: {exc}") from exc
+    m = _HOOKE.search(text)
+    if not m:
+        raise ReadError(f"{path} is not a Hooke result line")
+    line = HookeLine(int(m.group(1)), float(m.group(2)), float(m.group(3)), float(m.group(4)))
+    if line.dl == 0.0 or not math.isfinite(line.dl):
+        raise ReadError(f"{path}: the top layer did not move (dl = {line.dl}); no modulus")
+    return line

@@ -1,0 +1,105 @@
+"""One result type per quantity: a measured wave speed with its error, reference and provenance.
+
+Every analysis (lattice scenes, validation rows, the command line) reports speeds as
+:class:`Speed`; JSON and the text tables are two views of the same frozen object.
+
+>>> s = Speed("wave", 218.44, 0.02, reference=218.51, wall_s=0.05)
+>>> round(s.rel_error, 6)
+-0.00032
+>>> s.to_dict()["v_P"] == s.value
+True
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+__all__ = ["Speed", "SceneResult", "format_speeds"]
+
+
+@dataclass(frozen=True)
+class Speed:
+    """A measured speed [m/s].
+
+    ``method``: how it was obtained (e.g. ``wave``, ``fourier``, ``hooke``, ``probe``);
+    ``value`` ± ``error`` [m/s] (standard error; NaN when the method gives none);
+    ``reference`` [m/s]: the independent value it is held against (the analytical theory), or
+    None; ``polarization``: "P" or "S"; ``wall_s``: wall time of the run and analysis that
+    produced it [s]; ``how``: the picker or estimator in words; ``band`` [Hz]: the frequency
+    the method follows, when it has one.
+    """
+
+    method: str
+    value: float
+    error: float = float("nan")
+    reference: float | None = None
+    polarization: str = "P"
+    wall_s: float = float("nan")
+    how: str = ""
+    band: float | None = None
+
+    def __post_init__(self) -> None:
+        from ._checks import choice
+
+        choice("polarization", self.polarization, ("P", "S"))
+        for name in ("value", "error", "wall_s"):
+            object.__setattr__(self, name, float(getattr(self, name)))
+        for name in ("reference", "band"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, float(getattr(self, name)))
+
+    @property
+    def rel_error(self) -> float:
+        """value / reference − 1 (NaN without a reference)."""
+        if self.reference is None or not self.reference:
+            return float("nan")
+        return self.value / self.reference - 1.0
+
+    def modulus(self, rho_bulk: float) -> float:
+        """ρ_bulk v² [Pa] (M for a P speed, G for an S speed)."""
+        return rho_bulk * self.value**2
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the fields, ``v`` (and ``v_P`` for P speeds), ``v_ref``, ``v_err``, ``rel_error``."""
+        d = asdict(self)
+        d.update({"v": self.value, "v_err": self.error, "v_ref": self.reference, "rel_error": self.rel_error})
+        if self.polarization == "P":
+            d["v_P"] = self.value
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
+
+
+@dataclass(frozen=True)
+class SceneResult:
+    """What one scene's run measured: ``speeds`` method → :class:`Speed`; ``sample`` its label;
+    ``rho_bulk`` [kg/m³]; ``run_dir``; ``wall_s`` of the run and analysis [s]; ``details`` the
+    analysis' arrays (e.g. :class:`granwave.analysis.lattice.WaveAnalysis`), for plots."""
+
+    sample: str
+    scene: str
+    speeds: dict[str, Speed]
+    rho_bulk: float
+    run_dir: Path | None = None
+    wall_s: float = float("nan")
+    details: object = field(default=None, repr=False, compare=False)
+
+    def rows(self) -> list[dict]:
+        """One dict per speed with the keys of ``validate lattices`` rows: lattice, method, polarization,
+        v (and v_P), v_ref, v_err, rel_error, M [Pa], wall_s."""
+        return [{"lattice": self.sample, **s.to_dict(), "M": s.modulus(self.rho_bulk)} for s in self.speeds.values()]
+
+
+def format_speeds(rows: list[dict]) -> str:
+    """A table with units of rows as :meth:`SceneResult.rows` gives them."""
+    head = (f"{'lattice':>22} {'method':>21} {'pol':>3} {'v [m/s]':>14} {'v_ref [m/s]':>14} {'M [Pa]':>13} "
+            f"{'rel_error':>11} {'wall_s':>8}")
+    out = [head, "-" * len(head)]
+    nan = float("nan")
+    for r in rows:
+        ref = r["v_ref"] if r["v_ref"] is not None else nan
+        rel = r["rel_error"] if r["rel_error"] is not None else nan
+        wall = r["wall_s"] if r["wall_s"] is not None else nan
+        out.append(f"{r['lattice']:>22} {r['method']:>21} {r['polarization']:>3} {r['v']:14.7g} {ref:14.7g} {r['M']:13.6g} "
+                   f"{rel:+11.2e} {wall:8.3f}")
+    return "\n".join(out)
