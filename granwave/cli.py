@@ -507,8 +507,11 @@ def cmd_pack(args: argparse.Namespace) -> int:
             raise InputError("--uniform needs --radii R_MIN R_MAX [m]")
         kw["distribution"] = "uniform"
     spec = PackingSpec(n=args.n, pressure=args.pressure, friction=args.friction, prep_friction=args.prep_friction,
-                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed,
-                       pressure_control=available_pressure_control(), **kw)
+                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed, **kw)
+    # the input is checked above, before the engine is asked which pressure servo it has
+    from dataclasses import replace
+
+    spec = replace(spec, pressure_control=available_pressure_control())
     runner = make_runner(args.runner, args.ranks)
     out = Path(args.out) if args.out else Path("runs") / f"pack_{args.seed}_{_time.strftime('%Y%m%d-%H%M%S')}"
     try:

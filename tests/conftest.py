@@ -13,3 +13,31 @@ def lattice_name(request):
 def thesis_state(name, law=None, **load):
     """(lattice, contact state) with r = 1 mm, ρ = 2000 kg/m³, k = 1e5 N/m."""
     return confine(Lattice(name, 1e-3, 2000.0), law or LinearSpring(1e5), **load)
+
+
+# --- test tiers: tests that start LAMMPS carry the `lammps` marker; the others form the engine-free
+# tier (`pytest -m "not lammps"`), which must pass without LAMMPS installed. This fixture enforces it:
+# an unmarked test that starts the engine fails with a message saying so.
+
+
+class _EngineFreeTier(RuntimeError):
+    pass
+
+
+@pytest.fixture(autouse=True)
+def _engine_free_unless_marked(request, monkeypatch):
+    if request.node.get_closest_marker("lammps") is not None:
+        yield
+        return
+    import granwave.lammps.engine as engine
+    import granwave.lammps.runners as runners
+
+    def refuse(*_a, **_k):
+        raise _EngineFreeTier(f"{request.node.nodeid} starts LAMMPS: mark it @pytest.mark.lammps")
+
+    monkeypatch.setattr(engine, "start_lammps", refuse)
+    monkeypatch.setattr(engine, "engine_info", refuse)
+    monkeypatch.setattr(runners, "engine_info", refuse)
+    monkeypatch.setattr(runners, "require_styles", refuse)
+    monkeypatch.setattr(runners, "start_lammps", refuse)
+    yield

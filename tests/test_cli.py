@@ -148,6 +148,7 @@ def test_simulate_wave_binary(tmp_path, capsys):
     assert not (out / "probes.dump").exists()
 
 
+@pytest.mark.lammps
 def test_simulate_wave_json_rows_have_the_validate_keys(tmp_path, capsys):
     """Issue 14: `simulate wave fcc --contact hertz ... --json` prints rows with the keys of
     `validate lattices` rows; the Hertz kick is small enough for a linear wave (front fit within
@@ -165,6 +166,7 @@ def test_simulate_wave_json_rows_have_the_validate_keys(tmp_path, capsys):
     assert json.loads((out / "result.json").read_text())["rows"] == rows
 
 
+@pytest.mark.lammps
 def test_simulate_layers_option(tmp_path, capsys):
     assert main(["simulate", "hooke", "sc", "--layers", "30", "--shape", "3", "3", "30", "--out", str(tmp_path / "a")]) == 0
     assert "hooke" in capsys.readouterr().out

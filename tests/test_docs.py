@@ -12,12 +12,14 @@ import granwave.results
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-@pytest.mark.parametrize("module", [granwave.results, granwave.api], ids=lambda m: m.__name__)
+@pytest.mark.parametrize("module", [granwave.results, pytest.param(granwave.api, marks=pytest.mark.lammps)],
+                         ids=lambda m: m.__name__)
 def test_docstring_examples(module):
     failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert tried > 0 and failures == 0
 
 
+@pytest.mark.lammps
 def test_readme_python_examples(tmp_path, monkeypatch, capsys):
     """Every ```python block of the README runs as written (in a scratch directory); the API
     example prints the measured v_P with its error against the theory."""

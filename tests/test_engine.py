@@ -28,6 +28,7 @@ def test_lammps_starts_without_ld_library_path():
     assert int(version) >= 20240829 and granular == "True"
 
 
+@pytest.mark.lammps
 def test_start_lammps_and_probe():
     lmp = engine.start_lammps()
     try:
@@ -39,6 +40,7 @@ def test_start_lammps_and_probe():
     engine.require_styles({"pair": ["gran/hooke"], "bond": ["harmonic"]})
 
 
+@pytest.mark.lammps
 def test_missing_style_is_named():
     with pytest.raises(EngineError, match="pair style no/such/style"):
         engine.require_styles({"pair": ["no/such/style"]})

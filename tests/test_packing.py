@@ -194,6 +194,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     assert any("fourier" in k for k in out["v_P"]) and out["picker"]["coherent fit-xcorr +e3"] == "xcorr"
 
 
+@pytest.mark.lammps
 def test_library_runner_refuses_restart_decks(tmp_path):
     from granwave import EngineError
     from granwave.lammps.deck import Deck
