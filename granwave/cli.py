@@ -486,10 +486,11 @@ def cmd_pack(args: argparse.Namespace) -> int:
     from .studies.packing import THESIS_TABLE_5_5, prepare_packing
 
     if args.resume:
-        from .studies.packing import load_spec_file
+        from .studies.packing import interrupted_scratch, load_spec_file
 
         out = Path(args.resume)
         spec = load_spec_file(out / "spec.json")
+        interrupted_scratch(out)
         kind = "binary" if args.runner == "library" else args.runner  # a restart needs a fresh process
         result = prepare_packing(spec, out, make_runner(kind, args.ranks), resume=True)
         _emit({**result.summary(), "run_dir": str(out), "resumed": True}, args.json)
@@ -528,8 +529,10 @@ def cmd_probe(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .lammps.runners import make_runner
+    from .studies.packing import load_spec
     from .studies.probe import probe_packing
 
+    load_spec(Path(args.pack_dir))  # a directory without a packing is refused before the engine is looked for
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
     result = probe_packing(args.pack_dir, out, args.strain, make_runner(args.runner, args.ranks))
     summary = {**result.summary(), "run_dir": str(out)}
@@ -541,8 +544,10 @@ def cmd_wave(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .lammps.runners import make_runner
+    from .studies.packing import load_spec
     from .studies.random_wave import wave_packing
 
+    load_spec(Path(args.pack_dir))  # a directory without a packing is refused before the engine is looked for
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
     result = wave_packing(args.pack_dir, out, args.velocity, make_runner(args.runner, args.ranks), wavelet_frequency=args.wavelet)
     summary = {**result.summary(), "run_dir": str(out)}

@@ -113,6 +113,7 @@ def test_debug_shows_traceback(capsys):
     assert "Traceback" in capsys.readouterr().err
 
 
+@pytest.mark.lammps
 def test_info_reports_lammps():
     rc, out, err = run("info", "--json")
     assert rc == 0, err

@@ -11,6 +11,7 @@ from granwave import EngineError
 from granwave.lammps import engine
 
 
+@pytest.mark.lammps
 def test_lammps_starts_without_ld_library_path():
     code = textwrap.dedent(
         """

@@ -204,6 +204,7 @@ def test_library_runner_refuses_restart_decks(tmp_path):
         LibraryRunner(progress=False).run(Deck("r", "read_restart x.restart\n", 0, 1.0), tmp_path / "r")
 
 
+@pytest.mark.slow
 @pytest.mark.lammps
 def test_ensemble_study_small(tmp_path, capsys):
     """`granwave study random` on two small samples: one summary with every method."""
@@ -229,6 +230,7 @@ def test_study_rejects_repeated_seeds(capsys):
     assert "distinct" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.lammps
 @pytest.mark.parametrize(
     "kw",
@@ -287,6 +289,7 @@ def test_force_chain_receivers_and_per_height(tmp_path):
     assert sum(r["n"] for r in rows) == 50 and all(r["v_mean"] == pytest.approx(500.0) for r in rows)
 
 
+@pytest.mark.slow
 @pytest.mark.lammps
 @pytest.mark.parametrize("kill_stage", [2, 4])
 def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys, kill_stage):

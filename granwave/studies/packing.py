@@ -165,12 +165,20 @@ def plot_preparation(result: PackingResult, path: Path) -> None:
     save_figure(fig, path)
 
 
-def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
-    """(restart file, stage, steps done in that stage) to resume from, and the interrupted
-    run's outputs cut at that step."""
+def interrupted_scratch(out_dir: str | Path) -> Path:
+    """The scratch folder of the interrupted preparation in ``out_dir``; an :class:`InputError`
+    when there is none (checked before any engine is looked for)."""
+    out_dir = Path(out_dir)
     scratch = next((d for d in (out_dir / ".running", out_dir / "failed") if (d / "stages.txt").exists()), None)
     if scratch is None:
         raise InputError(f"{out_dir} holds no interrupted preparation to resume (no .running/ or failed/ with stages.txt)")
+    return scratch
+
+
+def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
+    """(restart file, stage, steps done in that stage) to resume from, and the interrupted
+    run's outputs cut at that step."""
+    scratch = interrupted_scratch(out_dir)
     marks = [ln.split() for ln in (scratch / "stages.txt").read_text().splitlines() if ln.startswith("stage ")]
     starts = {int(m[1]): int(m[2]) for m in marks}
     cands = [(int(p.name.split(".")[1]), p) for p in scratch.glob("ckpt.*") if p.name.split(".")[1].isdigit()]
