@@ -4,17 +4,35 @@ Analytical lattice theory (``granwave.theory``) beside DEM simulations run
 with LAMMPS and its GRANULAR package (``granwave.scenes``, ``granwave.lammps``).
 SI units throughout.
 
-Importing granwave preloads the MPI library of the PyPI LAMMPS wheel, so that
-``lammps.lammps()`` works afterwards with no environment variable; the rest
-of the package loads on first use (a cheap import for MPI worker processes).
+After ``import granwave``, the MPI library of the PyPI LAMMPS wheel is loaded
+the moment ``lammps`` is imported (by granwave or by you), so that
+``lammps.lammps()`` works with no environment variable; commands that never
+touch LAMMPS do not pay the 40 ms of loading it. The rest of the package loads
+on first use (a cheap import for MPI worker processes).
 """
 
+import sys
 from importlib import import_module
 
 from ._version import __version__
 from .lammps.engine import preload_mpi, start_lammps
 
-preload_mpi()
+
+class _PreloadMpiBeforeLammps:
+    """A meta-path hook that loads the mpich wheel's libmpi (RTLD_GLOBAL) when ``lammps`` is first
+    imported, and otherwise leaves the import to the normal finders."""
+
+    @staticmethod
+    def find_spec(name, path=None, target=None):
+        if name == "lammps":
+            preload_mpi()
+        return None
+
+
+if "lammps" in sys.modules:  # imported before granwave: load the library now
+    preload_mpi()
+elif not any(f is _PreloadMpiBeforeLammps or type(f).__name__ == "_PreloadMpiBeforeLammps" for f in sys.meta_path):
+    sys.meta_path.insert(0, _PreloadMpiBeforeLammps)
 
 _LAZY = {
     "ContactState": "contact",

@@ -10,19 +10,21 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import platform
 import re
 import sys
 import traceback
-from importlib import metadata
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from . import __version__
-from .contact import CONTACT_LAWS, DEFAULT_HERTZ_PRESSURE, HertzMindlin, Hooke, LinearSpring
 from .errors import EngineError, GranwaveError, InputError
-from .lattice import LATTICES, Lattice
-from .theory.report import THESIS_PARAMETERS, TheoryReport, lattice_report
+from .lattice import LATTICES
+from .thesis import THESIS_LATTICE_PARAMETERS as THESIS_PARAMETERS
+
+if TYPE_CHECKING:
+    from .theory.report import TheoryReport
+
+# Every command imports what it needs when it runs: `granwave --help` and the cheap commands start
+# in a fraction of a second (scipy.optimize alone costs 0.3 s).
 
 
 
@@ -174,6 +176,8 @@ def _parser() -> argparse.ArgumentParser:
 
 # --------------------------------------------------------------------------- building inputs
 def _law(args: argparse.Namespace):
+    from .contact import CONTACT_LAWS, HertzMindlin, Hooke, LinearSpring
+
     name = args.contact
     if name not in CONTACT_LAWS:
         from ._checks import choice
@@ -196,6 +200,8 @@ def _law(args: argparse.Namespace):
 
 
 def _load(args: argparse.Namespace, law) -> dict:
+    from .contact import DEFAULT_HERTZ_PRESSURE, HertzMindlin
+
     load = {k: getattr(args, k) for k in ("pressure", "force", "overlap") if getattr(args, k) is not None}
     if isinstance(law, HertzMindlin) and not load:
         load = {"pressure": DEFAULT_HERTZ_PRESSURE}
@@ -203,6 +209,9 @@ def _load(args: argparse.Namespace, law) -> dict:
 
 
 def _report(args: argparse.Namespace, name: str):
+    from .lattice import Lattice
+    from .theory.report import lattice_report
+
     lattice = Lattice(name, args.radius, args.density)
     law = _law(args)
     direction = args.direction
@@ -257,6 +266,8 @@ def _theory_table(reports: list[TheoryReport]) -> str:
 
 
 def _json_default(o):
+    import numpy as np
+
     if isinstance(o, np.ndarray):
         return o.tolist()
     if isinstance(o, (np.floating, np.integer)):
@@ -322,6 +333,8 @@ def cmd_dispersion(args: argparse.Namespace) -> int:
         }
         print(json.dumps(out, indent=2))
         return 0
+    import numpy as np
+
     dirs = ", ".join(f"{x:.6g}" for x in disp.direction)
     print(f"{report.title} ({report.contact} contact), direction ({dirs})")
     print(f"branches: {', '.join(disp.polarization)}   v_P = {disp.v_P:.6g} m/s   v_S = {', '.join(f'{v:.6g}' for v in disp.v_S)} m/s")
@@ -338,6 +351,8 @@ def cmd_dispersion(args: argparse.Namespace) -> int:
 
 
 def _dist_version(name: str) -> str:
+    from importlib import metadata
+
     try:
         return metadata.version(name)
     except metadata.PackageNotFoundError:
@@ -345,6 +360,10 @@ def _dist_version(name: str) -> str:
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    import platform
+
+    import numpy as np
+
     info: dict = {
         "granwave": __version__,
         "python": platform.python_version(),
@@ -481,6 +500,7 @@ def cmd_pack(args: argparse.Namespace) -> int:
     import time as _time
     from pathlib import Path
 
+    from .contact import HertzMindlin
     from .lammps.runners import make_runner
     from .scenes.packing import PackingSpec
     from .studies.packing import THESIS_TABLE_5_5, prepare_packing

@@ -51,3 +51,18 @@ def test_missing_lammps_module_is_reported(monkeypatch):
     monkeypatch.setitem(sys.modules, "lammps", None)  # makes `import lammps` raise ImportError
     with pytest.raises(EngineError, match="LAMMPS Python module is not installed"):
         engine.import_lammps()
+
+
+def test_cheap_imports_stay_cheap():
+    """Issue 14, finding 9 and the maintainer findings: the command line and the theory load no
+    engine, no MPI library, no plotting and no scipy.optimize until a command needs them."""
+    code = (
+        "import sys, granwave.cli, granwave.theory\n"
+        "heavy = sorted({m.split('.')[0] if m.split('.')[0] != 'scipy' else m for m in sys.modules\n"
+        "                if m.split('.')[0] in ('lammps', 'matplotlib', 'MDAnalysis', 'mpi4py') or m.startswith('scipy.optimize')})\n"
+        "maps = open('/proc/self/maps').read() if sys.platform.startswith('linux') else ''\n"
+        "print(heavy, 'libmpi' in maps)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[] False"

@@ -29,7 +29,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from .. import _checks
 from ..contact import ContactState
@@ -174,6 +173,8 @@ def _modes(lattice: Lattice, contact: ContactState, u: np.ndarray, k: np.ndarray
         lam[i], vec[i] = _eig_pure(D[i], Q)
         if i > 0:  # band connection: match modes to the previous k by overlap
             overlap = np.abs(vec[i - 1].conj().T @ vec[i]) ** 2
+            from scipy.optimize import linear_sum_assignment  # noqa: PLC0415 (0.3 s to import: only when needed)
+
             _, col = linear_sum_assignment(-overlap)
             lam[i], vec[i] = lam[i][col], vec[i][:, col]
     return lam, vec, kvecs
