@@ -122,8 +122,11 @@ def test_unstable_run_stops_with_a_message(tmp_path):
     deck = LatticeWave(LatticeSystem("sc", (3, 3, 20))).deck()
     dt = deck.timestep
     text = deck.text.replace(f"timestep {dt!r}", f"timestep {dt * 25!r}")
-    bad = Deck(deck.name, text, deck.steps, dt * 25, deck.outputs, deck.styles, deck.meta)
-    with pytest.raises(RunError, match="unstable at step .*reduce the time step"):
+    from dataclasses import replace
+
+    bad = replace(deck, text=text, timestep=dt * 25)
+    assert deck.guard is not None and "energy exceeded" in deck.guard.criterion  # a typed field, not a meta key
+    with pytest.raises(RunError, match="unstable at step .*total energy exceeded .*reduce the time step"):
         LibraryRunner(progress=False).run(bad, tmp_path / "run")
     assert (tmp_path / "run" / "failed" / "log.lammps").exists()
     assert not (tmp_path / "run" / "record.json").exists()

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from .._version import __version__
 from ..errors import InputError
 
-__all__ = ["Deck", "DeckBuilder", "num", "name"]
+__all__ = ["Deck", "DeckBuilder", "Guard", "num", "name"]
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 _FILE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,127}$")
@@ -48,13 +48,25 @@ def filename(s: str) -> str:
 
 
 @dataclass(frozen=True)
+class Guard:
+    """The deck's instability guard (a ``fix halt`` with ID ``unstable``): what it watches, in
+    words (``criterion``), and what to change when it trips (``advice``)."""
+
+    criterion: str
+    advice: str
+
+
+@dataclass(frozen=True)
 class Deck:
     """A complete LAMMPS input.
 
     ``text``: the deck; ``steps``: timesteps of its (last) run command, for
     progress; ``timestep`` [s]; ``outputs``: logical name → bare file name
     written in the working directory; ``styles``: category → styles the deck
-    needs (for the capability probe); ``meta``: scene facts for the record.
+    needs (for the capability probe); ``steps_are_limit``: the run ends on a
+    criterion and ``steps`` is only its safety limit; ``guard``: the instability
+    guard, or None; ``meta``: scene facts for the record (written to
+    ``record.json``, read by no code).
     """
 
     name: str
@@ -64,6 +76,8 @@ class Deck:
     outputs: dict[str, str] = field(default_factory=dict)
     styles: dict[str, tuple[str, ...]] = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
+    steps_are_limit: bool = False
+    guard: Guard | None = None
 
 
     def split_run(self) -> tuple[str, str]:
@@ -108,7 +122,8 @@ class DeckBuilder:
         self._outputs[key] = filename(file)
         return file
 
-    def build(self, deck_name: str, steps: int, timestep: float, meta: dict) -> Deck:
+    def build(self, deck_name: str, steps: int, timestep: float, meta: dict, steps_are_limit: bool = False,
+              guard: Guard | None = None) -> Deck:
         return Deck(
             name=filename(deck_name),
             text="\n".join(self._lines) + "\n",
@@ -117,4 +132,6 @@ class DeckBuilder:
             outputs=dict(self._outputs),
             styles={k: tuple(sorted(v)) for k, v in self._styles.items()},
             meta=meta,
+            steps_are_limit=bool(steps_are_limit),
+            guard=guard,
         )

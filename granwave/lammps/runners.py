@@ -136,8 +136,8 @@ def _lammps_error(log: str) -> str | None:
 
 def _explain_halt(fix_id: str, step: str, deck: Deck) -> str:
     if fix_id == "unstable":
-        why = deck.meta.get("unstable_criterion", "its stability guard tripped")
-        advice = deck.meta.get("unstable_advice", f"reduce the time step (now {deck.timestep:.4g} s)")
+        why = deck.guard.criterion if deck.guard else "its stability guard tripped"
+        advice = deck.guard.advice if deck.guard else f"reduce the time step (now {deck.timestep:.4g} s)"
         return f"the run went unstable at step {step}: {why}; {advice}"
     return f"fix halt {fix_id} stopped the run at step {step}"
 
@@ -258,7 +258,7 @@ class LibraryRunner(_RunnerBase):
             except BaseException as exc:  # the LAMMPS exception, re-raised below
                 error.append(exc)
 
-        bar = _Progress(deck.steps, deck.name, self.progress, bool(deck.meta.get("steps_are_limit")))
+        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit)
         thread = threading.Thread(target=target, daemon=True)
         thread.start()
         try:
@@ -304,7 +304,7 @@ class BinaryRunner(_RunnerBase):
         cmd = self._command(deck_path, log_path)
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "1")
-        bar = _Progress(deck.steps, deck.name, self.progress, bool(deck.meta.get("steps_are_limit")))
+        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit)
         err_path = work / "stderr.txt"  # a file, not a pipe: a chatty MPI launcher cannot block on a full pipe
         try:
             with open(err_path, "w", encoding="utf-8") as err_file:

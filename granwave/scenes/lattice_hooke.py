@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, num
 from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeHooke"]
@@ -197,7 +197,7 @@ class LatticeHooke:
         result = b.output("result", "hooke_result.txt")
         b.cmd("print", '"step $(step) ke $(ke:%.17g) dl $(v_dl:%.17g) force ' + num(F) + '"', "file", result, "screen no")
         meta = {
-            "scene": "lattice_hooke", "steps_are_limit": True,
+            "scene": "lattice_hooke",
             "dt": s.time_step.dt,
             "force": F,
             "area": self.top_area,
@@ -207,10 +207,10 @@ class LatticeHooke:
             "check_every": n,
             "steps_limit": self.steps_limit,
             "M_theory": s.theory.M,
-            "unstable_criterion": f"the kinetic energy exceeded {10 * self.expected_work:.4g} J (10 x the expected work) or became NaN",
-            "unstable_advice": f"reduce the time step (now {s.time_step.dt:.4g} s) or the load",
         }
-        return b.build(name, self.steps_limit, s.time_step.dt, meta)
+        guard = Guard(f"the kinetic energy exceeded {10 * self.expected_work:.4g} J (10 x the expected work) or became NaN",
+                      f"reduce the time step (now {s.time_step.dt:.4g} s) or the load")
+        return b.build(name, self.steps_limit, s.time_step.dt, meta, steps_are_limit=True, guard=guard)
 
     # ------------------------------------------------------------------ analysis
     def hooke(self, record) -> "HookeResult":

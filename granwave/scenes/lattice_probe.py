@@ -130,7 +130,7 @@ class LatticeProbe:
         b.cmd("timestep", num(ts.dt))
         write_strain_case(b, case, self.strain, self.ramp_steps, ts.dt, self.relax, out)
         relax = self.relax
-        meta = {"scene": "lattice_probe", "steps_are_limit": True, "case": case, "strain": self.strain,
+        meta = {"scene": "lattice_probe", "case": case, "strain": self.strain,
                 "lattice": sys_.lattice, "ke_tol": relax.ke_tol, "max_steps": relax.max_steps}
         label = name or f"probe_{sys_.lattice}_{case.replace('+', 'p').replace('-', 'm')}"
-        return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta)
+        return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta, steps_are_limit=True)

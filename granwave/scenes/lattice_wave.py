@@ -26,7 +26,7 @@ import numpy as np
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, num
 from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeWave", "WaveAnalysis", "analyse_layers"]
@@ -224,10 +224,11 @@ class LatticeWave:
             "v_P_theory": s.theory.v_P,
             "injected_energy": self.injected_energy,
             "energy_limit": e_lim,
-            "unstable_criterion": f"the {'total' if isinstance(s.contact, LinearSpring) else 'kinetic'} energy exceeded {e_lim:.4g} J ({self.energy_limit:g} x the injected energy) or became NaN",
-            "unstable_advice": f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation",
         }
-        return b.build(name, self.steps, s.time_step.dt, meta)
+        guard = Guard(f"the {'total' if isinstance(s.contact, LinearSpring) else 'kinetic'} energy exceeded {e_lim:.4g} J "
+                      f"({self.energy_limit:g} x the injected energy) or became NaN",
+                      f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation")
+        return b.build(name, self.steps, s.time_step.dt, meta, guard=guard)
 
     # ------------------------------------------------------------------ analysis
     def analyse(self, record, label: str | None = None):

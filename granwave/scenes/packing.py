@@ -40,7 +40,7 @@ import numpy as np
 from .. import _checks
 from ..contact import HertzMindlin
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, filename, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, filename, num
 
 __all__ = ["PackingSpec", "walton_moduli", "available_pressure_control"]
 
@@ -387,7 +387,7 @@ class PackingSpec:
         b.cmd("write_restart", b.output("restart", "packing.restart"))
         b.cmd("write_data", b.output("data", "packing.data"))
         meta = {
-            "scene": "packing", "steps_are_limit": True,
+            "scene": "packing",
             "dt": dt,
             "n": self.n,
             "pressure": self.pressure,
@@ -398,10 +398,10 @@ class PackingSpec:
             "monitor_every": every,
             "seed": self.seed,
             "resumed": list(resume) if resume else None,
-            "unstable_criterion": f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, or became NaN",
-            "unstable_advice": "lower the compression rates (rate_gas, rate_jam) or the time step",
         }
-        return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta)
+        guard = Guard(f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, "
+                      "or became NaN", "lower the compression rates (rate_gas, rate_jam) or the time step")
+        return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard)
 
     def _pair(self, b: DeckBuilder, mu: float) -> None:
         """The preparation's contact law with friction ``mu`` (damped: gamma_n)."""

@@ -83,6 +83,7 @@ class ProbeSpec:
         b.comment("run 0 restores the contact history from the restart; only then may the box change")
         b.cmd("run", "0 post no")
         write_strain_case(b, case, self.strain, self.ramp_steps, self.timestep, self.relax, out)
-        meta = {"scene": "probe", "steps_are_limit": True, "case": case, "strain": self.strain, "ke_tol": self.ke_tol,
+        meta = {"scene": "probe", "case": case, "strain": self.strain, "ke_tol": self.ke_tol,
                 "max_steps": self.max_steps}
-        return b.build(f"probe_{case.replace('+', 'p').replace('-', 'm')}", self.max_steps + self.ramp_steps, self.timestep, meta)
+        return b.build(f"probe_{case.replace('+', 'p').replace('-', 'm')}", self.max_steps + self.ramp_steps, self.timestep, meta,
+                       steps_are_limit=True)
