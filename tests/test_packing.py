@@ -187,6 +187,9 @@ def test_random_wave_small_packing(tmp_path, capsys):
         assert a.speeds[f"fit-onset {d}"]["v_P"] > a.speeds[f"fit {d}"]["v_P"]
         assert a.speeds[f"coherent fit-onset {d}"]["v_P"] > a.speeds[f"coherent fit-peak {d}"]["v_P"]
     assert a.record["speed_estimate_from"] == "walton-smooth"
+    with pytest.raises(InputError, match="overlaps its own periodic images; use at least"):
+        wave_packing(tmp_path / "pack", tmp_path / "w4", 1e-6, wavelet_frequency=2e3)  # refused before any run
+    assert not (tmp_path / "w4").exists()
     assert a.modes and all(m["periods"] > 2 for m in a.modes[:1])
     assert main(["wave", str(tmp_path / "pack"), "--out", str(tmp_path / "w3"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

@@ -237,8 +237,8 @@ def test_every_picker_recovers_a_nondispersive_speed(shape):
     xc = xcorr_delays(sig, sig[:, 0]) * dt
     for picks in (on, pk, xc):
         assert linear_fit_speed(x, picks).v == pytest.approx(v, rel=1e-4)
-    # the band: the centroid of the amplitude spectrum, 1/(π√(2π) σ) for a Gaussian, 2 f0/√π for a Ricker
-    expected = 2 * f0 / math.sqrt(math.pi) if shape == "ricker" else 1 / (math.pi * math.sqrt(2 * math.pi) * width)
+    # the band: the energy-weighted mean frequency, 1/(2π^(3/2) σ) for a Gaussian, 8 f0/(3√(2π)) for a Ricker
+    expected = 8 * f0 / (3 * math.sqrt(2 * math.pi)) if shape == "ricker" else 1 / (2 * math.pi**1.5 * width)
     assert dominant_frequency(sig[:, 5], dt) == pytest.approx(expected, rel=2e-3)
     np.testing.assert_allclose(dominant_frequency(sig, dt), expected, rtol=2e-3)
 

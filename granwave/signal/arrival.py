@@ -17,8 +17,8 @@ they measure different bands):
 - ``xcorr``: :func:`xcorr_delays`, the lag of the cross-correlation maximum
   against a reference trace — the delay of the whole waveform.
 
-:func:`dominant_frequency` gives the band [Hz] a pulse lives in, the
-centroid of its amplitude spectrum: the band a pick belongs to.
+:func:`dominant_frequency` gives the band [Hz] a pulse's energy lives in
+(its energy-weighted mean frequency): the band a pick belongs to.
 
 Speed estimators (all return m/s):
 
@@ -153,25 +153,26 @@ def xcorr_delays(signals: np.ndarray, reference: np.ndarray) -> np.ndarray:
 
 
 def dominant_frequency(signal: np.ndarray, dt: float, pad: int = 4) -> np.ndarray:
-    """The band a pulse lives in [Hz]: the centroid ∫ f |S(f)| df / ∫ |S(f)| df of the amplitude
-    spectrum of each column of ``signal`` ((nt,) or (nt, nr)), sampled every ``dt`` [s]
-    (zero-padded FFT). A centroid rather than the spectral peak: the velocity pulse a kick
-    sends out is unipolar, and its spectrum peaks at 0 Hz (a Gaussian pulse of width σ has its
-    centroid at 1/(π√(2π) σ); a Ricker wavelet of peak frequency f₀ at 2f₀/√π)."""
+    """The band a pulse's energy lives in [Hz]: the energy-weighted mean frequency
+    ∫ f |S(f)|² df / ∫ |S(f)|² df of each column of ``signal`` ((nt,) or (nt, nr)), sampled every
+    ``dt`` [s] (zero-padded FFT, trapezoidal sums over [0, Nyquist]). Not the spectral peak: the
+    velocity pulse a kick sends out is unipolar, and its spectrum peaks at 0 Hz. Closed forms: a
+    Gaussian pulse of width σ has its energy at 1/(2π^{3/2} σ); a Ricker wavelet of peak frequency
+    f₀ at 8 f₀ / (3 √(2π)) ≈ 1.064 f₀."""
     y = np.asarray(signal, dtype=float)
     if y.ndim not in (1, 2) or y.shape[0] < 4:
         raise InputError(f"signal must be (nt,) or (nt, nr) with nt >= 4, got shape {y.shape}")
     if not dt > 0:
         raise InputError(f"dt must be > 0 s, got {dt!r}")
     n = int(pad) * (1 << math.ceil(math.log2(y.shape[0])))
-    A = np.abs(np.fft.rfft(y, n=n, axis=0))
+    E = np.abs(np.fft.rfft(y, n=n, axis=0)) ** 2
     f = np.fft.rfftfreq(n, dt)
     wgt = np.ones_like(f)
     wgt[[0, -1]] = 0.5  # trapezoidal integration over [0, Nyquist]
     if y.ndim == 2:
         f, wgt = f[:, None], wgt[:, None]
-    total = (wgt * A).sum(axis=0)
-    return np.divide((wgt * f * A).sum(axis=0), total, out=np.full(np.shape(total), np.nan), where=total > 0)
+    total = (wgt * E).sum(axis=0)
+    return np.divide((wgt * f * E).sum(axis=0), total, out=np.full(np.shape(total), np.nan), where=total > 0)
 
 
 def pulse_band(signals: np.ndarray, onset: np.ndarray, peak: np.ndarray, dt: float) -> np.ndarray:

@@ -186,6 +186,15 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
             f"round-off (the thesis' 3.16e-11 m/s does, measured: validation/random/linear_regime.md); use at least "
             f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s"
         )
+    if wavelet_frequency is not None:
+        _checks.positive("wavelet_frequency", wavelet_frequency, "Hz")
+        f_min = 2.0 * v_est / lz
+        if wavelet_frequency < f_min:
+            raise InputError(
+                f"wavelet_frequency {wavelet_frequency:g} Hz: its wavelength {v_est / wavelet_frequency * 1e3:.3g} mm exceeds half "
+                f"the column ({lz * 1e3:.3g} mm), so the pulse overlaps its own periodic images; use at least {f_min:.3g} Hz "
+                "or a longer sample"
+            )
     t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
     # time of flight: the first arrival at 5L/12 from the bin, with margin, at 0.8 of the long-wave speed
     tof_steps = math.ceil((duration_factor * 0.5 * lz / (0.8 * v_est) + t_extra) / dt)
@@ -281,6 +290,13 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
         i_on = np.array([onset_samples(energy[:, j], onset_level) for j in range(len(idx))])
         f_dom = float(np.nanmedian(pulse_band(sig, i_on, i_pk, ts)))
         for picker in PICKERS:
+            if picker == "xcorr" and wavelet_frequency and v_est / wavelet_frequency > hi_d - lo_d:
+                note = (f"coherent fit-xcorr {name}: the wavelet ({v_est / wavelet_frequency * 1e3:.3g} mm) is longer than the "
+                        f"receiving window ({(hi_d - lo_d) * 1e3:.3g} mm): no waveform delay; raise the wavelet's frequency "
+                        f"above {v_est / (hi_d - lo_d):.3g} Hz")
+                warnings.warn(note, stacklevel=2)
+                speeds[f"coherent fit-xcorr {name}"] = _entry(float("nan"), float("nan"), 0, picker, "coherent", f_dom, note=note)
+                continue
             if picker == "xcorr":
                 ta = xcorr_delays(sig, sig[:, 0]) * ts
             else:

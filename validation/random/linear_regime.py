@@ -5,7 +5,7 @@ the explanations in README.md.
 - kick amplitude 1e-8 … 1e-4 m/s, and the thesis' 3.16e-11 m/s (refused by default, run here on
   purpose to show why);
 - the onset picker's threshold 2 … 20 % of the energy peak, against the affine and relaxed probe;
-- Ricker wavelets of 20 … 100 kHz: which speed each picker follows, against the phase and group
+- Ricker wavelets of 35 … 200 kHz: which speed each picker follows, against the phase and group
   velocities of the column's modes (from the kick run's per-mode fits).
 
     python validation/random/linear_regime.py [--pack DIR]
@@ -100,7 +100,7 @@ def main() -> None:
         md.append(f"| {a['m']} | {a['f'] / 1e3:.3g} | {a['c']:.1f} ± {a['c_err']:.1f} | {vg:.1f} |")
     md += ["", "## Ricker wavelet excitation (velocity scale 1e-6 m/s; mean of ±e3)", "",
            "| f0 [kHz] | " + " | ".join(KEYS) + " | fourier-modes | pulse band [kHz] |", "|---" * (len(KEYS) + 3) + "|"]
-    for f in (2e4, 3.5e4, 5e4, 1e5):
+    for f in (3.5e4, 5e4, 1e5, 2e5):
         w = wave_packing(pack_dir, tmp / f"ricker_{f:g}", 1e-6, one, wavelet_frequency=f, speed=v_static,
                          speed_from="probe", plot=False)
         md.append(f"| {f / 1e3:g} | " + " | ".join(f"{both(w, k):.1f}" for k in KEYS) +
