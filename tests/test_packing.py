@@ -24,11 +24,22 @@ def test_counts_box_and_timestep():
     assert s.timestep <= 0.2 * HertzMindlin().rayleigh_time(0.4e-3, 2500.0)
 
 
-def test_walton_formula():
-    w = walton_moduli(6.0, 0.63, 2e5, 59e9 / 2.4, 0.2)
-    K = (36 * 0.63**2 * (59e9 / 2.4) ** 2 * 2e5 / (18 * math.pi**2 * 0.64)) ** (1 / 3)
-    assert w["K"] == pytest.approx(K, rel=1e-12)
-    assert w["G_smooth"] == pytest.approx(0.6 * K) and w["G_rough"] == pytest.approx(3 * 4.2 / (5 * 1.8) * K)
+@pytest.mark.parametrize("Z, psi, p, nu", [(6.0, 0.63, 2e5, 0.2), (5.2, 0.60, 1e4, 0.3), (8.0, 0.66, 1e6, 0.05)])
+def test_walton_moduli_are_the_affine_average_of_hertz_mindlin_contacts(Z, psi, p, nu):
+    """Independent of the closed form: an affine strain of a random isotropic packing of equal
+    spheres loads each of its N Z / 2 contacts (branch 2R) with the Hertz–Mindlin tangent stiffnesses
+    at the mean contact force f = 4πR²p/(Zψ); averaging over directions gives
+    K = Zψ k_n / (6πR), G_rough = Zψ (k_n + 3k_t/2) / (10πR), G_smooth = Zψ k_n / (10πR),
+    with k_n, k_t from granwave's own contact law."""
+    E, R = 59e9, 0.45e-3
+    law = HertzMindlin(E, nu)
+    f = 4 * math.pi * R**2 * p / (Z * psi)
+    st = law.state_at_overlap(law.overlap_for_force(f, R), R)
+    w = walton_moduli(Z, psi, p, law.shear_modulus, nu)
+    assert w["K"] == pytest.approx(Z * psi * st.k_n / (6 * math.pi * R), rel=1e-10)
+    assert w["G_rough"] == pytest.approx(Z * psi * (st.k_n + 1.5 * st.k_t) / (10 * math.pi * R), rel=1e-10)
+    assert w["G_smooth"] == pytest.approx(Z * psi * st.k_n / (10 * math.pi * R), rel=1e-10)
+    assert w["M_rough"] == pytest.approx(w["K"] + 4 * w["G_rough"] / 3, rel=1e-14)
 
 
 def test_deck_protocol():

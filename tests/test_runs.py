@@ -53,7 +53,7 @@ def test_library_and_binary_are_identical(runs, name):
 
 
 @pytest.mark.parametrize("name", ["sc", "square"])
-@pytest.mark.parametrize("kind", ["mpi-binary", "mpi-library"])
+@pytest.mark.parametrize("kind", ["mpi", "mpi-library"])
 def test_two_ranks_agree_to_round_off(runs, name, kind):
     deck, ref = runs[(name, "library")]
     _, mpi = runs[(name, kind)]
@@ -217,7 +217,8 @@ def test_runners_are_validated():
         MpiRunner(0)
     with pytest.raises(InputError, match="inner"):
         MpiRunner(2, "gpu")
-    shutil.which("lmp")  # noqa: B018  (lookup only)
+    with pytest.raises(EngineError, match="not an executable"):
+        BinaryRunner(lmp="/nonexistent/lmp")
 
 
 def test_relative_run_directory(tmp_path, monkeypatch):

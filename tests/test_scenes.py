@@ -88,7 +88,8 @@ def test_hooke_deck_damps_and_stops_on_rest():
     t = h.deck().text
     assert has(t, "fix damp all viscous")
     assert has(t, "fix rest all halt") and "error continue" in t
-    assert h.damping == pytest.approx(2 * h.system.geometry.mass * math.pi * 218.50968611841583 / (2 * 39 * 2e-3), rel=1e-12)
+    v_sc = 2e-3 * math.sqrt(1e5 / (2000.0 * 4 / 3 * math.pi * 1e-9))  # sc springs: M = k/l, ρ_bulk = m/l³, l = 2r
+    assert h.damping == pytest.approx(2 * h.system.geometry.mass * math.pi * v_sc / (2 * 39 * 2e-3), rel=1e-12)
     assert h.expected_strain == pytest.approx(1e-4, rel=1e-12)
     assert h.total_force < 0  # the spring lattice is pulled: compressed it would buckle
     assert "velocity" not in "\n".join(commands(t))
@@ -105,7 +106,8 @@ def test_timestep_is_t_c_over_50_and_duration_follows_v_P():
     assert s.time_step.dt == pytest.approx(t_c / 50, rel=1e-14)
     assert s.time_step.governed_by == "t_c"
     w = LatticeWave(s)
-    travel = 198 * 2e-3 / 218.50968611841583
+    v_sc = 2e-3 * math.sqrt(1e5 / (2000.0 * 4 / 3 * math.pi * 1e-9))  # l √(k/m)
+    travel = 198 * 2e-3 / v_sc
     assert w.travel_time == pytest.approx(travel, rel=1e-12)
     assert w.steps == math.ceil(1.5 * travel / s.time_step.dt)
     assert LatticeWave(s, duration_factor=2.0).steps == math.ceil(2.0 * travel / s.time_step.dt)

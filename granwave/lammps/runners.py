@@ -296,6 +296,8 @@ class BinaryRunner(_RunnerBase):
         self.lmp = lmp or _venv_tool("lmp")
         if self.lmp is None:
             raise EngineError("no lmp executable found beside this Python or on PATH; install lammps[mpi]")
+        if not (os.path.isfile(self.lmp) and os.access(self.lmp, os.X_OK)):
+            raise EngineError(f"lmp {self.lmp!r} is not an executable file")
 
     def _command(self, deck_path: Path, log_path: Path) -> list[str]:
         return [self.lmp, "-in", deck_path.name, "-log", log_path.name, "-screen", "none", "-nocite"]
@@ -354,7 +356,7 @@ class MpiRunner(BinaryRunner):
             raise InputError(f"ranks must be an integer >= 1, got {ranks!r}")
         self.ranks = ranks
         self.inner = inner
-        self.name = f"mpi-{inner}"
+        self.name = "mpi" if inner == "binary" else "mpi-library"  # the names make_runner takes
         self.mpirun = mpirun or _venv_tool("mpirun")
         if self.mpirun is None:
             raise EngineError("no mpirun found beside this Python or on PATH; install lammps[mpi] (mpich wheel)")
