@@ -9,7 +9,8 @@ import pytest
 
 from granwave import HertzMindlin, InputError
 from granwave.cli import main
-from granwave.scenes.packing import PackingSpec, walton_moduli
+from granwave.scenes.packing import PackingSpec
+from granwave.theory.effective_medium import walton_moduli
 from granwave.signal.network import network_stats
 from granwave.studies.packing import prepare_packing
 
@@ -291,13 +292,16 @@ def test_random_wave_decks():
 
 
 def test_force_chain_receivers_and_per_height(tmp_path):
-    from granwave.studies.random_wave import _force_chain_mask, _per_height
+    from granwave.io.local import read_local_entries
+    from granwave.signal.network import force_chain_mask
+    from granwave.studies.random_wave import _per_height
 
     p = tmp_path / "forces.dump"
     p.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
                  "ITEM: ENTRIES c_pairs[1] c_pairs[2] c_pforce\n1 2 1.0\n2 3 3.0\n3 4 0.5\n")
+    e = read_local_entries(p)
     # per-particle means: 1: 1.0, 2: 2.0, 3: 1.75, 4: 0.5; their mean 1.3125 -> particles 2 and 3
-    assert list(_force_chain_mask(p, 5)) == [False, True, True, False, False]
+    assert list(force_chain_mask(e[:, :2], e[:, 2], 5)) == [False, True, True, False, False]
     d = np.linspace(1.0, 2.0, 50)
     rows = _per_height(d, d / 500.0, 1.0, 2.0 + 1e-9, nbins=5)
     assert sum(r["n"] for r in rows) == 50 and all(r["v_mean"] == pytest.approx(500.0) for r in rows)

@@ -2,7 +2,6 @@
 stability guards, errors, and a matrix of extreme inputs. Small samples."""
 
 import re
-import shutil
 
 import numpy as np
 import pytest

@@ -41,8 +41,9 @@ from .. import _checks
 from ..contact import HertzMindlin
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, Guard, filename, num
+from ..theory.effective_medium import walton_moduli
 
-__all__ = ["PackingSpec", "walton_moduli", "available_pressure_control"]
+__all__ = ["PackingSpec", "available_pressure_control"]
 
 
 def available_pressure_control() -> str:
@@ -53,16 +54,6 @@ def available_pressure_control() -> str:
 
 THESIS_RADII = (0.40e-3, 0.45e-3, 0.50e-3)
 THESIS_BOX = (6.23e-3, 6.23e-3, 32.4e-3)
-
-
-def walton_moduli(Z: float, psi: float, pressure: float, G: float, nu: float) -> dict[str, float]:
-    """Walton/Digby effective-medium moduli of a random Hertz–Mindlin packing, Pa:
-    K = [Z²ψ²G²p / (18π²(1−ν)²)]^{1/3}; rough G = 3(5−4ν)/(5(2−ν)) K, smooth G = 3K/5;
-    M = K + 4G/3 for each."""
-    K = (Z**2 * psi**2 * G**2 * pressure / (18.0 * math.pi**2 * (1.0 - nu) ** 2)) ** (1.0 / 3.0)
-    g_rough = 3.0 * (5.0 - 4.0 * nu) / (5.0 * (2.0 - nu)) * K
-    g_smooth = 0.6 * K
-    return {"K": K, "G_rough": g_rough, "G_smooth": g_smooth, "M_rough": K + 4 * g_rough / 3, "M_smooth": K + 4 * g_smooth / 3}
 
 
 @dataclass(frozen=True)

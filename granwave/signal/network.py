@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["NetworkStats", "network_stats"]
+__all__ = ["NetworkStats", "network_stats", "force_chain_mask"]
 
 
 @dataclass(frozen=True)
@@ -54,3 +54,16 @@ def network_stats(n_atoms: int, pairs: np.ndarray, min_contacts: int = 4) -> Net
     n_alive = int(alive.sum())
     z_mech = 2.0 * int(live.sum()) / n_alive if n_alive else 0.0
     return NetworkStats(2.0 * len(p) / n_atoms, z_mech, 1.0 - n_alive / n_atoms, int(len(p)), ~alive)
+
+
+def force_chain_mask(pairs: np.ndarray, forces: np.ndarray, n: int) -> np.ndarray:
+    """(n,) bool, indexed by atom ID − 1: particles whose mean contact force exceeds the mean over
+    the particles that have contacts. ``pairs`` (nc, 2) atom IDs, ``forces`` (nc,) [N]."""
+    pairs = np.asarray(pairs, dtype=np.int64) - 1
+    f = np.abs(np.asarray(forces, dtype=float))
+    if pairs.ndim != 2 or pairs.shape[1] != 2 or f.shape != (pairs.shape[0],):
+        raise InputError(f"pairs must be (nc, 2) and forces (nc,), got {pairs.shape} and {f.shape}")
+    total = np.bincount(pairs[:, 0], weights=f, minlength=n) + np.bincount(pairs[:, 1], weights=f, minlength=n)
+    count = np.bincount(pairs[:, 0], minlength=n) + np.bincount(pairs[:, 1], minlength=n)
+    mean = np.divide(total, count, out=np.zeros(n), where=count > 0)
+    return mean > mean[count > 0].mean()

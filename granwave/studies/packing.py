@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import atomic_write_json
+from ..io.local import read_contact_frames
 from ..errors import InputError, ReadError, RunError
 from ..lammps.runners import LibraryRunner
 from ..contact import HertzMindlin
@@ -75,29 +76,6 @@ class PackingResult:
             "relaxed": self.relaxed,
             "seed": self.seed,
         }
-
-
-def read_contact_frames(path: str | Path) -> list[tuple[int, np.ndarray]]:
-    """(step, pairs (nc, 2) of atom IDs) for every frame of a granwave contact dump."""
-    try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise ReadError(f"cannot read contact dump {path}: {exc}") from exc
-    frames, i = [], 0
-    while i < len(lines):
-        if lines[i].startswith("ITEM: TIMESTEP"):
-            step = int(lines[i + 1])
-            n = int(lines[i + 3])
-            start = i + 9  # TIMESTEP, value, NUMBER OF ENTRIES, value, BOX BOUNDS + 3, ENTRIES header
-            body = " ".join(lines[start : start + n])
-            pairs = np.array(body.split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
-            frames.append((step, pairs))
-            i = start + n
-        else:
-            i += 1
-    if not frames:
-        raise ReadError(f"{path} holds no contact frames")
-    return frames
 
 
 def _monitor(path: Path) -> dict[str, np.ndarray]:

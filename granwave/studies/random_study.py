@@ -19,7 +19,8 @@ import numpy as np
 
 from .._atomic import atomic_write_json, atomic_write_text
 from ..lammps.runners import BinaryRunner, MpiRunner
-from ..scenes.packing import PackingSpec, walton_moduli
+from ..scenes.packing import PackingSpec
+from ..theory.effective_medium import walton_moduli
 from .packing import THESIS_TABLE_5_5, prepare_packing
 from .probe import probe_packing
 from .random_wave import wave_packing

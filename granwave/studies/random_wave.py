@@ -44,14 +44,15 @@ from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError
 from ..io.chunks import read_ave_chunk
 from ..io.dump import read_dump
+from ..io.local import read_contact_frames, read_frame, read_local_entries
 from ..lammps.runners import BinaryRunner
-from ..scenes.packing import walton_moduli
+from ..theory.effective_medium import walton_moduli
 from ..scenes.random_wave import RUNS, RandomWaveSpec
 from ..signal.arrival import PICKERS, first_peak_samples, linear_fit_speed, onset_samples, pulse_band, xcorr_delays
 from ..signal.fourier import Ridge, low_k_speed, pick_ridge, space_time_spectrum
 from ..signal.modes import MIN_PERIODS, fit_mode, mode_amplitudes
-from ..signal.network import network_stats
-from .packing import load_spec, read_contact_frames
+from ..signal.network import force_chain_mask, network_stats
+from .packing import load_spec
 
 __all__ = ["RandomWaveResult", "wave_packing", "RESOLUTION_DIGITS"]
 
@@ -87,31 +88,6 @@ class RandomWaveResult:
                 **{key: {k: v[key] for k, v in self.speeds.items()} for key in keys},
                 "M": self.M, "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
                 "modes": self.modes, "record": self.record}
-
-
-def _initial(path: Path) -> tuple[dict[str, np.ndarray], float]:
-    """Columns of a one-frame custom dump, sorted by id, and the box's lower z bound [m]."""
-    lines = Path(path).read_text().splitlines()
-    k = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: BOX BOUNDS"))
-    z_lo = float(lines[k + 3].split()[0])
-    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
-    cols = lines[i].split()[2:]
-    a = np.loadtxt(lines[i + 1 :], ndmin=2)
-    order = np.argsort(a[:, 0])
-    return {c: a[order, j] for j, c in enumerate(cols)}, z_lo
-
-
-def _force_chain_mask(forces_dump: Path, n: int) -> np.ndarray:
-    """(n,) bool: particles whose mean contact force exceeds the mean over particles with contacts."""
-    lines = Path(forces_dump).read_text().splitlines()
-    i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ENTRIES"))
-    a = np.loadtxt(lines[i + 1 :], ndmin=2)
-    ids = a[:, :2].astype(np.int64) - 1
-    f = np.abs(a[:, 2])
-    total = np.bincount(ids[:, 0], weights=f, minlength=n) + np.bincount(ids[:, 1], weights=f, minlength=n)
-    count = np.bincount(ids[:, 0], minlength=n) + np.bincount(ids[:, 1], minlength=n)
-    mean = np.divide(total, count, out=np.zeros(n), where=count > 0)
-    return mean > mean[count > 0].mean()
 
 
 def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int = 5) -> list[dict]:
@@ -230,7 +206,8 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
         raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
     field = s_exc["vz"] - s_ref["vz"]  # (nf_long, nb), slab means
     t_long = s_exc.time
-    init, box_lo = _initial(recs["reference"].outputs["initial"])
+    init, bounds = read_frame(recs["reference"].outputs["initial"])
+    box_lo = bounds[2, 0]
     z0, cn, rad = init["z"], init["c_cn"], init["radius"]
     pairs = read_contact_frames(pack_dir / "contacts.dump")[-1][1]
     rattler = network_stats(ps.n, pairs).rattler
@@ -239,7 +216,8 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     zc = spec.bin_center
     up = np.mod(z0 - (box_lo + zc), lz)  # distance above the bin centre through the period
     down = np.mod((box_lo + zc) - z0, lz)
-    fc = _force_chain_mask(recs["reference"].outputs["forces"], ps.n) & ~rattler
+    contacts = read_local_entries(recs["reference"].outputs["forces"])
+    fc = force_chain_mask(contacts[:, :2].astype(np.int64), contacts[:, 2], ps.n) & ~rattler
     sets = {"": (cn > 5) & ~rattler, "force-chains ": fc}
     lo_d, hi_d = lz / 6.0, 5.0 * lz / 12.0
     # time origin of the source's first kinetic-energy peak: the kick at t = 0; the Ricker force centred at

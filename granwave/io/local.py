@@ -1,0 +1,65 @@
+"""Readers of LAMMPS ``dump local`` files (contact pairs, pair forces) and one-frame ``write_dump``
+files, as arrays in the deck's SI units."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ReadError
+
+__all__ = ["read_contact_frames", "read_local_entries", "read_frame"]
+
+
+def _lines(path: str | Path, what: str) -> list[str]:
+    try:
+        return Path(path).read_text(encoding="utf-8").splitlines()
+    except OSError as exc:
+        raise ReadError(f"cannot read {what} {path}: {exc}") from exc
+
+
+def read_contact_frames(path: str | Path) -> list[tuple[int, np.ndarray]]:
+    """(step, pairs (nc, 2) of atom IDs) for every frame of a granwave contact dump."""
+    lines = _lines(path, "contact dump")
+    frames, i = [], 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            step = int(lines[i + 1])
+            n = int(lines[i + 3])
+            start = i + 9  # TIMESTEP, value, NUMBER OF ENTRIES, value, BOX BOUNDS + 3, ENTRIES header
+            body = " ".join(lines[start : start + n])
+            pairs = np.array(body.split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
+            frames.append((step, pairs))
+            i = start + n
+        else:
+            i += 1
+    if not frames:
+        raise ReadError(f"{path} holds no contact frames")
+    return frames
+
+
+def read_local_entries(path: str | Path) -> np.ndarray:
+    """The entries (n, columns) of a one-frame ``dump local`` (e.g. atom IDs and pair forces [N])."""
+    lines = _lines(path, "local dump")
+    try:
+        i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ENTRIES"))
+    except StopIteration:
+        raise ReadError(f"{path} is not a dump local file (no 'ITEM: ENTRIES')") from None
+    return np.loadtxt(lines[i + 1 :], ndmin=2)
+
+
+def read_frame(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """The columns of a one-frame ``dump custom`` (float64, sorted by atom id) and the box bounds
+    (3, 2) [m] (lo, hi per axis)."""
+    lines = _lines(path, "dump")
+    try:
+        k = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: BOX BOUNDS"))
+        i = next(k for k, ln in enumerate(lines) if ln.startswith("ITEM: ATOMS"))
+    except StopIteration:
+        raise ReadError(f"{path} is not a dump custom frame (no BOX BOUNDS or ATOMS)") from None
+    bounds = np.array([[float(x) for x in lines[k + 1 + a].split()[:2]] for a in range(3)])
+    cols = lines[i].split()[2:]
+    a = np.loadtxt(lines[i + 1 :], ndmin=2)
+    order = np.argsort(a[:, 0])
+    return {c: a[order, j] for j, c in enumerate(cols)}, bounds
