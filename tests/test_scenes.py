@@ -171,3 +171,27 @@ def test_refused_before_running(make, match):
 def test_committed_reference_decks_are_current():
     """lammps_inputs/ is generated: regenerate with `granwave decks`."""
     assert stale_reference_decks(ROOT / "lammps_inputs") == []
+
+
+def test_progress_of_a_criterion_ended_run_shows_the_criterion(capsys, monkeypatch):
+    """Issue 14, finding 4: off a terminal a run that stops on a criterion reports every 10 s the
+    criterion's value against its threshold, not a percentage of its safety limit."""
+    import granwave.lammps.runners as runners
+    from granwave.lammps.deck import Watch
+
+    clock = iter([0.0, 11.0, 12.0, 23.0])
+    monkeypatch.setattr(runners.time, "perf_counter", lambda: next(clock))
+    p = runners._Progress(4_000_000, "pack", True, True, (Watch("pressure", 3, 2e5, "Pa", below=False, tol=200.0),
+                                                          Watch("kinetic energy", 4, 2.5e-10, "J")))
+    for step, row in ((1000, ["1000", "0", "0.6", "1.9e5", "3e-9", "5.7"]), (2000, ["2000", "0", "0.6", "1.999e5", "1e-9", "5.7"]),
+                      (3000, ["3000", "0", "0.6", "199990", "4e-10", "5.7"])):
+        p.update(step, row)
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and "%" not in "".join(err)
+    assert err[0] == "pack: step 1000, 11 s; pressure 190000 Pa (target 200000 +- 2e+02); kinetic energy 3e-09 J (stops below 2.5e-10)"
+    # a packing deck carries its criteria as typed watches
+    from granwave.scenes.packing import PackingSpec
+
+    d = PackingSpec(n=150, aspect=(1.0, 1.0, 2.0)).deck()
+    assert d.steps_are_limit and [w.label for w in d.watch] == ["psi", "pressure", "kinetic energy"]
+    assert "thermo_style custom step time v_psi c_pv ke v_Z" in d.text  # the columns the watches read

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from .._version import __version__
 from ..errors import InputError
 
-__all__ = ["Deck", "DeckBuilder", "Guard", "num", "name"]
+__all__ = ["Deck", "DeckBuilder", "Guard", "Watch", "num", "name"]
 
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,63}$")
 _FILE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,127}$")
@@ -57,6 +57,27 @@ class Guard:
 
 
 @dataclass(frozen=True)
+class Watch:
+    """A stopping criterion the progress report follows: the thermo ``column`` (0 = step) holding
+    ``label`` [``unit``], to fall ``below`` ``target`` (or, with below=False, to come within
+    ``target``'s tolerance ``tol``)."""
+
+    label: str
+    column: int
+    target: float
+    unit: str = ""
+    below: bool = True
+    tol: float = 0.0
+
+    def describe(self, value: float) -> str:
+        if self.target != self.target:  # NaN: a quantity shown for information, no threshold
+            return f"{self.label} {value:.6g} {self.unit}".strip()
+        if self.below:
+            return f"{self.label} {value:.3g} {self.unit} (stops below {self.target:.3g})".replace("  ", " ")
+        return f"{self.label} {value:.6g} {self.unit} (target {self.target:.6g} +- {self.tol:.2g})".replace("  ", " ")
+
+
+@dataclass(frozen=True)
 class Deck:
     """A complete LAMMPS input.
 
@@ -65,8 +86,9 @@ class Deck:
     written in the working directory; ``styles``: category → styles the deck
     needs (for the capability probe); ``steps_are_limit``: the run ends on a
     criterion and ``steps`` is only its safety limit; ``guard``: the instability
-    guard, or None; ``meta``: scene facts for the record (written to
-    ``record.json``, read by no code).
+    guard, or None; ``watch``: the criteria a progress report shows for such a
+    run; ``meta``: scene facts for the record (written to ``record.json``, read by
+    no code).
     """
 
     name: str
@@ -78,6 +100,7 @@ class Deck:
     meta: dict = field(default_factory=dict)
     steps_are_limit: bool = False
     guard: Guard | None = None
+    watch: tuple[Watch, ...] = ()
 
 
     def split_run(self) -> tuple[str, str]:
@@ -123,7 +146,7 @@ class DeckBuilder:
         return file
 
     def build(self, deck_name: str, steps: int, timestep: float, meta: dict, steps_are_limit: bool = False,
-              guard: Guard | None = None) -> Deck:
+              guard: Guard | None = None, watch: tuple[Watch, ...] = ()) -> Deck:
         return Deck(
             name=filename(deck_name),
             text="\n".join(self._lines) + "\n",
@@ -134,4 +157,5 @@ class DeckBuilder:
             meta=meta,
             steps_are_limit=bool(steps_are_limit),
             guard=guard,
+            watch=tuple(watch),
         )

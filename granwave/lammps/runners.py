@@ -77,32 +77,49 @@ class RunRecord:
 
 
 class _Progress:
-    """Step-driven progress: tqdm on a terminal, sparse lines otherwise."""
+    """Step-driven progress: tqdm on a terminal, sparse lines otherwise. A run that ends on a
+    criterion (``watch``: the deck's :class:`~granwave.lammps.deck.Watch` entries) shows no
+    percentage of its safety limit but the criterion's value against its threshold."""
 
-    def __init__(self, total: int, label: str, enabled: bool = True, is_limit: bool = False):
+    def __init__(self, total: int, label: str, enabled: bool = True, is_limit: bool = False, watch: tuple = ()):
         self.total, self.label, self.enabled, self.is_limit = max(1, total), label, enabled, is_limit
+        self.watch = watch
         self.bar = None
         self.last_report = -1
         self.start = time.perf_counter()
         if enabled and sys.stderr.isatty():
             from tqdm import tqdm
 
-            self.bar = tqdm(total=self.total, desc=label, unit="step", delay=2.0, leave=False, dynamic_ncols=True)
+            self.bar = tqdm(total=None if is_limit else self.total, desc=label, unit="step", delay=2.0, leave=False,
+                            dynamic_ncols=True)
 
-    def update(self, step: int) -> None:
+    def _criteria(self, row: list[str]) -> str:
+        out = []
+        for w in self.watch:
+            try:
+                out.append(w.describe(float(row[w.column])))
+            except (IndexError, ValueError):
+                pass
+        return "; ".join(out)
+
+    def update(self, step: int, row: list[str] | None = None) -> None:
         if not self.enabled:
             return
         step = min(max(step, 0), self.total)
+        state = self._criteria(row) if (row and self.is_limit) else ""
         if self.bar is not None:
             self.bar.n = step
+            if state:
+                self.bar.set_postfix_str(state, refresh=False)
             self.bar.refresh()
             return
         elapsed = time.perf_counter() - self.start
-        if self.is_limit:  # the run ends on a criterion: report every 30 s, against the safety limit
-            slot = int(elapsed // 30.0)
+        if self.is_limit:  # the run ends on a criterion: report every 10 s, with the criterion's value
+            slot = int(elapsed // 10.0)
             if slot >= 1 and slot > self.last_report:
                 self.last_report = slot
-                print(f"{self.label}: step {step} (stops on its criterion; limit {self.total})", file=sys.stderr, flush=True)
+                print(f"{self.label}: step {step}, {elapsed:.0f} s" + (f"; {state}" if state else
+                      f" (stops on its criterion; limit {self.total})"), file=sys.stderr, flush=True)
             return
         decile = 10 * step // self.total
         if decile > self.last_report and elapsed > 5.0:
@@ -258,13 +275,14 @@ class LibraryRunner(_RunnerBase):
             except BaseException as exc:  # the LAMMPS exception, re-raised below
                 error.append(exc)
 
-        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit)
+        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit, deck.watch)
         thread = threading.Thread(target=target, daemon=True)
         thread.start()
         try:
             while thread.is_alive():
                 thread.join(0.25)
-                bar.update(int(lmp.extract_global("ntimestep") or 0))
+                row = _last_row(log_path) if deck.watch else None
+                bar.update(int(lmp.extract_global("ntimestep") or 0), row)
         except KeyboardInterrupt:
             lmp.force_timeout()
             thread.join()
@@ -306,7 +324,7 @@ class BinaryRunner(_RunnerBase):
         cmd = self._command(deck_path, log_path)
         env = dict(os.environ)
         env.setdefault("OMP_NUM_THREADS", "1")
-        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit)
+        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit, deck.watch)
         err_path = work / "stderr.txt"  # a file, not a pipe: a chatty MPI launcher cannot block on a full pipe
         try:
             with open(err_path, "w", encoding="utf-8") as err_file:
@@ -320,7 +338,8 @@ class BinaryRunner(_RunnerBase):
                     rc = proc.wait(timeout=0.25)
                     break
                 except subprocess.TimeoutExpired:
-                    bar.update(_last_step(log_path))
+                    row = _last_row(log_path)
+                    bar.update(int(row[0]) if row else 0, row)
             stderr = err_path.read_text(encoding="utf-8", errors="replace")
         except KeyboardInterrupt:
             proc.terminate()
@@ -334,13 +353,12 @@ class BinaryRunner(_RunnerBase):
             raise RunError(f"LAMMPS failed: {err}\n--- log tail ({log_path}):\n{_tail(log_path)}{stderr[-2000:]}")
 
 
-def _last_step(log_path: Path) -> int:
-    """The last thermo step in a LAMMPS log being written (0 if none yet)."""
+def _last_row(log_path: Path) -> list[str] | None:
+    """The last thermo row (its columns as text, step first) of a LAMMPS log being written."""
     for line in reversed(_tail(log_path, 5).splitlines()):
-        m = _STEP_LINE.match(line)
-        if m:
-            return int(m.group(1))
-    return 0
+        if _STEP_LINE.match(line):
+            return line.split()
+    return None
 
 
 class MpiRunner(BinaryRunner):

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, Guard, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, num
 from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeHooke"]
@@ -210,7 +210,8 @@ class LatticeHooke:
         }
         guard = Guard(f"the kinetic energy exceeded {10 * self.expected_work:.4g} J (10 x the expected work) or became NaN",
                       f"reduce the time step (now {s.time_step.dt:.4g} s) or the load")
-        return b.build(name, self.steps_limit, s.time_step.dt, meta, steps_are_limit=True, guard=guard)
+        watch = (Watch("kinetic energy", 2, tol, "J"),)  # thermo: step time ke v_dl
+        return b.build(name, self.steps_limit, s.time_step.dt, meta, steps_are_limit=True, guard=guard, watch=watch)
 
     # ------------------------------------------------------------------ analysis
     def hooke(self, record) -> "HookeResult":

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, num
+from ..lammps.deck import Deck, DeckBuilder, Watch, num
 from .lattice import _CELL, LatticeSystem, write_contacts
 from .strain import CASES, RelaxCriterion, write_strain_case
 
@@ -133,4 +133,5 @@ class LatticeProbe:
         meta = {"scene": "lattice_probe", "case": case, "strain": self.strain,
                 "lattice": sys_.lattice, "ke_tol": relax.ke_tol, "max_steps": relax.max_steps}
         label = name or f"probe_{sys_.lattice}_{case.replace('+', 'p').replace('-', 'm')}"
-        return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta, steps_are_limit=True)
+        return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta, steps_are_limit=True,
+                       watch=(Watch("kinetic energy", 1, relax.ke_tol, "J"),))

@@ -40,7 +40,7 @@ import numpy as np
 from .. import _checks
 from ..contact import HertzMindlin
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, Guard, filename, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, filename, num
 from ..theory.effective_medium import walton_moduli
 
 __all__ = ["PackingSpec", "available_pressure_control"]
@@ -392,7 +392,10 @@ class PackingSpec:
         }
         guard = Guard(f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, "
                       "or became NaN", "lower the compression rates (rate_gas, rate_jam) or the time step")
-        return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard)
+        # thermo: step time v_psi c_pv ke v_Z
+        watch = (Watch("psi", 2, float("nan"), below=False), Watch("pressure", 3, self.pressure, "Pa", below=False,
+                 tol=self.pressure_tol * self.pressure), Watch("kinetic energy", 4, self.ke_threshold, "J"))
+        return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard, watch=watch)
 
     def _pair(self, b: DeckBuilder, mu: float) -> None:
         """The preparation's contact law with friction ``mu`` (damped: gamma_n)."""

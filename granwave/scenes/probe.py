@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from .. import _checks
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, filename, num
+from ..lammps.deck import Deck, DeckBuilder, Watch, filename, num
 from .strain import AXES, CASES, SHEARS, RelaxCriterion, write_strain_case
 
 __all__ = ["ProbeSpec", "CASES", "AXES", "SHEARS"]
@@ -86,4 +86,4 @@ class ProbeSpec:
         meta = {"scene": "probe", "case": case, "strain": self.strain, "ke_tol": self.ke_tol,
                 "max_steps": self.max_steps}
         return b.build(f"probe_{case.replace('+', 'p').replace('-', 'm')}", self.max_steps + self.ramp_steps, self.timestep, meta,
-                       steps_are_limit=True)
+                       steps_are_limit=True, watch=(Watch("kinetic energy", 1, self.ke_tol, "J"),))
