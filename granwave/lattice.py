@@ -31,7 +31,12 @@ import numpy as np
 
 from . import _checks
 
-__all__ = ["LATTICES", "Lattice", "LatticeKind", "lattice_kind", "sample_positions", "Sample"]
+__all__ = ["LATTICES", "Lattice", "LatticeKind", "lattice_kind", "sample_positions", "Sample", "sphere_volume"]
+
+
+def sphere_volume(radius):
+    """(4/3) π r³ [m³] (r a float or an array)."""
+    return 4.0 / 3.0 * math.pi * radius**3
 
 
 @dataclass(frozen=True)
@@ -165,7 +170,7 @@ class Lattice:
     def particle_volume(self) -> float:
         """Particle volume, m³ (2D: disk area × 1 m)."""
         r = self.radius
-        return math.pi * r**2 if self.dim == 2 else 4.0 / 3.0 * math.pi * r**3
+        return math.pi * r**2 if self.dim == 2 else sphere_volume(r)
 
     @property
     def mass(self) -> float:

@@ -140,7 +140,7 @@ def test_probe_small_packing(tmp_path, capsys):
     C = b.C_voigt
     assert np.max(np.abs(C - C.T)) < 0.05 * np.max(np.abs(np.diag(C)))
     assert np.all(np.diag(b.C_affine) > np.diag(C))
-    assert a.isotropy < 0.2
+    assert a.anisotropy < 0.2
     assert a.v_P == pytest.approx(math.sqrt(np.mean(a.M) / a.rho_bulk))
     assert main(["probe", str(tmp_path / "pack"), "--out", str(tmp_path / "p3"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

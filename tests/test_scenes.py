@@ -195,3 +195,36 @@ def test_progress_of_a_criterion_ended_run_shows_the_criterion(capsys, monkeypat
     d = PackingSpec(n=150, aspect=(1.0, 1.0, 2.0)).deck()
     assert d.steps_are_limit and [w.label for w in d.watch] == ["psi", "pressure", "kinetic energy"]
     assert "thermo_style custom step time v_psi c_pv ke v_Z" in d.text  # the columns the watches read
+
+
+@pytest.mark.parametrize("name", ["square", "hexagonal", "sc", "bcc", "fcc"])
+def test_deck_cells_reproduce_the_theory_lattice(name):
+    """Issue 14 (one description of a sample): the repeat cells the decks build atoms from
+    (scenes.lattice._CELL) give every particle exactly the Z branch vectors l n of
+    granwave.lattice, the geometry the theory uses; a mismatch would make decks and theory
+    describe different samples."""
+    import itertools
+
+    import numpy as np
+
+    from granwave.lattice import Lattice
+    from granwave.scenes.lattice import _CELL
+
+    lat = Lattice(name, 1e-3, 2000.0)
+    (cx, cy, cz), basis = _CELL[name]
+    cell = np.array([cx, cy, cz]) * lat.spacing
+    pts = np.array([(np.array(i) + np.array(b)) * cell for i in itertools.product(range(-2, 3), repeat=3) for b in basis])
+    pts = pts[:, : lat.dim] if lat.dim == 2 else pts
+    if lat.dim == 2:
+        pts = np.unique(pts, axis=0)
+    origin = np.zeros(lat.dim)
+    d = pts - origin
+    r = np.linalg.norm(d, axis=1)
+    near = d[(r > 1e-12) & (r < lat.spacing * (1 + 1e-9))]
+    assert len(near) == lat.coordination
+    got = sorted(map(tuple, np.round(near / lat.spacing, 12)))
+    want = sorted(map(tuple, np.round(lat.normals, 12)))
+    np.testing.assert_allclose(got, want, atol=1e-12)
+    # and the cell volume per particle agrees
+    vol = np.prod(cell[: lat.dim]) / len(basis)
+    assert vol == pytest.approx(lat.cell_volume, rel=1e-12)

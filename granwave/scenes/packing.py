@@ -41,6 +41,7 @@ from .. import _checks
 from ..contact import HertzMindlin
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, filename, num
+from ..lattice import sphere_volume
 from ..theory.effective_medium import walton_moduli
 
 __all__ = ["PackingSpec", "available_pressure_control"]
@@ -165,7 +166,7 @@ class PackingSpec:
     def solid_volume(self) -> float:
         """Σ (4/3)π r³ over the particles, m³ (the expected value for a uniform distribution;
         the deck measures the actual one)."""
-        return float(self.n * 4.0 / 3.0 * math.pi * self.mean_cube)
+        return float(self.n * sphere_volume(1.0) * self.mean_cube)
 
     def box_at(self, psi: float) -> tuple[float, float, float]:
         """Box lengths [m] of the given aspect ratio holding the solid at volume fraction ψ."""
@@ -188,7 +189,7 @@ class PackingSpec:
 
     @property
     def mass_min(self) -> float:
-        return self.density * 4.0 / 3.0 * math.pi * self.r_min**3
+        return self.density * sphere_volume(self.r_min)
 
     def contact_force(self, pressure: float | None = None) -> float:
         """Typical contact force at the pressure, N: p (2 r̄)² π / (Z ψ) with Z = 6, ψ = 0.63
@@ -197,7 +198,7 @@ class PackingSpec:
         d = 2.0 * self.mean_radius
         return p * math.pi * d**2 / (6.0 * 0.63)
 
-    def _hertz_at(self, force: float, r: float) -> tuple[float, float]:
+    def hertz_at(self, force: float, r: float) -> tuple[float, float]:
         """(overlap, k_n) of two spheres of radius r carrying ``force``."""
         law = self.material
         d = law.overlap_for_force(force, r)
@@ -206,7 +207,7 @@ class PackingSpec:
     @property
     def timestep(self) -> float:
         """min(t_c/50 at 10 × the target contact force, 0.2 T_R), s."""
-        _, kn = self._hertz_at(10.0 * self.contact_force(), self.r_max)
+        _, kn = self.hertz_at(10.0 * self.contact_force(), self.r_max)
         t_c = math.pi * math.sqrt(self.mass_min / kn)
         return min(t_c / 50.0, 0.2 * self.material.rayleigh_time(self.r_min, self.density))
 
@@ -233,8 +234,8 @@ class PackingSpec:
     def gamma_n(self) -> float:
         """gran/hertz/history normal damping for ``damping_ratio`` at the target overlap, 1/(s m)."""
         r = self.mean_radius
-        d, kn = self._hertz_at(self.contact_force(), r)
-        m_eff = 0.5 * self.density * 4.0 / 3.0 * math.pi * r**3
+        d, kn = self.hertz_at(self.contact_force(), r)
+        m_eff = 0.5 * self.density * sphere_volume(r)
         reff = 0.5 * r
         # damping force sqrt(d reff) m_eff gamma_n v; critical 2 sqrt(kn m_eff)
         return self.damping_ratio * 2.0 * math.sqrt(kn * m_eff) / (math.sqrt(d * reff) * m_eff)
@@ -251,8 +252,8 @@ class PackingSpec:
     def viscous_gamma(self) -> float:
         """fix viscous coefficient during preparation, kg/s: m̄ / (2 t_c) at the target contact force."""
         r = self.mean_radius
-        m = self.density * 4.0 / 3.0 * math.pi * r**3
-        _, kn = self._hertz_at(self.contact_force(), r)
+        m = self.density * sphere_volume(r)
+        _, kn = self.hertz_at(self.contact_force(), r)
         return m / (2.0 * math.pi * math.sqrt(m / kn))
 
     @property
@@ -277,7 +278,7 @@ class PackingSpec:
                 f"random insertion with spacing 2 r_max at psi_insert = {self.psi_insert:g} would fill {psi_eff:.2f} of "
                 f"space with exclusion spheres (radius ratio {ratio:.3g}); lower psi_insert"
             )
-        d, _ = self._hertz_at(10.0 * self.contact_force(), self.r_min)
+        d, _ = self.hertz_at(10.0 * self.contact_force(), self.r_min)
         if d > 0.1 * self.r_min:
             raise InputError(
                 f"pressure {self.pressure:g} Pa would compress contacts by {d / self.r_min:.2%} of the radius at 10 x the "

@@ -43,8 +43,8 @@ class ProbeResult:
     ``C_voigt`` (6, 6): relaxed stiffness matrix (Voigt 11 22 33 23 13 12, engineering
     shears); ``C_affine`` (6, 6): the same right after the affine ramp, before relaxation;
     ``M`` (3,) = C11, C22, C33; ``G`` (3,) for the xy, xz, yz planes (C66, C55, C44);
-    ``v_P`` = √(mean M / ρ_bulk); ``v_S`` = √(mean G / ρ_bulk); ``isotropy`` =
-    std(M)/mean(M) (an anisotropy: 0 for an isotropic sample); ``rho_bulk`` [kg/m³];
+    ``v_P`` = √(mean M / ρ_bulk); ``v_S`` = √(mean G / ρ_bulk); ``anisotropy`` =
+    std(M)/mean(M) (0 for an isotropic sample); ``rho_bulk`` [kg/m³];
     ``strain``; ``steps`` per case; ``wall_s``; ``concurrency`` cases run at a time.
     """
 
@@ -54,7 +54,7 @@ class ProbeResult:
     G: tuple[float, float, float]
     v_P: float
     v_S: float
-    isotropy: float
+    anisotropy: float
     rho_bulk: float
     strain: float
     steps: dict
@@ -64,7 +64,7 @@ class ProbeResult:
     def summary(self) -> dict:
         return {
             "M11": self.M[0], "M22": self.M[1], "M33": self.M[2], "G": float(np.mean(self.G)),
-            "G_planes": list(self.G), "v_P": self.v_P, "v_S": self.v_S, "isotropy": self.isotropy,
+            "G_planes": list(self.G), "v_P": self.v_P, "v_S": self.v_S, "anisotropy": self.anisotropy,
             "C_voigt": self.C_voigt.tolist(), "C_affine": self.C_affine.tolist(),
             "rho_bulk": self.rho_bulk, "strain": self.strain, "wall_s": self.wall_s, "concurrency": self.concurrency,
         }

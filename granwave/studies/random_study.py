@@ -131,7 +131,7 @@ def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velo
     state = {k: (float(np.mean([s[k] for s in samples])), float(np.std([s[k] for s in samples], ddof=1)) if len(samples) > 1 else float("nan"))
              for k in ("volume_fraction", "pressure", "Z", "Z_mech", "rattler_fraction")}
     iso = [float(np.std([s["M11"], s["M22"], s["M33"]]) / np.mean([s["M11"], s["M22"], s["M33"]])) for s in samples]
-    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "state": state, "isotropy": iso, "notes": notes,
+    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "state": state, "anisotropy": iso, "notes": notes,
                "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "summary.md", _markdown(summary))
@@ -154,7 +154,7 @@ def _markdown(s: dict) -> str:
     for k, (m, sd) in st.items():
         lines.append(f"| {k} | {m:.5g} | {sd:.2g} |")
     lines += [
-        f"| isotropy std(M_ii)/mean | {np.mean(s['isotropy']):.3g} | {np.std(s['isotropy']):.2g} |",
+        f"| anisotropy std(M_ii)/mean | {np.mean(s['anisotropy']):.3g} | {np.std(s['anisotropy']):.2g} |",
         "",
         "## Wave speed and modulus by method",
         "",

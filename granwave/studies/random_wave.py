@@ -43,6 +43,7 @@ from .. import _checks
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError
 from ..io.chunks import read_ave_chunk
+from ..lattice import sphere_volume
 from ..io.dump import read_dump
 from ..io.local import read_contact_frames, read_frame, read_local_entries
 from ..lammps.runners import BinaryRunner
@@ -153,7 +154,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from)
     dt = ps.timestep
     # the displacement scale of the kicked bin, v0 t_c / 2, against the round-off of absolute positions
-    t_c = math.pi * math.sqrt(ps.density * 4.0 / 3.0 * math.pi * ps.mean_cube / ps._hertz_at(ps.contact_force(), ps.mean_radius)[1])
+    t_c = math.pi * math.sqrt(ps.density * sphere_volume(1.0) * ps.mean_cube / ps.hertz_at(ps.contact_force(), ps.mean_radius)[1])
     resolution = 2.2e-16 * max(res["box"]) * RESOLUTION_DIGITS
     if check_resolution and velocity * t_c / 2.0 < resolution:
         raise InputError(
@@ -182,7 +183,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     nb = max(16, int(round(lz / (0.5 * d_mean))))
     amp = None
     if wavelet_frequency:
-        m_mean = ps.density * 4.0 / 3.0 * math.pi * ps.mean_cube
+        m_mean = ps.density * sphere_volume(1.0) * ps.mean_cube
         amp = 2.0 * math.pi * wavelet_frequency * m_mean * velocity
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
                           *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb)
@@ -211,7 +212,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     z0, cn, rad = init["z"], init["c_cn"], init["radius"]
     pairs = read_contact_frames(pack_dir / "contacts.dump")[-1][1]
     rattler = network_stats(ps.n, pairs).rattler
-    mass = ps.density * 4.0 / 3.0 * math.pi * rad**3
+    mass = ps.density * sphere_volume(rad)
     ke = 0.5 * mass[None, :] * dv**2
     zc = spec.bin_center
     up = np.mod(z0 - (box_lo + zc), lz)  # distance above the bin centre through the period
