@@ -185,7 +185,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     with pytest.warns(UserWarning, match="raise periods"):
         b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5)
     tof = [k for k, v in a.speeds.items() if v["picker"] in ("peak", "onset", "xcorr")]
-    assert len(tof) == 20
+    assert len(tof) == 22
     for k in tof:
         v = a.speeds[k]["v_P"]
         assert 0.5 * v_walton < v < 2.0 * v_walton, (k, v, v_walton)

@@ -64,6 +64,23 @@ __all__ = [
 ]
 
 
+def parabolic_offset(y0: float, y1: float, y2: float) -> float:
+    """Offset in (-½, ½) samples of the vertex of the parabola through three equally spaced values
+    around a maximum y1 (0 where they are collinear): the sub-sample refinement of every pick."""
+    den = y0 - 2.0 * y1 + y2
+    return float(np.clip(0.5 * (y0 - y2) / den, -0.5, 0.5)) if den != 0.0 else 0.0
+
+
+def _trace(trace: np.ndarray, rel_height: float, min_len: int) -> tuple[np.ndarray, float]:
+    """The trace as a float array and its maximum, after the checks both pickers share."""
+    x = np.asarray(trace, dtype=float)
+    if x.ndim != 1 or len(x) < min_len:
+        raise InputError(f"trace must be 1D with at least {min_len} samples, got shape {x.shape}")
+    if not 0.0 < rel_height <= 1.0:
+        raise InputError(f"rel_height must lie in (0, 1], got {rel_height!r}")
+    return x, float(np.max(x))
+
+
 def kinetic_energy(velocity: np.ndarray, mass: float) -> np.ndarray:
     """½ m v² of each sample, J; ``velocity`` any shape, m/s (one component, or
     the last axis holding the components when it has length 2 or 3 and
@@ -84,12 +101,7 @@ def first_peak_samples(trace: np.ndarray, rel_height: float = 0.01) -> float:
     are larger (behind a fixed wall the velocity front is Airy-derivative
     shaped, and its lobes grow); the lattice's precursor ahead of the front
     rises monotonically, so any threshold above round-off works."""
-    x = np.asarray(trace, dtype=float)
-    if x.ndim != 1 or len(x) < 3:
-        raise InputError(f"trace must be 1D with at least 3 samples, got shape {x.shape}")
-    if not 0.0 < rel_height <= 1.0:
-        raise InputError(f"rel_height must lie in (0, 1], got {rel_height!r}")
-    top = float(np.max(x))
+    x, top = _trace(trace, rel_height, 3)
     if not top > 0.0:
         return float("nan")
     onset = int(np.argmax(x >= rel_height * top))
@@ -100,10 +112,7 @@ def first_peak_samples(trace: np.ndarray, rel_height: float = 0.01) -> float:
     if len(peaks) == 0:  # still rising at the last sample: the front had not passed yet
         return float("nan")
     i = int(peaks[0])
-    y0, y1, y2 = x[i - 1], x[i], x[i + 1]
-    den = y0 - 2.0 * y1 + y2
-    shift = 0.5 * (y0 - y2) / den if den != 0.0 else 0.0
-    return i + float(np.clip(shift, -0.5, 0.5))
+    return i + parabolic_offset(x[i - 1], x[i], x[i + 1])
 
 
 PICKERS = ("onset", "peak", "xcorr")
@@ -113,12 +122,7 @@ def onset_samples(trace: np.ndarray, rel_height: float = 0.1) -> float:
     """Fractional sample index where ``trace`` (1D, non-negative characteristic function)
     first reaches ``rel_height`` × its maximum, by linear interpolation between the samples
     around the crossing; 0 when it starts there, NaN for a trace that never rises above zero."""
-    x = np.asarray(trace, dtype=float)
-    if x.ndim != 1 or len(x) < 2:
-        raise InputError(f"trace must be 1D with at least 2 samples, got shape {x.shape}")
-    if not 0.0 < rel_height <= 1.0:
-        raise InputError(f"rel_height must lie in (0, 1], got {rel_height!r}")
-    top = float(np.max(x))
+    x, top = _trace(trace, rel_height, 2)
     if not top > 0.0:
         return float("nan")
     level = rel_height * top
@@ -144,11 +148,7 @@ def xcorr_delays(signals: np.ndarray, reference: np.ndarray) -> np.ndarray:
     for j in range(s.shape[1]):
         c = correlate(s[:, j], r, mode="full", method="fft")
         i = int(np.argmax(c))
-        shift = 0.0
-        if 0 < i < len(c) - 1:
-            den = c[i - 1] - 2.0 * c[i] + c[i + 1]
-            shift = 0.5 * (c[i - 1] - c[i + 1]) / den if den != 0.0 else 0.0
-        out[j] = lags[i] + float(np.clip(shift, -0.5, 0.5))
+        out[j] = lags[i] + (parabolic_offset(c[i - 1], c[i], c[i + 1]) if 0 < i < len(c) - 1 else 0.0)
     return out
 
 

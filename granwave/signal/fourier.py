@@ -29,6 +29,7 @@ import numpy as np
 from scipy import fft as sfft
 
 from ..errors import InputError
+from .arrival import parabolic_offset
 
 __all__ = ["Spectrum", "space_time_spectrum", "Ridge", "pick_ridge", "LowKFit", "low_k_speed"]
 
@@ -115,10 +116,8 @@ def pick_ridge(spec: Spectrum, min_rel_amplitude: float = 1e-3, omega_min_bins: 
             continue
         shift = 0.0
         if 0 < i < len(col) - 1 and np.all(col[i - 1 : i + 2] > 0):
-            y0, y1, y2 = np.log(col[i - 1 : i + 2])
-            den = y0 - 2 * y1 + y2
-            shift = 0.5 * (y0 - y2) / den if den != 0 else 0.0
-        w = (i + omega_min_bins + float(np.clip(shift, -0.5, 0.5))) * spec.domega
+            shift = parabolic_offset(*np.log(col[i - 1 : i + 2]))
+        w = (i + omega_min_bins + shift) * spec.domega
         if w * spec.duration / (2.0 * math.pi) < min_periods:
             continue
         ks.append(spec.k[j + 1])

@@ -44,6 +44,7 @@ METHODS = {
     "coherent-onset": ("coherent fit-onset", "slab means, onset (10 % of the energy peak)"),
     "coherent-peak": ("coherent fit-peak", "slab means, first energy peak"),
     "wave-fit-onset": ("fit-onset", "receivers, onset, linear fit"),
+    "wave-fit-xcorr": ("fit-xcorr", "receivers, cross-correlation with the slab nearest the bin, linear fit"),
     "wave-fit": ("fit", "receivers, first energy peak, linear fit"),
     "wave-source-centre": ("source-centre", "receivers, first peak, d/t from the bin centre (thesis)"),
     "wave-source-boundary": ("source-boundary", "receivers, first peak, d/t from the bin boundary (thesis)"),

@@ -15,7 +15,8 @@ follows (``f_dominant``, the spectral peak of the received pulse):
   peak picker (first kinetic-energy peak) — the thesis' method;
 - ``fit`` (±e3): least squares of t against d, peak picker; ``fit-onset``: the
   same with the onset picker (10 % of the receiver's energy peak), the fast
-  leading edge;
+  leading edge; ``fit-xcorr``: each receiver's delay behind the coherent
+  signal of the slab nearest L/6, by cross-correlation;
 - ``coherent fit-onset``, ``coherent fit-peak``, ``coherent fit-xcorr`` (±e3):
   the slab means (the coherent wave) picked by onset, first peak, or
   cross-correlation with the nearest slab;
@@ -227,6 +228,12 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     speeds: dict[str, dict] = {}
     per_height: dict[str, list] = {}
     picks: dict[str, tuple] = {}
+    # signals are used before the pulse sent the other way round the period reaches the farthest receiver
+    # (at L - 5L/12, its leading edge at up to 1.25 x the long-wave speed)
+    t_cut = t_extra + (lz - hi_d) / (1.25 * v_est)
+    z_slab = (np.arange(nb) + 0.5) * lz / nb
+    if not np.array_equal(exc.steps, s_exc.steps[: len(exc.steps)]):
+        raise ReadError("the per-particle and slab outputs are not on the same steps")
     for set_name, receivers in sets.items():
         for name, dist in (("+e3", up), ("-e3", down)):
             sel = receivers & (dist >= lo_d) & (dist <= hi_d)
@@ -255,10 +262,16 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
                         picks[name] = (d, ta, fit)
                 else:
                     speeds[f"fit-onset {name}"] = _entry(fit.v, fit.v_err, fit.n, "onset", "receivers", f_dom)
-    # the coherent signal: slab means of Δv along the same windows, before the pulse sent the other way
-    # round the period reaches the farthest one (at L - 5L/12, its leading edge at up to 1.25 x the speed)
-    t_cut = t_extra + (lz - hi_d) / (1.25 * v_est)
-    z_slab = (np.arange(nb) + 0.5) * lz / nb
+            if set_name or (wavelet_frequency and v_est / wavelet_frequency > hi_d - lo_d):
+                continue
+            # cross-correlation of each receiver with the coherent signal of the slab nearest to L/6
+            sd = np.mod(z_slab - zc, lz) if name == "+e3" else np.mod(zc - z_slab, lz)
+            ref_slab = int(np.argmin(np.where(sd >= lo_d, sd, np.inf)))
+            win = (t <= t_cut)[:, None]
+            lag = xcorr_delays(dv[:, idx] * win, field[: len(t), ref_slab] * win[:, 0]) * ts
+            fit = linear_fit_speed(dist[idx], lag)
+            speeds[f"fit-xcorr {name}"] = _entry(fit.v, fit.v_err, fit.n, "xcorr", "receivers", f_dom)
+    # the coherent signal: slab means of Δv along the same windows
     for name, dist in (("+e3", np.mod(z_slab - zc, lz)), ("-e3", np.mod(zc - z_slab, lz))):
         idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
         idx = idx[np.argsort(dist[idx])]
