@@ -281,14 +281,30 @@ def _finite_or_none(x):
     return x
 
 
+def _text(v, indent: int) -> str:
+    """A value for the text view: numbers to 6 digits, lists of numbers on one line, matrices one
+    row a line, mappings as key=value; never a Python repr."""
+    if isinstance(v, bool) or v is None:
+        return str(v).lower() if isinstance(v, bool) else "-"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, (list, tuple)):
+        if v and all(isinstance(r, (list, tuple)) for r in v):
+            return ("\n" + " " * indent).join(_text(r, indent) for r in v)
+        return "[" + " ".join(_text(x, indent) for x in v) + "]"
+    if isinstance(v, dict):
+        return ", ".join(f"{k}={_text(x, indent)}" for k, x in v.items())
+    return str(v)
+
+
 def _emit(summary: dict, as_json: bool) -> None:
-    """Print a result: JSON, or one ``key value`` line per entry."""
+    """Print a result: JSON, or one ``key value`` line per entry (a matrix over several lines)."""
     if as_json:
         print(json.dumps(summary, indent=2, default=_json_default))
         return
     width = max((len(k) for k in summary), default=0) + 2
     for k, v in summary.items():
-        print(f"{k:{width}s}{v}")
+        print(f"{k:{width}s}{_text(v, width)}")
 
 
 def cmd_theory(args: argparse.Namespace) -> int:

@@ -247,3 +247,15 @@ def test_bad_scene_label_names_the_key(tmp_path, capsys):
     assert main(["deck", str(f), "-o", str(tmp_path / "d.in")]) == 2
     err = capsys.readouterr().err
     assert "label 'two words' is not allowed" in err
+
+
+def test_text_output_has_no_python_reprs(capsys):
+    """Issue 14, finding 1: results print as numbers, lists and matrices, not as Python reprs."""
+    import numpy as np
+
+    from granwave.cli import _emit
+
+    _emit({"M": np.float64(4.9e8), "C_voigt": [[1.0, 2.0], [3.0, 4.0]], "band": (1.0, 2.0), "ok": True}, False)
+    out = capsys.readouterr().out
+    assert "np.float64" not in out and "(" not in out and "[[" not in out
+    assert "M        4.9e+08" in out and "[1 2]\n         [3 4]" in out and "ok       true" in out

@@ -123,7 +123,7 @@ def test_hertz_timestep_cross_checks_rayleigh():
 
 def test_unstable_timestep_is_refused_and_coarse_one_warned():
     s = LatticeSystem("sc", (3, 3, 20))
-    w = s.time_step.omega_max
+    w = s.time_step.omega_max_zone
     with pytest.raises(InputError, match="unstable.*dt < 2/omega_max"):
         LatticeSystem("sc", (3, 3, 20), timestep=2.05 / w)
     with pytest.warns(AccuracyWarning):

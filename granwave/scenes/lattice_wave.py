@@ -142,7 +142,7 @@ class LatticeWave:
         if self.stride is not None:
             return self.stride
         ts = self.system.time_step
-        period = 2.0 * math.pi / ts.omega_max
+        period = 2.0 * math.pi / ts.omega_max_zone
         return max(1, int(period / (10.0 * ts.dt)))
 
     @property

@@ -38,13 +38,14 @@ class AccuracyWarning(UserWarning):
 @dataclass(frozen=True)
 class TimeStep:
     """``dt`` [s] and how it was chosen: ``t_c`` [s], ``rayleigh`` T_R [s] or None,
-    ``omega_max`` [rad/s] over the Brillouin zone, ``courant`` = ω_max Δt,
+    ``omega_max_zone`` [rad/s] the highest frequency over the whole Brillouin zone (every
+    branch and direction; the theory report's ``omega_max`` is the P branch's along the axis), ``courant`` = ω_max Δt,
     ``governed_by`` ('t_c', 'rayleigh' or 'user')."""
 
     dt: float
     t_c: float
     rayleigh: float | None
-    omega_max: float
+    omega_max_zone: float
     courant: float
     governed_by: str
 
