@@ -207,6 +207,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert "fit +e3" in out["v_P"] and "M" in out and "rho_bulk" in out
     assert any("fourier" in k for k in out["v_P"]) and out["picker"]["coherent fit-xcorr +e3"] == "xcorr"
+    assert out["spread_kind"]["source-centre +e3"] == "std" and out["spread_kind"]["fit +e3"] == "standard error"
 
 
 @pytest.mark.lammps

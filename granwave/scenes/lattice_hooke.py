@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from .. import _checks
 from ..contact import LinearSpring
@@ -39,8 +40,8 @@ from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeHooke"]
 
-if False:  # typing only
-    from ..signal.hooke import HookeResult  # noqa: F401
+if TYPE_CHECKING:
+    from ..signal.hooke import HookeResult
 
 DEFAULT_STRAIN = 1e-4
 

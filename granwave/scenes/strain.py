@@ -49,8 +49,8 @@ CASES = ("ref",) + tuple(f"{a}{s}" for a in AXES + SHEARS for s in ("+", "-"))
 """The unstrained reference, then ± each normal strain and each shear."""
 STRAIN_CASES = CASES[1:]
 
-# shear plane -> (moving component, gradient axis, box length along the gradient)
-_TILT = {"xy": ("x", "y", "ly"), "xz": ("x", "z", "lz"), "yz": ("y", "z", "lz")}
+# shear plane -> (moving component, gradient axis)
+_TILT = {"xy": ("x", "y"), "xz": ("x", "z"), "yz": ("y", "z")}
 
 
 @dataclass(frozen=True)
@@ -105,18 +105,15 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
         b.section(f"ramp: affine strain of case {case} as a velocity field over {ramp_steps} steps, forces held")
         if comp in AXES:
             rate = -sign * strain / duration  # compressive +: the length shrinks by (1 - strain)
-            b.cmd("variable", "aff", "atom", f'"{num(rate)} * ({comp} - ({comp}lo + 0.5 * l{comp}))"')
-            vel = ["NULL", "NULL", "NULL"]
-            vel[AXES.index(comp)] = "v_aff"
-            b.cmd("fix", "strain all deform 1", comp, "erate", num(rate), "remap v")
+            moving = grad = comp
         else:
             rate = sign * strain / duration  # engineering shear rate: the tilt grows by rate * L_perp * t
-            moving, grad, _ = _TILT[comp]
+            moving, grad = _TILT[comp]
             b.cmd("change_box", "all triclinic")
-            b.cmd("variable", "aff", "atom", f'"{num(rate)} * ({grad} - ({grad}lo + 0.5 * l{grad}))"')
-            vel = ["NULL", "NULL", "NULL"]
-            vel[AXES.index(moving)] = "v_aff"
-            b.cmd("fix", "strain all deform 1", comp, "erate", num(rate), "remap v")
+        b.cmd("variable", "aff", "atom", f'"{num(rate)} * ({grad} - ({grad}lo + 0.5 * l{grad}))"')
+        vel = ["NULL", "NULL", "NULL"]
+        vel[AXES.index(moving)] = "v_aff"
+        b.cmd("fix", "strain all deform 1", comp, "erate", num(rate), "remap v")
         b.cmd("velocity", "all set", *vel, "units box")
         if spheres and comp in SHEARS:
             # particles turn with the continuum, ω = ½ curl v: xy -> ω_z = -rate/2, xz -> ω_y = +rate/2,

@@ -65,7 +65,8 @@ RESOLUTION_DIGITS = 1e3
 
 @dataclass(frozen=True)
 class RandomWaveResult:
-    """``speeds``: method → {"v_P" [m/s], "spread" (std or standard error) [m/s], "n", "picker"
+    """``speeds``: method → {"v_P" [m/s], "spread" [m/s] and "spread_kind" (its meaning: "std" over
+    receivers or the "standard error" of a fit), "n", "picker"
     (peak, onset, xcorr, ridge, mode-fit), "signal" (receivers: per particle; coherent: slab
     means), "f_dominant" [Hz] (the band the pick follows), optional "band" [Hz, Hz]}
     (methods prefixed ``force-chains`` use the force-chain receivers); ``M``: method →
@@ -85,7 +86,7 @@ class RandomWaveResult:
     record: dict
 
     def summary(self) -> dict:
-        keys = ("spread", "n", "picker", "signal", "f_dominant")
+        keys = ("spread", "spread_kind", "n", "picker", "signal", "f_dominant")
         return {"v_P": {k: v["v_P"] for k, v in self.speeds.items()},
                 **{key: {k: v[key] for k, v in self.speeds.items()} for key in keys},
                 "M": self.M, "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
@@ -124,9 +125,11 @@ def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | Non
     return math.sqrt(walton["M_smooth"] / rho), "walton-smooth"
 
 
-def _entry(v: float, spread: float, n: int, picker: str, signal: str, f_dom: float, **extra) -> dict:
-    return {"v_P": float(v), "spread": float(spread), "n": int(n), "picker": picker, "signal": signal,
-            "f_dominant": float(f_dom), **extra}
+def _entry(v: float, spread: float, n: int, picker: str, signal: str, f_dom: float, spread_kind: str = "standard error",
+           **extra) -> dict:
+    """One speed: ``spread_kind`` says what ``spread`` is ("standard error" of a fit, or "std" over receivers)."""
+    return {"v_P": float(v), "spread": float(spread), "spread_kind": spread_kind, "n": int(n), "picker": picker,
+            "signal": signal, "f_dominant": float(f_dom), **extra}
 
 
 def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
@@ -255,7 +258,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
                     for ref_name, dd in (("centre", d), ("boundary", d - spec.bin_half)):
                         v = dd / ta
                         speeds[f"{set_name}source-{ref_name} {name}"] = _entry(np.mean(v), np.std(v), len(v), "peak",
-                                                                               "receivers", f_dom)
+                                                                               "receivers", f_dom, "std")
                     speeds[f"{set_name}fit {name}"] = _entry(fit.v, fit.v_err, fit.n, "peak", "receivers", f_dom)
                     if not set_name:
                         per_height[name] = _per_height(d, ta, lo_d, hi_d)
