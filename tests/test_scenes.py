@@ -228,3 +228,18 @@ def test_deck_cells_reproduce_the_theory_lattice(name):
     # and the cell volume per particle agrees
     vol = np.prod(cell[: lat.dim]) / len(basis)
     assert vol == pytest.approx(lat.cell_volume, rel=1e-12)
+
+
+def test_default_hertz_kick_is_linear_and_above_round_off():
+    """Regression (found at thesis size): the default kick of a one-sided lattice, 0.5 % of the static
+    contact strain x v_P, fell below the round-off minimum on the long frictionless Hertz column and
+    the scene refused its own default; it now takes twice that minimum where it is larger."""
+    from granwave.contact import HertzMindlin
+
+    for friction in (0.3, 0.0):
+        for shape in ((3, 3, 40), (4, 4, 200)):
+            s = LatticeSystem("fcc", shape, radius=4.5e-4, density=2500.0, contact=HertzMindlin(59e9, 0.2), friction=friction)
+            w = LatticeWave(s)
+            static = s.state.overlap / s.geometry.spacing
+            assert w.velocity >= 2.0 * w.min_velocity * (1 - 1e-12)
+            assert w.velocity / s.theory.v_P <= 0.02 * static  # far below the 0.5 x static refusal

@@ -37,7 +37,7 @@ DEFAULT_VELOCITY = 0.01
 CONTACT_STRAIN_FRACTION = 5e-3
 """One-sided contacts stiffen with load: their default kick gives a wave strain of this fraction of
 the static contact strain (the Hertz FCC glass lattice: ~1e-3 m/s; 0.01 m/s, 5 % of it, moves the
-front-fit speed by -8e-4)."""
+front-fit speed by -8e-4), or twice the round-off minimum where that is larger."""
 
 MAX_STRAIN = 1e-2
 """Largest excitation strain v0/v_P accepted for a linear (small-amplitude) wave."""
@@ -75,8 +75,11 @@ class LatticeWave:
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
         if self.velocity is None:
             s = self.system
-            v = DEFAULT_VELOCITY if isinstance(s.contact, LinearSpring) else (
-                CONTACT_STRAIN_FRACTION * s.state.overlap / s.geometry.spacing * s.theory.v_P)
+            if isinstance(s.contact, LinearSpring):
+                v = DEFAULT_VELOCITY
+            else:  # small against the contact strain, large enough for the round-off budget (2x its minimum)
+                v = max(CONTACT_STRAIN_FRACTION * s.state.overlap / s.geometry.spacing * s.theory.v_P,
+                        2.0 * self.min_velocity)
             object.__setattr__(self, "velocity", v)
         v0 = _checks.positive("velocity", self.velocity, "m/s")
         _checks.positive("duration_factor", self.duration_factor)
@@ -111,18 +114,23 @@ class LatticeWave:
                     f"{static:.3g} (overlap/spacing): contacts would open or stiffen; use a velocity below "
                     f"{0.1 * static * th.v_P:.4g} m/s or raise the pressure"
                 )
-        # Round-off budget: each step rounds positions to eps*|x|; against displacements of the
-        # order u = v0 t_c / 2 that random-walks into a relative energy error of about
-        # eps |x|_max / u * sqrt(steps) (measured within a factor 3 on SC lattices, r 1e-3..1 m).
-        u = v0 * s.time_step.t_c / 2.0
-        x_max = max(s.layout.box)
-        budget = 2.2e-16 * x_max / u * math.sqrt(self.steps)
-        if budget > ROUND_OFF_BUDGET:
+        if v0 < self.min_velocity:
+            u = v0 * s.time_step.t_c / 2.0
             raise InputError(
                 f"velocity {v0!r} m/s moves particles by about {u:.3g} m: the round-off of absolute positions "
-                f"(up to {x_max:.3g} m) would limit the run's energy accuracy to about {budget:.2g} "
-                f"(allowed {ROUND_OFF_BUDGET:g}); use a velocity of at least {v0 * budget / ROUND_OFF_BUDGET:.3g} m/s"
+                f"(up to {max(s.layout.box):.3g} m) would limit the run's energy accuracy to about "
+                f"{ROUND_OFF_BUDGET * self.min_velocity / v0:.2g} (allowed {ROUND_OFF_BUDGET:g}); use a velocity of at "
+                f"least {self.min_velocity:.3g} m/s"
             )
+
+    @property
+    def min_velocity(self) -> float:
+        """The smallest kick [m/s] the round-off budget allows. Each step rounds positions to eps |x|;
+        against displacements of the order u = v0 t_c / 2 that random-walks into a relative energy
+        error of about eps |x|_max / u √steps (measured within a factor 3 on SC lattices, r 1e-3..1 m),
+        which must stay below :data:`ROUND_OFF_BUDGET`."""
+        s = self.system
+        return 2.2e-16 * max(s.layout.box) * math.sqrt(self.steps) / (ROUND_OFF_BUDGET * s.time_step.t_c / 2.0)
 
     # ------------------------------------------------------------------ derived
     @property
