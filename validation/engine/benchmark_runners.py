@@ -32,7 +32,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
-    scene = LatticeWave(LatticeSystem("sc", (4, 4, 200)))
+    scene = LatticeWave(LatticeSystem("sc", (4, 4, 200)), probes=True)  # with the probe dump, as before
     deck = scene.deck("wave_sc")
     tmp = Path(tempfile.mkdtemp(prefix="granwave-bench-"))
     lmp = _venv_tool("lmp")
