@@ -46,10 +46,15 @@ def read_ave_chunk(path: str | os.PathLike, dt: float) -> LayerSeries:
         raise ReadError(f"{path} is not a granwave ave/chunk file (expected '# Chunk Ncount ...' header)")
     columns = tuple(header[2].split()[3:])
     body = "\n".join(ln for ln in lines[3:] if not ln.startswith("#"))
-    try:
-        flat = np.array(body.split(), dtype=np.float64)
-    except ValueError as exc:
-        raise ReadError(f"{path}: malformed chunk data ({exc})") from exc
+    import warnings
+
+    with warnings.catch_warnings():
+        # text mode (whitespace-separated numbers); numpy warns where it stops short of the end
+        warnings.simplefilter("error", DeprecationWarning)
+        try:
+            flat = np.fromstring(body, dtype=np.float64, sep=" ")
+        except (DeprecationWarning, ValueError) as exc:
+            raise ReadError(f"{path}: malformed chunk data ({exc})") from None
     if flat.size < 3:
         raise ReadError(f"{path} holds no frames")
     nc = int(flat[1])

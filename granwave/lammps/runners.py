@@ -332,14 +332,19 @@ class BinaryRunner(_RunnerBase):
         except OSError as exc:
             raise EngineError(f"could not start {cmd[0]}: {exc}") from exc
         try:
-            # progress from the log LAMMPS flushes at every thermo line (thermo_modify flush yes)
+            # progress from the log LAMMPS flushes at every thermo line (thermo_modify flush yes); the
+            # process is polled often (a short run ends without waiting out a long poll), the log read
+            # every 0.25 s
+            last = time.perf_counter()
             while True:
                 try:
-                    rc = proc.wait(timeout=0.25)
+                    rc = proc.wait(timeout=0.02)
                     break
                 except subprocess.TimeoutExpired:
-                    row = _last_row(log_path)
-                    bar.update(int(row[0]) if row else 0, row)
+                    if time.perf_counter() - last >= 0.25:
+                        last = time.perf_counter()
+                        row = _last_row(log_path)
+                        bar.update(int(row[0]) if row else 0, row)
             stderr = err_path.read_text(encoding="utf-8", errors="replace")
         except KeyboardInterrupt:
             proc.terminate()

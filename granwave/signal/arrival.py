@@ -43,7 +43,6 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy import stats
 from scipy.signal import find_peaks
 
 from ..errors import InputError
@@ -243,10 +242,18 @@ def linear_fit_speed(x: np.ndarray, t: np.ndarray) -> SpeedFit:
     x, t = _valid(x, t)
     if len(x) < 3:
         raise InputError(f"a linear fit needs at least 3 receivers with arrivals, got {len(x)}")
-    r = stats.linregress(x, t)
-    v = 1.0 / r.slope
-    res = t - (r.intercept + r.slope * x)
-    return SpeedFit(v, abs(r.stderr / r.slope**2), len(x), float(np.sqrt(np.mean(res**2))), "t = x/v + c")
+    slope, slope_err, res = _least_squares(np.column_stack([x, np.ones_like(x)]), t)
+    return SpeedFit(1.0 / slope, abs(slope_err / slope**2), len(x), float(np.sqrt(np.mean(res**2))), "t = x/v + c")
+
+
+def _least_squares(A: np.ndarray, t: np.ndarray) -> tuple[float, float, np.ndarray]:
+    """Least squares t ≈ A c: the first coefficient, its standard error (residual variance over
+    n − p degrees of freedom) and the residuals."""
+    coef, *_ = np.linalg.lstsq(A, t, rcond=None)
+    res = t - A @ coef
+    dof = max(len(t) - A.shape[1], 1)
+    cov = float(res @ res) / dof * np.linalg.inv(A.T @ A)
+    return float(coef[0]), float(np.sqrt(cov[0, 0])), res
 
 
 def front_fit_speed(x: np.ndarray, t: np.ndarray, x_source: float = 0.0) -> SpeedFit:
@@ -257,11 +264,5 @@ def front_fit_speed(x: np.ndarray, t: np.ndarray, x_source: float = 0.0) -> Spee
     d, t = d[keep], t[keep]
     if len(d) < 4:
         raise InputError(f"a front fit needs at least 4 receivers beyond the source, got {len(d)}")
-    A = np.column_stack([d, np.cbrt(d), np.ones_like(d)])
-    coef, *_ = np.linalg.lstsq(A, t, rcond=None)
-    res = t - A @ coef
-    dof = max(len(d) - 3, 1)
-    s2 = float(res @ res) / dof
-    cov = s2 * np.linalg.inv(A.T @ A)
-    slope, slope_err = coef[0], float(np.sqrt(cov[0, 0]))
+    slope, slope_err, res = _least_squares(np.column_stack([d, np.cbrt(d), np.ones_like(d)]), t)
     return SpeedFit(1.0 / slope, abs(slope_err / slope**2), len(d), float(np.sqrt(np.mean(res**2))), "t = d/v + b d^(1/3) + c")

@@ -173,9 +173,13 @@ def _modes(lattice: Lattice, contact: ContactState, u: np.ndarray, k: np.ndarray
         lam[i], vec[i] = _eig_pure(D[i], Q)
         if i > 0:  # band connection: match modes to the previous k by overlap
             overlap = np.abs(vec[i - 1].conj().T @ vec[i]) ** 2
-            from scipy.optimize import linear_sum_assignment  # noqa: PLC0415 (0.3 s to import: only when needed)
+            col = np.argmax(overlap, axis=1)
+            if len(np.unique(col)) < len(col):
+                # rows' best matches collide: the optimal assignment (where each row's maximum lies in its
+                # own column, that argmax already is the optimum, and scipy.optimize's 0.4 s import is saved)
+                from scipy.optimize import linear_sum_assignment  # noqa: PLC0415
 
-            _, col = linear_sum_assignment(-overlap)
+                _, col = linear_sum_assignment(-overlap)
             lam[i], vec[i] = lam[i][col], vec[i][:, col]
     return lam, vec, kvecs
 
