@@ -287,3 +287,46 @@ def test_mode_projection_separates_the_modes():
         fit = fit_mode(t, a[:, m])
         # exact up to the least-squares convergence (measured 5e-10)
         assert fit.omega == pytest.approx(om[m], rel=1e-8) and fit.amplitude == pytest.approx(1.0, rel=1e-8)
+
+
+# --- probe stiffness from case stresses (issue 9): a known matrix comes back
+
+
+def test_stiffness_from_cases_recovers_a_known_matrix():
+    """Pressures built from a known (asymmetric, to catch transposes) C by the probe's own
+    conventions — '+' normal cases compress by ε, '+' shears are +γ, LAMMPS pressure order
+    xx yy zz xy xz yz, compressive positive — give C back."""
+    from granwave.signal.probe import VOIGT_CASES, stiffness_from_cases
+
+    rng = np.random.default_rng(3)
+    C = 1e6 * (rng.uniform(-50, 50, (6, 6)) + np.diag(rng.uniform(200, 600, 6)))  # Pa, a packing's scale
+    e = 1e-6
+    lammps_of_voigt = [0, 1, 2, 5, 4, 3]  # Voigt 11 22 33 23 13 12 -> LAMMPS index
+    p = {}
+    for j, c in enumerate(VOIGT_CASES):
+        for sign in (+1, -1):
+            strain = np.zeros(6)
+            strain[j] = (-sign * e) if j < 3 else (sign * e)  # tension-positive, engineering shears
+            sigma = C @ strain
+            pres = np.empty(6)
+            pres[lammps_of_voigt] = -sigma
+            p[f"{c}{'+' if sign > 0 else '-'}"] = pres + 2e5  # a preload cancels in the differences
+    np.testing.assert_allclose(stiffness_from_cases(p, e), C, rtol=1e-9, atol=1e-9 * np.abs(C).max())
+    with pytest.raises(InputError, match="missing yz-"):
+        stiffness_from_cases({k: v for k, v in p.items() if k != "yz-"}, e)
+
+
+def test_pulse_band_of_a_gaussian_pulse():
+    """The windowed band of a received Gaussian pulse (picked by onset and first peak of its
+    energy) is its energy-weighted mean frequency 1/(2π^{3/2} σ) (a first version's Hann window
+    of half-width 2 Δ raised it by 27 %; the flat-top window leaves 2e-5, measured)."""
+    from granwave.signal.arrival import onset_samples, pulse_band
+
+    dt, sigma = 5e-8, 3e-6
+    t = np.arange(6000) * dt
+    sig = np.exp(-0.5 * ((t[:, None] - np.array([5e-5, 8e-5, 1.2e-4])[None, :]) / sigma) ** 2)
+    energy = sig**2
+    on = np.array([onset_samples(energy[:, j], 0.1) for j in range(3)])
+    pk = np.array([first_peak_samples(energy[:, j], 0.1) for j in range(3)])
+    band = pulse_band(sig, on, pk, dt)
+    np.testing.assert_allclose(band, 1 / (2 * math.pi**1.5 * sigma), rtol=1e-3)

@@ -176,9 +176,11 @@ def dominant_frequency(signal: np.ndarray, dt: float, pad: int = 4) -> np.ndarra
 
 def pulse_band(signals: np.ndarray, onset: np.ndarray, peak: np.ndarray, dt: float) -> np.ndarray:
     """The band [Hz] of each received pulse: :func:`dominant_frequency` of column j of
-    ``signals`` (nt, nr) under a Hann window centred on its ``peak[j]`` and 4 (peak − onset)
-    wide (fractional samples, from :func:`first_peak_samples` and :func:`onset_samples` of the
-    column's energy), so that neither the quiet lead-in nor the coda sets the band. NaN where a
+    ``signals`` (nt, nr) under a window flat within 3 Δ of its ``peak[j]`` and tapered (cos²) to
+    zero at 4 Δ, Δ = peak − onset (fractional samples, from :func:`first_peak_samples` and
+    :func:`onset_samples` of the column's energy at 10 %), so that neither the quiet lead-in nor
+    the coda sets the band. For a Gaussian pulse (Δ = 1.52 σ) the window holds ±4.5 σ flat and
+    leaves the band unbiased (a plain Hann window of half-width 2 Δ raised it by 27 %). NaN where a
     pick is missing."""
     s = np.asarray(signals, dtype=float)
     onset, peak = np.asarray(onset, dtype=float), np.asarray(peak, dtype=float)
@@ -187,11 +189,11 @@ def pulse_band(signals: np.ndarray, onset: np.ndarray, peak: np.ndarray, dt: flo
     out = np.full(s.shape[1], np.nan)
     idx = np.arange(s.shape[0], dtype=float)
     for j in range(s.shape[1]):
-        half = 2.0 * (peak[j] - onset[j])
-        if not (np.isfinite(half) and half >= 2.0):
+        delta = peak[j] - onset[j]
+        if not (np.isfinite(delta) and delta >= 0.5):
             continue
-        w = np.clip(1.0 - np.abs(idx - peak[j]) / half, 0.0, None)  # support [peak - half, peak + half]
-        w = np.where(w > 0, 0.5 - 0.5 * np.cos(np.pi * w), 0.0)  # Hann shape over that support
+        r = np.abs(idx - peak[j]) / delta  # distance from the peak in units of Δ
+        w = np.where(r <= 3.0, 1.0, np.where(r < 4.0, np.cos(0.5 * np.pi * (r - 3.0)) ** 2, 0.0))
         out[j] = dominant_frequency(s[:, j] * w, dt)
     return out
 
