@@ -87,8 +87,8 @@ class Deck:
     needs (for the capability probe); ``steps_are_limit``: the run ends on a
     criterion and ``steps`` is only its safety limit; ``guard``: the instability
     guard, or None; ``watch``: the criteria a progress report shows for such a
-    run; ``meta``: scene facts for the record (written to ``record.json``, read by
-    no code).
+    run; ``meta``: scene facts for the record (written to ``record.json``; the
+    runners and analyses read the typed fields, not this).
     """
 
     name: str
