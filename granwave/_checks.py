@@ -6,6 +6,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 
 import numpy as np
 
@@ -104,11 +105,9 @@ def figure_path(name: str, value: object) -> str:
     return str(value)
 
 
-def output_folder(name: str, path) -> "os.PathLike":
+def output_folder(name: str, path) -> Path:
     """The folder that will hold ``path`` (a file), created if missing, with a note on stderr."""
-    import os
     import sys
-    from pathlib import Path
 
     folder = Path(path).parent
     if not folder.exists():

@@ -193,7 +193,7 @@ def parse_scene(text: str, source: str = "<string>") -> SceneFile:
             raise InputError(f"{source}: label must be a string, got {label!r}")
         try:
             safe_name(label)
-        except InputError as exc:
+        except InputError:
             raise InputError(f"{source}: label {label!r} is not allowed: use a letter, then letters, digits or '_' "
                              "(at most 64); it names the deck and its run directory") from None
     run = _table(doc, "run")

@@ -56,7 +56,7 @@ from ..signal.modes import MIN_PERIODS, fit_mode, mode_amplitudes
 from ..signal.network import force_chain_mask, network_stats
 from .packing import load_spec
 
-__all__ = ["RandomWaveResult", "wave_packing", "RESOLUTION_DIGITS"]
+__all__ = ["RandomWaveResult", "WavePlan", "plan_wave", "analyse_wave_runs", "wave_packing", "RESOLUTION_DIGITS"]
 
 RESOLUTION_DIGITS = 1e3
 """The kicked bin must move by at least this many times the position round-off (measured:
@@ -132,18 +132,35 @@ def _entry(v: float, spread: float, n: int, picker: str, signal: str, f_dom: flo
             "signal": signal, "f_dominant": float(f_dom), **extra}
 
 
-def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
-                 duration_factor: float = 1.3, wavelet_frequency: float | None = None,
-                 check_resolution: bool = True, plot: bool = True, speed: float | None = None,
-                 periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> RandomWaveResult:
-    """Run and analyse the linear-response wave of the packing in ``pack_dir``; with
+@dataclass(frozen=True)
+class WavePlan:
+    """A planned packing wave: ``spec`` (the two decks); ``speed_estimate`` [m/s] that sized the
+    record and ``speed_from``; ``tof_steps`` of per-particle output and ``steps`` in all;
+    ``rho_bulk`` [kg/m³]; ``walton`` moduli [Pa]; ``periods`` of k₁ asked for; ``onset_level``."""
+
+    spec: RandomWaveSpec
+    speed_estimate: float
+    speed_from: str
+    tof_steps: int
+    steps: int
+    rho_bulk: float
+    walton: dict
+    periods: float
+    onset_level: float
+
+
+def plan_wave(pack_dir: str | Path, velocity: float = 1e-6, duration_factor: float = 1.3,
+              wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
+              periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> WavePlan:
+    """Plan the linear-response wave of the packing in ``pack_dir`` (every input checked here,
+    before any run): with
     ``wavelet_frequency`` [Hz] the bin is driven by a Ricker wavelet whose peak force gives
     the bin particles a velocity of the order of ``velocity``. The record holds ``periods``
     periods of the column's lowest mode at the long-wave speed of :func:`_speed_estimate`
     (``speed`` [m/s] overrides it; ``speed_from`` says where it came from). ``onset_level``: the
     onset picker's threshold, a fraction of each trace's energy peak. A kick too small for the position round-off is refused
     unless ``check_resolution`` is False (for demonstrations)."""
-    pack_dir, out_dir = Path(pack_dir), Path(out_dir)
+    pack_dir = Path(pack_dir)
     ps, rec = load_spec(pack_dir)
     if not (pack_dir / "packing.restart").exists():
         raise InputError(f"{pack_dir} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
@@ -152,7 +169,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
     if periods < MIN_PERIODS:
         raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
     res = rec["result"]
-    lx, ly, lz = res["box"]
+    lz = res["box"][2]
     rho = res["volume_fraction"] * ps.density
     w = walton_moduli(res["Z_mech"], res["volume_fraction"], res["pressure"], ps.material.shear_modulus, ps.material.poisson_ratio)
     v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from)
@@ -191,11 +208,40 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e
         amp = 2.0 * math.pi * wavelet_frequency * m_mean * velocity
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
                           *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb)
+    return WavePlan(spec, v_est, v_from, tof_steps, steps, rho, w, periods, onset_level)
+
+
+def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
+                 duration_factor: float = 1.3, wavelet_frequency: float | None = None,
+                 check_resolution: bool = True, plot: bool = True, speed: float | None = None,
+                 periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> RandomWaveResult:
+    """Plan (:func:`plan_wave`, where every argument is documented and checked), run the reference
+    and excited decks in fresh processes, and analyse them (:func:`analyse_wave_runs`)."""
+    pack_dir, out_dir = Path(pack_dir), Path(out_dir)
+    plan = plan_wave(pack_dir, velocity, duration_factor, wavelet_frequency, check_resolution, speed, periods,
+                     speed_from, onset_level)
+    spec = plan.spec
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
     recs = {run: runner.run(spec.deck(run), out_dir / run, inputs=restart) for run in RUNS}
     wall = time.perf_counter() - t0
+    return analyse_wave_runs(pack_dir, plan, recs, out_dir, wall, plot)
+
+
+def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir: str | Path, wall: float = float("nan"),
+                      plot: bool = True) -> RandomWaveResult:
+    """The speeds of a finished pair of wave runs (``recs``: run name → RunRecord of
+    :data:`granwave.scenes.random_wave.RUNS`) planned by :func:`plan_wave`; reads through io/,
+    computes with signal/, writes ``wave.json`` (and ``arrivals.png``) into ``out_dir``."""
+    pack_dir, out_dir = Path(pack_dir), Path(out_dir)
+    ps, rec = load_spec(pack_dir)
+    lz = rec["result"]["box"][2]
+    spec, v_est, v_from, rho, w = plan.spec, plan.speed_estimate, plan.speed_from, plan.rho_bulk, plan.walton
+    steps, tof_steps, nb, periods, onset_level = plan.steps, plan.tof_steps, spec.slabs, plan.periods, plan.onset_level
+    velocity, wavelet_frequency, dt = spec.velocity, spec.wavelet_frequency, spec.timestep
+    t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
+    d_mean = 2.0 * ps.mean_radius
     ref = read_dump(recs["reference"].outputs["velocity"], ["vz"], dt)
     exc = read_dump(recs["excited"].outputs["velocity"], ["vz"], dt)
     if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
