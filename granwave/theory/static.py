@@ -48,7 +48,9 @@ def displacement_gradient(index: int, strain: float) -> np.ndarray:
     return H
 
 
-def _stress_at(b: np.ndarray, H: np.ndarray, theta: np.ndarray, state: ContactState, radius: float, volume: float) -> np.ndarray:
+def _stress_at(b: np.ndarray, H: np.ndarray, theta: np.ndarray, state: ContactState, radius: float,
+               volume: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Cauchy stress (3, 3) [Pa], net torque direction Σ n × δ_t (3,)) for rotation ``theta`` [rad]."""
     l0 = np.linalg.norm(b, axis=1)
     n0 = b / l0[:, None]
     bp = b @ (np.eye(3) + H).T
