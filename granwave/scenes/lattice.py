@@ -253,36 +253,13 @@ def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
     d = system.dim
     ax = d - 1
     l, h, N = lat.spacing, lay.h, system.n_layers
-    spring = isinstance(system.contact, LinearSpring)
-    (cx, cy, cz), basis = _CELL[system.lattice]
-    b.section("system")
-    b.cmd("units", "si")
-    b.cmd("dimension", str(d))
-    b.cmd("boundary", "p f p" if d == 2 else "p p f")
-    b.cmd("atom_style", "bond" if spring else "sphere")
-    if spring:
-        b.needs("atom", "bond")
-    b.cmd("atom_modify", "map array")
-    basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
-    b.cmd("lattice", "custom", num(l), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt,
-          "origin 0.25 0.25 0.0" if d == 3 else "origin 0.25 0.0 0.0")
+    (cx, cy, cz), _ = _CELL[system.lattice]
     if d == 3:
         lo_hi = f"0 {num(lay.box[0])} 0 {num(lay.box[1])} {num(-h)} {num(N * h)}"
     else:
         lo_hi = f"0 {num(lay.box[0])} {num(-h)} {num(N * h)} {num(-0.5 * l)} {num(0.5 * l)}"
-    b.cmd("region", "box", "block", lo_hi, "units box")
-    Z = lat.coordination
-    if spring:
-        b.cmd("create_box", "1 box", f"bond/types 1 extra/bond/per/atom {Z}")
-    else:
-        b.cmd("create_box", "1 box")
-    b.cmd("region", "sample", "block", _region_along(ax, d, -0.5 * h, (N - 0.5) * h), "units box")
-    b.cmd("create_atoms", "1 region sample")
-    if spring:
-        b.cmd("mass", "1", num(lat.mass))
-    else:
-        b.cmd("set", "type 1 diameter", num(2 * lat.radius))
-        b.cmd("set", "type 1 mass", num(lat.mass))
+    write_particles(b, system, "p f p" if d == 2 else "p p f", "origin 0.25 0.25 0.0" if d == 3 else "origin 0.25 0.0 0.0",
+                    lo_hi, _region_along(ax, d, -0.5 * h, (N - 0.5) * h))
     write_contacts(b, system)
     b.section("groups")
     b.cmd("region", "r_bottom", "block", _region_along(ax, d, -0.5 * h, 0.5 * h), "units box")
@@ -332,3 +309,37 @@ def write_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
         b.cmd("comm_modify", "vel yes")
         b.cmd("neighbor", num(0.2 * lat.radius), "bin")
         b.needs("pair", style)
+
+
+def write_particles(b: DeckBuilder, system: LatticeSystem, boundary: str, origin: str, box_bounds: str,
+                    sample_bounds: str | None = None) -> None:
+    """Write units, the box (``box_bounds``, box units) and the lattice's particles — bonded points
+    for springs, spheres otherwise — with their mass: the whole box, or the block ``sample_bounds``."""
+    lat = system.geometry
+    spring = isinstance(system.contact, LinearSpring)
+    (cx, cy, cz), basis = _CELL[system.lattice]
+    b.section("system")
+    b.cmd("units", "si")
+    b.cmd("dimension", str(system.dim))
+    b.cmd("boundary", boundary)
+    b.cmd("atom_style", "bond" if spring else "sphere")
+    if spring:
+        b.needs("atom", "bond")
+    b.cmd("atom_modify", "map array")
+    basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
+    b.cmd("lattice", "custom", num(lat.spacing), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt, origin)
+    b.cmd("region", "box", "block", box_bounds, "units box")
+    if spring:
+        b.cmd("create_box", "1 box", f"bond/types 1 extra/bond/per/atom {lat.coordination}")
+    else:
+        b.cmd("create_box", "1 box")
+    if sample_bounds is None:
+        b.cmd("create_atoms", "1 box")
+    else:
+        b.cmd("region", "sample", "block", sample_bounds, "units box")
+        b.cmd("create_atoms", "1 region sample")
+    if spring:
+        b.cmd("mass", "1", num(lat.mass))
+    else:
+        b.cmd("set", "type 1 diameter", num(2 * lat.radius))
+        b.cmd("set", "type 1 mass", num(lat.mass))

@@ -28,7 +28,7 @@ from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, Watch, num
-from .lattice import _CELL, LatticeSystem, write_contacts
+from .lattice import _CELL, LatticeSystem, write_contacts, write_particles
 from .strain import CASES, RelaxCriterion, write_strain_case
 
 __all__ = ["LatticeProbe"]
@@ -96,34 +96,13 @@ class LatticeProbe:
         if case not in CASES:
             raise InputError(f"unknown probe case {case!r}; valid choices: {', '.join(CASES)}")
         sys_ = self.system
-        lat, ts = sys_.geometry, sys_.time_step
-        l = lat.spacing
-        (cx, cy, cz), basis = _CELL[sys_.lattice]
+        ts = sys_.time_step
         b = DeckBuilder(f"strain probe of a periodic {sys_.lattice} lattice, case {case}", sys_.describe()[:4] + [
             f"sample {self.cells}^3 repeat cells, periodic in x, y, z; box {' x '.join(f'{x:.8g}' for x in self.box)} m",
             f"strain +-{self.strain!r}: affine velocity ramp over {self.ramp_steps} steps with forces held, then relaxed",
         ])
         out = b.output("result", "probe_result.txt")
-        b.section("system")
-        b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
-        b.cmd("atom_style", "sphere" if self.spheres else "bond")
-        if not self.spheres:
-            b.needs("atom", "bond")
-        b.cmd("atom_modify", "map array")
-        basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
-        b.cmd("lattice", "custom", num(l), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt,
-              "origin 0.25 0.25 0.25")
-        b.cmd("region", "box", "block", " ".join(f"0 {num(x)}" for x in self.box), "units box")
-        if self.spheres:
-            b.cmd("create_box", "1 box")
-        else:
-            b.cmd("create_box", "1 box", f"bond/types 1 extra/bond/per/atom {lat.coordination}")
-        b.cmd("create_atoms", "1 box")
-        if self.spheres:
-            b.cmd("set", "type 1 diameter", num(2 * lat.radius))
-            b.cmd("set", "type 1 mass", num(lat.mass))
-        else:
-            b.cmd("mass", "1", num(lat.mass))
+        write_particles(b, sys_, "p p p", "origin 0.25 0.25 0.25", " ".join(f"0 {num(x)}" for x in self.box))
         write_contacts(b, sys_)
         if not self.spheres:
             b.cmd("comm_modify", "vel yes")

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["VOIGT_CASES", "stiffness_from_cases", "voigt_stress"]
+__all__ = ["VOIGT_CASES", "stiffness_column", "stiffness_from_cases", "voigt_stress"]
 
 VOIGT_CASES = ("x", "y", "z", "yz", "xz", "xy")
 """The probe case of each Voigt column."""
@@ -33,17 +33,23 @@ def voigt_stress(pressure: np.ndarray) -> np.ndarray:
     return -p[..., list(_FROM_LAMMPS)]
 
 
-def stiffness_from_cases(pressures: dict[str, np.ndarray], strain: float) -> np.ndarray:
-    """C (6, 6) [Pa] from ``pressures[case]`` (6,) of the twelve cases ``x+`` ... ``yz-``."""
+def stiffness_column(pressures: dict[str, np.ndarray], case: str, strain: float) -> np.ndarray:
+    """Voigt column (6,) [Pa] of the strain ``case`` (``x`` ... ``yz``, :data:`VOIGT_CASES`) from the
+    pressures of its ``+`` and ``-`` runs: [σ(+) − σ(−)] / 2e."""
     if not strain > 0:
         raise InputError(f"strain must be > 0, got {strain!r}")
+    missing = [f"{case}{s}" for s in "+-" if f"{case}{s}" not in pressures]
+    if missing:
+        raise InputError(f"the stiffness needs both strain cases of {case!r}; missing {', '.join(missing)}")
+    ds = voigt_stress(pressures[f"{case}+"]) - voigt_stress(pressures[f"{case}-"])
+    # normal '+' cases compress (tension-positive strain -e); shear '+' cases are +gamma
+    e = -strain if VOIGT_CASES.index(case) < 3 else strain
+    return ds / (2.0 * e)
+
+
+def stiffness_from_cases(pressures: dict[str, np.ndarray], strain: float) -> np.ndarray:
+    """C (6, 6) [Pa] from ``pressures[case]`` (6,) of the twelve cases ``x+`` ... ``yz-``."""
     missing = [f"{c}{s}" for c in VOIGT_CASES for s in "+-" if f"{c}{s}" not in pressures]
     if missing:
         raise InputError(f"the stiffness matrix needs every strain case; missing {', '.join(missing)}")
-    C = np.empty((6, 6))
-    for j, c in enumerate(VOIGT_CASES):
-        ds = voigt_stress(pressures[f"{c}+"]) - voigt_stress(pressures[f"{c}-"])
-        # normal '+' cases compress (tension-positive strain -e); shear '+' cases are +gamma
-        e = -strain if j < 3 else strain
-        C[:, j] = ds / (2.0 * e)
-    return C
+    return np.column_stack([stiffness_column(pressures, c, strain) for c in VOIGT_CASES])

@@ -54,6 +54,7 @@ from ..scenes.lattice_hooke import LatticeHooke
 from ..scenes.lattice_probe import LatticeProbe
 from ..scenes.lattice_wave import LatticeWave
 from ..results import Speed, format_speeds
+from ..signal.probe import stiffness_column
 from ..theory.dispersion import dispersion
 from ..theory.static import static_moduli
 from ..theory.stiffness import modulus_along, stiffness_tensor
@@ -127,9 +128,8 @@ def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list
     rows, _, _ = run_cases({c: probe.deck(c, f"probe_{label}_{c.replace('+', 'p').replace('-', 'm')}") for c in PROBE_CASES},
                            workdir, runner, workers=1)
     P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
-    e = probe.strain
-    C33 = (P["z+"][2] - P["z-"][2]) / (2 * e)  # '+' compresses: the pressure rises
-    C44 = -(P["yz+"][5] - P["yz-"][5]) / (2 * e)  # pressure is minus the tension-positive stress
+    C33 = stiffness_column(P, "z", probe.strain)[2]
+    C44 = stiffness_column(P, "yz", probe.strain)[3]
     wall = time.perf_counter() - t0
     out = [_row(label, "probe", math.sqrt(C33 / rho), float("nan"), th.v_P, rho, wall)]
     C44_ref = static_moduli(system.geometry, system.state)[3, 3]
