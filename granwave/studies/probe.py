@@ -89,16 +89,17 @@ def parse_results(path: Path) -> dict[str, dict]:
     return rows
 
 
-def _finished(run_dir: Path, strain: float) -> dict | None:
-    """The parsed result of a finished case at ``strain`` in ``run_dir``, else None."""
+def _finished(run_dir: Path, strain: float) -> tuple[dict, dict] | None:
+    """(parsed results, run record) of a finished case at ``strain`` in ``run_dir``, else None."""
     rec = run_dir / "record.json"
     if not rec.exists():
         return None
-    meta = json.loads(rec.read_text(encoding="utf-8")).get("meta", {})
+    record = json.loads(rec.read_text(encoding="utf-8"))
+    meta = record.get("meta", {})
     if meta.get("strain") != strain:
         raise InputError(f"{run_dir} holds a probe case at strain {meta.get('strain')!r}, not {strain!r}: "
                          "choose another --out directory")
-    return parse_results(run_dir / "probe_result.txt")
+    return parse_results(run_dir / "probe_result.txt"), record["run"]
 
 
 def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, strain: float | None = None,
@@ -114,9 +115,9 @@ def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, st
     todo = {}
     for case, deck in decks.items():
         done = _finished(out_dir / deck.name, strain) if strain is not None else None
-        if done and case in done:
-            rows.update(done)
-            records[case] = json.loads((out_dir / deck.name / "record.json").read_text(encoding="utf-8"))["run"]
+        if done and case in done[0]:
+            rows.update(done[0])
+            records[case] = done[1]
         else:
             todo[case] = deck
     if len(todo) < len(decks):

@@ -281,6 +281,7 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
     # (at L - 5L/12, its leading edge at up to 1.25 x the long-wave speed)
     t_cut = t_extra + (lz - hi_d) / (1.25 * v_est)
     z_slab = (np.arange(nb) + 0.5) * lz / nb
+    slab_dist = {"+e3": np.mod(z_slab - zc, lz), "-e3": np.mod(zc - z_slab, lz)}  # slab centres from the bin
     if not np.array_equal(exc.steps, s_exc.steps[: len(exc.steps)]):
         raise ReadError("the per-particle and slab outputs are not on the same steps")
     for set_name, receivers in sets.items():
@@ -314,14 +315,14 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
             if set_name or (wavelet_frequency and v_est / wavelet_frequency > hi_d - lo_d):
                 continue
             # cross-correlation of each receiver with the coherent signal of the slab nearest to L/6
-            sd = np.mod(z_slab - zc, lz) if name == "+e3" else np.mod(zc - z_slab, lz)
+            sd = slab_dist[name]
             ref_slab = int(np.argmin(np.where(sd >= lo_d, sd, np.inf)))
             win = (t <= t_cut)[:, None]
             lag = xcorr_delays(dv[:, idx] * win, field[: len(t), ref_slab] * win[:, 0]) * ts
             fit = linear_fit_speed(dist[idx], lag)
             speeds[f"fit-xcorr {name}"] = _entry(fit.v, fit.v_err, fit.n, "xcorr", "receivers", f_dom)
     # the coherent signal: slab means of Δv along the same windows
-    for name, dist in (("+e3", np.mod(z_slab - zc, lz)), ("-e3", np.mod(zc - z_slab, lz))):
+    for name, dist in slab_dist.items():
         idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
         idx = idx[np.argsort(dist[idx])]
         d = dist[idx]
