@@ -245,10 +245,10 @@ def test_granwave_probe_matches_boundary_driven(crystal, boundary_driven, tmp_pa
     probe = LatticeProbe(system)
     assert probe.cells == CELLS and probe.system.geometry.spacing == pytest.approx(crystal["l"], rel=1e-12)
     cases = ["z+", "z-", "yz+", "yz-"]
-    # workers=1: LibraryRunner changes the process-wide working directory (os.chdir) in each run's thread,
-    # so concurrent in-process runs write their files into each other's directories (seen: probe_result.txt
-    # of one case in another case's run directory, and "LAMMPS finished but did not write probe_result.txt")
-    rows, _, _ = run_cases({c: probe.deck(c) for c in cases}, tmp_path / "gw", LibraryRunner(progress=False), workers=1)
+    # LibraryRunner changes the process-wide working directory (os.chdir); concurrent in-process runs once wrote
+    # into each other's directories (found here). Library runs are now serialised by a lock, so the default
+    # workers is safe; tests/test_runs.py::test_library_runs_in_threads_do_not_mix holds that regression.
+    rows, _, _ = run_cases({c: probe.deck(c) for c in cases}, tmp_path / "gw", LibraryRunner(progress=False))
     P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
     # LAMMPS order xx yy zz xy xz yz; z+ compresses by ε (granwave/scenes/strain.py), yz+ tilts by +γ lz;
     # tension-positive moduli as in granwave/signal/probe.py: C33 = ΔP_zz / 2ε, C44 = −ΔP_yz / 2γ

@@ -257,3 +257,23 @@ def test_mode_fits_of_a_lattice_column_meet_the_dispersion(name, v0, tmp_path):
         fit = fit_mode(L.time, a[:, m], omega_guess=system.theory.v_P * km[m])
         assert fit.trusted
         assert fit.omega == pytest.approx(omega_verlet[m], rel=2e-7), m
+
+
+def test_library_runs_in_threads_do_not_mix(tmp_path):
+    """Regression (found by the independent-probe helper): in-process runs change the working
+    directory, and two at once wrote into each other's run directories. They are now serialised;
+    four periodic-lattice probe cases on two threads give the exact static response."""
+    from granwave.scenes.lattice_probe import LatticeProbe
+    from granwave.signal.probe import stiffness_column
+    from granwave.studies.probe import run_cases
+    from granwave.theory.static import static_moduli
+
+    s = LatticeSystem("sc", contact=Hooke(1e5, 3e4), pressure=1e4, friction=0.5)
+    probe = LatticeProbe(s)
+    rows, _, workers = run_cases({c: probe.deck(c) for c in ("z+", "z-", "yz+", "yz-")}, tmp_path,
+                                 LibraryRunner(progress=False), workers=2)
+    assert workers == 2
+    P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
+    ref = static_moduli(s.geometry, s.state)
+    assert stiffness_column(P, "z", probe.strain)[2] == pytest.approx(ref[2, 2], rel=1e-8)
+    assert stiffness_column(P, "yz", probe.strain)[3] == pytest.approx(ref[3, 3], rel=1e-8)

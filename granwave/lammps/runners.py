@@ -248,12 +248,19 @@ class LibraryRunner(_RunnerBase):
     """In-process through the ``lammps`` Python module (one rank).
 
     LAMMPS runs in a worker thread while this thread follows its step
-    counter; Ctrl-C asks LAMMPS to stop at the next step.
+    counter; Ctrl-C asks LAMMPS to stop at the next step. A run changes the
+    process's working directory, so in-process runs are serialised by a lock:
+    callers may use threads (they then run one after another, safely).
     """
 
     name = "library"
+    _in_process = threading.Lock()
 
     def _execute(self, deck, work, deck_path, log_path):
+        with LibraryRunner._in_process:
+            self._execute_alone(deck, work, deck_path, log_path)
+
+    def _execute_alone(self, deck, work, deck_path, log_path):
         if re.search(r"^read_restart ", deck.text, flags=re.M):
             raise EngineError(
                 f"deck {deck.name} reads a restart file: in-process, a second LAMMPS instance (or a second "

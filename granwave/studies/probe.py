@@ -25,7 +25,7 @@ import numpy as np
 
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError, RunError
-from ..lammps.runners import BinaryRunner, LibraryRunner
+from ..lammps.runners import BinaryRunner
 from ..scenes.probe import CASES, ProbeSpec
 from ..scenes.strain import result_line
 from ..signal.probe import stiffness_from_cases
@@ -108,8 +108,6 @@ def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, st
     finished there at ``strain`` are read back. Returns (parsed results, run records, workers)."""
     ranks = getattr(runner, "ranks", 1)
     workers = workers or max(1, min(len(decks), available_cores() // max(ranks, 1)))
-    if isinstance(runner, LibraryRunner):
-        workers = 1  # in-process runs change the process's working directory: one at a time
     rows: dict[str, dict] = {}
     records: dict[str, dict] = {}
     todo = {}
