@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 from . import __version__
 from .errors import EngineError, GranwaveError, InputError
 from .lattice import LATTICES
+from . import defaults
 from .thesis import THESIS_LATTICE_PARAMETERS as THESIS_PARAMETERS
 
 if TYPE_CHECKING:
@@ -116,10 +117,10 @@ def _parser() -> argparse.ArgumentParser:
     _add_runner_options(pv)
 
     pp = sub.add_parser("pack", help="prepare a random glass-bead packing under isotropic pressure (thesis ch. 5.3)")
-    pp.add_argument("--n", type=int, default=2000, help="number of particles (default 2000)")
+    pp.add_argument("--n", type=int, default=defaults.PACK_N, help=f"number of particles (default {defaults.PACK_N})")
     pp.add_argument("--radii", type=float, nargs="+", default=None, help="radius classes [m] (default 0.40e-3 0.45e-3 0.50e-3, equal thirds)")
     pp.add_argument("--uniform", action="store_true", help="radii uniformly distributed between the two --radii values")
-    pp.add_argument("--pressure", type=float, default=2e5, help="target isotropic pressure [Pa] (default 2e5)")
+    pp.add_argument("--pressure", type=float, default=defaults.PACK_PRESSURE, help=f"target isotropic pressure [Pa] (default {defaults.PACK_PRESSURE:g})")
     pp.add_argument("--friction", type=float, default=0.3, help="friction coefficient after preparation (default 0.3)")
     pp.add_argument("--prep-friction", type=float, default=0.0, help="friction while compressing (default 0: frictionless)")
     pp.add_argument("--E", dest="youngs", type=float, default=59e9, help="Young's modulus [Pa] (default 59e9)")
@@ -134,14 +135,14 @@ def _parser() -> argparse.ArgumentParser:
 
     pr = sub.add_parser("probe", help="strain probe of a prepared packing: M11, M22, M33, G, v_P (thesis ch. 5.4)")
     pr.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
-    pr.add_argument("--strain", type=float, default=1e-6, help="strain magnitude (default 1e-6; the loaded probe is linear to ~3e-6, microslip shows at 1e-5)")
+    pr.add_argument("--strain", type=float, default=defaults.PROBE_STRAIN, help=f"strain magnitude (default {defaults.PROBE_STRAIN:g}; the loaded probe is linear to ~3e-6, microslip shows at 1e-5)")
     pr.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
     _add_runner_options(pr, "binary")
     pr.add_argument("--json", action="store_true", help="print JSON")
 
     pw = sub.add_parser("wave", help="wave speed of a prepared packing: time of flight and space-time FFT (thesis ch. 5.5-5.6)")
     pw.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
-    pw.add_argument("--velocity", type=float, default=1e-6, help="kick velocity of the source bin [m/s] (default 1e-6)")
+    pw.add_argument("--velocity", type=float, default=defaults.WAVE_KICK, help=f"kick velocity of the source bin [m/s] (default {defaults.WAVE_KICK:g})")
     pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="drive the bin with a Ricker wavelet of this centre frequency [Hz] instead of a kick")
     pw.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
     _add_runner_options(pw, "binary")
@@ -150,7 +151,7 @@ def _parser() -> argparse.ArgumentParser:
     py = sub.add_parser("study", help="the random-packing ensemble study: pack, probe and wave per seed, one summary")
     py.add_argument("study", metavar="STUDY", help="random")
     py.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5], help="seeds (default 1 2 3 4 5)")
-    py.add_argument("--n", type=int, default=2000, help="particles per sample (default 2000)")
+    py.add_argument("--n", type=int, default=defaults.PACK_N, help=f"particles per sample (default {defaults.PACK_N})")
     py.add_argument("--out", default="runs/study_random", help="output directory (default runs/study_random)")
     py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
     py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
@@ -467,48 +468,64 @@ def _scene(args: argparse.Namespace):
     return LatticeHooke(system, strain=args.strain)
 
 
-def cmd_simulate(args: argparse.Namespace) -> int:
-    import time as _time
-    from pathlib import Path
-
+def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: bool) -> int:
+    """Run a lattice scene's ``deck``, write ``result.json`` and print its measured speeds (``simulate``, ``run``)."""
     from ._atomic import atomic_write_json
-    from .lammps.runners import make_runner
     from .results import format_speeds
 
-    scene = _scene(args)
-    runner = make_runner(args.runner, args.ranks)
-    out = Path(args.out) if args.out else Path("runs") / f"{args.scene}_{args.lattice}_{_time.strftime('%Y%m%d-%H%M%S')}"
-    deck = scene.deck(f"{args.scene}_{args.lattice}")
     record = runner.run(deck, out)
-    result = scene.analyse(record, args.lattice)
-    rows = result.rows()
-    atomic_write_json(out / "result.json", {"scene": args.scene, "rows": rows, "record": record.to_dict()})
-    if args.json:
+    rows = scene.analyse(record, label).rows()
+    atomic_write_json(out / "result.json", {"scene": kind, "rows": rows, "record": record.to_dict()})
+    if as_json:
         print(json.dumps(rows, indent=2, default=_json_default))
         return 0
-    print(f"granwave {__version__}: {args.scene} scene, {args.lattice}; rel_error against the analytical long-wave v_P")
+    print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave v_P")
     print(format_speeds(rows))
     print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
           f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
     return 0
 
 
+def _default_out(*parts: str):
+    import time as _time
+    from pathlib import Path
+
+    return Path("runs") / f"{'_'.join(parts)}_{_time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .lammps.runners import make_runner
+
+    scene = _scene(args)
+    runner = make_runner(args.runner, args.ranks)
+    out = Path(args.out) if args.out else _default_out(args.scene, args.lattice)
+    return _show_lattice_run(scene.deck(f"{args.scene}_{args.lattice}"), scene, args.lattice, args.scene, runner, out, args.json)
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
-    from ._atomic import atomic_write_json
     from ._checks import choice
     from .lammps.runners import make_runner
-    from .studies.lattice_validation import SAMPLES, SIZES, format_table, validate_lattices
+    from .studies.lattice_validation import SAMPLES, SIZES
 
     choice("study", args.study, ("lattices",))
     choice("size", args.size, SIZES)
     names = None if args.lattice is None else tuple(choice("lattice", n, SAMPLES) for n in args.lattice)
-    runner = make_runner(args.runner, args.ranks)
-    rows = validate_lattices(args.size, args.workdir, runner, args.plots, names)
-    print(f"granwave {__version__}: lattice validation, size {args.size}; rel_error against the analytical long-wave v_P")
+    return _show_validate(args.size, names, args.workdir, make_runner(args.runner, args.ranks), args.plots, args.json)
+
+
+def _show_validate(size: str, names, workdir, runner, plots, json_file) -> int:
+    """Validate the lattices, print the table, write the rows to ``json_file`` (``validate``, ``run``)."""
+    from ._atomic import atomic_write_json
+    from .studies.lattice_validation import format_table, validate_lattices
+
+    rows = validate_lattices(size, workdir, runner, plots, names)
+    print(f"granwave {__version__}: lattice validation, size {size}; rel_error against the analytical long-wave v_P")
     print(format_table(rows))
-    if args.json:
-        atomic_write_json(args.json, [{k: _finite_or_none(v) for k, v in r.to_dict().items()} for r in rows])
-        print(f"rows written to {args.json}")
+    if json_file:
+        atomic_write_json(json_file, [{k: _finite_or_none(v) for k, v in r.to_dict().items()} for r in rows])
+        print(f"rows written to {json_file}")
     return 0
 
 
@@ -519,10 +536,8 @@ def cmd_pack(args: argparse.Namespace) -> int:
     from .contact import HertzMindlin
     from .lammps.runners import make_runner
     from .scenes.packing import PackingSpec
-    from .studies.packing import THESIS_TABLE_5_5, prepare_packing
-
     if args.resume:
-        from .studies.packing import interrupted_scratch, load_spec_file
+        from .studies.packing import interrupted_scratch, load_spec_file, prepare_packing
 
         out = Path(args.resume)
         spec = load_spec_file(out / "spec.json")
@@ -549,15 +564,20 @@ def cmd_pack(args: argparse.Namespace) -> int:
     from dataclasses import replace
 
     spec = replace(spec, pressure_control=available_pressure_control())
-    runner = make_runner(args.runner, args.ranks)
-    out = Path(args.out) if args.out else Path("runs") / f"pack_{args.seed}_{_time.strftime('%Y%m%d-%H%M%S')}"
+    out = Path(args.out) if args.out else _default_out("pack", str(args.seed))
+    return _show_pack(spec, out, make_runner(args.runner, args.ranks), args.json)
+
+
+def _show_pack(spec, out, runner, as_json: bool) -> int:
+    """Prepare a packing and print its state beside the thesis' Table 5.5 (``pack``, ``run``)."""
+    from .studies.packing import THESIS_TABLE_5_5, prepare_packing
+
     try:
         result = prepare_packing(spec, out, runner)
     except KeyboardInterrupt:
         print(f"granwave: interrupted; what ran is kept in {out}; continue with: granwave pack --resume {out}", file=sys.stderr)
         return 130
-    summary = {**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}
-    _emit(summary, args.json)
+    _emit({**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}, as_json)
     return 0
 
 
@@ -565,14 +585,21 @@ def cmd_probe(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .lammps.runners import make_runner
+
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
+    return _show_probe(args.pack_dir, out, args.strain, lambda: make_runner(args.runner, args.ranks), args.json)
+
+
+def _show_probe(pack_dir, out, strain: float, runner, as_json: bool) -> int:
+    """Probe a packing and print its moduli (``probe``, ``run``); ``runner`` is made only once the
+    directory is known to hold a packing."""
+    from pathlib import Path
+
     from .studies.packing import load_spec
     from .studies.probe import probe_packing
 
-    load_spec(Path(args.pack_dir))  # a directory without a packing is refused before the engine is looked for
-    out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
-    result = probe_packing(args.pack_dir, out, args.strain, make_runner(args.runner, args.ranks))
-    summary = {**result.summary(), "run_dir": str(out)}
-    _emit(summary, args.json)
+    load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
+    _emit({**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}, as_json)
     return 0
 
 
@@ -580,45 +607,55 @@ def cmd_wave(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .lammps.runners import make_runner
+
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
+    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: make_runner(args.runner, args.ranks), args.json)
+
+
+def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool) -> int:
+    """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
+    from pathlib import Path
+
+    from .results import format_packing_speeds
     from .studies.packing import load_spec
     from .studies.random_wave import wave_packing
 
-    load_spec(Path(args.pack_dir))  # a directory without a packing is refused before the engine is looked for
-    out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
-    result = wave_packing(args.pack_dir, out, args.velocity, make_runner(args.runner, args.ranks), wavelet_frequency=args.wavelet)
-    summary = {**result.summary(), "run_dir": str(out)}
-    if args.json:
-        print(json.dumps(summary, indent=2, default=_json_default))
-    else:
-        w = max(len(k) for k in result.speeds)
-        rec = result.record
-        print(f"long-wave reference: {rec['speed_estimate']:.5g} m/s from {rec['speed_estimate_from']}; "
-              f"record {rec['duration_s'] * 1e6:.4g} us = {rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of k1")
-        print(f"{'method':>{w}} {'v_P [m/s]':>10} {'spread':>8} {'n':>5} {'picker':>8} {'band [kHz]':>10} {'M [Pa]':>11} {'vs ref':>8}")
-        for k, v in result.speeds.items():
-            rel = v["v_P"] / rec["speed_estimate"] - 1.0
-            print(f"{k:>{w}} {v['v_P']:10.5g} {v['spread']:8.3g} {v['n']:5d} {v['picker']:>8} {v['f_dominant'] / 1e3:10.4g} "
-                  f"{result.M[k]:11.5g} {rel:+8.2%}")
-        for m in result.modes:
-            print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
-                  f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
+    load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
+    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet)
+    if as_json:
+        print(json.dumps({**result.summary(), "run_dir": str(out)}, indent=2, default=_json_default))
+        return 0
+    rec = result.record
+    print(f"long-wave reference: {rec['speed_estimate']:.5g} m/s from {rec['speed_estimate_from']}; "
+          f"record {rec['duration_s'] * 1e6:.4g} us = {rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of k1")
+    print(format_packing_speeds(result.rows()))
+    for m in result.modes:
+        print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
+              f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
+    print(f"run directory {out}")
     return 0
 
 
 def cmd_study(args: argparse.Namespace) -> int:
     from ._checks import choice
-    from .studies.random_study import random_study
 
     choice("study", args.study, ("random",))
-    if len(set(args.seeds)) != len(args.seeds):
-        raise InputError(f"--seeds must be distinct, got {args.seeds}")
-    s = random_study(args.seeds, args.out, n=args.n, ranks=args.ranks, aspect=args.aspect)
-    if args.json:
+    return _show_study(args.seeds, args.out, args.n, args.ranks, args.aspect, args.json)
+
+
+def _show_study(seeds, out, n: int, ranks: int, aspect, as_json: bool) -> int:
+    """Run the random ensemble study and print its summary (``study random``, ``run``)."""
+    from pathlib import Path
+
+    from .studies.random_study import random_study
+
+    if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
+        raise InputError(f"seeds must be distinct integers, got {seeds!r}")
+    s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect)
+    if as_json:
         print(json.dumps({k: v for k, v in s.items() if k != "samples"}, indent=2, default=_json_default))
     else:
-        from pathlib import Path
-
-        print((Path(args.out) / "summary.md").read_text())
+        print((Path(out) / "summary.md").read_text())
     return 0
 
 
@@ -658,7 +695,8 @@ def cmd_examples(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    import time as _time
+    """A scene file runs through the same path as its command (``simulate``, ``pack``, ``probe``,
+    ``wave``, ``validate``, ``study``): same defaults, same output."""
     from pathlib import Path
 
     from .lammps.runners import make_runner
@@ -666,59 +704,31 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     sf = load_scene(args.scene_file)
     run = sf.run
-    out = Path(args.out or run.get("out") or Path("runs") / f"{sf.label or sf.scene}_{_time.strftime('%Y%m%d-%H%M%S')}")
+    out = Path(args.out or run.get("out") or _default_out(sf.label or sf.scene))
     ranks = run.get("ranks", 2)
     kind = run.get("runner", "binary" if sf.scene in ("probe", "wave") else "library")
-    result: dict
+    st = sf.objects.get("settings", {})
     if sf.scene in ("lattice-wave", "lattice-hooke"):
         scene = sf.objects["scene"]
-        record = make_runner(kind, ranks).run(_single_deck(sf), out)
-        rows = scene.analyse(record, sf.label).rows()
-        if not args.json:
-            from .results import format_speeds
-
-            print(format_speeds(rows))
-            return 0
-        result = {"run_dir": str(out), "rows": rows}
-    elif sf.scene == "pack":
-        from .studies.packing import prepare_packing
-
-        result = {**prepare_packing(sf.objects["scene"], out, make_runner(kind, ranks)).summary(), "run_dir": str(out)}
-    elif sf.scene == "probe":
-        from .studies.probe import probe_packing
-
-        st = sf.objects["settings"]
-        result = {**probe_packing(st["pack_dir"], out, st.get("strain", 1e-6), make_runner(kind, ranks)).summary(), "run_dir": str(out)}
-    elif sf.scene == "wave":
-        from .studies.random_wave import wave_packing
-
-        st = sf.objects["settings"]
-        r = wave_packing(st["pack_dir"], out, st.get("velocity", 1e-6), make_runner(kind, ranks),
-                         wavelet_frequency=st.get("wavelet_frequency"))
-        result = {**r.summary(), "run_dir": str(out)}
-    elif sf.scene == "validate-lattices":
-        from .studies.lattice_validation import SAMPLES, SIZES, format_table, validate_lattices
+        label = sf.label or scene.system.lattice
+        return _show_lattice_run(_single_deck(sf), scene, label, sf.scene.removeprefix("lattice-"), make_runner(kind, ranks), out,
+                                 args.json)
+    if sf.scene == "pack":
+        return _show_pack(sf.objects["scene"], out, make_runner(kind, ranks), args.json)
+    if sf.scene == "probe":
+        return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), lambda: make_runner(kind, ranks), args.json)
+    if sf.scene == "wave":
+        return _show_wave(st["pack_dir"], out, st.get("velocity", defaults.WAVE_KICK), st.get("wavelet_frequency"),
+                          lambda: make_runner(kind, ranks), args.json)
+    if sf.scene == "validate-lattices":
         from ._checks import choice
+        from .studies.lattice_validation import SAMPLES, SIZES
 
-        st = sf.objects["settings"]
         size = choice("size", st.get("size", "small"), SIZES)
         names = tuple(choice("lattice", n, SAMPLES) for n in st.get("lattices", list(SAMPLES)))
-        rows = validate_lattices(size, out, make_runner(kind, ranks), None, names)
-        if not args.json:
-            print(format_table(rows))
-            return 0
-        result = {"rows": [r.to_dict() for r in rows]}
-    else:  # study-random
-        from .studies.random_study import random_study
-
-        st = sf.objects["settings"]
-        seeds = st.get("seeds", [1, 2, 3, 4, 5])
-        if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
-            raise InputError(f"[study]: seeds must be distinct integers, got {seeds!r}")
-        s = random_study(seeds, out, n=st.get("n", 2000), ranks=ranks, aspect=st.get("aspect"))
-        result = {k: v for k, v in s.items() if k != "samples"}
-    _emit(result, args.json)
-    return 0
+        return _show_validate(size, names, out, make_runner(kind, ranks), None, out / "rows.json" if args.json else None)
+    # study-random
+    return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), args.json)
 
 
 def cmd_decks(args: argparse.Namespace) -> int:

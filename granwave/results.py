@@ -16,7 +16,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-__all__ = ["Speed", "SceneResult", "format_speeds"]
+__all__ = ["Speed", "SceneResult", "format_speeds", "format_packing_speeds"]
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,11 @@ class Speed:
     ``reference`` [m/s]: the independent value it is held against (the analytical theory), or
     None; ``polarization``: "P" or "S"; ``wall_s``: wall time of the run and analysis that
     produced it [s]; ``how``: the picker or estimator in words; ``band`` [Hz]: the frequency
-    the method follows, when it has one.
+    the method follows, when it has one, and ``band_limits`` [Hz, Hz] the range it spans;
+    ``n``: how many receivers, modes or wave numbers the value rests on; ``error_kind``: what
+    ``error`` is ("standard error" of a fit or mean, or "std" over receivers); ``signal``: what was
+    analysed ("receivers": particles one by one, "coherent": slab means, "layers": lattice layers,
+    "" where it does not apply); ``note``: why the value is NaN, when it is.
     """
 
     method: str
@@ -39,11 +43,20 @@ class Speed:
     wall_s: float = float("nan")
     how: str = ""
     band: float | None = None
+    band_limits: tuple[float, float] | None = None
+    n: int = 0
+    error_kind: str = "standard error"
+    signal: str = ""
+    note: str = ""
 
     def __post_init__(self) -> None:
         from ._checks import choice
 
         choice("polarization", self.polarization, ("P", "S"))
+        choice("error_kind", self.error_kind, ("standard error", "std"))
+        object.__setattr__(self, "n", int(self.n))
+        if self.band_limits is not None:
+            object.__setattr__(self, "band_limits", tuple(float(x) for x in self.band_limits))
         for name in ("value", "error", "wall_s"):
             object.__setattr__(self, name, float(getattr(self, name)))
         for name in ("reference", "band"):
@@ -102,4 +115,24 @@ def format_speeds(rows: list[dict]) -> str:
         wall = r["wall_s"] if r["wall_s"] is not None else nan
         out.append(f"{r['lattice']:>22} {r['method']:>21} {r['polarization']:>3} {r['v']:14.7g} {ref:14.7g} {r['M']:13.6g} "
                    f"{rel:+11.2e} {wall:8.3f}")
+    return "\n".join(out)
+
+
+def format_packing_speeds(rows: list[dict]) -> str:
+    """A table with units of a packing wave's rows (:meth:`RandomWaveResult.rows`): method, polarization,
+    v ± error (std over receivers or standard error), n, picker, band [kHz], M, and the relative
+    difference from the long-wave reference that sized the record."""
+    w = max([len(r["method"]) for r in rows] + [6])
+    head = (f"{'method':>{w}} {'pol':>3} {'v [m/s]':>10} {'± [m/s]':>9} {'(kind)':>8} {'n':>5} {'picker':>8} "
+            f"{'band [kHz]':>10} {'M [Pa]':>11} {'vs ref':>8}")
+    out = [head, "-" * len(head)]
+    nan = float("nan")
+
+    def num(x):
+        return nan if x is None else x
+
+    for r in rows:
+        kind = "std" if r["error_kind"] == "std" else "s.e."
+        out.append(f"{r['method']:>{w}} {r['polarization']:>3} {num(r['v']):10.5g} {num(r['v_err']):9.3g} {kind:>8} "
+                   f"{r['n']:5d} {r['how']:>8} {num(r['band']) / 1e3:10.4g} {num(r['M']):11.5g} {num(r['rel_error']):+8.2%}")
     return "\n".join(out)

@@ -150,6 +150,22 @@ def test_simulate_wave_binary(tmp_path, capsys):
 
 
 @pytest.mark.lammps
+def test_run_scene_file_takes_the_path_of_its_command(tmp_path, capsys):
+    """Issue 14 (maintainer finding on cmd_run): a scene file runs through the same code as its command,
+    so the same scene gives the same rows (speeds and errors to the last digit; only wall times differ)
+    and the same result.json."""
+    (tmp_path / "s.toml").write_text(
+        'scene = "lattice-wave"\nlabel = "wave_sc"\n[lattice]\nname = "sc"\nshape = [3, 3, 30]\n[wave]\n[run]\nrunner = "library"\n')
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "a"), "--json"]) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert main(["simulate", "wave", "sc", "--shape", "3", "3", "30", "--out", str(tmp_path / "b"), "--json"]) == 0
+    b = json.loads(capsys.readouterr().out)
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in ("wall_s", "lattice")} for r in rows]
+    assert strip(a) == strip(b) and {r["lattice"] for r in a} == {"wave_sc"}
+    assert json.loads((tmp_path / "a" / "result.json").read_text())["rows"] == a
+
+
+@pytest.mark.lammps
 def test_simulate_wave_json_rows_have_the_validate_keys(tmp_path, capsys):
     """Issue 14: `simulate wave fcc --contact hertz ... --json` prints rows with the keys of
     `validate lattices` rows; the Hertz kick is small enough for a linear wave (front fit within

@@ -184,20 +184,20 @@ def test_random_wave_small_packing(tmp_path, capsys):
         a = wave_packing(tmp_path / "pack", tmp_path / "w1", 1e-6)
     with pytest.warns(UserWarning, match="raise periods"):
         b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5)
-    tof = [k for k, v in a.speeds.items() if v["picker"] in ("peak", "onset", "xcorr")]
+    tof = [k for k, v in a.speeds.items() if v.how in ("peak", "onset", "xcorr")]
     assert len(tof) == 22
     for k in tof:
-        v = a.speeds[k]["v_P"]
+        v = a.speeds[k].value
         assert 0.5 * v_walton < v < 2.0 * v_walton, (k, v, v_walton)
-        assert b.speeds[k]["v_P"] == pytest.approx(v, rel=1e-4), k
-        assert 1e4 < a.speeds[k]["f_dominant"] < 1e6, k  # Hz: the pulse's band
+        assert b.speeds[k].value == pytest.approx(v, rel=1e-4), k
+        assert 1e4 < a.speeds[k].band < 1e6, k  # Hz: the pulse's band
     for k in ("fourier +e3", "fourier -e3", "fourier-modes"):
-        assert math.isnan(a.speeds[k]["v_P"]) and "raise" in a.speeds[k]["note"]
+        assert math.isnan(a.speeds[k].value) and "raise" in a.speeds[k].note
     # regression guard (measured on this and the 2000-bead packing, not an independent answer): the onset
     # picker follows the fast leading edge, the peak picker the slower dominant band
     for d in ("+e3", "-e3"):
-        assert a.speeds[f"fit-onset {d}"]["v_P"] > a.speeds[f"fit {d}"]["v_P"]
-        assert a.speeds[f"coherent fit-onset {d}"]["v_P"] > a.speeds[f"coherent fit-peak {d}"]["v_P"]
+        assert a.speeds[f"fit-onset {d}"].value > a.speeds[f"fit {d}"].value
+        assert a.speeds[f"coherent fit-onset {d}"].value > a.speeds[f"coherent fit-peak {d}"].value
     assert a.record["speed_estimate_from"] == "walton-smooth"
     with pytest.raises(InputError, match="overlaps its own periodic images; use at least"):
         wave_packing(tmp_path / "pack", tmp_path / "w4", 1e-6, wavelet_frequency=2e3)  # refused before any run
@@ -205,9 +205,16 @@ def test_random_wave_small_packing(tmp_path, capsys):
     assert a.modes and all(m["periods"] > 2 for m in a.modes[:1])
     assert main(["wave", str(tmp_path / "pack"), "--out", str(tmp_path / "w3"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert "fit +e3" in out["v_P"] and "M" in out and "rho_bulk" in out
-    assert any("fourier" in k for k in out["v_P"]) and out["picker"]["coherent fit-xcorr +e3"] == "xcorr"
-    assert out["spread_kind"]["source-centre +e3"] == "std" and out["spread_kind"]["fit +e3"] == "standard error"
+    rows = {r["method"]: r for r in out["rows"]}
+    assert "fit +e3" in rows and "rho_bulk" in out
+    assert rows["fit +e3"]["M"] == pytest.approx(out["rho_bulk"] * rows["fit +e3"]["v"] ** 2)
+    assert rows["fit +e3"]["v_ref"] == pytest.approx(a.record["speed_estimate"])  # Walton smooth: no probe here
+    assert any("fourier" in k for k in rows) and rows["coherent fit-xcorr +e3"]["how"] == "xcorr"
+    assert rows["source-centre +e3"]["error_kind"] == "std" and rows["fit +e3"]["error_kind"] == "standard error"
+    assert all(r["polarization"] == "P" for r in rows.values())
+    assert main(["wave", str(tmp_path / "pack"), "--out", str(tmp_path / "w5")]) == 0
+    table = capsys.readouterr().out
+    assert "v [m/s]" in table and "band [kHz]" in table and "{'" not in table and "np.float64" not in table
 
 
 @pytest.mark.lammps

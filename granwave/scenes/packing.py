@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _checks
+from ..defaults import PACK_N, PACK_PRESSURE
 from ..contact import HertzMindlin
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, filename, num
@@ -45,6 +46,12 @@ from ..lattice import sphere_volume
 from ..theory.effective_medium import walton_moduli
 
 __all__ = ["PackingSpec", "available_pressure_control"]
+
+JAMMED_Z = 6.0
+"""Coordination number assumed before a packing exists (isostatic frictionless spheres): it sizes the time
+step, the servo's gain and the run lengths; the measured Z replaces it in every reported number."""
+JAMMED_PSI = 0.63
+"""Volume fraction assumed before a packing exists (random close packing, ~0.64; the thesis' 0.63)."""
 
 
 def available_pressure_control() -> str:
@@ -71,7 +78,7 @@ class PackingSpec:
     [Pa]; ``aspect`` box length ratios (x:y:z); ``seed``.
     """
 
-    n: int = 2000
+    n: int = PACK_N
     radii: tuple[float, ...] = THESIS_RADII
     fractions: tuple[float, ...] | None = None
     distribution: str = "discrete"
@@ -80,7 +87,7 @@ class PackingSpec:
     material: HertzMindlin = field(default_factory=HertzMindlin)
     friction: float = 0.3
     prep_friction: float = 0.0
-    pressure: float = 2e5
+    pressure: float = PACK_PRESSURE
     aspect: tuple[float, float, float] = (1.0, 1.0, THESIS_BOX[2] / THESIS_BOX[0])
     seed: int = 12345
     psi_insert: float = 0.2
@@ -192,11 +199,11 @@ class PackingSpec:
         return self.density * sphere_volume(self.r_min)
 
     def contact_force(self, pressure: float | None = None) -> float:
-        """Typical contact force at the pressure, N: p (2 r̄)² π / (Z ψ) with Z = 6, ψ = 0.63
+        """Typical contact force at the pressure, N: p (2 r̄)² π / (Z ψ) with Z = :data:`JAMMED_Z`, ψ = :data:`JAMMED_PSI`
         (σ = Z ψ ⟨f l⟩ / (π d³) for a random packing)."""
         p = self.pressure if pressure is None else pressure
         d = 2.0 * self.mean_radius
-        return p * math.pi * d**2 / (6.0 * 0.63)
+        return p * math.pi * d**2 / (JAMMED_Z * JAMMED_PSI)
 
     def hertz_at(self, force: float, r: float) -> tuple[float, float]:
         """(overlap, k_n) of two spheres of radius r carrying ``force``."""
@@ -213,15 +220,15 @@ class PackingSpec:
 
     @property
     def walton(self) -> dict[str, float]:
-        """Walton moduli at Z = 6, ψ = 0.63 (an estimate for the controller)."""
+        """Walton moduli at :data:`JAMMED_Z`, :data:`JAMMED_PSI` (an estimate for the controller)."""
         m = self.material
-        return walton_moduli(6.0, 0.63, self.pressure, m.shear_modulus, m.poisson_ratio)
+        return walton_moduli(JAMMED_Z, JAMMED_PSI, self.pressure, m.shear_modulus, m.poisson_ratio)
 
     @property
     def sound_time(self) -> float:
         """Time for a P-wave to cross the longest box edge at jamming, s."""
-        Lmax = max(self.box_at(0.63))
-        v = math.sqrt(self.walton["M_rough"] / (0.63 * self.density))
+        Lmax = max(self.box_at(JAMMED_PSI))
+        v = math.sqrt(self.walton["M_rough"] / (JAMMED_PSI * self.density))
         return Lmax / v
 
     @property
@@ -261,13 +268,13 @@ class PackingSpec:
         """Rest criterion on the total kinetic energy, J (default 1e-9 p V_box)."""
         if self.ke_tol is not None:
             return self.ke_tol
-        box = self.box_at(0.63)
+        box = self.box_at(JAMMED_PSI)
         return 1e-9 * self.pressure * box[0] * box[1] * box[2]
 
     def _check_feasible(self) -> None:
         if min(self.box_at(0.7)) < 4.0 * self.r_max:
             raise InputError(
-                f"the final box ({', '.join(f'{x:.3g}' for x in self.box_at(0.63))} m) is smaller than about two particle "
+                f"the final box ({', '.join(f'{x:.3g}' for x in self.box_at(JAMMED_PSI))} m) is smaller than about two particle "
                 f"diameters along an edge: {self.n} particles are too few for radii up to {self.r_max:g} m; use more "
                 "particles or a less elongated aspect"
             )

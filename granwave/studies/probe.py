@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import PROBE_STRAIN
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner
@@ -132,7 +133,7 @@ def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, st
     return rows, records, workers
 
 
-def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = 1e-6, runner=None,
+def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PROBE_STRAIN, runner=None,
                   workers: int | None = None) -> ProbeResult:
     """Probe the packing prepared in ``pack_dir``; the runs go into ``out_dir``."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)

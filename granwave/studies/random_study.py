@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import PACK_N, PROBE_STRAIN, WAVE_KICK
 from .._atomic import atomic_write_json, atomic_write_text
 from ..lammps.runners import BinaryRunner, MpiRunner
 from ..scenes.packing import PackingSpec
@@ -55,10 +56,10 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
     w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
     rho = pack.volume_fraction * spec.density
 
-    def both(key, field="v_P"):
+    def both(key, field="value"):
         if key == "fourier-modes":
-            return float(wave.speeds[key][field])
-        return float(np.nanmean([wave.speeds[f"{key} {d}"][field] for d in ("+e3", "-e3")]))
+            return float(getattr(wave.speeds[key], field))
+        return float(np.nanmean([getattr(wave.speeds[f"{key} {d}"], field) for d in ("+e3", "-e3")]))
 
     v = {"probe": math.sqrt(probe.M[2] / rho), "probe-mean": math.sqrt(np.mean(probe.M) / rho),
          "probe-affine": math.sqrt(probe.C_affine[2, 2] / rho)}
@@ -66,7 +67,7 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
     for name, (key, _) in METHODS.items():
         if key is not None:
             v[name] = both(key)
-            band[name] = both(key, "f_dominant")
+            band[name] = both(key, "band")
     v["walton-rough"] = math.sqrt(w["M_rough"] / rho)
     v["walton-smooth"] = math.sqrt(w["M_smooth"] / rho)
     return {
@@ -87,7 +88,7 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
     }
 
 
-def random_study(seeds, out_dir: str | Path, n: int = 2000, ranks: int = 2, velocity: float = 1e-6, strain: float = 1e-6,
+def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
                  aspect: tuple[float, float, float] | None = None) -> dict:
     """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
     ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT."""

@@ -40,11 +40,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..defaults import WAVE_KICK
 from .. import _checks
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError
 from ..io.chunks import read_ave_chunk
 from ..lattice import sphere_volume
+from ..results import Speed
 from ..io.dump import read_dump
 from ..io.local import read_contact_frames, read_frame, read_local_entries
 from ..lammps.runners import BinaryRunner
@@ -65,19 +67,17 @@ RESOLUTION_DIGITS = 1e3
 
 @dataclass(frozen=True)
 class RandomWaveResult:
-    """``speeds``: method → {"v_P" [m/s], "spread" [m/s] and "spread_kind" (its meaning: "std" over
-    receivers or the "standard error" of a fit), "n", "picker"
-    (peak, onset, xcorr, ridge, mode-fit), "signal" (receivers: per particle; coherent: slab
-    means), "f_dominant" [Hz] (the band the pick follows), optional "band" [Hz, Hz]}
-    (methods prefixed ``force-chains`` use the force-chain receivers); ``M``: method →
-    ρ_bulk v² [Pa]; ``rho_bulk``; ``velocity`` of the kick; ``wall_s``; ``per_height``:
-    direction → rows {d_lo, d_hi [m], n, t_mean, t_std [s], v_mean, v_std [m/s]} (the
-    thesis' Tables A.4–A.9, peak picker); ``modes``: per-mode rows {m, k [rad/m], f [Hz],
-    omega, omega_err [rad/s], c, c_err [m/s], decay [1/s], periods, trusted, used};
-    ``record``: how the record was sized (speed estimate and its source, steps, duration)."""
+    """``speeds``: method → :class:`granwave.results.Speed` (value ± error [m/s] with its
+    ``error_kind``, ``n``, ``how`` the picker: peak, onset, xcorr, ridge or mode-fit; ``signal``:
+    receivers (per particle) or coherent (slab means); ``band`` [Hz] the band the pick follows;
+    ``reference`` the long-wave speed that sized the record, see ``record``; methods prefixed
+    ``force-chains`` use the force-chain receivers); ``rho_bulk`` [kg/m³]; ``velocity`` of the
+    kick [m/s]; ``wall_s``; ``per_height``: direction → rows {d_lo, d_hi [m], n, t_mean, t_std [s],
+    v_mean, v_std [m/s]} (the thesis' Tables A.4–A.9, peak picker); ``modes``: per-mode rows {m,
+    k [rad/m], f [Hz], omega, omega_err [rad/s], c, c_err [m/s], decay [1/s], periods, trusted,
+    used}; ``record``: how the record was sized (speed estimate and its source, steps, duration)."""
 
-    speeds: dict
-    M: dict
+    speeds: dict[str, Speed]
     rho_bulk: float
     velocity: float
     wall_s: float
@@ -85,11 +85,17 @@ class RandomWaveResult:
     modes: list
     record: dict
 
+    @property
+    def M(self) -> dict[str, float]:
+        """method → ρ_bulk v² [Pa]."""
+        return {k: s.modulus(self.rho_bulk) for k, s in self.speeds.items()}
+
+    def rows(self) -> list[dict]:
+        """One JSON-ready dict per speed (:meth:`granwave.results.Speed.to_dict`) with ``M`` [Pa]."""
+        return [{**s.to_dict(), "M": s.modulus(self.rho_bulk)} for s in self.speeds.values()]
+
     def summary(self) -> dict:
-        keys = ("spread", "spread_kind", "n", "picker", "signal", "f_dominant")
-        return {"v_P": {k: v["v_P"] for k, v in self.speeds.items()},
-                **{key: {k: v[key] for k, v in self.speeds.items()} for key in keys},
-                "M": self.M, "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
+        return {"rows": self.rows(), "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
                 "modes": self.modes, "record": self.record}
 
 
@@ -125,13 +131,6 @@ def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | Non
     return math.sqrt(walton["M_smooth"] / rho), "walton-smooth"
 
 
-def _entry(v: float, spread: float, n: int, picker: str, signal: str, f_dom: float, spread_kind: str = "standard error",
-           **extra) -> dict:
-    """One speed: ``spread_kind`` says what ``spread`` is ("standard error" of a fit, or "std" over receivers)."""
-    return {"v_P": float(v), "spread": float(spread), "spread_kind": spread_kind, "n": int(n), "picker": picker,
-            "signal": signal, "f_dominant": float(f_dom), **extra}
-
-
 @dataclass(frozen=True)
 class WavePlan:
     """A planned packing wave: ``spec`` (the two decks); ``speed_estimate`` [m/s] that sized the
@@ -149,7 +148,7 @@ class WavePlan:
     onset_level: float
 
 
-def plan_wave(pack_dir: str | Path, velocity: float = 1e-6, duration_factor: float = 1.3,
+def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor: float = 1.3,
               wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
               periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> WavePlan:
     """Plan the linear-response wave of the packing in ``pack_dir`` (every input checked here,
@@ -211,7 +210,7 @@ def plan_wave(pack_dir: str | Path, velocity: float = 1e-6, duration_factor: flo
     return WavePlan(spec, v_est, v_from, tof_steps, steps, rho, w, periods, onset_level)
 
 
-def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = 1e-6, runner=None,
+def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WAVE_KICK, runner=None,
                  duration_factor: float = 1.3, wavelet_frequency: float | None = None,
                  check_resolution: bool = True, plot: bool = True, speed: float | None = None,
                  periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> RandomWaveResult:
@@ -274,7 +273,11 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
     # time origin of the source's first kinetic-energy peak: the kick at t = 0; the Ricker force centred at
     # t0 = 1.5/f drives a velocity ∝ (t - t0) exp(-(π f (t - t0))²), whose first peak is at t0 - 1/(√2 π f)
     t_start = (1.5 - 1.0 / (math.sqrt(2.0) * math.pi)) / wavelet_frequency if wavelet_frequency else 0.0
-    speeds: dict[str, dict] = {}
+    speeds: dict[str, Speed] = {}
+
+    def put(key: str, v: float, err: float, n: int, picker: str, signal: str, f_dom: float, **kw) -> None:
+        speeds[key] = Speed(key, v, err, v_est, "P", wall, picker, f_dom, signal=signal, n=n, **kw)
+
     per_height: dict[str, list] = {}
     picks: dict[str, tuple] = {}
     # signals are used before the pulse sent the other way round the period reaches the farthest receiver
@@ -304,14 +307,14 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
                 if picker == "peak":
                     for ref_name, dd in (("centre", d), ("boundary", d - spec.bin_half)):
                         v = dd / ta
-                        speeds[f"{set_name}source-{ref_name} {name}"] = _entry(np.mean(v), np.std(v), len(v), "peak",
-                                                                               "receivers", f_dom, "std")
-                    speeds[f"{set_name}fit {name}"] = _entry(fit.v, fit.v_err, fit.n, "peak", "receivers", f_dom)
+                        put(f"{set_name}source-{ref_name} {name}", np.mean(v), np.std(v), len(v), "peak",
+                                                                               "receivers", f_dom, error_kind="std")
+                    put(f"{set_name}fit {name}", fit.v, fit.v_err, fit.n, "peak", "receivers", f_dom)
                     if not set_name:
                         per_height[name] = _per_height(d, ta, lo_d, hi_d)
                         picks[name] = (d, ta, fit)
                 else:
-                    speeds[f"fit-onset {name}"] = _entry(fit.v, fit.v_err, fit.n, "onset", "receivers", f_dom)
+                    put(f"fit-onset {name}", fit.v, fit.v_err, fit.n, "onset", "receivers", f_dom)
             if set_name or (wavelet_frequency and v_est / wavelet_frequency > hi_d - lo_d):
                 continue
             # cross-correlation of each receiver with the coherent signal of the slab nearest to L/6
@@ -320,7 +323,7 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
             win = (t <= t_cut)[:, None]
             lag = xcorr_delays(dv[:, idx] * win, field[: len(t), ref_slab] * win[:, 0]) * ts
             fit = linear_fit_speed(dist[idx], lag)
-            speeds[f"fit-xcorr {name}"] = _entry(fit.v, fit.v_err, fit.n, "xcorr", "receivers", f_dom)
+            put(f"fit-xcorr {name}", fit.v, fit.v_err, fit.n, "xcorr", "receivers", f_dom)
     # the coherent signal: slab means of Δv along the same windows
     for name, dist in slab_dist.items():
         idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
@@ -337,14 +340,14 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
                         f"receiving window ({(hi_d - lo_d) * 1e3:.3g} mm): no waveform delay; raise the wavelet's frequency "
                         f"above {v_est / (hi_d - lo_d):.3g} Hz")
                 warnings.warn(note, stacklevel=2)
-                speeds[f"coherent fit-xcorr {name}"] = _entry(float("nan"), float("nan"), 0, picker, "coherent", f_dom, note=note)
+                put(f"coherent fit-xcorr {name}", float("nan"), float("nan"), 0, picker, "coherent", f_dom, note=note)
                 continue
             if picker == "xcorr":
                 ta = xcorr_delays(sig, sig[:, 0]) * ts
             else:
                 ta = (i_pk if picker == "peak" else i_on) * ts - t_start
             fit = linear_fit_speed(d, ta)
-            speeds[f"coherent fit-{picker} {name}"] = _entry(fit.v, fit.v_err, fit.n, picker, "coherent", f_dom)
+            put(f"coherent fit-{picker} {name}", fit.v, fit.v_err, fit.n, picker, "coherent", f_dom)
     # space-time FFT of the slab-averaged velocity difference over the whole record
     k_fit = 2.0 * math.pi / (8.0 * d_mean)
     for name, fld in (("+e3", field), ("-e3", field[:, ::-1])):
@@ -355,28 +358,27 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
         band = ridge.omega[(ridge.k <= k_fit)] / (2 * math.pi)
         try:
             f = low_k_speed(ridge, k_fit, order=1)
-            speeds[f"fourier {name}"] = _entry(f.v, f.v_err, f.n, "ridge", "coherent", float(np.mean(band)),
-                                               band=[float(band.min()), float(band.max())])
+            put(f"fourier {name}", f.v, f.v_err, f.n, "ridge", "coherent", float(np.mean(band)),
+                                               band_limits=(band.min(), band.max()))
         except InputError as exc_:
             note = (f"fourier {name}: no low-k fit ({exc_}); raise the sample's length along z (aspect) so that more "
                     f"wave numbers fall below k = {k_fit:.4g} rad/m, or the record's length (periods, now {periods:g})")
             warnings.warn(note, stacklevel=2)
-            speeds[f"fourier {name}"] = _entry(float("nan"), float("nan"), 0, "ridge", "coherent", float("nan"), note=note)
+            put(f"fourier {name}", float("nan"), float("nan"), 0, "ridge", "coherent", float("nan"), note=note)
     modes, mode_fit = _mode_speeds(field, t_long, z_slab, zc, lz, v_est, k_fit, t_extra)
     if mode_fit is not None:
         used = [m for m in modes if m["used"]]
-        speeds["fourier-modes"] = _entry(mode_fit.v, mode_fit.v_err, mode_fit.n, "mode-fit", "coherent",
+        put("fourier-modes", mode_fit.v, mode_fit.v_err, mode_fit.n, "mode-fit", "coherent",
                                          float(np.mean([m["f"] for m in used])),
-                                         band=[min(m["f"] for m in used), max(m["f"] for m in used)])
+                                         band_limits=(min(m["f"] for m in used), max(m["f"] for m in used)))
     else:
         note = ("fourier-modes: fewer than 4 low-k modes with >= 2 periods in the record; raise periods (now "
                 f"{periods:g}) or the sample's length along z")
         warnings.warn(note, stacklevel=2)
-        speeds["fourier-modes"] = _entry(float("nan"), float("nan"), 0, "mode-fit", "coherent", float("nan"), note=note)
-    M = {k: rho * v["v_P"] ** 2 for k, v in speeds.items()}
+        put("fourier-modes", float("nan"), float("nan"), 0, "mode-fit", "coherent", float("nan"), note=note)
     record = {"speed_estimate": v_est, "speed_estimate_from": v_from, "steps": steps, "tof_steps": tof_steps,
               "duration_s": steps * dt, "lowest_mode_period_s": lz / v_est, "slabs": nb}
-    out = RandomWaveResult(speeds, M, rho, velocity, wall, per_height, modes, record)
+    out = RandomWaveResult(speeds, rho, velocity, wall, per_height, modes, record)
     if plot:
         _plot_arrivals(picks, per_height, out_dir / "arrivals.png", wavelet_frequency)
     atomic_write_json(out_dir / "wave.json", {**out.summary(), "per_height": per_height, "walton": w,

@@ -35,8 +35,8 @@ HERE = Path(__file__).resolve().parent
 KEYS = ("fit", "fit-onset", "coherent fit-peak", "coherent fit-xcorr", "coherent fit-onset", "fourier")
 
 
-def both(w, key: str, field: str = "v_P") -> float:
-    return float(np.nanmean([w.speeds[f"{key} {d}"][field] for d in ("+e3", "-e3")]))
+def both(w, key: str, field: str = "value") -> float:
+    return float(np.nanmean([getattr(w.speeds[f"{key} {d}"], field) for d in ("+e3", "-e3")]))
 
 
 def main() -> None:
@@ -82,7 +82,7 @@ def main() -> None:
         w = wave_packing(pack_dir, tmp / f"wave_{v0:g}", v0, one, check_resolution=v0 > 1e-9, speed=v_static,
                          speed_from="probe", plot=False)
         waves[v0] = w
-        md.append(f"| {v0:g} | " + " | ".join(f"{both(w, k):.1f}" for k in KEYS) + f" | {w.speeds['fourier-modes']['v_P']:.1f} |")
+        md.append(f"| {v0:g} | " + " | ".join(f"{both(w, k):.1f}" for k in KEYS) + f" | {w.speeds['fourier-modes'].value:.1f} |")
     kick = waves[1e-6]
     md += ["", "## The onset picker's threshold (kick 1e-6 m/s)", "",
            f"Against the affine speed {v_affine:.1f} m/s (no relaxation) and the relaxed {v_static:.1f} m/s.", "",
@@ -91,7 +91,7 @@ def main() -> None:
         w = kick if lvl == 0.1 else wave_packing(pack_dir, tmp / f"onset_{lvl:g}", 1e-6, one, speed=v_static,
                                                  speed_from="probe", onset_level=lvl, plot=False)
         md.append(f"| {lvl:g} | {both(w, 'fit-onset'):.1f} | {both(w, 'coherent fit-onset'):.1f} | "
-                  f"{both(w, 'coherent fit-onset', 'f_dominant') / 1e3:.3g} |")
+                  f"{both(w, 'coherent fit-onset', 'band') / 1e3:.3g} |")
     modes = [m for m in kick.modes if m["trusted"]]
     md += ["", "## The column's modes (kick 1e-6 m/s): phase velocity c = ω/k and group velocity Δω/Δk", "",
            "| m | f [kHz] | c [m/s] | group velocity to the next mode [m/s] |", "|---|---|---|---|"]
@@ -104,7 +104,7 @@ def main() -> None:
         w = wave_packing(pack_dir, tmp / f"ricker_{f:g}", 1e-6, one, wavelet_frequency=f, speed=v_static,
                          speed_from="probe", plot=False)
         md.append(f"| {f / 1e3:g} | " + " | ".join(f"{both(w, k):.1f}" for k in KEYS) +
-                  f" | {w.speeds['fourier-modes']['v_P']:.1f} | {both(w, 'coherent fit-peak', 'f_dominant') / 1e3:.3g} |")
+                  f" | {w.speeds['fourier-modes'].value:.1f} | {both(w, 'coherent fit-peak', 'band') / 1e3:.3g} |")
     md.append("")
     shutil.rmtree(tmp, ignore_errors=True)
     atomic_write_text(HERE / "linear_regime.md", "\n".join(md))

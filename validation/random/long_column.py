@@ -47,9 +47,9 @@ def main() -> None:
         md.append(f"| {m['m']} | {m['f'] / 1e3:.3g} | {m['c']:.1f} ± {m['c_err']:.1f} | {m['c'] / v_static - 1:+.2%} | "
                   f"{m['periods']:.3g} | {'yes' if m['used'] else 'no'} |")
     fm = w.speeds["fourier-modes"]
-    md += ["", f"Long-wave limit of the modes: {fm['v_P']:.1f} ± {fm['spread']:.1f} m/s ({fm['v_P'] / v_static - 1:+.2%} from "
-           f"the probe, {fm['n']} modes); space-time FFT: "
-           + ", ".join(f"{d} {w.speeds[f'fourier {d}']['v_P']:.1f} m/s" for d in ("+e3", "-e3")) + ".", ""]
+    md += ["", f"Long-wave limit of the modes: {fm.value:.1f} ± {fm.error:.1f} m/s ({fm.value / v_static - 1:+.2%} from "
+           f"the probe, {fm.n} modes); space-time FFT: "
+           + ", ".join(f"{d} {w.speeds[f'fourier {d}'].value:.1f} m/s" for d in ("+e3", "-e3")) + ".", ""]
     shutil.rmtree(tmp, ignore_errors=True)
     atomic_write_text(HERE / "long_column.md", "\n".join(md))
     print("\n".join(md))

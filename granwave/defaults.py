@@ -1,0 +1,19 @@
+"""Defaults shared by the library and the command line, in one place (no imports: the parser reads them
+at start-up).
+
+Each is the value a function or scene uses when the caller gives none; the reason is beside it.
+"""
+
+PROBE_STRAIN = 1e-6
+"""Strain of the packing probe: the loaded probe is linear to ~3e-6 (M33 within 1e-4 of ε = 1e-7), microslip
+shows at 1e-5 (validation/random/linear_regime.md)."""
+
+WAVE_KICK = 1e-6
+"""Velocity [m/s] of the kicked bin of a packing wave: ~1e5 × above the position round-off, far below the
+nonlinear regime (validation/random/linear_regime.md)."""
+
+PACK_PRESSURE = 2e5
+"""Confining pressure [Pa] of a packing: the thesis' and the laboratory's 2 bar."""
+
+PACK_N = 2000
+"""Beads in a packing: the thesis' sample."""
