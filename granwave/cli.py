@@ -599,7 +599,14 @@ def _show_probe(pack_dir, out, strain: float, runner, as_json: bool) -> int:
     from .studies.probe import probe_packing
 
     load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
-    _emit({**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}, as_json)
+    summary = {**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}
+    if as_json:
+        _emit(summary, True)
+        return 0
+    from .results import format_packing_speeds
+
+    print(format_packing_speeds(summary.pop("rows")))
+    _emit(summary, False)
     return 0
 
 

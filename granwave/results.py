@@ -120,11 +120,12 @@ def format_speeds(rows: list[dict]) -> str:
 
 def format_packing_speeds(rows: list[dict]) -> str:
     """A table with units of a packing wave's rows (:meth:`RandomWaveResult.rows`): method, polarization,
-    v ± error (std over receivers or standard error), n, picker, band [kHz], M, and the relative
-    difference from the long-wave reference that sized the record."""
+    v ± error (std over receivers or standard error), n, band [kHz], M, the relative difference
+    from the reference (the long-wave speed that sized a wave's record), and how it was obtained."""
     w = max([len(r["method"]) for r in rows] + [6])
-    head = (f"{'method':>{w}} {'pol':>3} {'v [m/s]':>10} {'± [m/s]':>9} {'(kind)':>8} {'n':>5} {'picker':>8} "
-            f"{'band [kHz]':>10} {'M [Pa]':>11} {'vs ref':>8}")
+    wh = max([len(r["how"]) for r in rows] + [6])
+    head = (f"{'method':>{w}} {'pol':>3} {'v [m/s]':>10} {'± [m/s]':>9} {'(kind)':>8} {'n':>5} "
+            f"{'band [kHz]':>10} {'M [Pa]':>11} {'vs ref':>8}  {'how':<{wh}}")
     out = [head, "-" * len(head)]
     nan = float("nan")
 
@@ -134,5 +135,5 @@ def format_packing_speeds(rows: list[dict]) -> str:
     for r in rows:
         kind = "std" if r["error_kind"] == "std" else "s.e."
         out.append(f"{r['method']:>{w}} {r['polarization']:>3} {num(r['v']):10.5g} {num(r['v_err']):9.3g} {kind:>8} "
-                   f"{r['n']:5d} {r['how']:>8} {num(r['band']) / 1e3:10.4g} {num(r['M']):11.5g} {num(r['rel_error']):+8.2%}")
+                   f"{r['n']:5d} {num(r['band']) / 1e3:10.4g} {num(r['M']):11.5g} {num(r['rel_error']):+8.2%}  {r['how']:<{wh}}")
     return "\n".join(out)

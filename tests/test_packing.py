@@ -147,6 +147,12 @@ def test_probe_small_packing(tmp_path, capsys):
     for k in ("M11", "M22", "M33", "G", "v_P", "v_S", "C_voigt"):
         assert k in out
     assert np.array(out["C_voigt"]).shape == (6, 6)
+    rows = {r["method"]: r for r in out["rows"]}
+    assert rows["probe"]["v"] == pytest.approx(math.sqrt(out["C_voigt"][2][2] / out["rho_bulk"]))
+    assert rows["probe-shear"]["polarization"] == "S"
+    assert rows["probe-shear"]["M"] == pytest.approx(out["C_voigt"][4][4])
+    assert main(["probe", str(tmp_path / "pack"), "--out", str(tmp_path / "p3")]) == 0  # reuses p3's cases
+    assert "probe-shear" in capsys.readouterr().out
     # an interrupted probe: remove two finished cases' records; the rerun reuses the rest
     import shutil
 

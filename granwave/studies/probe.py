@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from ..defaults import PROBE_STRAIN
+from ..results import Speed
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner
@@ -62,8 +63,24 @@ class ProbeResult:
     wall_s: float
     concurrency: int
 
+    @property
+    def speeds(self) -> dict[str, Speed]:
+        """The probe's quasi-static speeds along z [m/s] as :class:`granwave.results.Speed`: ``probe``
+        √(C33/ρ), ``probe-mean`` √(mean M/ρ), ``probe-affine`` √(C33 affine/ρ) (an upper bound: no
+        relaxation), ``probe-shear`` √(C55/ρ) (S along z polarized along x, the S wave's kick)."""
+        rho, C, A = self.rho_bulk, self.C_voigt, self.C_affine
+        how = f"strain probe, central differences at {self.strain:g}"
+        return {
+            "probe": Speed("probe", math.sqrt(C[2, 2] / rho), wall_s=self.wall_s, how=how + ", relaxed C33"),
+            "probe-mean": Speed("probe-mean", math.sqrt(np.mean(self.M) / rho), wall_s=self.wall_s, how=how + ", mean of C11 C22 C33"),
+            "probe-affine": Speed("probe-affine", math.sqrt(A[2, 2] / rho), wall_s=self.wall_s, how=how + ", affine C33"),
+            "probe-shear": Speed("probe-shear", math.sqrt(C[4, 4] / rho), polarization="S", wall_s=self.wall_s,
+                                 how=how + ", relaxed C55"),
+        }
+
     def summary(self) -> dict:
         return {
+            "rows": [{**v.to_dict(), "M": v.modulus(self.rho_bulk)} for v in self.speeds.values()],
             "M11": self.M[0], "M22": self.M[1], "M33": self.M[2], "G": float(np.mean(self.G)),
             "G_planes": list(self.G), "v_P": self.v_P, "v_S": self.v_S, "anisotropy": self.anisotropy,
             "C_voigt": self.C_voigt.tolist(), "C_affine": self.C_affine.tolist(),

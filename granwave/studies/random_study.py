@@ -61,8 +61,7 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
             return float(getattr(wave.speeds[key], field))
         return float(np.nanmean([getattr(wave.speeds[f"{key} {d}"], field) for d in ("+e3", "-e3")]))
 
-    v = {"probe": math.sqrt(probe.M[2] / rho), "probe-mean": math.sqrt(np.mean(probe.M) / rho),
-         "probe-affine": math.sqrt(probe.C_affine[2, 2] / rho)}
+    v = {k: probe.speeds[k].value for k in ("probe", "probe-mean", "probe-affine")}
     band = {"probe": 0.0, "probe-mean": 0.0, "probe-affine": 0.0}
     for name, (key, _) in METHODS.items():
         if key is not None:
