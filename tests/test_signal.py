@@ -330,3 +330,16 @@ def test_pulse_band_of_a_gaussian_pulse():
     pk = np.array([first_peak_samples(energy[:, j], 0.1) for j in range(3)])
     band = pulse_band(sig, on, pk, dt)
     np.testing.assert_allclose(band, 1 / (2 * math.pi**1.5 * sigma), rtol=1e-3)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.integers(-3, 3), min_size=0, max_size=40))
+def test_local_maxima_are_scipys_find_peaks(values):
+    """The numpy local-maximum finder (kept to spare scipy.signal's 0.8 s import) gives the indices of
+    scipy.signal.find_peaks on signals full of plateaus, ties and edges."""
+    from scipy.signal import find_peaks
+
+    from granwave.signal.arrival import local_maxima
+
+    x = np.array(values, dtype=float)
+    np.testing.assert_array_equal(local_maxima(x), find_peaks(x)[0])

@@ -43,12 +43,12 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from scipy.signal import find_peaks
 
 from ..errors import InputError
 
 __all__ = [
     "kinetic_energy",
+    "local_maxima",
     "first_peak_samples",
     "onset_samples",
     "xcorr_delays",
@@ -90,6 +90,18 @@ def kinetic_energy(velocity: np.ndarray, mass: float) -> np.ndarray:
     return 0.5 * mass * v**2
 
 
+def local_maxima(x: np.ndarray) -> np.ndarray:
+    """Indices of the local maxima of the 1D ``x``, as ``scipy.signal.find_peaks(x)[0]`` gives them
+    (strictly higher than both neighbours; a flat top counts once, at its middle sample, rounded
+    down; the end samples never), in numpy alone: ``scipy.signal`` costs 0.8 s to import, longer
+    than a lattice wave's whole analysis (validation/engine/startup.md). Tested against scipy."""
+    dx = np.diff(np.asarray(x, dtype=float))
+    nz = np.flatnonzero(dx != 0.0)  # positions where x changes
+    rise = dx[nz] > 0.0
+    j = np.flatnonzero(rise[:-1] & ~rise[1:])  # a rise, then (after any flat run) a fall
+    return (nz[j] + 1 + nz[j + 1]) // 2
+
+
 def first_peak_samples(trace: np.ndarray, rel_height: float = 0.01) -> float:
     """Fractional sample index of the first local maximum of ``trace`` (1D) at or
     after its onset, the first sample reaching ``rel_height`` × max(trace);
@@ -106,7 +118,7 @@ def first_peak_samples(trace: np.ndarray, rel_height: float = 0.01) -> float:
     onset = int(np.argmax(x >= rel_height * top))
     if onset == 0 and x[0] >= x[1]:
         return 0.0
-    peaks, _ = find_peaks(x)
+    peaks = local_maxima(x)
     peaks = peaks[peaks >= onset]
     if len(peaks) == 0:  # still rising at the last sample: the front had not passed yet
         return float("nan")
