@@ -72,8 +72,22 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool 
 def _add_runner_options(p: argparse.ArgumentParser, default: str = "library") -> None:
     restart = " (restart-reading decks need a fresh process)" if default == "binary" else ""
     choices = "library, binary, mpi or mpi-library" if default == "library" else "binary, mpi or mpi-library"
-    p.add_argument("--runner", default=default, help=f"{choices} (default {default}){restart}")
+    p.set_defaults(default_runner=default)
+    p.add_argument("--runner", default=None, help=f"{choices} (default {default}; binary when --lmp is given){restart}")
     p.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks for the mpi runners (default 2)")
+    p.add_argument("--lmp", default=None, metavar="PATH", help="the engine binary: a LAMMPS lmp (the wheel's by default; "
+                   "Debian's /usr/bin/lmp) or LIGGGHTS (/usr/bin/liggghts); the deck is rendered for it")
+    p.add_argument("--mpirun", default=None, metavar="PATH", help="the MPI launcher for --runner mpi (default: the one "
+                   "matching the engine's MPI)")
+
+
+def _runner(args: argparse.Namespace, kind: str | None = None):
+    """The runner the options name: ``--runner`` (else ``kind``, else the command's default, or
+    binary when ``--lmp`` names an engine), with ``--np``, ``--lmp``, ``--mpirun``."""
+    from .lammps.runners import make_runner
+
+    kind = args.runner or kind or ("binary" if args.lmp and args.default_runner == "library" else args.default_runner)
+    return make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -93,6 +107,8 @@ def _parser() -> argparse.ArgumentParser:
 
     pi = sub.add_parser("info", help="versions of granwave, LAMMPS (packages, styles), MPI and libraries")
     pi.add_argument("--json", action="store_true", help="print JSON")
+    pi.add_argument("--lmp", default=None, metavar="PATH", help="describe this engine binary instead (LAMMPS or LIGGGHTS): "
+                    "dialect, version, MPI and its launcher, packages, the styles granwave needs")
 
     pt = sub.add_parser("theory", help="analytical moduli and wave speeds of a lattice (or 'all')")
     _add_lattice_options(pt, allow_all=True)
@@ -376,8 +392,39 @@ def _dist_version(name: str) -> str:
         return "not installed"
 
 
+def _engine_info(path: str) -> dict:
+    from .lammps.engines import NEEDED_STYLES, mpi_launcher, probe_binary
+    from .lammps.engine import PACKAGES_OF_INTEREST
+
+    e = probe_binary(path)
+    out = {"engine": e.label, "dialect": e.dialect, "version": e.version, "path": e.path, "mpi": e.mpi}
+    try:
+        out["mpirun"] = mpi_launcher(e)[0][0]
+    except GranwaveError as exc:
+        out["mpirun"] = f"none found ({exc})"
+    if e.dialect != "liggghts":
+        out["packages"] = {p: p in e.packages for p in PACKAGES_OF_INTEREST}
+    out["styles"] = {cat: {s: e.has(cat, s) for s in names} for cat, names in NEEDED_STYLES[e.dialect].items()}
+    return out
+
+
 def cmd_info(args: argparse.Namespace) -> int:
     import platform
+
+    if args.lmp:
+        info = _engine_info(args.lmp)
+        if args.json:
+            print(json.dumps(info, indent=2))
+        else:
+            for k, v in info.items():
+                if isinstance(v, dict) and k == "styles":
+                    for cat, styles in v.items():
+                        print(f"{cat + ' styles':22s} " + ", ".join(f"{s} {'yes' if ok else 'NO'}" for s, ok in styles.items()))
+                elif isinstance(v, dict):
+                    print(f"{k:22s} " + ", ".join(f"{p} {'yes' if ok else 'NO'}" for p, ok in v.items()))
+                else:
+                    print(f"{k:22s} {v}")
+        return 0
 
     import numpy as np
 
@@ -427,6 +474,11 @@ def cmd_info(args: argparse.Namespace) -> int:
             print(f"{cat + ' styles':16s} " + ", ".join(f"{s} {'yes' if ok else 'NO'}" for s, ok in styles.items()))
     if "problem" in lmp:
         print(f"{'PROBLEM':16s} {lmp['problem']}")
+    from .lammps.engines import engines_on_path
+
+    others = engines_on_path()
+    if others:
+        print(f"{'engines on PATH':16s} {', '.join(others)} (granwave info --lmp PATH describes one; --lmp PATH runs it)")
     return status
 
 
@@ -496,23 +548,22 @@ def _default_out(*parts: str):
 def cmd_simulate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .lammps.runners import make_runner
 
     scene = _scene(args)
-    runner = make_runner(args.runner, args.ranks)
+    runner = _runner(args)
     out = Path(args.out) if args.out else _default_out(args.scene, args.lattice)
-    return _show_lattice_run(scene.deck(f"{args.scene}_{args.lattice}"), scene, args.lattice, args.scene, runner, out, args.json)
+    deck = scene.deck(f"{args.scene}_{args.lattice}", dialect=runner.engine.dialect)
+    return _show_lattice_run(deck, scene, args.lattice, args.scene, runner, out, args.json)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from ._checks import choice
-    from .lammps.runners import make_runner
     from .studies.lattice_validation import SAMPLES, SIZES
 
     choice("study", args.study, ("lattices",))
     choice("size", args.size, SIZES)
     names = None if args.lattice is None else tuple(choice("lattice", n, SAMPLES) for n in args.lattice)
-    return _show_validate(args.size, names, args.workdir, make_runner(args.runner, args.ranks), args.plots, args.json)
+    return _show_validate(args.size, names, args.workdir, _runner(args), args.plots, args.json)
 
 
 def _show_validate(size: str, names, workdir, runner, plots, json_file) -> int:
@@ -530,20 +581,20 @@ def _show_validate(size: str, names, workdir, runner, plots, json_file) -> int:
 
 
 def cmd_pack(args: argparse.Namespace) -> int:
-    import time as _time
     from pathlib import Path
 
     from .contact import HertzMindlin
     from .lammps.runners import make_runner
     from .scenes.packing import PackingSpec
+
     if args.resume:
         from .studies.packing import interrupted_scratch, load_spec_file, prepare_packing
 
         out = Path(args.resume)
         spec = load_spec_file(out / "spec.json")
         interrupted_scratch(out)
-        kind = "binary" if args.runner == "library" else args.runner  # a restart needs a fresh process
-        result = prepare_packing(spec, out, make_runner(kind, args.ranks), resume=True)
+        kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
+        result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun), resume=True)
         _emit({**result.summary(), "run_dir": str(out), "resumed": True}, args.json)
         return 0
 
@@ -565,7 +616,7 @@ def cmd_pack(args: argparse.Namespace) -> int:
 
     spec = replace(spec, pressure_control=available_pressure_control())
     out = Path(args.out) if args.out else _default_out("pack", str(args.seed))
-    return _show_pack(spec, out, make_runner(args.runner, args.ranks), args.json)
+    return _show_pack(spec, out, _runner(args), args.json)
 
 
 def _show_pack(spec, out, runner, as_json: bool) -> int:
@@ -584,10 +635,9 @@ def _show_pack(spec, out, runner, as_json: bool) -> int:
 def cmd_probe(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .lammps.runners import make_runner
 
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
-    return _show_probe(args.pack_dir, out, args.strain, lambda: make_runner(args.runner, args.ranks), args.json)
+    return _show_probe(args.pack_dir, out, args.strain, lambda: _runner(args), args.json)
 
 
 def _show_probe(pack_dir, out, strain: float, runner, as_json: bool) -> int:
@@ -613,10 +663,9 @@ def _show_probe(pack_dir, out, strain: float, runner, as_json: bool) -> int:
 def cmd_wave(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .lammps.runners import make_runner
 
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
-    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: make_runner(args.runner, args.ranks), args.json)
+    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: _runner(args), args.json)
 
 
 def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool) -> int:
@@ -666,11 +715,11 @@ def _show_study(seeds, out, n: int, ranks: int, aspect, as_json: bool) -> int:
     return 0
 
 
-def _single_deck(sf):
+def _single_deck(sf, dialect: str = "lammps"):
     if sf.scene not in ("lattice-wave", "lattice-hooke", "pack"):
         raise InputError(f"scene {sf.scene!r} runs several decks or reads a packing; use `granwave run` instead")
     default = {"lattice-wave": "lattice_wave", "lattice-hooke": "lattice_hooke", "pack": "pack"}[sf.scene]
-    return sf.objects["scene"].deck(sf.label or default)
+    return sf.objects["scene"].deck(sf.label or default, dialect=dialect)
 
 
 def cmd_deck(args: argparse.Namespace) -> int:
@@ -713,27 +762,29 @@ def cmd_run(args: argparse.Namespace) -> int:
     run = sf.run
     out = Path(args.out or run.get("out") or _default_out(sf.label or sf.scene))
     ranks = run.get("ranks", 2)
-    kind = run.get("runner", "binary" if sf.scene in ("probe", "wave") else "library")
+    kind = run.get("runner", "binary" if sf.scene in ("probe", "wave") or "lmp" in run else "library")
+    engine = {"lmp": run.get("lmp"), "mpirun": run.get("mpirun")}
     st = sf.objects.get("settings", {})
     if sf.scene in ("lattice-wave", "lattice-hooke"):
         scene = sf.objects["scene"]
         label = sf.label or scene.system.lattice
-        return _show_lattice_run(_single_deck(sf), scene, label, sf.scene.removeprefix("lattice-"), make_runner(kind, ranks), out,
-                                 args.json)
+        runner = make_runner(kind, ranks, **engine)
+        return _show_lattice_run(_single_deck(sf, runner.engine.dialect), scene, label, sf.scene.removeprefix("lattice-"), runner,
+                                 out, args.json)
     if sf.scene == "pack":
-        return _show_pack(sf.objects["scene"], out, make_runner(kind, ranks), args.json)
+        return _show_pack(sf.objects["scene"], out, make_runner(kind, ranks, **engine), args.json)
     if sf.scene == "probe":
-        return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), lambda: make_runner(kind, ranks), args.json)
+        return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), lambda: make_runner(kind, ranks, **engine), args.json)
     if sf.scene == "wave":
         return _show_wave(st["pack_dir"], out, st.get("velocity", defaults.WAVE_KICK), st.get("wavelet_frequency"),
-                          lambda: make_runner(kind, ranks), args.json)
+                          lambda: make_runner(kind, ranks, **engine), args.json)
     if sf.scene == "validate-lattices":
         from ._checks import choice
         from .studies.lattice_validation import SAMPLES, SIZES
 
         size = choice("size", st.get("size", "small"), SIZES)
         names = tuple(choice("lattice", n, SAMPLES) for n in st.get("lattices", list(SAMPLES)))
-        return _show_validate(size, names, out, make_runner(kind, ranks), None, out / "rows.json" if args.json else None)
+        return _show_validate(size, names, out, make_runner(kind, ranks, **engine), None, out / "rows.json" if args.json else None)
     # study-random
     return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), args.json)
 

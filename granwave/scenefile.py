@@ -11,7 +11,8 @@
     k_n = 1e5
     [wave]                        # LatticeWave fields (lattice-wave only)
     velocity = 0.01
-    [run]                         # runner = "library" | "binary" | "mpi" | "mpi-library", ranks = 2
+    [run]                         # runner = "library" | "binary" | "mpi" | "mpi-library", ranks = 2,
+                                  # lmp = "/usr/bin/lmp" (an engine binary), mpirun = "..."
     runner = "library"
 
 Every key is checked before anything runs: unknown keys are refused with a
@@ -51,7 +52,7 @@ SCENES: dict[str, tuple[str, ...]] = {
     "validate-lattices": ("validate",),
     "study-random": ("study",),
 }
-RUN_KEYS = {"runner": str, "ranks": int, "out": str}
+RUN_KEYS = {"runner": str, "ranks": int, "out": str, "lmp": str, "mpirun": str}
 SIMPLE = {
     "probe": {"pack_dir": str, "strain": float},
     "wave": {"pack_dir": str, "velocity": float, "wavelet_frequency": float},

@@ -37,7 +37,8 @@ def _engine_free_unless_marked(request, monkeypatch):
 
     monkeypatch.setattr(engine, "start_lammps", refuse)
     monkeypatch.setattr(engine, "engine_info", refuse)
-    monkeypatch.setattr(runners, "engine_info", refuse)
-    monkeypatch.setattr(runners, "require_styles", refuse)
     monkeypatch.setattr(runners, "start_lammps", refuse)
+    # a binary runner runs its engine through _run_process (asking a binary's `-h` is allowed: bad
+    # --lmp paths are refused by that probe, without any engine)
+    monkeypatch.setattr(runners, "_run_process", refuse)
     yield

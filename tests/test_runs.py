@@ -71,7 +71,13 @@ def test_run_directory_and_record(runs):
     r = read_record(d)
     assert r["run"]["runner"] == "library" and r["run"]["steps"] == deck.steps
     assert r["meta"]["dt"] == deck.timestep and r["granwave"]
-    assert rec.loop_s > 0 and rec.wall_s >= rec.loop_s and rec.lammps_version.isdigit()
+    assert rec.loop_s > 0 and rec.wall_s >= rec.loop_s
+    # issue 12: the record states the engine that ran, its version as its own log gives it
+    import re
+
+    assert re.fullmatch(r"\d{1,2} \w{3} \d{4}.*", rec.lammps_version), rec.lammps_version
+    assert rec.log.read_text().startswith(f"LAMMPS ({rec.lammps_version})")
+    assert r["run"]["engine"]["dialect"] == "lammps" and r["run"]["engine"]["path"] is None  # in-process
     assert "Total wall time" in rec.log_tail
 
 
@@ -216,8 +222,25 @@ def test_runners_are_validated():
         MpiRunner(0)
     with pytest.raises(InputError, match="inner"):
         MpiRunner(2, "gpu")
-    with pytest.raises(EngineError, match="not an executable"):
+    with pytest.raises(InputError, match="--lmp /nonexistent/lmp: no such file"):
         BinaryRunner(lmp="/nonexistent/lmp")
+
+
+def test_lmp_that_is_not_an_engine_is_refused(tmp_path):
+    """Issue 12, bad input: --lmp that is missing, not executable, or not a LAMMPS/LIGGGHTS binary is
+    refused with what was found; the CLI says so in one line with exit status 2."""
+    from granwave.cli import main
+
+    plain = tmp_path / "notes.txt"
+    plain.write_text("x")
+    with pytest.raises(InputError, match="not an executable file"):
+        BinaryRunner(lmp=str(plain))
+    fake = tmp_path / "lmp"
+    fake.write_text("#!/bin/sh\necho 'GROMACS 2023'\n")
+    fake.chmod(0o755)
+    with pytest.raises(InputError, match="not a LAMMPS or LIGGGHTS binary: '-h' printed 'GROMACS 2023'"):
+        BinaryRunner(lmp=str(fake))
+    assert main(["info", "--lmp", str(fake)]) == 2
 
 
 def test_relative_run_directory(tmp_path, monkeypatch):

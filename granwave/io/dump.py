@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import ReadError
 from ._columns import column
 
-__all__ = ["ParticleSeries", "read_dump"]
+__all__ = ["ParticleSeries", "read_dump", "read_layer_probes"]
 
 
 @dataclass(frozen=True)
@@ -58,3 +58,28 @@ def read_dump(path: str | os.PathLike, columns: list[str], dt: float) -> Particl
                 raise ReadError(f"dump {path} has no column {c!r}")
             data[c][i] = np.asarray(ts.data[c], dtype=np.float64)[order]
     return ParticleSeries(ids[order], steps, steps * float(dt), data)
+
+
+def read_layer_probes(path: str | os.PathLike, columns: list[str], dt: float, axis: int, layer_spacing: float,
+                      n_layers: int) -> ParticleSeries:
+    """A ``dump custom`` of one particle per layer (a lattice column) as layer series:
+    ``data[c]`` (nf, n_layers) in layer order (layer = round((initial coordinate ``axis`` − its
+    lowest value) / ``layer_spacing``)), ``ids`` the particle of each layer. A file without exactly one particle
+    per layer is refused."""
+    import MDAnalysis as mda
+
+    series = read_dump(path, columns, dt)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        u = mda.Universe(str(path), format="LAMMPSDUMP", dt=1.0)
+    u.trajectory[0]
+    ids = np.asarray(u.atoms.ids)
+    z = np.asarray(u.atoms.positions[:, axis], dtype=float)  # MDAnalysis shifts the box to start at 0
+    layer = np.rint((z - z.min()) / layer_spacing).astype(int)
+    by_id = dict(zip(ids.tolist(), layer.tolist()))
+    layers = np.array([by_id[i] for i in series.ids.tolist()])
+    if sorted(layers.tolist()) != list(range(n_layers)):
+        raise ReadError(f"dump {path} does not hold one particle per layer for {n_layers} layers (layers found: "
+                        f"{len(set(layers.tolist()))} over {len(layers)} particles)")
+    order = np.argsort(layers)
+    return ParticleSeries(series.ids[order], series.steps, series.time, {c: v[:, order] for c, v in series.data.items()})

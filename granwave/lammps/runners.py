@@ -29,14 +29,15 @@ import sys
 import threading
 import time
 from collections import deque
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .._atomic import atomic_write_json
 from .._version import __version__
 from ..errors import EngineError, InputError, RunError
 from .deck import Deck, filename
-from .engine import engine_info, require_styles, start_lammps
+from .engine import start_lammps
+from .engines import Engine, default_binary, module_engine, mpi_launcher, probe_binary
 
 __all__ = ["RunRecord", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "make_runner"]
 
@@ -52,7 +53,9 @@ class RunRecord:
     logical name → path; ``runner``, ``ranks``; ``wall_s``: wall time of the
     runner call [s]; ``loop_s``: LAMMPS' own loop time [s] (from the log);
     ``steps``: steps run; ``halted_by``: ID of a fix halt that ended the run,
-    or None; ``lammps_version``; ``log_tail``: the last lines of the log.
+    or None; ``lammps_version``: the engine's version as its log states it; ``log_tail``: the
+    last lines of the log; ``engine``: the engine that ran (:meth:`Engine.to_dict`: dialect,
+    version, path, MPI).
     """
 
     run_dir: Path
@@ -67,6 +70,7 @@ class RunRecord:
     halted_by: str | None
     lammps_version: str
     log_tail: str
+    engine: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -159,12 +163,40 @@ def _explain_halt(fix_id: str, step: str, deck: Deck) -> str:
     return f"fix halt {fix_id} stopped the run at step {step}"
 
 
+def _log_version(log: str) -> str | None:
+    """The version an engine's log states on its first line: "LAMMPS (22 Jul 2025 - Update 4)",
+    "LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, ...)"."""
+    m = re.search(r"^LAMMPS \((.+?)\)\s*$", log, flags=re.M) or re.search(r"^LIGGGHTS \(Version ([^,)]+)", log, flags=re.M)
+    return m.group(1).strip() if m else None
+
+
+def _guard_tripped(deck: Deck, row: list[str] | None) -> bool:
+    """Whether a thermo ``row`` breaks the deck's runner-side guard (engines without fix halt)."""
+    g = deck.guard
+    if g is None or g.ke_limit is None or not row or len(row) <= g.column:
+        return False
+    try:
+        ke = float(row[g.column])
+    except ValueError:
+        return False
+    return not ke <= g.ke_limit  # NaN included
+
+
+def _thermo_rows(log: str) -> list[list[str]]:
+    return [line.split() for line in log.splitlines() if _STEP_LINE.match(line)]
+
+
 class _RunnerBase:
     name = "base"
     ranks = 1
 
     def __init__(self, progress: bool = True):
         self.progress = progress
+
+    @property
+    def engine(self) -> Engine:
+        """The engine this runner runs (probed once)."""
+        raise NotImplementedError
 
     def _execute(self, deck: Deck, work: Path, deck_path: Path, log_path: Path) -> None:
         """Run LAMMPS on ``deck_path`` with ``work`` as working directory; raise RunError on failure."""
@@ -174,7 +206,11 @@ class _RunnerBase:
         """Run ``deck`` in ``run_dir`` (created); raise :class:`RunError` on failure.
         ``inputs``: file name → content placed in the working directory first
         (e.g. a restart file the deck reads); they are not kept afterwards."""
-        require_styles({k: list(v) for k, v in deck.styles.items() if k != "atom"})
+        eng = self.engine
+        if deck.dialect != eng.dialect:
+            raise EngineError(f"deck {deck.name} is written in the {deck.dialect} dialect but {eng.label} reads the {eng.dialect} "
+                              "dialect: build the deck for the engine that runs it (scene.deck(..., dialect=runner.engine.dialect))")
+        eng.require({k: list(v) for k, v in deck.styles.items() if k != "atom"}, f"deck {deck.name}")
         run_dir = Path(run_dir).resolve()
         if (run_dir / "record.json").exists():
             raise InputError(f"run directory {run_dir} already holds a finished run; choose a new one")
@@ -201,6 +237,11 @@ class _RunnerBase:
         wall = time.perf_counter() - t0
         log = log_path.read_text(encoding="utf-8", errors="replace")
         halts = _HALT.findall(log)
+        if not halts and deck.guard is not None and deck.guard.ke_limit is not None:
+            # no fix halt in this engine: the runner's own guard, over every thermo row of the log
+            bad = next((r for r in _thermo_rows(log) if _guard_tripped(deck, r)), None)
+            if bad is not None:
+                halts = [("unstable", bad[0], bad[deck.guard.column])]
         halted_by = halts[-1][0] if halts else None
         if halted_by == "unstable":
             failed = run_dir / "failed"
@@ -226,8 +267,9 @@ class _RunnerBase:
             loop_s=_loop_time(log),
             steps=steps,
             halted_by=halted_by,
-            lammps_version=str(engine_info().version),
+            lammps_version=_log_version(log) or eng.version,
             log_tail=_tail(run_dir / log_path.name),
+            engine=eng.to_dict(),
         )
         atomic_write_json(run_dir / "record.json", {
             "granwave": __version__,
@@ -244,6 +286,58 @@ def _steps_run(log: str) -> int:
     return int(m[-1]) if m else 0
 
 
+def _run_process(cmd: list[str], work: Path, log_path: Path, deck: Deck, progress: bool, env_extra: dict | None = None) -> None:
+    """Run ``cmd`` in ``work`` with a progress report from the log it writes; raise RunError on a
+    non-zero exit. A deck whose guard the engine cannot express (no fix halt) is watched here:
+    the process is stopped at the first thermo row that breaks it, and the caller reads why."""
+    env = dict(os.environ)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    env.update(env_extra or {})
+    bar = _Progress(deck.steps, deck.name, progress, deck.steps_are_limit, deck.watch)
+    err_path = work / "stderr.txt"  # a file, not a pipe: a chatty MPI launcher cannot block on a full pipe
+    try:
+        with open(err_path, "w", encoding="utf-8") as err_file:
+            proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.DEVNULL, stderr=err_file, stdin=subprocess.DEVNULL,
+                                    text=True, env=env)
+    except OSError as exc:
+        raise EngineError(f"could not start {cmd[0]}: {exc}") from exc
+    watch_guard = deck.guard is not None and deck.guard.ke_limit is not None
+    try:
+        # progress from the log LAMMPS flushes at every thermo line (thermo_modify flush yes); the
+        # process is polled often (a short run ends without waiting out a long poll), the log read
+        # every 0.25 s
+        last = time.perf_counter()
+        while True:
+            try:
+                rc = proc.wait(timeout=0.02)
+                break
+            except subprocess.TimeoutExpired:
+                if time.perf_counter() - last >= 0.25:
+                    last = time.perf_counter()
+                    row = _last_row(log_path)
+                    if watch_guard and _guard_tripped(deck, row):
+                        proc.terminate()
+                        proc.wait()
+                        return  # the caller finds the row in the log and reports the instability
+                    bar.update(int(row[0]) if row else 0, row)
+        stderr = err_path.read_text(encoding="utf-8", errors="replace")
+    except KeyboardInterrupt:
+        proc.terminate()
+        proc.wait()
+        raise
+    finally:
+        bar.close()
+    if rc != 0:
+        log_tail = _tail(log_path, 200)
+        err = _lammps_error(log_tail) or _lammps_error(stderr) or f"exit status {rc}"
+        if watch_guard and any(_guard_tripped(deck, r) for r in _thermo_rows(log_tail)):
+            return
+        raise RunError(f"LAMMPS failed: {err}\n--- log tail ({log_path}):\n{_tail(log_path)}{stderr[-2000:]}")
+
+
+_WORKER = "granwave.lammps._mpi_worker"
+
+
 class LibraryRunner(_RunnerBase):
     """In-process through the ``lammps`` Python module (one rank).
 
@@ -251,12 +345,22 @@ class LibraryRunner(_RunnerBase):
     counter; Ctrl-C asks LAMMPS to stop at the next step. A run changes the
     process's working directory, so in-process runs are serialised by a lock:
     callers may use threads (they then run one after another, safely).
+    A module built without C++ exceptions (Debian's python3-lammps 2021) ends
+    the whole process on a deck error: such a module runs in a child process,
+    so that an error is a :class:`RunError` with the log tail.
     """
 
     name = "library"
     _in_process = threading.Lock()
 
+    @property
+    def engine(self) -> Engine:
+        return module_engine()
+
     def _execute(self, deck, work, deck_path, log_path):
+        if not self.engine.exceptions:
+            _run_process([sys.executable, "-m", _WORKER, deck_path.name, log_path.name], work, log_path, deck, self.progress)
+            return
         with LibraryRunner._in_process:
             self._execute_alone(deck, work, deck_path, log_path)
 
@@ -305,64 +409,34 @@ class LibraryRunner(_RunnerBase):
 
 def _venv_tool(name: str) -> str | None:
     """A tool from this Python's environment (the wheel's lmp, mpich's mpirun), else PATH."""
-    here = Path(sys.executable).parent / name
-    if here.exists():
-        return str(here)
-    return shutil.which(name)
+    from .engines import _venv_tool as tool
+
+    return tool(name)
 
 
 class BinaryRunner(_RunnerBase):
-    """The ``lmp`` executable on the written deck (one rank)."""
+    """An engine binary on the written deck (one rank): the wheel's ``lmp`` by default, or ``lmp``
+    (any LAMMPS or LIGGGHTS executable, probed for its dialect and styles before any run)."""
 
     name = "binary"
 
     def __init__(self, progress: bool = True, lmp: str | None = None):
         super().__init__(progress)
-        self.lmp = lmp or _venv_tool("lmp")
-        if self.lmp is None:
-            raise EngineError("no lmp executable found beside this Python or on PATH; install lammps[mpi]")
-        if not (os.path.isfile(self.lmp) and os.access(self.lmp, os.X_OK)):
-            raise EngineError(f"lmp {self.lmp!r} is not an executable file")
+        self.lmp = lmp if lmp is not None else default_binary()
+        self._engine = probe_binary(self.lmp)
+
+    @property
+    def engine(self) -> Engine:
+        return self._engine
 
     def _command(self, deck_path: Path, log_path: Path) -> list[str]:
         return [self.lmp, "-in", deck_path.name, "-log", log_path.name, "-screen", "none", "-nocite"]
 
     def _execute(self, deck, work, deck_path, log_path):
-        cmd = self._command(deck_path, log_path)
-        env = dict(os.environ)
-        env.setdefault("OMP_NUM_THREADS", "1")
-        bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit, deck.watch)
-        err_path = work / "stderr.txt"  # a file, not a pipe: a chatty MPI launcher cannot block on a full pipe
-        try:
-            with open(err_path, "w", encoding="utf-8") as err_file:
-                proc = subprocess.Popen(cmd, cwd=work, stdout=subprocess.DEVNULL, stderr=err_file, text=True, env=env)
-        except OSError as exc:
-            raise EngineError(f"could not start {cmd[0]}: {exc}") from exc
-        try:
-            # progress from the log LAMMPS flushes at every thermo line (thermo_modify flush yes); the
-            # process is polled often (a short run ends without waiting out a long poll), the log read
-            # every 0.25 s
-            last = time.perf_counter()
-            while True:
-                try:
-                    rc = proc.wait(timeout=0.02)
-                    break
-                except subprocess.TimeoutExpired:
-                    if time.perf_counter() - last >= 0.25:
-                        last = time.perf_counter()
-                        row = _last_row(log_path)
-                        bar.update(int(row[0]) if row else 0, row)
-            stderr = err_path.read_text(encoding="utf-8", errors="replace")
-        except KeyboardInterrupt:
-            proc.terminate()
-            proc.wait()
-            raise
-        finally:
-            bar.close()
-        if rc != 0:
-            log_tail = _tail(log_path, 200)
-            err = _lammps_error(log_tail) or _lammps_error(stderr) or f"exit status {rc}"
-            raise RunError(f"LAMMPS failed: {err}\n--- log tail ({log_path}):\n{_tail(log_path)}{stderr[-2000:]}")
+        _run_process(self._command(deck_path, log_path), work, log_path, deck, self.progress, self._env())
+
+    def _env(self) -> dict:
+        return {}
 
 
 def _last_row(log_path: Path) -> list[str] | None:
@@ -374,42 +448,57 @@ def _last_row(log_path: Path) -> list[str] | None:
 
 
 class MpiRunner(BinaryRunner):
-    """``mpirun -np N`` of the ``lmp`` binary (``inner='binary'``) or of an
-    in-process LAMMPS in a Python worker (``inner='library'``). Uses the
-    mpirun beside this Python (the mpich wheel's), not a system one."""
+    """``mpirun -np N`` of an engine binary (``inner='binary'``: the wheel's ``lmp`` or ``lmp``) or
+    of an in-process LAMMPS in a Python worker (``inner='library'``). The launcher matches the
+    engine's MPI (:func:`granwave.lammps.engines.mpi_launcher`): the venv's MPICH ``mpirun`` for
+    the wheel, OpenMPI's for Debian's builds, or ``mpirun`` when named (checked)."""
 
-    def __init__(self, ranks: int = 2, inner: str = "binary", progress: bool = True, mpirun: str | None = None):
+    def __init__(self, ranks: int = 2, inner: str = "binary", progress: bool = True, mpirun: str | None = None,
+                 lmp: str | None = None):
         if inner not in ("binary", "library"):
             raise InputError(f"inner runner must be 'binary' or 'library', got {inner!r}")
-        super().__init__(progress)
         if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
             raise InputError(f"ranks must be an integer >= 1, got {ranks!r}")
+        if inner == "binary":
+            super().__init__(progress, lmp)
+        else:
+            if lmp is not None:
+                raise InputError(f"--lmp {lmp} names a binary; the mpi-library runner runs the Python module: use --runner mpi")
+            _RunnerBase.__init__(self, progress)
+            self.lmp = None
+            self._engine = module_engine()
         self.ranks = ranks
         self.inner = inner
         self.name = "mpi" if inner == "binary" else "mpi-library"  # the names make_runner takes
-        self.mpirun = mpirun or _venv_tool("mpirun")
-        if self.mpirun is None:
-            raise EngineError("no mpirun found beside this Python or on PATH; install lammps[mpi] (mpich wheel)")
+        launcher, self._launch_env = mpi_launcher(self._engine, mpirun)
+        self.mpirun = launcher[0]
+
+    def _env(self) -> dict:
+        return self._launch_env
 
     def _command(self, deck_path, log_path):
         base = [self.mpirun, "-np", str(self.ranks)]
         if self.inner == "binary":
             return base + super()._command(deck_path, log_path)
-        return base + [sys.executable, "-m", "granwave.lammps._mpi_worker", deck_path.name, log_path.name]
+        return base + [sys.executable, "-m", _WORKER, deck_path.name, log_path.name]
 
 
 RUNNERS = ("library", "binary", "mpi")
 
 
-def make_runner(kind: str, ranks: int = 2, progress: bool = True):
-    """A runner by name: 'library', 'binary' or 'mpi' (binary under mpirun with ``ranks``)."""
+def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | None = None, mpirun: str | None = None):
+    """A runner by name: 'library', 'binary', 'mpi' (binary under mpirun with ``ranks``) or
+    'mpi-library'; ``lmp`` an engine binary for binary and mpi, ``mpirun`` the launcher for mpi."""
     if kind == "library":
+        if lmp is not None:
+            raise InputError(f"--lmp {lmp} names a binary; the library runner runs the Python module: use --runner binary or mpi")
         return LibraryRunner(progress)
+    if mpirun is not None and kind not in ("mpi", "mpi-library"):
+        raise InputError(f"--mpirun applies to the mpi runners, not to {kind}")
     if kind == "binary":
-        return BinaryRunner(progress)
+        return BinaryRunner(progress, lmp)
     if kind == "mpi":
-        return MpiRunner(ranks, "binary", progress)
+        return MpiRunner(ranks, "binary", progress, mpirun, lmp)
     if kind == "mpi-library":
-        return MpiRunner(ranks, "library", progress)
+        return MpiRunner(ranks, "library", progress, mpirun, lmp)
     raise InputError(f"unknown runner {kind!r}; valid choices: library, binary, mpi, mpi-library")
-

@@ -270,7 +270,8 @@ def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
     for g in ("bottom", "source", "top", "probe"):
         b.cmd("group", g, "region", f"r_{g}")
     b.comment(f"layer index 0..{N - 1} from the initial position along {lay.axis}; probe = one particle per layer")
-    b.cmd("variable", "layer", "atom", f'"round({lay.axis}/{num(h)})"')
+    if b.dialect != "liggghts":  # LIGGGHTS writes the probe particles, no per-layer average
+        b.cmd("variable", "layer", "atom", f'"round({lay.axis}/{num(h)})"')
     return lay
 
 
@@ -291,6 +292,8 @@ def write_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
         b.cmd("pair_style", "none")
         b.cmd("comm_modify", "cutoff", num(2.1 * l))
         b.needs("pair", "zero").needs("bond", "harmonic")
+    elif b.dialect == "liggghts":
+        _write_liggghts_contacts(b, system)
     else:
         law = system.contact
         mu = system.friction if system.frictional else 0.0
@@ -311,6 +314,41 @@ def write_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
         b.needs("pair", style)
 
 
+def liggghts_refusal(system: LatticeSystem, scene: str) -> str | None:
+    """Why LIGGGHTS 3.8 cannot run ``scene`` on ``system`` (None: it can). It has no bond styles
+    (tension-capable springs need harmonic bonds) and granwave renders only Hertz–Mindlin
+    contacts for it; the damped scenes stop on a kinetic-energy criterion with ``fix halt``,
+    which it lacks."""
+    if isinstance(system.contact, LinearSpring):
+        return (f"the {scene} scene of the {system.lattice} spring lattice needs tension-capable springs (atom_style bond, "
+                "bond_style harmonic, create_bonds), which LIGGGHTS 3.8 lacks")
+    if isinstance(system.contact, Hooke):
+        return (f"the {scene} scene with one-sided Hooke contacts is rendered for LAMMPS only (gran/hooke); on LIGGGHTS use "
+                "the Hertz-Mindlin contact (--contact hertz)")
+    if scene != "wave":
+        return (f"the {scene} scene stops on a kinetic-energy criterion with fix halt (or strains the box with fix deform "
+                "remap v), which granwave renders for LAMMPS only; LIGGGHTS 3.8 runs the lattice wave scene")
+    return None
+
+
+def _write_liggghts_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
+    """Hertz–Mindlin in LIGGGHTS 3.8: ``pair gran model hertz tangential history`` from E, ν, the
+    friction coefficient and a restitution coefficient of 1 (no damping: an elastic run). Its
+    stiffnesses are those of ``gran/hertz/history`` with Kn = (4/3)E*, Kt = 8G*."""
+    law = system.contact
+    mu = system.friction if system.frictional else 0.0
+    b.comment(f"Hertz-Mindlin from E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}, mu = {mu!r}; restitution 1: no damping")
+    b.cmd("fix", "m_E all property/global youngsModulus peratomtype", num(law.youngs_modulus))
+    b.cmd("fix", "m_nu all property/global poissonsRatio peratomtype", num(law.poisson_ratio))
+    b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair 1 1.0")
+    b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair 1", num(mu))
+    tangential = "history" if system.frictional else "no_history"
+    b.cmd("pair_style", "gran model hertz tangential", tangential)
+    b.cmd("pair_coeff", "* *")
+    b.cmd("neighbor", num(0.2 * system.geometry.radius), "bin")
+    b.needs("pair", "gran").needs("gran-normal", "hertz").needs("gran-tangential", tangential).needs("fix", "property/global")
+
+
 def write_particles(b: DeckBuilder, system: LatticeSystem, boundary: str, origin: str, box_bounds: str,
                     sample_bounds: str | None = None) -> None:
     """Write units, the box (``box_bounds``, box units) and the lattice's particles — bonded points
@@ -322,10 +360,18 @@ def write_particles(b: DeckBuilder, system: LatticeSystem, boundary: str, origin
     b.cmd("units", "si")
     b.cmd("dimension", str(system.dim))
     b.cmd("boundary", boundary)
-    b.cmd("atom_style", "bond" if spring else "sphere")
-    if spring:
-        b.needs("atom", "bond")
-    b.cmd("atom_modify", "map array")
+    if b.dialect == "liggghts":
+        b.comment("LIGGGHTS: granular atoms, no newton (contact history), velocities in the ghost atoms, stiff SI particles")
+        b.cmd("atom_style", "granular")
+        b.cmd("atom_modify", "map array")
+        b.cmd("newton", "off")
+        b.cmd("communicate", "single vel yes")
+        b.cmd("hard_particles", "yes")
+    else:
+        b.cmd("atom_style", "bond" if spring else "sphere")
+        if spring:
+            b.needs("atom", "bond")
+        b.cmd("atom_modify", "map array")
     basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
     b.cmd("lattice", "custom", num(lat.spacing), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt, origin)
     b.cmd("region", "box", "block", box_bounds, "units box")

@@ -148,15 +148,21 @@ class LatticeHooke:
         return 6 * (math.ceil(t / self.system.time_step.dt) + self.check_every)
 
     # ------------------------------------------------------------------ deck
-    def deck(self, name: str = "lattice_hooke") -> Deck:
+    def deck(self, name: str = "lattice_hooke", dialect: str = "lammps") -> Deck:
+        """The deck in ``dialect``; LIGGGHTS is refused (the scene stops on a fix halt criterion)."""
         s = self.system
+        if dialect == "liggghts":
+            from ..errors import EngineError
+            from .lattice import liggghts_refusal
+
+            raise EngineError(liggghts_refusal(s, "hooke"))
         F = self.total_force
         b = DeckBuilder(f"lattice Hooke scene (thesis ch. 3.3): {s.lattice}", s.describe() + [
             f"load: top-layer force {F!r} N in total (compressive > 0), expected strain {self.expected_strain:.4g}",
             f"damping: fix viscous gamma = 2 m omega_1 = {self.damping:.8g} kg/s (omega_1 = {self.omega_1:.6g} rad/s)",
             f"rest: kinetic energy averaged over {self.check_every} steps < {self.rest_tolerance:g} x expected work "
             f"{self.expected_work:.6g} J; at most {self.steps_limit} steps",
-        ])
+        ], dialect)
         lay = write_lattice(b, s)
         d = s.dim
         ax = d - 1

@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import _checks
 from ..contact import LinearSpring
-from ..errors import InputError
+from ..errors import EngineError, InputError
 from ..lammps.deck import Deck, DeckBuilder, Guard, num
 from .lattice import LatticeSystem, write_lattice
 
@@ -160,14 +160,24 @@ class LatticeWave:
         return 0.5 * s.geometry.mass * self.velocity**2 * s.layout.n_side
 
     # ------------------------------------------------------------------ deck
-    def deck(self, name: str = "lattice_wave", outputs: bool = True) -> Deck:
-        """The deck; ``outputs=False`` leaves out the files (for the in-memory path)."""
+    def deck(self, name: str = "lattice_wave", outputs: bool = True, dialect: str = "lammps") -> Deck:
+        """The deck in ``dialect`` (:data:`granwave.lammps.engines.DIALECTS`); ``outputs=False``
+        leaves out the files (for the in-memory path). LIGGGHTS has no ``fix ave/chunk`` and no
+        ``fix halt``: its deck writes one particle per layer (every particle of a layer moves
+        alike in this scene, so that is the layer's motion) and leaves the guard to the runner."""
         s = self.system
+        liggghts = dialect == "liggghts"
+        if liggghts:
+            from .lattice import liggghts_refusal
+
+            why = liggghts_refusal(s, "wave")
+            if why:
+                raise EngineError(why)
         b = DeckBuilder(f"lattice wave scene (thesis ch. 3.4): {s.lattice}", s.describe() + [
             f"excitation: source layer (second) v0 = {self.velocity!r} m/s along the axis; bottom layer fixed along it",
             f"run {self.steps} steps ({self.steps * s.time_step.dt:.6g} s = {self.steps * s.time_step.dt / self.travel_time:.3f} x travel time), "
             f"output every {self.output_stride} steps",
-        ])
+        ], dialect)
         lay = write_lattice(b, s)
         d = s.dim
         vel = ["NULL"] * 3
@@ -194,13 +204,17 @@ class LatticeWave:
         b.section("outputs (float64)")
         b.cmd("compute", "disp all displace/atom")
         b.needs("compute", "displace/atom")
-        if outputs:
+        if outputs and liggghts:
+            b.comment("one particle per layer, id-sorted, float64 (the whole-line format: LIGGGHTS has no per-type one)")
+            b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{d}]")
+            b.cmd("dump_modify", "probes sort id format", '"%d %.16g %.16g %.16g %.16g %.16g"')
+        elif outputs:
             b.cmd("variable", "layer_id", "atom", '"v_layer + 1"')
             b.cmd("compute", "layers all chunk/atom v_layer_id nchunk once ids once discard yes")
             b.cmd("fix", "layer_out all ave/chunk", str(stride), "1", str(stride), "layers", f"v{ax} c_disp[{d}]",
                   "norm all ave one file", b.output("layers", "layers.txt"), 'format " %.16g"')
             b.needs("compute", "chunk/atom").needs("fix", "ave/chunk")
-        if outputs and self.probes:
+        if outputs and self.probes and not liggghts:
             b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{d}]")
             b.cmd("dump_modify", "probes sort id format float %.16g")
         b.section("stability guard and run")
@@ -213,14 +227,20 @@ class LatticeWave:
             b.cmd("compute", "f2m_sum all reduce sum v_f2m")
             b.cmd("variable", "eshadow", "equal", f'"etotal - {num(s.time_step.dt ** 2 / 8.0)} * c_f2m_sum"')
             b.cmd("thermo_style", "custom step time ke ebond etotal v_eshadow")
+        elif liggghts:
+            b.comment(f"granwave stops the run if the kinetic energy (thermo column 3) exceeds {self.energy_limit:g} x the "
+                      f"injected {self.injected_energy:.6g} J or is NaN: LIGGGHTS has no fix halt")
+            b.cmd("thermo_style", "custom step time ke")
         else:
             b.comment(f"halt if kinetic energy exceeds {self.energy_limit:g} x the injected {self.injected_energy:.6g} J (pair granular energy is not tallied)")
             b.cmd("variable", "unstable", "equal", f'"(ke > {num(e_lim)}) || (ke != ke)"')
             b.cmd("thermo_style", "custom step time ke")
-        every = max(1, self.steps // 20)
+        # LIGGGHTS' guard is read from the thermo rows: print them as often as the outputs
+        every = max(1, self.steps // 20) if not liggghts else max(1, min(self.steps // 20, 10 * stride))
         b.cmd("thermo", str(every))
         b.cmd("thermo_modify", "lost error norm no flush yes format float %.16g")
-        b.cmd("fix", "unstable all halt", str(max(1, stride)), "v_unstable > 0.5 error soft message yes")
+        if not liggghts:
+            b.cmd("fix", "unstable all halt", str(max(1, stride)), "v_unstable > 0.5 error soft message yes")
         b.cmd("run", str(self.steps))
         meta = {
             "scene": "lattice_wave",
@@ -235,7 +255,8 @@ class LatticeWave:
         }
         guard = Guard(f"the {'total' if isinstance(s.contact, LinearSpring) else 'kinetic'} energy exceeded {e_lim:.4g} J "
                       f"({self.energy_limit:g} x the injected energy) or became NaN",
-                      f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation")
+                      f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation",
+                      ke_limit=e_lim if liggghts else None)
         return b.build(name, self.steps, s.time_step.dt, meta, guard=guard)
 
     # ------------------------------------------------------------------ analysis
@@ -249,9 +270,9 @@ class LatticeWave:
         ``details`` holds the arrays (:class:`WaveAnalysis`)."""
         from ..results import SceneResult, Speed
 
-        if "layers" not in record.outputs:
+        if "layers" not in record.outputs and "probes" not in record.outputs:
             raise InputError("the run has no layer output (a deck built with outputs=False): nothing to analyse")
-        wa = analyse_layers(self.system, record.outputs["layers"], self.system.time_step.dt)
+        wa = analyse_layers(self.system, record.outputs.get("layers") or record.outputs["probes"], self.system.time_step.dt)
         th = self.system.theory
         how = {"wave": "displacement first peak, front fit", "wave-ke-1": "kinetic-energy peak, source to top (thesis 1)",
                "wave-ke-2": "kinetic-energy peak, N/4 to 3N/4 (thesis 2)", "fourier": "fixed-free space-time FFT, low-k fit"}
@@ -281,7 +302,8 @@ class WaveAnalysis:
 
 
 def analyse_layers(system: LatticeSystem, layers_file, dt: float) -> WaveAnalysis:
-    """Wave and Fourier speeds from a lattice wave run's per-layer file (``dt`` [s] the time step)."""
+    """Wave and Fourier speeds from a lattice wave run's per-layer file (``dt`` [s] the time step): the
+    ``fix ave/chunk`` layer means, or a ``.dump`` of one particle per layer."""
     import time
 
     from ..io.chunks import read_ave_chunk
@@ -289,8 +311,13 @@ def analyse_layers(system: LatticeSystem, layers_file, dt: float) -> WaveAnalysi
     from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
 
     d = system.dim
-    L = read_ave_chunk(layers_file, dt)
     ax = "xyz"[d - 1]
+    if str(layers_file).endswith(".dump"):  # one particle per layer (the LIGGGHTS deck): the same series
+        from ..io.dump import read_layer_probes
+
+        L = read_layer_probes(layers_file, [f"v{ax}", f"c_disp[{d}]"], dt, d - 1, system.layout.h, system.n_layers)
+    else:
+        L = read_ave_chunk(layers_file, dt)
     u, v, t = L[f"c_disp[{d}]"], L[f"v{ax}"], L.time
     nl = system.n_layers
     x = np.arange(nl) * system.layout.h
