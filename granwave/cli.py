@@ -144,6 +144,10 @@ def _parser() -> argparse.ArgumentParser:
     pp.add_argument("--density", type=float, default=2500.0, help="particle density [kg/m^3] (default 2500)")
     pp.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default 1 1 5.2, the thesis box)")
     pp.add_argument("--seed", type=int, default=12345, help="random seed (default 12345)")
+    pp.add_argument("--insertion", default="engine", help="engine (create_atoms ... overlap, default) or granwave (the same rule "
+                    "in Python, loaded with read_data: one initial state on every engine; LAMMPS 2021 always uses it)")
+    pp.add_argument("--servo", dest="pressure_control", default="deform/pressure", help="deform/pressure (default) or "
+                    "press/berendsen (the fallback an engine without deform/pressure gets automatically)")
     pp.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
     _add_runner_options(pp)
     pp.add_argument("--json", action="store_true", help="print JSON")
@@ -603,18 +607,15 @@ def cmd_pack(args: argparse.Namespace) -> int:
         kw["radii"] = tuple(args.radii)
     if args.aspect is not None:
         kw["aspect"] = tuple(args.aspect)
-    from .scenes.packing import available_pressure_control
-
     if args.uniform:
         if args.radii is None or len(args.radii) != 2:
             raise InputError("--uniform needs --radii R_MIN R_MAX [m]")
         kw["distribution"] = "uniform"
     spec = PackingSpec(n=args.n, pressure=args.pressure, friction=args.friction, prep_friction=args.prep_friction,
-                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed, **kw)
-    # the input is checked above, before the engine is asked which pressure servo it has
-    from dataclasses import replace
-
-    spec = replace(spec, pressure_control=available_pressure_control())
+                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed,
+                       insertion=args.insertion, pressure_control=args.pressure_control, **kw)
+    # the input is checked above, before the engine is probed: prepare_packing renders the spec for the engine
+    # that runs it (press/berendsen where deform/pressure is missing, granwave's insertion on LAMMPS 2021)
     out = Path(args.out) if args.out else _default_out("pack", str(args.seed))
     return _show_pack(spec, out, _runner(args), args.json)
 
@@ -843,7 +844,8 @@ def main(argv: list[str] | None = None) -> int:
 _OPTION_OF = {"poisson_ratio": "--nu", "youngs_modulus": "--E", "k_n": "--kn", "k_t": "--kt", "radius": "--radius",
               "density": "--density", "pressure": "--pressure", "friction": "--friction", "timestep": "--timestep",
               "velocity": "--velocity", "strain": "--strain", "duration_factor": "--duration-factor", "n": "--n",
-              "seed": "--seed", "prep_friction": "--prep-friction", "n_layers": "--layers"}
+              "seed": "--seed", "prep_friction": "--prep-friction", "n_layers": "--layers", "insertion": "--insertion",
+              "pressure_control": "--servo"}
 """Parameter names in the library's messages → the option a command-line user typed."""
 
 

@@ -106,6 +106,7 @@ class Deck:
     guard: Guard | None = None
     watch: tuple[Watch, ...] = ()
     dialect: str = "lammps"
+    inputs: dict[str, bytes] = field(default_factory=dict, repr=False)
 
     def split_run(self) -> tuple[str, str]:
         """(setup, run command): the text before the deck's last ``run`` line, and that line."""
@@ -134,6 +135,7 @@ class DeckBuilder:
         self._lines += [f"# {d}" for d in description]
         self._styles: dict[str, set[str]] = {}
         self._outputs: dict[str, str] = {}
+        self._inputs: dict[str, bytes] = {}
 
     def section(self, title: str) -> "DeckBuilder":
         self._lines += ["", f"# --- {title}"]
@@ -151,6 +153,11 @@ class DeckBuilder:
     def needs(self, category: str, style: str) -> "DeckBuilder":
         self._styles.setdefault(category, set()).add(style)
         return self
+
+    def input(self, file: str, content: bytes) -> str:
+        """A file the deck reads, written beside it before the run; returns its name."""
+        self._inputs[filename(file)] = bytes(content)
+        return file
 
     def output(self, key: str, file: str) -> str:
         self._outputs[key] = filename(file)
@@ -170,4 +177,5 @@ class DeckBuilder:
             guard=guard,
             watch=tuple(watch),
             dialect=self.dialect,
+            inputs=dict(self._inputs),
         )

@@ -220,7 +220,7 @@ class _RunnerBase:
         work.mkdir(parents=True)
         deck_path = work / f"{deck.name}.in"
         deck_path.write_text(deck.text, encoding="utf-8")
-        for fname, content in (inputs or {}).items():
+        for fname, content in {**deck.inputs, **(inputs or {})}.items():
             (work / filename(fname)).write_bytes(content)
         log_path = work / "log.lammps"
         t0 = time.perf_counter()

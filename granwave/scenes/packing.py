@@ -33,14 +33,14 @@ packing itself as ``packing.restart`` (with contact history) and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .. import _checks
 from ..defaults import PACK_N, PACK_PRESSURE
 from ..contact import HertzMindlin
-from ..errors import InputError
+from ..errors import EngineError, InputError
 from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, filename, num
 from ..lattice import sphere_volume
 from ..theory.effective_medium import walton_moduli
@@ -54,11 +54,28 @@ JAMMED_PSI = 0.63
 """Volume fraction assumed before a packing exists (random close packing, ~0.64; the thesis' 0.63)."""
 
 
-def available_pressure_control() -> str:
-    """``deform/pressure`` where the engine has it, else the ``press/berendsen`` fallback."""
-    from ..lammps.engine import engine_info
+def available_pressure_control(engine=None) -> str:
+    """``deform/pressure`` where ``engine`` (:class:`granwave.lammps.engines.Engine`; default the
+    in-process module) has it, else the ``press/berendsen`` fallback."""
+    if engine is None:
+        from ..lammps.engines import module_engine
 
-    return "deform/pressure" if engine_info().has("fix", "deform/pressure") else "press/berendsen"
+        engine = module_engine()
+    return "deform/pressure" if engine.has("fix", "deform/pressure") else "press/berendsen"
+
+
+def for_engine(spec: "PackingSpec", engine) -> "PackingSpec":
+    """``spec`` as ``engine`` can run it: the press/berendsen servo where fix deform/pressure is
+    missing, granwave's own insertion where ``create_atoms ... overlap`` is (LAMMPS 2021)."""
+    if engine.dialect == "liggghts":
+        raise EngineError(f"the packing preparation is rendered for LAMMPS only: {engine.label} has no fix deform, "
+                          "press/berendsen or gran/hertz/history in the syntax granwave writes; prepare it with LAMMPS")
+    changes = {}
+    if spec.pressure_control == "deform/pressure" and not engine.has("fix", "deform/pressure"):
+        changes["pressure_control"] = "press/berendsen"
+    if engine.dialect == "lammps-2021" and spec.insertion == "engine":
+        changes["insertion"] = "granwave"
+    return replace(spec, **changes) if changes else spec
 
 THESIS_RADII = (0.40e-3, 0.45e-3, 0.50e-3)
 THESIS_BOX = (6.23e-3, 6.23e-3, 32.4e-3)
@@ -75,7 +92,10 @@ class PackingSpec:
     without fix deform/pressure); ``density`` [kg/m³]; ``material`` Hertz–Mindlin E, ν;
     ``friction`` μ after preparation; ``prep_friction`` μ while compressing
     (0: frictionless, denser; larger: looser packings); ``pressure`` target
-    [Pa]; ``aspect`` box length ratios (x:y:z); ``seed``.
+    [Pa]; ``aspect`` box length ratios (x:y:z); ``seed``; ``insertion``: "engine"
+    (``create_atoms ... random ... overlap``) or "granwave" (:mod:`granwave.scenes.insertion`,
+    the same rule, loaded with ``read_data``: the only way on LAMMPS 2021, and one initial state
+    for every engine).
     """
 
     n: int = PACK_N
@@ -99,6 +119,7 @@ class PackingSpec:
     ke_tol: float | None = None
     monitor_every: int = 1000
     max_steps: int = 2_000_000
+    insertion: str = "engine"
 
     def __post_init__(self) -> None:
         n = _checks.positive_int("n", self.n, 1)
@@ -108,6 +129,7 @@ class PackingSpec:
         object.__setattr__(self, "radii", radii)
         _checks.choice("distribution", self.distribution, ("discrete", "uniform"))
         _checks.choice("pressure_control", self.pressure_control, ("deform/pressure", "press/berendsen"))
+        _checks.choice("insertion", self.insertion, ("engine", "granwave"))
         if self.distribution == "uniform":
             if len(radii) != 2 or not radii[0] < radii[1]:
                 raise InputError(f"a uniform distribution needs radii = (r_min, r_max) with r_min < r_max, got {radii!r}")
@@ -293,12 +315,19 @@ class PackingSpec:
             )
 
     # ------------------------------------------------------------------ deck
-    def deck(self, name: str = "pack", resume: tuple | None = None) -> Deck:
+    def deck(self, name: str = "pack", resume: tuple | None = None, dialect: str = "lammps") -> Deck:
         """The preparation deck; ``resume = (restart_file, stage, done)`` continues an
         interrupted preparation from a checkpoint taken ``done`` steps into ``stage`` (2-5),
         appending to the interrupted run's outputs. Stage 2 (``fix deform final``) and 3
         (``trate``) continue on the same box path; 4 and 5 are memoryless (servo, damping,
-        criteria)."""
+        criteria). ``dialect``: "lammps" or "lammps-2021" (granwave's insertion, the particle volume
+        from ``compute property/atom radius``); run :func:`for_engine` first."""
+        if dialect == "liggghts":
+            raise EngineError("the packing preparation is rendered for LAMMPS only, not for LIGGGHTS")
+        if dialect == "lammps-2021" and self.insertion != "granwave":
+            raise EngineError("LAMMPS 2021 has no create_atoms ... overlap: use insertion='granwave' (for_engine does)")
+        if dialect == "lammps-2021" and self.pressure_control == "deform/pressure":
+            raise EngineError("LAMMPS 2021 has no fix deform/pressure: use pressure_control='press/berendsen' (for_engine does)")
         if resume is not None and (not isinstance(resume, tuple) or len(resume) not in (2, 3) or resume[1] not in (2, 3, 4, 5)):
             raise InputError(f"resume must be (restart file, stage 2-5[, steps already run in that stage]), got {resume!r}")
         law = self.material
@@ -309,7 +338,7 @@ class PackingSpec:
             f"(during compression {self.prep_friction!r}); target pressure {self.pressure!r} Pa; seed {self.seed}",
             f"timestep {dt!r} s; pressure servo ({self.pressure_control}) gain {self.gain:.6g} 1/s; gamma_n {self.gamma_n:.6g}; "
             f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
-        ])
+        ], dialect)
         L0 = self.box_at(self.psi_insert)
         b.section("system" + (f" (resumed from {resume[0]}, stage {resume[1]})" if resume else ""))
         if resume:
@@ -317,15 +346,19 @@ class PackingSpec:
         else:
             b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
             b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
-            b.cmd("region", "box", "block", f"0 {num(L0[0])} 0 {num(L0[1])} 0 {num(L0[2])}", "units box")
-            b.cmd("create_box", str(len(self.radii)), "box")
+            if self.insertion == "granwave":
+                b.comment(f"granwave's random insertion (centres >= {2.0 * self.r_max:.6g} m apart, seed {self.seed}), as a data file")
+                b.cmd("read_data", b.input("insert.data", self.insertion_data().encode()))
+            else:
+                b.cmd("region", "box", "block", f"0 {num(L0[0])} 0 {num(L0[1])} 0 {num(L0[2])}", "units box")
+                b.cmd("create_box", str(len(self.radii)), "box")
         b.cmd("comm_modify", "vel yes")
         b.cmd("neighbor", num(0.2 * self.r_min), "bin")
         self._pair(b, self.friction if resume and resume[1] == 5 else self.prep_friction)
         b.cmd("pair_coeff", "* *")
         b.needs("pair", "gran/hertz/history")
         seed = self.seed
-        if resume:
+        if resume or self.insertion == "granwave":
             pass
         elif self.distribution == "uniform":
             a, c = self.radii
@@ -350,7 +383,11 @@ class PackingSpec:
         b.cmd("compute", "pv all pressure NULL virial")
         b.cmd("compute", "cn all contact/atom")
         b.cmd("compute", "zsum all reduce sum c_cn")
-        b.cmd("variable", "vp", "atom", '"4.0 / 3.0 * PI * radius^3"')
+        if dialect == "lammps-2021":  # no radius in its atom-style variables
+            b.cmd("compute", "rad all property/atom radius")
+            b.cmd("variable", "vp", "atom", '"4.0 / 3.0 * PI * c_rad^3"')
+        else:
+            b.cmd("variable", "vp", "atom", '"4.0 / 3.0 * PI * radius^3"')
         b.cmd("compute", "vsolid all reduce sum v_vp")
         b.cmd("variable", "psi", "equal", '"c_vsolid / vol"')
         b.cmd("variable", "Z", "equal", '"c_zsum / atoms"')
@@ -404,6 +441,21 @@ class PackingSpec:
         watch = (Watch("psi", 2, float("nan"), below=False), Watch("pressure", 3, self.pressure, "Pa", below=False,
                  tol=self.pressure_tol * self.pressure), Watch("kinetic energy", 4, self.ke_threshold, "J"))
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard, watch=watch)
+
+    def insertion_data(self) -> str:
+        """The data file of granwave's random insertion at ψ = ``psi_insert`` (centres at least
+        2 r_max apart, seed ``seed``; uniform radii from a second stream, seed + 7)."""
+        from .insertion import data_file, insert_spheres
+
+        L0 = self.box_at(self.psi_insert)
+        counts = self.counts
+        pos, kind = insert_spheres(L0, counts, 2.0 * self.r_max, self.seed)
+        if self.distribution == "uniform":
+            a, c = self.radii
+            dia = 2.0 * (a + (c - a) * np.random.default_rng(self.seed + 7).random(len(pos)))
+        else:
+            dia = 2.0 * np.asarray(self.radii)[kind]
+        return data_file(L0, pos, kind, dia, self.density, len(self.radii))
 
     def _pair(self, b: DeckBuilder, mu: float) -> None:
         """The preparation's contact law with friction ``mu`` (damped: gamma_n)."""

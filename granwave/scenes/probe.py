@@ -32,7 +32,8 @@ class ProbeSpec:
     ``damping`` [kg/s] for fix viscous (the preparation's value) and
     ``rot_damping`` [kg m²/s] for fix viscous/sphere; ``check_every`` steps
     between rest checks; ``min_steps``, ``max_steps`` of the relaxation per case;
-    ``ramp_steps`` of the affine ramp; ``timestep`` [s]; ``skin`` [m]."""
+    ``ramp_steps`` of the affine ramp; ``timestep`` [s]; ``skin`` [m]; ``damping_time`` [s] m̄/γ
+    (the LAMMPS 2021 relaxation, see :class:`granwave.scenes.strain.RelaxCriterion`)."""
 
     restart: str
     strain: float
@@ -45,6 +46,7 @@ class ProbeSpec:
     check_every: int = 500
     max_steps: int = 400_000
     ramp_steps: int = 1000
+    damping_time: float | None = None
 
     def __post_init__(self) -> None:
         filename(self.restart)
@@ -58,9 +60,10 @@ class ProbeSpec:
 
     @property
     def relax(self) -> RelaxCriterion:
-        return RelaxCriterion(self.damping, self.ke_tol, self.rot_damping, self.min_steps, self.check_every, self.max_steps)
+        return RelaxCriterion(self.damping, self.ke_tol, self.rot_damping, self.min_steps, self.check_every, self.max_steps,
+                              self.damping_time)
 
-    def deck(self, case: str) -> Deck:
+    def deck(self, case: str, dialect: str = "lammps") -> Deck:
         """The deck of one case (``ref``, ``x+``, ..., ``yz-``). One LAMMPS instance per case:
         a second ``clear`` + ``read_restart`` in the same instance does not restore the contact
         history (measured: the re-read packing jumps from E_kin 2e-11 J to 3e-8 J), so the cases
@@ -72,7 +75,7 @@ class ProbeSpec:
             f"strain as an affine velocity field over {self.ramp_steps} steps with forces held (loads normal and tangential springs)",
             f"relax with fix viscous {self.damping!r} kg/s and viscous/sphere {self.rot_damping!r} kg m^2/s until "
             f"E_kin < {self.ke_tol!r} J (check every {self.check_every} steps)",
-        ])
+        ], dialect)
         out = b.output("result", "probe_result.txt")
         b.section(f"case {case}")
         b.cmd("read_restart", self.restart)

@@ -31,7 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import _checks
-from ..errors import InputError
+from ..errors import EngineError, InputError
 from ..lammps.deck import Deck, DeckBuilder, filename, num
 
 __all__ = ["RandomWaveSpec", "RUNS"]
@@ -84,15 +84,18 @@ class RandomWaveSpec:
         if self.velocity > 1e-3:
             raise InputError(f"velocity {self.velocity!r} m/s: the random-packing wave is a linear response, use <= 1e-3 m/s")
 
-    def deck(self, run: str) -> Deck:
-        """The deck of one run, ``reference`` or ``excited``. Separate LAMMPS instances: a
-        second ``clear`` + ``read_restart`` in one instance loses the contact history."""
+    def deck(self, run: str, dialect: str = "lammps") -> Deck:
+        """The deck of one run, ``reference`` or ``excited``, in ``dialect`` ("lammps" or
+        "lammps-2021"). Separate LAMMPS instances: a second ``clear`` + ``read_restart`` in one
+        instance loses the contact history."""
+        if dialect == "liggghts":
+            raise EngineError("the random-packing wave reads a LAMMPS restart file: it runs on the LAMMPS that prepared the packing")
         if run not in RUNS:
             raise InputError(f"unknown run {run!r}; valid choices: {', '.join(RUNS)}")
         b = DeckBuilder(f"wave through a random packing as a linear response (thesis ch. 5.5): {run} run", [
             f"packing {self.restart}; kick v0 = {self.velocity!r} m/s along +z for centres in z = zlo + {self.bin_center!r} +- {self.bin_half!r} m",
             f"undamped, {self.steps} steps, dt = {self.timestep!r} s, output every {self.stride}",
-        ])
+        ], dialect)
         b.section(run)
         b.cmd("read_restart", self.restart)
         b.cmd("reset_timestep", "0")
@@ -123,12 +126,22 @@ class RandomWaveSpec:
             b.cmd("compute", "cn all contact/atom")
             b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
             b.cmd("compute", "pforce all pair/local force cutoff radius")
-            b.cmd("run", "0 post no")
-            b.cmd("write_dump", "all custom", b.output("initial", "initial.dump"), "id x y z radius c_cn",
-                  "modify sort id format float %.16g")
-            b.comment("contact forces at t = 0, for force-chain receivers")
-            b.cmd("write_dump", "all local", b.output("forces", "forces.dump"), "c_pairs[1] c_pairs[2] c_pforce",
-                  "modify format float %.16g")
+            if dialect == "lammps-2021":
+                b.comment("LAMMPS 2021 refuses a write_dump of a compute after run 0: dumps defined before it, one frame each")
+                b.cmd("dump", "d_init all custom 1", b.output("initial", "initial.dump"), "id x y z radius c_cn")
+                b.cmd("dump_modify", "d_init sort id format float %.16g")
+                b.comment("contact forces at t = 0, for force-chain receivers")
+                b.cmd("dump", "d_forces all local 1", b.output("forces", "forces.dump"), "c_pairs[1] c_pairs[2] c_pforce")
+                b.cmd("dump_modify", "d_forces format float %.16g")
+                b.cmd("run", "0 post no")
+                b.cmd("undump", "d_init").cmd("undump", "d_forces")
+            else:
+                b.cmd("run", "0 post no")
+                b.cmd("write_dump", "all custom", b.output("initial", "initial.dump"), "id x y z radius c_cn",
+                      "modify sort id format float %.16g")
+                b.comment("contact forces at t = 0, for force-chain receivers")
+                b.cmd("write_dump", "all local", b.output("forces", "forces.dump"), "c_pairs[1] c_pairs[2] c_pforce",
+                      "modify format float %.16g")
         n = self.slabs
         b.comment(f"{n} slabs along z, each particle assigned once by its initial position")
         b.cmd("variable", "slab_f", "atom", f'"floor((z - zlo) * {n} / lz)"')

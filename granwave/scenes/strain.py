@@ -58,7 +58,10 @@ class RelaxCriterion:
     """How a case comes back to rest: ``damping`` γ [kg/s] of ``fix viscous``,
     ``rot_damping`` [kg m²/s] of ``fix viscous/sphere`` (None: no rotational
     degrees of freedom), ``ke_tol`` [J] on the mean kinetic energy over
-    ``check_every`` steps, at least ``min_steps`` and at most ``max_steps``."""
+    ``check_every`` steps, at least ``min_steps`` and at most ``max_steps``; ``damping_time``
+    [s]: m̄/γ, the drag time of a zero-temperature ``fix langevin ... omega yes`` that replaces
+    both viscous fixes on LAMMPS 2021 (no ``fix viscous/sphere``; the rest state does not depend on
+    how it is reached)."""
 
     damping: float
     ke_tol: float
@@ -66,6 +69,7 @@ class RelaxCriterion:
     min_steps: int = 2000
     check_every: int = 500
     max_steps: int = 400_000
+    damping_time: float | None = None
 
     def __post_init__(self) -> None:
         _checks.positive("damping", self.damping, "kg/s")
@@ -88,14 +92,16 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
     _checks.positive_int("ramp_steps", ramp_steps, 1)
     spheres = relax.rot_damping is not None
     b.cmd("compute", "pv all pressure NULL virial")
-    b.cmd("thermo_style", "custom step ke c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6]")
-    b.cmd("thermo_modify", "norm no flush yes")
     if spheres:
         b.cmd("compute", "erot all erotate/sphere")
         b.cmd("variable", "kin", "equal", '"ke + c_erot"')
         b.needs("compute", "erotate/sphere")
     else:
         b.cmd("variable", "kin", "equal", "ke")
+    # LAMMPS 2021 evaluates a variable's compute between runs only if the thermo output made it current
+    extra = " v_kin" if b.dialect == "lammps-2021" else ""
+    b.cmd("thermo_style", f"custom step ke c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6]{extra}")
+    b.cmd("thermo_modify", "norm no flush yes")
     b.cmd("velocity", "all set 0.0 0.0 0.0 units box")
     if spheres:
         b.cmd("set", "group all omega 0.0 0.0 0.0")
@@ -133,11 +139,19 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
         b.cmd("print", f'"{case} affine {_stress_fields()}"', "file", result_file, "screen no")
     b.section("relax at the strained box until at rest")
     b.cmd("fix", "integrate all", "nve/sphere" if spheres else "nve")
-    b.cmd("fix", "damp all viscous", num(relax.damping))
-    b.needs("fix", "nve/sphere" if spheres else "nve").needs("fix", "viscous")
-    if spheres:
-        b.cmd("fix", "damp_rot all viscous/sphere", num(relax.rot_damping))
-        b.needs("fix", "viscous/sphere")
+    b.needs("fix", "nve/sphere" if spheres else "nve")
+    if spheres and b.dialect == "lammps-2021":
+        if relax.damping_time is None:
+            raise InputError("LAMMPS 2021 has no fix viscous/sphere: the relaxation needs a damping_time for fix langevin")
+        b.comment(f"no fix viscous/sphere here: a zero-temperature langevin drags velocities and spins over {relax.damping_time:.4g} s")
+        b.cmd("fix", "damp all langevin 0.0 0.0", num(relax.damping_time), "4242 omega yes")
+        b.needs("fix", "langevin")
+    else:
+        b.cmd("fix", "damp all viscous", num(relax.damping))
+        b.needs("fix", "viscous")
+        if spheres:
+            b.cmd("fix", "damp_rot all viscous/sphere", num(relax.rot_damping))
+            b.needs("fix", "viscous/sphere")
     n = relax.check_every
     b.cmd("thermo", str(n))
     b.comment(f"rest: kinetic energy averaged over {n} steps below {relax.ke_tol:.4g} J, after at least {relax.min_steps} steps")

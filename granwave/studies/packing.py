@@ -23,10 +23,10 @@ import numpy as np
 
 from .._atomic import atomic_write_json
 from ..io.local import read_contact_frames
-from ..errors import InputError, ReadError, RunError
+from ..errors import EngineError, InputError, ReadError, RunError
 from ..lammps.runners import LibraryRunner
 from ..contact import HertzMindlin
-from ..scenes.packing import PackingSpec
+from ..scenes.packing import PackingSpec, for_engine
 from ..signal.network import network_stats
 
 __all__ = ["PackingResult", "prepare_packing", "read_packing", "read_contact_frames", "load_spec", "load_spec_file", "THESIS_TABLE_5_5"]
@@ -153,7 +153,7 @@ def interrupted_scratch(out_dir: str | Path) -> Path:
     return scratch
 
 
-def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
+def _resume_inputs(out_dir: Path, lmp: str | None = None) -> tuple[tuple[str, int], dict[str, bytes]]:
     """(restart file, stage, steps done in that stage) to resume from, and the interrupted
     run's outputs cut at that step."""
     scratch = interrupted_scratch(out_dir)
@@ -168,7 +168,7 @@ def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
             f"the preparation in {out_dir} stopped before its first checkpoint: start it again without --resume"
         )
     # a kill can land while LAMMPS writes a checkpoint: take the newest one that reads back whole
-    readable = [(st, p) for st, p in sorted(cands, reverse=True) if _restart_readable(p)]
+    readable = [(st, p) for st, p in sorted(cands, reverse=True) if _restart_readable(p, lmp)]
     if not readable:
         raise InputError(f"none of the checkpoints in {scratch} can be read back: start the preparation again")
     step, path = readable[0]
@@ -186,15 +186,16 @@ def _resume_inputs(out_dir: Path) -> tuple[tuple[str, int], dict[str, bytes]]:
     return (path.name, stage, step - starts[stage]), inputs
 
 
-def _restart_readable(path: Path) -> bool:
-    """Whether LAMMPS reads the restart file ``path`` without error (in a fresh ``lmp`` process:
-    an in-process read would spoil later in-process restart reads, see LibraryRunner)."""
+def _restart_readable(path: Path, lmp: str | None = None) -> bool:
+    """Whether the engine binary ``lmp`` (default the wheel's) reads the restart file ``path``
+    without error (in a fresh process: an in-process read would spoil later in-process restart
+    reads, see LibraryRunner)."""
     import subprocess
     import tempfile
 
-    from ..lammps.runners import _venv_tool
+    from ..lammps.engines import _venv_tool
 
-    lmp = _venv_tool("lmp")
+    lmp = lmp or _venv_tool("lmp")
     if lmp is None:
         return True  # cannot check here; the resumed run itself reports an unreadable file
     with tempfile.TemporaryDirectory() as tmp:
@@ -227,15 +228,17 @@ def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: b
     or 5 from its latest checkpoint; it needs a fresh-process runner (binary or mpi)."""
     out_dir = Path(out_dir)
     runner = runner or LibraryRunner()
+    engine = runner.engine
+    spec = for_engine(spec, engine)  # the fallbacks this engine needs, recorded in spec.json
     if resume:
-        point, inputs = _resume_inputs(out_dir)
-        deck = spec.deck("pack", resume=point)
+        point, inputs = _resume_inputs(out_dir, getattr(runner, "lmp", None))
+        deck = spec.deck("pack", resume=point, dialect=engine.dialect)
     else:
         if (out_dir / "record.json").exists():
             raise InputError(f"{out_dir} already holds a finished packing; choose a new directory")
         out_dir.mkdir(parents=True, exist_ok=True)
         atomic_write_json(out_dir / "spec.json", _spec_dict(spec))
-        deck, inputs = spec.deck("pack"), None
+        deck, inputs = spec.deck("pack", dialect=engine.dialect), None
     t0 = time.perf_counter()
     record = runner.run(deck, out_dir, inputs=inputs)
     wall = time.perf_counter() - t0
@@ -283,6 +286,20 @@ def load_spec(pack_dir: Path) -> tuple[PackingSpec, dict]:
         raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); run `granwave pack` first")
     rec = json.loads(rec_path.read_text())
     return spec_from_dict(rec["spec"]), rec
+
+
+def check_restart_engine(rec: dict, engine, pack_dir: Path) -> None:
+    """Refuse to read the packing's restart file with another engine than the one that wrote it
+    (``rec``: its packing.json): restart files are binary and version-bound (LAMMPS 2021 refuses
+    the wheel's; the wheel reads 2021's in a compatibility mode that moved the probe moduli by
+    ~1 %). A packing written before engines were recorded is taken as the wheel's."""
+    wrote = rec.get("run", {}).get("engine") or {"dialect": "lammps", "version": rec.get("run", {}).get("lammps_version")}
+    same = wrote.get("dialect") == engine.dialect and (wrote.get("date") is None or wrote.get("date") == engine.date)
+    if not same:
+        raise EngineError(f"the packing in {pack_dir} was written by LAMMPS {rec.get('run', {}).get('lammps_version') or wrote.get('version')} ({wrote.get('dialect')} dialect, "
+                          f"{wrote.get('path') or 'in-process'}); its restart file is binary and version-bound, so {engine.label} "
+                          "may not read it: run this with the engine that prepared it (--lmp), or prepare the packing again "
+                          "with this engine (granwave pack --insertion granwave gives the same initial state on every engine)")
 
 
 def _spec_dict(spec: PackingSpec) -> dict:

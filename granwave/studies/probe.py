@@ -31,7 +31,8 @@ from ..lammps.runners import BinaryRunner
 from ..scenes.probe import CASES, ProbeSpec
 from ..scenes.strain import result_line
 from ..signal.probe import stiffness_from_cases
-from .packing import load_spec
+from ..lattice import sphere_volume
+from .packing import check_restart_engine, load_spec
 
 __all__ = ["ProbeResult", "probe_packing", "run_cases", "parse_results", "available_cores"]
 
@@ -161,12 +162,15 @@ def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PRO
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
     # rotations damped on the same time scale as translations: I/γ_rot = m/γ
     rot = ps.viscous_gamma * 0.4 * ps.mean_radius**2
+    m_mean = ps.density * sphere_volume(1.0) * ps.mean_cube
     probe = ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
-                      rot_damping=rot, min_steps=min_steps)
+                      rot_damping=rot, min_steps=min_steps, damping_time=m_mean / ps.viscous_gamma)
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
+    check_restart_engine(rec, runner.engine, pack_dir)
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
-    rows, records, workers = run_cases({c: probe.deck(c) for c in CASES}, out_dir, runner, restart, strain, workers)
+    dialect = runner.engine.dialect
+    rows, records, workers = run_cases({c: probe.deck(c, dialect) for c in CASES}, out_dir, runner, restart, strain, workers)
     wall = time.perf_counter() - t0
     missing = [c for c in CASES if "relaxed" not in rows.get(c, {})]
     if missing:

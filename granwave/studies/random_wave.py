@@ -56,7 +56,7 @@ from ..signal.arrival import PICKERS, first_peak_samples, linear_fit_speed, onse
 from ..signal.fourier import Ridge, low_k_speed, pick_ridge, space_time_spectrum
 from ..signal.modes import MIN_PERIODS, fit_mode, mode_amplitudes
 from ..signal.network import force_chain_mask, network_stats
-from .packing import load_spec
+from .packing import check_restart_engine, load_spec
 
 __all__ = ["RandomWaveResult", "WavePlan", "plan_wave", "analyse_wave_runs", "wave_packing", "RESOLUTION_DIGITS"]
 
@@ -223,7 +223,8 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WA
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
-    recs = {run: runner.run(spec.deck(run), out_dir / run, inputs=restart) for run in RUNS}
+    check_restart_engine(load_spec(pack_dir)[1], runner.engine, Path(pack_dir))
+    recs = {run: runner.run(spec.deck(run, runner.engine.dialect), out_dir / run, inputs=restart) for run in RUNS}
     wall = time.perf_counter() - t0
     return analyse_wave_runs(pack_dir, plan, recs, out_dir, wall, plot)
 
