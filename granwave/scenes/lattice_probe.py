@@ -89,10 +89,15 @@ class LatticeProbe:
         steps = lambda t: max(1, math.ceil(t * ts.t_c / ts.dt))  # noqa: E731
         rot = gamma * sys_.geometry.inertia / m if self.spheres else None
         return RelaxCriterion(gamma, self.rest_tolerance * energy, rot, steps(self.min_t_c), max(1, steps(1.0)),
-                              max(1000, steps(self.max_t_c)))
+                              max(1000, steps(self.max_t_c)), m / gamma)
 
-    def deck(self, case: str, name: str | None = None) -> Deck:
-        """The deck of one probe case (``ref``, ``x+``, ..., ``yz-``)."""
+    def deck(self, case: str, name: str | None = None, dialect: str = "lammps") -> Deck:
+        """The deck of one probe case (``ref``, ``x+``, ..., ``yz-``) in ``dialect``."""
+        if dialect == "liggghts":
+            from ..errors import EngineError
+            from .lattice import liggghts_refusal
+
+            raise EngineError(liggghts_refusal(self.system, "probe"))
         if case not in CASES:
             raise InputError(f"unknown probe case {case!r}; valid choices: {', '.join(CASES)}")
         sys_ = self.system
@@ -100,7 +105,7 @@ class LatticeProbe:
         b = DeckBuilder(f"strain probe of a periodic {sys_.lattice} lattice, case {case}", sys_.describe()[:4] + [
             f"sample {self.cells}^3 repeat cells, periodic in x, y, z; box {' x '.join(f'{x:.8g}' for x in self.box)} m",
             f"strain +-{self.strain!r}: affine velocity ramp over {self.ramp_steps} steps with forces held, then relaxed",
-        ])
+        ], dialect)
         out = b.output("result", "probe_result.txt")
         write_particles(b, sys_, "p p p", "origin 0.25 0.25 0.25", " ".join(f"0 {num(x)}" for x in self.box))
         write_contacts(b, sys_)

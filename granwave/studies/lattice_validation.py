@@ -46,7 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from ..contact import HertzMindlin
-from ..errors import InputError
+from ..errors import EngineError, InputError
 from ..lattice import LATTICES
 from ..lammps.runners import LibraryRunner
 from ..scenes.lattice import LatticeSystem
@@ -125,8 +125,9 @@ def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list
     rho = th.rho_bulk
     probe = LatticeProbe(system)
     t0 = time.perf_counter()
-    rows, _, _ = run_cases({c: probe.deck(c, f"probe_{label}_{c.replace('+', 'p').replace('-', 'm')}") for c in PROBE_CASES},
-                           workdir, runner, workers=1)
+    dialect = runner.engine.dialect
+    rows, _, _ = run_cases({c: probe.deck(c, f"probe_{label}_{c.replace('+', 'p').replace('-', 'm')}", dialect)
+                            for c in PROBE_CASES}, workdir, runner, workers=1)
     P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
     C33 = stiffness_column(P, "z", probe.strain)[2]
     C44 = stiffness_column(P, "yz", probe.strain)[3]
@@ -143,6 +144,7 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     """All methods for one lattice sample; runs go under ``workdir``; ``label`` names the rows
     (default the lattice's name)."""
     runner = runner or LibraryRunner(progress=True)
+    dialect = runner.engine.dialect
     name = label or system.lattice
     th = system.theory
     ref, rho = th.v_P, th.rho_bulk
@@ -156,11 +158,11 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     rows.append(_row(name, "dispersion", disp.v_P, float("nan"), ref, rho, time.perf_counter() - t0))
 
     hooke = LatticeHooke(system)
-    rows += _rows(hooke.analyse(runner.run(hooke.deck(f"hooke_{name}"), workdir / f"hooke_{name}"), name))
+    rows += _rows(hooke.analyse(runner.run(hooke.deck(f"hooke_{name}", dialect), workdir / f"hooke_{name}"), name))
     rows += probe_rows(system, name, workdir, runner)
 
     wave = LatticeWave(system)
-    result = wave.analyse(runner.run(wave.deck(f"wave_{name}"), workdir / f"wave_{name}"), name)
+    result = wave.analyse(runner.run(wave.deck(f"wave_{name}", dialect=dialect), workdir / f"wave_{name}"), name)
     rows += _rows(result)
     wa = result.details
     if plots_dir is not None:
@@ -179,6 +181,10 @@ def validate_lattices(
     if size not in SIZES:
         raise InputError(f"unknown size {size!r}; valid choices: {', '.join(SIZES)}")
     names = SAMPLES if lattices is None else lattices
+    if runner is not None and runner.engine.dialect == "liggghts":
+        raise EngineError(f"validate lattices runs the Hooke and probe scenes and the spring lattices, which {runner.engine.label} "
+                          "cannot express (no bonds, no fix halt); on LIGGGHTS run the Hertz-Mindlin wave: granwave simulate wave "
+                          "fcc --contact hertz --lmp PATH (validation/engines/ compares the engines)")
     for n in names:
         if n not in SAMPLES:
             raise InputError(f"unknown lattice {n!r}; valid choices: {', '.join(SAMPLES)}")

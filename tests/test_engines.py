@@ -1,0 +1,215 @@
+"""Three engines (issue 12): one scene, the deck rendered for the engine that runs it.
+
+Engine-free tests check the rendered decks as text, the insertion rule and the runner-side guard;
+the tests that run Debian's LAMMPS 2021 (/usr/bin/lmp) or LIGGGHTS 3.8 (/usr/bin/liggghts) skip
+with the reason when the binary is absent (`.ci/run` installs both when it runs as root with apt).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+
+import numpy as np
+import pytest
+
+from granwave import EngineError, InputError
+from granwave.cli import main
+from granwave.contact import HertzMindlin, Hooke
+from granwave.lammps.deck import Guard
+from granwave.scenes import LatticeHooke, LatticeSystem, LatticeWave
+from granwave.scenes.insertion import insert_spheres
+from granwave.scenes.packing import PackingSpec
+
+DEBIAN_LMP = shutil.which("lmp") if shutil.which("lmp") and shutil.which("lmp").startswith("/usr/") else None
+LIGGGHTS = shutil.which("liggghts")
+needs_debian = pytest.mark.skipif(DEBIAN_LMP is None, reason="Debian's LAMMPS (apt-get install lammps) is not installed")
+needs_liggghts = pytest.mark.skipif(LIGGGHTS is None, reason="LIGGGHTS (apt-get install liggghts) is not installed")
+
+
+def _commands(text: str) -> str:
+    """The deck without its comments."""
+    return "\n".join(line for line in text.splitlines() if not line.startswith("#"))
+
+
+def _hertz_fcc(shape=(3, 3, 40), friction=0.3):
+    return LatticeSystem("fcc", shape, radius=4.5e-4, density=2500.0, contact=HertzMindlin(59e9, 0.2), friction=friction)
+
+
+# --------------------------------------------------------------------------- decks as text
+def test_liggghts_wave_deck_is_its_dialect():
+    d = LatticeWave(_hertz_fcc()).deck("w", dialect="liggghts")
+    t = _commands(d.text)
+    assert d.dialect == "liggghts"
+    for line in ("atom_style granular", "newton off", "communicate single vel yes", "hard_particles yes",
+                 "pair_style gran model hertz tangential history",
+                 "fix m_E all property/global youngsModulus peratomtype 59000000000.0",
+                 "fix m_e all property/global coefficientRestitution peratomtypepair 1 1.0",
+                 'dump_modify probes sort id format "%d %.16g %.16g %.16g %.16g %.16g"'):
+        assert line in t, line
+    for absent in ("fix halt", "ave/chunk", "chunk/atom", "comm_modify", "gran/hertz/history", "variable layer"):
+        assert absent not in t, absent
+    assert set(d.outputs) == {"probes"}
+    # no fix halt: the runner watches the kinetic energy itself, at the same limit the LAMMPS deck halts on
+    lammps = LatticeWave(_hertz_fcc()).deck("w")
+    assert d.guard.ke_limit == pytest.approx(float(lammps.text.split("(ke > ")[1].split(")")[0]))
+    assert lammps.guard.ke_limit is None and "fix unstable all halt" in lammps.text
+    frictionless = LatticeWave(_hertz_fcc(friction=0.0)).deck("w", dialect="liggghts").text
+    assert "tangential no_history" in frictionless and "peratomtypepair 1 0.0" in frictionless
+
+
+def test_what_liggghts_cannot_express_is_refused_by_name():
+    with pytest.raises(EngineError, match="atom_style bond, bond_style harmonic"):
+        LatticeWave(LatticeSystem("sc", (3, 3, 20))).deck(dialect="liggghts")
+    with pytest.raises(EngineError, match=r"Hooke contacts .* \(--contact hertz\)"):
+        LatticeWave(LatticeSystem("sc", (3, 3, 20), contact=Hooke(1e5, 1e4), pressure=1e4)).deck(dialect="liggghts")
+    with pytest.raises(EngineError, match="fix halt"):
+        LatticeHooke(_hertz_fcc()).deck(dialect="liggghts")
+    with pytest.raises(InputError, match="dialect must be one of"):
+        LatticeWave(_hertz_fcc()).deck(dialect="lammps2")
+
+
+def test_packing_deck_for_lammps_2021():
+    """LAMMPS 2021: granwave's insertion as a data file the deck carries, the particle volume from
+    compute property/atom radius, press/berendsen; the modern deck keeps create_atoms."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.packing import for_engine
+
+    e2021 = Engine("lammps-2021", "29 Sep 2021", 20210929, "/usr/bin/lmp", "openmpi", ("GRANULAR",),
+                   {"fix": frozenset({"press/berendsen", "deform"})})
+    spec = for_engine(PackingSpec(n=60, aspect=(1, 1, 2)), e2021)
+    assert spec.insertion == "granwave" and spec.pressure_control == "press/berendsen"
+    d = spec.deck("pack", dialect="lammps-2021")
+    t = _commands(d.text)
+    assert "read_data insert.data" in t and "create_atoms" not in t
+    assert "compute rad all property/atom radius" in t and "radius^3" not in t
+    assert "press/berendsen" in t and "deform/pressure" not in t
+    data = d.inputs["insert.data"].decode()
+    assert "60 atoms" in data and data.count("\n") > 60
+    modern = PackingSpec(n=60, aspect=(1, 1, 2)).deck("pack")
+    assert "create_atoms" in modern.text and not modern.inputs
+    with pytest.raises(EngineError, match="create_atoms ... overlap"):
+        PackingSpec(n=60, aspect=(1, 1, 2)).deck("pack", dialect="lammps-2021")
+
+
+def test_insertion_keeps_its_distance_through_the_periods():
+    """Known answer: every pair of centres at least D apart in the periodic box (checked by brute
+    force), all inside the box, the same draw for the same seed, a clear error when it cannot fit."""
+    box, D = (4e-3, 4e-3, 8e-3), 1e-3
+    pos, kind = insert_spheres(box, (20, 20, 10), D, seed=3)
+    assert pos.shape == (50, 3) and np.bincount(kind).tolist() == [20, 20, 10]
+    assert np.all(pos >= 0) and np.all(pos < np.array(box))
+    d = pos[:, None, :] - pos[None, :, :]
+    d -= np.array(box) * np.rint(d / np.array(box))
+    r = np.sqrt((d**2).sum(-1)) + np.eye(len(pos)) * 1e9
+    assert r.min() >= D
+    np.testing.assert_array_equal(insert_spheres(box, (20, 20, 10), D, seed=3)[0], pos)
+    assert not np.array_equal(insert_spheres(box, (20, 20, 10), D, seed=4)[0], pos)
+    with pytest.raises(InputError, match="found no place .* lower psi_insert"):
+        insert_spheres((1e-3, 1e-3, 1e-3), (30,), 1e-3, seed=1, maxtry=50)
+
+
+def test_runner_side_guard_reads_the_kinetic_energy_column():
+    from granwave.lammps.deck import Deck
+    from granwave.lammps.runners import _guard_tripped
+
+    deck = Deck("w", "", 10, 1e-7, guard=Guard("ke", "smaller dt", ke_limit=1e-9, column=2))
+    assert not _guard_tripped(deck, ["10", "1e-6", "5e-10"])
+    assert _guard_tripped(deck, ["10", "1e-6", "2e-9"])
+    assert _guard_tripped(deck, ["10", "1e-6", "nan"])
+    assert not _guard_tripped(deck, None)
+
+
+def test_help_parser_reads_styles_and_packages():
+    from granwave.lammps.engines import _packages_from_help, _styles_from_help
+
+    text = ("Installed packages:\n\nGRANULAR KSPACE MOLECULE \n\n* Fix styles\n\nhalt            nve/sphere  \n"
+            "press/berendsen\n\n* Compute styles:\n\ncontact/atom\n\n* Normal models for pair gran:\n\nhertz  hooke\n")
+    st = _styles_from_help(text)
+    assert st["fix"] == {"halt", "nve/sphere", "press/berendsen"} and st["compute"] == {"contact/atom"}
+    assert st["gran-normal"] == {"hertz", "hooke"}
+    assert _packages_from_help(text) == ("GRANULAR", "KSPACE", "MOLECULE")
+
+
+@pytest.mark.lammps
+def test_module_without_exceptions_runs_in_a_child(tmp_path, monkeypatch):
+    """A library module built without C++ exceptions (Debian's python3-lammps) would end the process
+    on a deck error: such a module runs in a child process, where an error is a RunError with the
+    log tail, and the run directory keeps only failed/."""
+    from dataclasses import replace
+
+    from granwave import RunError
+    from granwave.lammps import engines, runners
+    from granwave.lammps.deck import Deck
+
+    monkeypatch.setattr(runners, "module_engine", lambda: replace(engines.module_engine(), exceptions=False))
+    wave = LatticeWave(LatticeSystem("sc", (3, 3, 12)))
+    rec = runners.LibraryRunner(progress=False).run(wave.deck(), tmp_path / "ok")
+    assert rec.steps == wave.steps and wave.analyse(rec).speeds["wave"].value > 0
+    bad = Deck("bad", "units si\nfix x all nonexistent/style\n", 1, 1e-7)
+    with pytest.raises(RunError, match="LAMMPS failed: .*nonexistent/style"):
+        runners.LibraryRunner(progress=False).run(bad, tmp_path / "bad")
+    assert sorted(p.name for p in (tmp_path / "bad").iterdir()) == ["failed"]
+
+
+# --------------------------------------------------------------------------- the engines themselves
+@needs_debian
+def test_debian_lammps_is_probed_and_its_mpirun_matched():
+    from granwave.lammps.engines import mpi_launcher, probe_binary
+
+    e = probe_binary(DEBIAN_LMP)
+    assert e.dialect == "lammps-2021" and e.date == 20210929 and e.mpi == "openmpi"
+    assert "GRANULAR" in e.packages and not e.has("fix", "deform/pressure") and e.has("fix", "press/berendsen")
+    launcher, env = mpi_launcher(e)
+    assert "openmpi" in launcher[0] or "orterun" in launcher[0]
+    with pytest.raises(InputError, match="separate one-rank copies"):
+        mpi_launcher(e, str(__import__("granwave.lammps.engines", fromlist=["x"])._venv_tool("mpirun")))
+
+
+def _wave_rows(tmp_path, name, *extra):
+    out = tmp_path / name
+    assert main(["simulate", "wave", "fcc", "--contact", "hertz", "--radius", "4.5e-4", "--density", "2500",
+                 "--shape", "3", "3", "40", "--json", "--out", str(out), *extra]) == 0
+    return out
+
+
+@pytest.mark.lammps
+@needs_debian
+@needs_liggghts
+def test_one_scene_on_three_engines(tmp_path, capsys):
+    """The Done-when of issue 12: the Hertz FCC wave on Debian's LAMMPS 2021 gives the wheel's speeds
+    to <= 1e-9, on LIGGGHTS 3.8 to <= 1e-5; each record names the engine that ran."""
+    out = {}
+    for name, extra in (("wheel", ()), ("debian", ("--lmp", DEBIAN_LMP)), ("liggghts", ("--lmp", LIGGGHTS))):
+        d = _wave_rows(tmp_path, name, *extra)
+        out[name] = {r["method"]: r["v"] for r in json.loads(capsys.readouterr().out)}
+        out[name + "_engine"] = json.loads((d / "record.json").read_text())["run"]["engine"]
+    for m, v in out["wheel"].items():
+        assert out["debian"][m] == pytest.approx(v, rel=1e-9), m
+        assert out["liggghts"][m] == pytest.approx(v, rel=1e-5), m
+    assert out["debian_engine"]["dialect"] == "lammps-2021" and out["liggghts_engine"]["dialect"] == "liggghts"
+    assert out["wheel_engine"]["path"] is None and out["liggghts_engine"]["path"] == LIGGGHTS
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_debian
+def test_packing_pipeline_on_lammps_2021(tmp_path, capsys):
+    """pack, probe and wave on LAMMPS 2021: with granwave's insertion and the press/berendsen servo
+    the wheel prepares the identical packing; a restart is refused by the other engine."""
+    small = ["--n", "300", "--seed", "1", "--json"]
+    assert main(["pack", *small, "--lmp", DEBIAN_LMP, "--out", str(tmp_path / "old")]) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert main(["pack", *small, "--insertion", "granwave", "--servo", "press/berendsen", "--out", str(tmp_path / "new")]) == 0
+    b = json.loads(capsys.readouterr().out)
+    for k in ("volume_fraction", "Z", "Z_mech", "pressure"):
+        assert a[k] == pytest.approx(b[k], rel=1e-9), k
+    assert main(["probe", str(tmp_path / "old"), "--lmp", DEBIAN_LMP, "--json"]) == 0
+    p = json.loads(capsys.readouterr().out)
+    assert all(m > 0 for m in (p["M11"], p["M22"], p["M33"], p["G"]))
+    assert main(["wave", str(tmp_path / "old"), "--lmp", DEBIAN_LMP, "--json"]) == 0
+    w = {r["method"]: r for r in json.loads(capsys.readouterr().out)["rows"]}
+    assert math.isfinite(w["fit +e3"]["v"]) and w["fit +e3"]["v_ref"] == pytest.approx(math.sqrt(p["M33"] / p["rho_bulk"]))
+    assert main(["probe", str(tmp_path / "old"), "--out", str(tmp_path / "x")]) == 1  # the wheel may not read 2021's restart
+    assert "version-bound" in capsys.readouterr().err
