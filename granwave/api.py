@@ -35,5 +35,5 @@ def run(scene, runner=None, out: str | Path | None = None, label: str | None = N
     kind = type(scene).__name__.replace("Lattice", "").lower()
     out = Path(out) if out is not None else Path("runs") / f"{kind}_{name}_{time.strftime('%Y%m%d-%H%M%S')}"
     runner = runner or LibraryRunner(progress=False)
-    record = runner.run(scene.deck(f"{kind}_{name}"), out)
+    record = runner.run(scene.deck(f"{kind}_{name}", dialect=runner.engine.dialect), out)
     return scene.analyse(record, label)

@@ -155,7 +155,12 @@ def test_module_without_exceptions_runs_in_a_child(tmp_path, monkeypatch):
 
 # --------------------------------------------------------------------------- the engines themselves
 @needs_debian
-def test_debian_lammps_is_probed_and_its_mpirun_matched():
+def test_debian_lammps_is_probed_and_its_mpirun_matched(tmp_path):
+    """Debian's LAMMPS is the 2021 dialect with OpenMPI: its launcher is OpenMPI's (with the root
+    permission in the environment), and an MPICH launcher named for it is refused (it would start
+    separate one-rank copies and exit 0)."""
+    import os
+
     from granwave.lammps.engines import mpi_launcher, probe_binary
 
     e = probe_binary(DEBIAN_LMP)
@@ -163,8 +168,12 @@ def test_debian_lammps_is_probed_and_its_mpirun_matched():
     assert "GRANULAR" in e.packages and not e.has("fix", "deform/pressure") and e.has("fix", "press/berendsen")
     launcher, env = mpi_launcher(e)
     assert "openmpi" in launcher[0] or "orterun" in launcher[0]
+    assert (env.get("OMPI_ALLOW_RUN_AS_ROOT") == "1") == (os.geteuid() == 0)
+    mpich = tmp_path / "mpirun"
+    mpich.write_text("#!/bin/sh\necho 'HYDRA build details:'\n")
+    mpich.chmod(0o755)
     with pytest.raises(InputError, match="separate one-rank copies"):
-        mpi_launcher(e, str(__import__("granwave.lammps.engines", fromlist=["x"])._venv_tool("mpirun")))
+        mpi_launcher(e, str(mpich))
 
 
 def _wave_rows(tmp_path, name, *extra):

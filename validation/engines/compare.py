@@ -1,0 +1,196 @@
+"""Cross-engine validation (issue 12): the same scenes on the PyPI wheel, Debian's LAMMPS 2021 and
+LIGGGHTS 3.8, side by side in one run, written to engines.md and engines.json beside this file.
+
+    python validation/engines/compare.py [--n 2000] [--workdir runs/engines]
+
+1. Every lattice sample of `validate lattices --size small` (spring, Hooke and Hertz–Mindlin
+   contacts; virtual displacement, dispersion, Hooke, probe, wave, Fourier) on the wheel's `lmp`
+   and on Debian's: the largest relative difference of any speed, per sample, and the wall times.
+2. The thesis-size Hertz–Mindlin FCC wave (with and without friction) on all three engines: speeds,
+   the largest relative difference of the per-layer velocity records, wall times.
+3. The random-packing pipeline (pack with granwave's insertion and the press/berendsen servo, the
+   strain probe, the P wave) on the wheel and on LAMMPS 2021; and the 2021-rendered probe deck run
+   by the wheel, which separates the engines' difference from that of the relaxation's damping
+   (LAMMPS 2021 has no fix viscous/sphere: its probe relaxes under a zero-temperature langevin).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from granwave._atomic import atomic_write_json, atomic_write_text
+from granwave.errors import EngineError
+from granwave.lammps.runners import BinaryRunner
+from granwave.scenes import LatticeWave
+from granwave.studies.lattice_validation import SAMPLES, SIZES, sample_system, validate_lattice
+
+HERE = Path(__file__).resolve().parent
+WHEEL = str(Path(sys.executable).parent / "lmp")
+ENGINES = {"wheel": WHEEL, "debian": "/usr/bin/lmp", "liggghts": "/usr/bin/liggghts"}
+
+
+def _rel(a: float, b: float) -> float:
+    return abs(b / a - 1.0) if a else abs(b - a)
+
+
+def lattice_rows(workdir: Path) -> list[dict]:
+    out = []
+    runners = {k: BinaryRunner(progress=False, lmp=ENGINES[k]) for k in ("wheel", "debian")}
+    for name in SAMPLES:
+        dim = 2 if name in ("square", "hexagonal") else 3
+        system = sample_system(name, SIZES["small"][dim])
+        res, wall = {}, {}
+        for k, r in runners.items():
+            t0 = time.perf_counter()
+            res[k] = {(row.method, row.polarization): row.speed.value for row in validate_lattice(system, workdir / k / name, r, None, name)}
+            wall[k] = time.perf_counter() - t0
+        diff = max(_rel(v, res["debian"][m]) for m, v in res["wheel"].items())
+        try:
+            LatticeWave(system).deck(dialect="liggghts")
+            lig = "wave only (validation below)"
+        except EngineError as exc:
+            lig = f"refused: {exc}"
+        out.append({"sample": name, "rows": len(res["wheel"]), "max_rel_diff_debian": diff, "wall_wheel_s": wall["wheel"],
+                    "wall_debian_s": wall["debian"], "liggghts": lig})
+        print(f"{name}: {len(res['wheel'])} rows, debian max rel diff {diff:.2g}", flush=True)
+    return out
+
+
+def hertz_wave_rows(workdir: Path) -> list[dict]:
+    from granwave.io.chunks import read_ave_chunk
+    from granwave.io.dump import read_layer_probes
+
+    out = []
+    for name in ("fcc-hertz", "fcc-hertz-frictionless"):
+        system = sample_system(name, SIZES["thesis"][3])
+        wave = LatticeWave(system)
+        speeds, walls, series = {}, {}, {}
+        for k, path in ENGINES.items():
+            r = BinaryRunner(progress=False, lmp=path)
+            deck = wave.deck(f"wave_{k}", dialect=r.engine.dialect)
+            rec = r.run(deck, workdir / f"{name}_{k}")
+            res = wave.analyse(rec, name)
+            speeds[k] = {m: s.value for m, s in res.speeds.items()}
+            walls[k] = rec.wall_s
+            if "layers" in rec.outputs:
+                L = read_ave_chunk(rec.outputs["layers"], deck.timestep)
+            else:
+                L = read_layer_probes(rec.outputs["probes"], ["vz", "c_disp[3]"], deck.timestep, 2, system.layout.h, system.n_layers)
+            series[k] = L["vz"]
+        for k in ("debian", "liggghts"):
+            dv = float(np.max(np.abs(series[k] - series["wheel"])) / np.max(np.abs(series["wheel"])))
+            out.append({"sample": name, "engine": k, "max_rel_diff_speed": max(_rel(v, speeds[k][m]) for m, v in speeds["wheel"].items()),
+                        "max_diff_vz_over_max": dv, "wall_s": walls[k], "wall_wheel_s": walls["wheel"],
+                        "speeds": speeds[k], "speeds_wheel": speeds["wheel"]})
+            print(f"{name} {k}: speed diff {out[-1]['max_rel_diff_speed']:.2g}, vz diff {dv:.2g}", flush=True)
+    return out
+
+
+def packing_rows(workdir: Path, n: int) -> dict:
+    from granwave.scenes.packing import PackingSpec
+    from granwave.scenes.probe import ProbeSpec
+    from granwave.studies.packing import prepare_packing
+    from granwave.studies.probe import probe_packing, run_cases
+    from granwave.studies.random_wave import wave_packing
+
+    spec = PackingSpec(n=n, seed=1, insertion="granwave", pressure_control="press/berendsen")
+    res: dict = {}
+    for k in ("wheel", "debian"):
+        r = BinaryRunner(progress=False, lmp=ENGINES[k])
+        d = workdir / f"pack_{k}"
+        pk = prepare_packing(spec, d / "pack", r, plot=False)
+        pr = probe_packing(d / "pack", d / "probe", runner=r)
+        wv = wave_packing(d / "pack", d / "wave", runner=r, plot=False, speed=pr.speeds["probe"].value, speed_from="probe")
+        res[k] = {"psi": pk.volume_fraction, "Z": pk.Z, "Z_mech": pk.Z_mech, "pressure": pk.pressure, "steps": pk.steps,
+                  "wall_pack_s": pk.wall_s, "M": list(pr.M), "G": list(pr.G), "wall_probe_s": pr.wall_s,
+                  "C_voigt": pr.C_voigt.tolist(), "wave": {m: s.value for m, s in wv.speeds.items()}, "wall_wave_s": wv.wall_s}
+        print(f"pack {k}: psi {pk.volume_fraction:.10f}, M33 {pr.M[2]:.6g}", flush=True)
+    # the 2021 probe deck (langevin relaxation) run by the wheel: the damping's share of the difference
+    import math
+
+    from granwave.lattice import sphere_volume
+    from granwave.scenes.probe import CASES
+    from granwave.signal.probe import stiffness_from_cases
+    from granwave.studies.packing import load_spec
+
+    ps, _ = load_spec(workdir / "pack_wheel" / "pack")
+    probe = ProbeSpec("packing.restart", 1e-6, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
+                      rot_damping=ps.viscous_gamma * 0.4 * ps.mean_radius**2,
+                      min_steps=max(2000, math.ceil(20 * ps.sound_time / ps.timestep)),
+                      damping_time=ps.density * sphere_volume(1.0) * ps.mean_cube / ps.viscous_gamma)
+    decks = {c: replace(probe.deck(c, "lammps-2021"), dialect="lammps") for c in CASES}  # 2021 syntax reads in modern LAMMPS
+    restart = {"packing.restart": (workdir / "pack_wheel" / "pack" / "packing.restart").read_bytes()}
+    rows, _, _ = run_cases(decks, workdir / "probe_langevin_wheel", BinaryRunner(progress=False, lmp=WHEEL), restart, 1e-6)
+    C = stiffness_from_cases({c: np.array(r["relaxed"]["p"]) for c, r in rows.items() if c != "ref"}, 1e-6)
+    res["wheel_langevin"] = {"M": [float(C[i, i]) for i in range(3)], "C_voigt": C.tolist()}
+    w, o, wl = (np.array(res[k]["C_voigt"]) for k in ("wheel", "debian", "wheel_langevin"))
+    scale = np.max(np.abs(w))
+    res["diff"] = {
+        "psi": _rel(res["wheel"]["psi"], res["debian"]["psi"]),
+        "Z": _rel(res["wheel"]["Z"], res["debian"]["Z"]),
+        "C_engines_same_deck": float(np.max(np.abs(o - wl)) / scale),
+        "C_damping_form": float(np.max(np.abs(wl - w)) / scale),
+        "wave_speeds": max(_rel(v, res["debian"]["wave"][m]) for m, v in res["wheel"]["wave"].items() if np.isfinite(v)),
+    }
+    return res
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--n", type=int, default=2000, help="beads in the packing (default 2000)")
+    ap.add_argument("--workdir", default="runs/engines")
+    args = ap.parse_args()
+    for k, p in ENGINES.items():
+        if not Path(p).exists():
+            print(f"{k} engine {p} is missing: apt-get install lammps liggghts", file=sys.stderr)
+            return 1
+    workdir = Path(args.workdir) / time.strftime("%Y%m%d-%H%M%S")
+    from granwave.lammps.engines import probe_binary
+
+    engines = {k: probe_binary(p).to_dict() for k, p in ENGINES.items()}
+    lat = lattice_rows(workdir)
+    hz = hertz_wave_rows(workdir)
+    pk = packing_rows(workdir, args.n)
+    atomic_write_json(HERE / "engines.json", {"engines": engines, "lattices": lat, "hertz_wave": hz, "packing": pk})
+    md = ["# Three engines, one scene", "",
+          f"Generated by `python validation/engines/compare.py --n {args.n}` in one run on this 2-core machine. Engines: "
+          + "; ".join(f"{k}: {e['dialect']} {e['version']} ({e['path']}, {e['mpi']})" for k, e in engines.items()) + ".", "",
+          "## Lattices, every method, `validate lattices --size small`: wheel vs Debian's LAMMPS 2021", "",
+          "| sample | rows | max rel. difference of any speed | wall wheel [s] | wall 2021 [s] | LIGGGHTS |", "|---|---|---|---|---|---|"]
+    md += [f"| {r['sample']} | {r['rows']} | {r['max_rel_diff_debian']:.2g} | {r['wall_wheel_s']:.1f} | {r['wall_debian_s']:.1f} | "
+           f"{r['liggghts']} |" for r in lat]
+    md += ["", "## Hertz–Mindlin FCC wave, thesis size (4 × 4 × 200), on all three engines", "",
+           "| sample | engine | max rel. difference of the speeds | max abs. difference of v_z(t, layer) / max v_z | wall [s] | wall wheel [s] |",
+           "|---|---|---|---|---|---|"]
+    md += [f"| {r['sample']} | {r['engine']} | {r['max_rel_diff_speed']:.2g} | {r['max_diff_vz_over_max']:.2g} | {r['wall_s']:.2f} | "
+           f"{r['wall_wheel_s']:.2f} |" for r in hz]
+    w, o, d = pk["wheel"], pk["debian"], pk["diff"]
+    md += ["", f"## Random packing, {args.n} beads, seed 1 (granwave's insertion, press/berendsen servo)", "",
+           "| | wheel | LAMMPS 2021 | rel. difference |", "|---|---|---|---|",
+           f"| ψ | {w['psi']:.10f} | {o['psi']:.10f} | {d['psi']:.2g} |",
+           f"| Z | {w['Z']:.6g} | {o['Z']:.6g} | {d['Z']:.2g} |",
+           f"| preparation steps | {w['steps']} | {o['steps']} | |",
+           f"| M33 [MPa] | {w['M'][2] / 1e6:.6g} | {o['M'][2] / 1e6:.6g} | {_rel(w['M'][2], o['M'][2]):.2g} |",
+           f"| G_yz [MPa] | {w['G'][2] / 1e6:.6g} | {o['G'][2] / 1e6:.6g} | {_rel(w['G'][2], o['G'][2]):.2g} |",
+           f"| wave speeds (all methods), largest difference | | | {d['wave_speeds']:.2g} |",
+           f"| wall: pack / probe / wave [s] | {w['wall_pack_s']:.1f} / {w['wall_probe_s']:.1f} / {w['wall_wave_s']:.1f} | "
+           f"{o['wall_pack_s']:.1f} / {o['wall_probe_s']:.1f} / {o['wall_wave_s']:.1f} | |", "",
+           f"The probe's stiffness matrix: the 2021 engine against the wheel running the same 2021-rendered deck (langevin "
+           f"relaxation) differs by {d['C_engines_same_deck']:.2g} of max |C|; the wheel's own two relaxations (viscous + "
+           f"viscous/sphere against the zero-temperature langevin) by {d['C_damping_form']:.2g}: the probe's difference between "
+           "the engines is the damping form's, not the engines'.", ""]
+    atomic_write_text(HERE / "engines.md", "\n".join(md))
+    print("\n".join(md))
+    shutil.rmtree(workdir, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
