@@ -442,7 +442,7 @@ def cmd_info(args: argparse.Namespace) -> int:
         "MDAnalysis": _dist_version("MDAnalysis"),
         "mpich (wheel)": _dist_version("mpich"),
         "mpi4py": _dist_version("mpi4py"),
-        "lammps (wheel)": _dist_version("lammps"),
+        "lammps (Python module)": _dist_version("lammps"),
     }
     status = 0
     try:

@@ -36,6 +36,7 @@ from ..errors import InputError
 from ..lattice import Lattice
 
 __all__ = [
+    "long_wave_speed_along",
     "Dispersion",
     "dispersion",
     "dynamical_matrix",
@@ -260,6 +261,22 @@ def long_wave_speeds(
     ip = acoustic[np.argmax(ch[acoustic, 0])]
     v_s = np.sort([om[i] / k[0] for i in acoustic if i != ip])
     return float(om[ip] / k[0]), np.array(v_s)
+
+
+def long_wave_speed_along(lattice: Lattice, contact: ContactState, polarization, direction=None) -> float:
+    """ω/k [m/s] at k = 10⁻⁴ π/h of the acoustic branch whose translation is most nearly along
+    ``polarization`` (unit, (d,)): the dynamical-matrix route to a polarized long-wave speed (the
+    Christoffel route is :func:`granwave.theory.stiffness.polarized_speed`)."""
+    u = _direction(lattice, direction)
+    e = _checks.unit_vector("polarization", polarization, lattice.dim)
+    k = np.array([1e-4 * math.pi / lattice.layer_spacing])
+    lam, vec, _ = _modes(lattice, contact, u, k)
+    scale = float(np.max(np.abs(dynamical_matrix(lattice, contact, [math.pi / lattice.layer_spacing * u]))))
+    om = _signed_omega(lam[0], scale)
+    acoustic = np.argsort(np.abs(om))[: lattice.dim]
+    tr = vec[0][: lattice.dim]
+    along = [float(np.abs(e @ tr[:, i]) ** 2 / max(np.sum(np.abs(tr[:, i]) ** 2), 1e-300)) for i in acoustic]
+    return float(om[acoustic[int(np.argmax(along))]] / k[0])
 
 
 def dispersion(

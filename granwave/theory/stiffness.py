@@ -32,6 +32,7 @@ from ..contact import ContactState
 from ..lattice import Lattice
 
 __all__ = [
+    "polarized_speed",
     "stiffness_tensor",
     "prestress_tensor",
     "voigt",
@@ -144,3 +145,26 @@ def wave_speeds(
     v_s = np.sort(v[s_idx])
     pol = np.column_stack([vec[:, ip]] + [vec[:, i] for i in sorted(s_idx, key=lambda i: v[i])])
     return WaveSpeeds(u, float(v[ip]), v_s, float(lam[ip]), float(np.min(lam[s_idx])), pol)
+
+
+def polarized_speed(lattice: Lattice, contact: ContactState, polarization: np.ndarray,
+                    direction: np.ndarray | None = None) -> float:
+    """Speed [m/s] of the long plane wave along ``direction`` (default the last axis) whose
+    displacement is ``polarization`` (unit, (d,)), from the Christoffel matrix of the stiffness
+    tensor with the preload's prestress: √(p·Γ·p / ρ). :class:`InputError` when ``polarization``
+    is not a normal mode there (a kick along it would excite two waves); a negative value marks an
+    unstable mode."""
+    d = lattice.dim
+    if direction is None:
+        direction = np.eye(d)[-1]
+    u = _checks.unit_vector("direction", direction, d)
+    pol = _checks.unit_vector("polarization", polarization, d)
+    B = stiffness_tensor(lattice, contact) + prestress_tensor(lattice, contact)
+    gamma = christoffel(B, u)
+    gamma = 0.5 * (gamma + gamma.T)
+    lam = float(pol @ gamma @ pol)
+    residual = gamma @ pol - lam * pol
+    if np.linalg.norm(residual) > 1e-9 * max(np.linalg.norm(gamma), 1e-300):
+        raise InputError(f"a wave along {u.tolist()} polarized along {pol.tolist()} is not a normal mode of the {lattice.name} "
+                         "lattice: a kick along it would excite two waves")
+    return float(_signed_sqrt(np.array(lam / lattice.rho_bulk)))
