@@ -63,6 +63,8 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool 
         w.add_argument("--velocity", type=float, default=None, help="wave: source-layer velocity [m/s] (default 0.01)")
         w.add_argument("--duration-factor", type=float, default=1.5, help="wave: run time in units of the travel time to the top (default 1.5)")
         w.add_argument("--strain", type=float, default=None, help="hooke: target strain (default 1e-4)")
+        w.add_argument("--polarization", default="P", help="wave: P (kick along the layer axis, default), S (a shear wave, "
+                       "kick along x) or S2 (along y, 3D)")
     else:
         w.add_argument("--direction", type=float, nargs="+", default=None, help="propagation direction, d components (default: the last axis)")
         w.add_argument("--layers", type=int, default=200, help="layers along the propagation axis, for the allowed k range (default 200)")
@@ -518,7 +520,9 @@ def _scene(args: argparse.Namespace):
         if args.strain is not None:
             raise InputError("--strain applies to the hooke scene")
         kw = {} if args.velocity is None else {"velocity": args.velocity}
-        return LatticeWave(system, duration_factor=args.duration_factor, **kw)
+        return LatticeWave(system, duration_factor=args.duration_factor, polarization=args.polarization, **kw)
+    if args.polarization != "P":
+        raise InputError(f"--polarization {args.polarization} applies to the wave scene; hooke is a P (compression) test")
     if args.velocity is not None:
         raise InputError("--velocity applies to the wave scene")
     return LatticeHooke(system, strain=args.strain)
@@ -535,7 +539,9 @@ def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: 
     if as_json:
         print(json.dumps(rows, indent=2, default=_json_default))
         return 0
-    print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave v_P")
+    pol = getattr(scene, "polarization", "P")
+    print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave "
+          f"{'v_P' if pol == 'P' else f'{pol} speed (v_S polarized along ' + 'xyz'[scene.component] + ')'}")
     print(format_speeds(rows))
     print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
           f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
@@ -845,7 +851,7 @@ _OPTION_OF = {"poisson_ratio": "--nu", "youngs_modulus": "--E", "k_n": "--kn", "
               "density": "--density", "pressure": "--pressure", "friction": "--friction", "timestep": "--timestep",
               "velocity": "--velocity", "strain": "--strain", "duration_factor": "--duration-factor", "n": "--n",
               "seed": "--seed", "prep_friction": "--prep-friction", "n_layers": "--layers", "insertion": "--insertion",
-              "pressure_control": "--servo"}
+              "pressure_control": "--servo", "polarization": "--polarization"}
 """Parameter names in the library's messages → the option a command-line user typed."""
 
 

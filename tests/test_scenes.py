@@ -243,3 +243,32 @@ def test_default_hertz_kick_is_linear_and_above_round_off():
             static = s.state.overlap / s.geometry.spacing
             assert w.velocity >= 2.0 * w.min_velocity * (1 - 1e-12)
             assert w.velocity / s.theory.v_P <= 0.02 * static  # far below the 0.5 x static refusal
+
+
+def test_shear_wave_deck_kicks_and_records_the_transverse_component():
+    """Issue 10: the S wave kicks the source layer along x, clamps the bottom along x and the axis,
+    records v_x and the x displacement per layer, runs for the travel time at the theory's S speed;
+    its reference is that speed (fcc along z: the two transverse waves are degenerate, C44)."""
+    import numpy as np
+
+    from granwave.theory.stiffness import stiffness_tensor
+
+    s = LatticeSystem("fcc", (3, 3, 40))
+    w = LatticeWave(s, polarization="S")
+    t = w.deck().text
+    assert f"velocity source set {w.velocity!r} NULL NULL units box" in t
+    assert "fix bottom_fixed bottom setforce 0.0 NULL 0.0" in t
+    assert "layers vx c_disp[1] norm all" in t
+    C = stiffness_tensor(s.geometry, s.state)
+    assert w.reference_speed == pytest.approx(np.sqrt(C[0, 2, 0, 2] / s.theory.rho_bulk), rel=1e-12)  # springs: no prestress
+    p = LatticeWave(s)
+    assert w.travel_time / p.travel_time == pytest.approx(s.theory.v_P / w.reference_speed, rel=1e-12)
+    y = LatticeWave(s, polarization="S2")
+    assert "layers vy c_disp[2]" in y.deck().text and y.reference_speed == pytest.approx(w.reference_speed, rel=1e-12)
+
+
+def test_shear_wave_refused_without_shear_stiffness():
+    with pytest.raises(InputError, match="no shear stiffness .* tangential stiffness"):
+        LatticeWave(LatticeSystem("sc", (3, 3, 20)), polarization="S")
+    with pytest.raises(InputError, match="polarization"):
+        LatticeWave(LatticeSystem("hexagonal", (3, 20)), polarization="S2")

@@ -29,6 +29,19 @@ BOUND_SMALL = {
     "wave-ke-2": 1e-2,
     "fourier": 4e-3,
 }
+BOUND_SMALL_S = {  # the x-polarized shear wave along the layer axis (issue 10), measured with ~2x margin
+    "virtual-displacement": 1e-12,
+    "dispersion": 1e-7,
+    "probe-shear": 1e-6,
+    "wave": 1e-3,
+    "wave-ke-1": 5e-2,
+    "wave-ke-2": 1e-2,
+    "fourier": 4e-3,
+}
+# Hertz FCC with friction: the transverse kick also drives the particles' rotations, and on 40 layers the
+# front fit reads the coupled front +2.2 % fast, the N/4 - 3N/4 pick -1.0 % (thesis size: +1.0e-3, -6e-4)
+BOUND_SMALL_S_FRICTION = {"wave": 4e-2, "wave-ke-2": 2e-2}
+SHEAR_SAMPLES = ("hexagonal", "bcc", "fcc", "fcc-hertz", "fcc-hertz-frictionless")
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +67,7 @@ def test_every_lattice_and_method_is_there(rows):
 
 @pytest.mark.parametrize("method", METHODS)
 def test_error_bound(rows, method):
-    mine = [r for r in rows if r.method == method]
+    mine = [r for r in rows if r.method == method and (r.polarization == "P" or method == "probe-shear")]
     assert mine
     for r in mine:
         if method == "virtual-displacement" and r.lattice.startswith("fcc-hertz"):
@@ -68,6 +81,27 @@ def test_error_bound(rows, method):
         assert abs(r.rel_error) < BOUND_SMALL[method], r
         assert r.M == pytest.approx(r.v**2 * sample_system(r.lattice, (3, 3, 4) if r.lattice not in ("square", "hexagonal") else (3, 4)).theory.rho_bulk)
         assert r.polarization == ("S" if method == "probe-shear" else "P")
+
+
+def test_shear_rows(rows):
+    """Issue 10: S rows (x-polarized shear wave) exactly for the samples that carry shear, each
+    method within its bound of the Christoffel speed with prestress; the sc and square lattices
+    with central springs have none (no shear stiffness: the S wave is refused, see test_scenes)."""
+    s_rows = [r for r in rows if r.polarization == "S" and r.method != "probe-shear"]
+    assert {r.lattice for r in s_rows} == set(SHEAR_SAMPLES)
+    for sample in SHEAR_SAMPLES:
+        assert {r.method for r in s_rows if r.lattice == sample} == set(BOUND_SMALL_S) - {"probe-shear"}, sample
+    for r in s_rows:
+        if r.method == "virtual-displacement" and r.lattice.startswith("fcc-hertz"):
+            # C_xzxz alone omits the preload's initial-stress term of the shear wave equation
+            st = sample_system(r.lattice, (3, 3, 4))
+            C = stiffness_tensor(st.geometry, st.state)[0, 2, 0, 2]
+            P = prestress_tensor(st.geometry, st.state)[0, 2, 0, 2]
+            assert r.rel_error == pytest.approx(np.sqrt(C / (C + P)) - 1.0, rel=1e-6), r
+            continue
+        bound = BOUND_SMALL_S_FRICTION.get(r.method, BOUND_SMALL_S[r.method]) if r.lattice == "fcc-hertz" else BOUND_SMALL_S[r.method]
+        assert abs(r.rel_error) < bound, r
+        assert "v_P" not in r.to_dict() and r.to_dict()["v"] == r.v
 
 
 def test_probe_rows_hold_the_tangential_stiffness(rows):

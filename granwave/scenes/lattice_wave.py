@@ -39,6 +39,9 @@ CONTACT_STRAIN_FRACTION = 5e-3
 the static contact strain (the Hertz FCC glass lattice: ~1e-3 m/s; 0.01 m/s, 5 % of it, moves the
 front-fit speed by -8e-4), or twice the round-off minimum where that is larger."""
 
+POLARIZATIONS = ("P", "S", "S2")
+"""Wave polarizations: P (the kick along the layer axis), S (along x), S2 (along y, 3D)."""
+
 MAX_STRAIN = 1e-2
 """Largest excitation strain v0/v_P accepted for a linear (small-amplitude) wave."""
 
@@ -57,8 +60,11 @@ class LatticeWave:
     ``stride``: output every this many steps (default: 10 samples per
     period of the fastest mode, at least 2.5× Nyquist); ``probes``: also dump
     one particle per layer (off by default: the analysis reads the per-layer file); ``energy_limit``: halt when kinetic energy exceeds
-    this multiple of the injected energy; ``max_strain``: largest v0/v_P accepted
-    (default 1e-2; a study of amplitude effects may raise it to 0.5).
+    this multiple of the injected energy; ``max_strain``: largest v0/v accepted
+    (default 1e-2; a study of amplitude effects may raise it to 0.5); ``polarization``: "P"
+    (the kick along the propagation axis), "S" (a shear wave: the kick along x) or "S2" (along
+    y, 3D), with the bottom layer clamped along the kick and the axis; every speed is then held
+    against the theory's speed of that polarization (:meth:`reference_speed`).
     """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
@@ -69,16 +75,19 @@ class LatticeWave:
     probes: bool = False
     energy_limit: float = 2.0
     max_strain: float = MAX_STRAIN
+    polarization: str = "P"
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        _checks.choice("polarization", self.polarization, POLARIZATIONS[: self.system.dim])
+        self._check_shear()
         if self.velocity is None:
             s = self.system
             if isinstance(s.contact, LinearSpring):
                 v = DEFAULT_VELOCITY
             else:  # small against the contact strain, large enough for the round-off budget (2x its minimum)
-                v = max(CONTACT_STRAIN_FRACTION * s.state.overlap / s.geometry.spacing * s.theory.v_P,
+                v = max(CONTACT_STRAIN_FRACTION * s.state.overlap / s.geometry.spacing * self.reference_speed,
                         2.0 * self.min_velocity)
             object.__setattr__(self, "velocity", v)
         v0 = _checks.positive("velocity", self.velocity, "m/s")
@@ -94,16 +103,44 @@ class LatticeWave:
             raise InputError(f"energy_limit must be > 1 (a multiple of the injected energy), got {self.energy_limit!r}")
         self._check_amplitude(v0)
 
+    @property
+    def component(self) -> int:
+        """Index of the kicked and analysed displacement component (0 = x)."""
+        return self.system.dim - 1 if self.polarization == "P" else POLARIZATIONS.index(self.polarization) - 1
+
+    @property
+    def reference_speed(self) -> float:
+        """The theory's long-wave speed of this polarization along the layer axis [m/s]: v_P, or the
+        Christoffel speed of the shear wave polarized along the kick (with the preload's prestress)."""
+        if self.polarization == "P":
+            return self.system.theory.v_P
+        from ..theory.stiffness import polarized_speed
+
+        s = self.system
+        return polarized_speed(s.geometry, s.state, np.eye(s.dim)[self.component])
+
+    def _check_shear(self) -> None:
+        if self.polarization == "P":
+            return
+        s = self.system
+        if not self.reference_speed > 1e-6 * s.theory.v_P:
+            axis = "xyz"[self.component]
+            raise InputError(
+                f"polarization {self.polarization}: the {s.lattice} lattice with {s.contact.name} contacts has no shear stiffness "
+                f"for a wave along {'xyz'[s.dim - 1]} polarized along {axis} (its shear speed is {self.reference_speed:.3g} m/s): "
+                "central nearest-neighbour forces do not resist that shear; give the contacts tangential stiffness (hooke with "
+                "k_t > 0, or hertz with friction), or use a lattice that carries shear (hexagonal, bcc, fcc)")
+
     def _check_amplitude(self, v0: float) -> None:
         """Refuse excitations the linear analysis cannot use: too large a strain, or
         displacements so small that position round-off spoils them."""
         s = self.system
-        th = s.theory
-        strain = v0 / th.v_P
+        v_ref = self.reference_speed
+        strain = v0 / v_ref
         if strain > self.max_strain:
             raise InputError(
-                f"velocity {v0!r} m/s gives a wave strain v0/v_P = {strain:.3g} > {self.max_strain:g}: the wave is no "
-                f"longer small; use a velocity below {self.max_strain * th.v_P:.4g} m/s (or raise max_strain, up to "
+                f"velocity {v0!r} m/s gives a wave strain v0/v_{self.polarization[0]} = {strain:.3g} > {self.max_strain:g}: the "
+                f"wave is no longer small; use a velocity below {self.max_strain * v_ref:.4g} m/s (or raise max_strain, up to "
                 "0.5, to study the nonlinear regime on purpose)"
             )
         if not isinstance(s.contact, LinearSpring):
@@ -112,7 +149,7 @@ class LatticeWave:
                 raise InputError(
                     f"velocity {v0!r} m/s gives a wave strain {strain:.3g}, at least half the static contact strain "
                     f"{static:.3g} (overlap/spacing): contacts would open or stiffen; use a velocity below "
-                    f"{0.1 * static * th.v_P:.4g} m/s or raise the pressure"
+                    f"{0.1 * static * v_ref:.4g} m/s or raise the pressure"
                 )
         if v0 < self.min_velocity:
             u = v0 * s.time_step.t_c / 2.0
@@ -135,9 +172,9 @@ class LatticeWave:
     # ------------------------------------------------------------------ derived
     @property
     def travel_time(self) -> float:
-        """(N-2) h / v_P: source layer to top layer at the theory's speed, s."""
+        """(N-2) h / v: source layer to top layer at the theory's speed of this polarization, s."""
         s = self.system
-        return (s.n_layers - 2) * s.geometry.layer_spacing / s.theory.v_P
+        return (s.n_layers - 2) * s.geometry.layer_spacing / self.reference_speed
 
     @property
     def steps(self) -> int:
@@ -174,16 +211,20 @@ class LatticeWave:
             if why:
                 raise EngineError(why)
         b = DeckBuilder(f"lattice wave scene (thesis ch. 3.4): {s.lattice}", s.describe() + [
-            f"excitation: source layer (second) v0 = {self.velocity!r} m/s along the axis; bottom layer fixed along it",
+            (f"excitation: source layer (second) v0 = {self.velocity!r} m/s along the axis; bottom layer fixed along it"
+             if self.polarization == "P" else
+             f"excitation ({self.polarization} wave): source layer (second) v0 = {self.velocity!r} m/s along "
+             f"{'xyz'[self.component]}; bottom layer fixed along it and along the axis"),
             f"run {self.steps} steps ({self.steps * s.time_step.dt:.6g} s = {self.steps * s.time_step.dt / self.travel_time:.3f} x travel time), "
             f"output every {self.output_stride} steps",
         ], dialect)
         lay = write_lattice(b, s)
         d = s.dim
+        c = self.component
         vel = ["NULL"] * 3
-        vel[d - 1] = num(self.velocity)
+        vel[c] = num(self.velocity)
         frozen = ["NULL"] * 3
-        frozen[d - 1] = "0.0"
+        frozen[d - 1] = frozen[c] = "0.0"
         b.section("excitation and integration")
         b.cmd("velocity", "source set", " ".join(vel), "units box")
         rot = s.frictional
@@ -200,22 +241,22 @@ class LatticeWave:
             b.cmd("fix", "plane all enforce2d")
         b.cmd("timestep", num(s.time_step.dt))
         stride = self.output_stride
-        ax = lay.axis
+        ax = "xyz"[c]  # the analysed component: the axis for P, the kick's direction for S
         b.section("outputs (float64)")
         b.cmd("compute", "disp all displace/atom")
         b.needs("compute", "displace/atom")
         if outputs and liggghts:
             b.comment("one particle per layer, id-sorted, float64 (the whole-line format: LIGGGHTS has no per-type one)")
-            b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{d}]")
+            b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{c + 1}]")
             b.cmd("dump_modify", "probes sort id format", '"%d %.16g %.16g %.16g %.16g %.16g"')
         elif outputs:
             b.cmd("variable", "layer_id", "atom", '"v_layer + 1"')
             b.cmd("compute", "layers all chunk/atom v_layer_id nchunk once ids once discard yes")
-            b.cmd("fix", "layer_out all ave/chunk", str(stride), "1", str(stride), "layers", f"v{ax} c_disp[{d}]",
+            b.cmd("fix", "layer_out all ave/chunk", str(stride), "1", str(stride), "layers", f"v{ax} c_disp[{c + 1}]",
                   "norm all ave one file", b.output("layers", "layers.txt"), 'format " %.16g"')
             b.needs("compute", "chunk/atom").needs("fix", "ave/chunk")
         if outputs and self.probes and not liggghts:
-            b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{d}]")
+            b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{c + 1}]")
             b.cmd("dump_modify", "probes sort id format float %.16g")
         b.section("stability guard and run")
         e_lim = self.energy_limit * self.injected_energy
@@ -248,8 +289,11 @@ class LatticeWave:
             "stride": stride,
             "n_layers": s.n_layers,
             "layer_spacing": lay.h,
-            "axis": ax,
+            "axis": lay.axis,
+            "polarization": self.polarization,
+            "component": ax,
             "v_P_theory": s.theory.v_P,
+            "v_theory": self.reference_speed,
             "injected_energy": self.injected_energy,
             "energy_limit": e_lim,
         }
@@ -272,11 +316,15 @@ class LatticeWave:
 
         if "layers" not in record.outputs and "probes" not in record.outputs:
             raise InputError("the run has no layer output (a deck built with outputs=False): nothing to analyse")
-        wa = analyse_layers(self.system, record.outputs.get("layers") or record.outputs["probes"], self.system.time_step.dt)
+        wa = analyse_layers(self.system, record.outputs.get("layers") or record.outputs["probes"], self.system.time_step.dt,
+                            self.component)
         th = self.system.theory
         how = {"wave": "displacement first peak, front fit", "wave-ke-1": "kinetic-energy peak, source to top (thesis 1)",
                "wave-ke-2": "kinetic-energy peak, N/4 to 3N/4 (thesis 2)", "fourier": "fixed-free space-time FFT, low-k fit"}
-        speeds = {m: Speed(m, v, err, th.v_P, "P", record.wall_s + wa.timing[m], how[m]) for m, (v, err) in wa.speeds.items()}
+        pol, ref = self.polarization[0], self.reference_speed
+        if pol == "S":
+            how = {m: f"{h} ({'xyz'[self.component]} component)" for m, h in how.items()}
+        speeds = {m: Speed(m, v, err, ref, pol, record.wall_s + wa.timing[m], how[m]) for m, (v, err) in wa.speeds.items()}
         return SceneResult(label or self.system.lattice, "lattice-wave", speeds, th.rho_bulk, record.run_dir,
                            record.wall_s + sum(wa.timing.values()), wa)
 
@@ -301,9 +349,10 @@ class WaveAnalysis:
     timing: dict
 
 
-def analyse_layers(system: LatticeSystem, layers_file, dt: float) -> WaveAnalysis:
+def analyse_layers(system: LatticeSystem, layers_file, dt: float, component: int | None = None) -> WaveAnalysis:
     """Wave and Fourier speeds from a lattice wave run's per-layer file (``dt`` [s] the time step): the
-    ``fix ave/chunk`` layer means, or a ``.dump`` of one particle per layer."""
+    ``fix ave/chunk`` layer means, or a ``.dump`` of one particle per layer; ``component`` the
+    displacement component the wave moves (default the layer axis: a P wave; 0 = x for S)."""
     import time
 
     from ..io.chunks import read_ave_chunk
@@ -311,14 +360,15 @@ def analyse_layers(system: LatticeSystem, layers_file, dt: float) -> WaveAnalysi
     from ..signal.fourier import low_k_speed, pick_ridge, space_time_spectrum
 
     d = system.dim
-    ax = "xyz"[d - 1]
+    c = d - 1 if component is None else component
+    ax = "xyz"[c]
     if str(layers_file).endswith(".dump"):  # one particle per layer (the LIGGGHTS deck): the same series
         from ..io.dump import read_layer_probes
 
-        L = read_layer_probes(layers_file, [f"v{ax}", f"c_disp[{d}]"], dt, d - 1, system.layout.h, system.n_layers)
+        L = read_layer_probes(layers_file, [f"v{ax}", f"c_disp[{c + 1}]"], dt, d - 1, system.layout.h, system.n_layers)
     else:
         L = read_ave_chunk(layers_file, dt)
-    u, v, t = L[f"c_disp[{d}]"], L[f"v{ax}"], L.time
+    u, v, t = L[f"c_disp[{c + 1}]"], L[f"v{ax}"], L.time
     nl = system.n_layers
     x = np.arange(nl) * system.layout.h
     timing: dict[str, float] = {}

@@ -139,6 +139,32 @@ def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list
     return out
 
 
+def shear_rows(system: LatticeSystem, label: str, workdir: Path, runner, C: np.ndarray, rho: float) -> list[MethodResult]:
+    """The S rows (x-polarized shear wave along the layer axis) of a lattice that carries shear:
+    virtual displacement √(C_xzxz/ρ), the dispersion's acoustic branch along x, and the S wave run
+    by every wave method, each against the Christoffel speed with prestress (none where the lattice
+    has no shear stiffness, e.g. sc and square with central springs)."""
+    from ..theory.dispersion import long_wave_speed_along
+
+    try:
+        wave = LatticeWave(system, polarization="S")
+    except InputError:
+        return []
+    ref = wave.reference_speed
+    d = system.dim
+    ex, ez = np.eye(d)[0], np.eye(d)[-1]
+    t0 = time.perf_counter()
+    G_vd = float(np.einsum("ijkl,i,j,k,l->", C, ex, ez, ex, ez))
+    rows = [_row(label, "virtual-displacement", math.sqrt(max(G_vd, 0.0) / rho), float("nan"), ref, rho,
+                 time.perf_counter() - t0, "S", "sqrt(C_xzxz / rho), no prestress")]
+    t0 = time.perf_counter()
+    v_disp = long_wave_speed_along(system.geometry, system.state, ex)
+    rows.append(_row(label, "dispersion", v_disp, float("nan"), ref, rho, time.perf_counter() - t0, "S",
+                     "acoustic branch along x, long-wave slope"))
+    rec = runner.run(wave.deck(f"swave_{label}", dialect=runner.engine.dialect), workdir / f"swave_{label}")
+    return rows + _rows(wave.analyse(rec, label))
+
+
 def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_dir: Path | None = None,
                      label: str | None = None) -> list[MethodResult]:
     """All methods for one lattice sample; runs go under ``workdir``; ``label`` names the rows
@@ -165,6 +191,7 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     result = wave.analyse(runner.run(wave.deck(f"wave_{name}", dialect=dialect), workdir / f"wave_{name}"), name)
     rows += _rows(result)
     wa = result.details
+    rows += shear_rows(system, name, workdir, runner, C, rho)
     if plots_dir is not None:
         from .lattice_plots import plot_wave_analysis
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import _checks
 from ..contact import ContactState
+from ..errors import InputError
 from ..lattice import Lattice
 
 __all__ = [
