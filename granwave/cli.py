@@ -166,6 +166,8 @@ def _parser() -> argparse.ArgumentParser:
     pw.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
     pw.add_argument("--velocity", type=float, default=defaults.WAVE_KICK, help=f"kick velocity of the source bin [m/s] (default {defaults.WAVE_KICK:g})")
     pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="drive the bin with a Ricker wavelet of this centre frequency [Hz] instead of a kick")
+    pw.add_argument("--polarization", default="P", help="P (the bin kicked along z, default) or S (along x: a shear wave, "
+                    "held against the probe's sqrt(C55/rho))")
     pw.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
     _add_runner_options(pw, "binary")
     pw.add_argument("--json", action="store_true", help="print JSON")
@@ -671,11 +673,12 @@ def cmd_wave(args: argparse.Namespace) -> int:
     from pathlib import Path
 
 
-    out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave_{args.velocity:g}"
-    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: _runner(args), args.json)
+    tag = "" if args.polarization == "P" else f"_{args.polarization}"
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave{tag}_{args.velocity:g}"
+    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: _runner(args), args.json, args.polarization)
 
 
-def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool) -> int:
+def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, polarization: str = "P") -> int:
     """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
     from pathlib import Path
 
@@ -684,7 +687,10 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool) -
     from .studies.random_wave import wave_packing
 
     load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
-    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet)
+    from ._checks import choice
+
+    choice("polarization", polarization, ("P", "S"))
+    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet, polarization=polarization)
     if as_json:
         print(json.dumps({**result.summary(), "run_dir": str(out)}, indent=2, default=_json_default))
         return 0
@@ -784,7 +790,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), lambda: make_runner(kind, ranks, **engine), args.json)
     if sf.scene == "wave":
         return _show_wave(st["pack_dir"], out, st.get("velocity", defaults.WAVE_KICK), st.get("wavelet_frequency"),
-                          lambda: make_runner(kind, ranks, **engine), args.json)
+                          lambda: make_runner(kind, ranks, **engine), args.json, st.get("polarization", "P"))
     if sf.scene == "validate-lattices":
         from ._checks import choice
         from .studies.lattice_validation import SAMPLES, SIZES

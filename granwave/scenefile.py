@@ -55,7 +55,7 @@ SCENES: dict[str, tuple[str, ...]] = {
 RUN_KEYS = {"runner": str, "ranks": int, "out": str, "lmp": str, "mpirun": str}
 SIMPLE = {
     "probe": {"pack_dir": str, "strain": float},
-    "wave": {"pack_dir": str, "velocity": float, "wavelet_frequency": float},
+    "wave": {"pack_dir": str, "velocity": float, "wavelet_frequency": float, "polarization": str},
     "validate": {"size": str, "lattices": list},
     "study": {"seeds": list, "n": int, "aspect": list},
 }

@@ -47,7 +47,9 @@ class RandomWaveSpec:
     damping removed; ``tof_steps`` of per-particle output (default all ``steps``);
     ``slabs`` along z for the averaged output; ``wavelet_frequency`` [Hz] switches the excitation from a
     velocity kick to a Ricker wavelet force of peak ``wavelet_amplitude`` [N] per
-    bin particle, centred at t0 = 1.5/f: F(t) = A (1 − 2π²f²(t−t0)²) e^{−π²f²(t−t0)²}."""
+    bin particle, centred at t0 = 1.5/f: F(t) = A (1 − 2π²f²(t−t0)²) e^{−π²f²(t−t0)²};
+    ``polarization`` "P" (the bin kicked along z, the propagation axis) or "S" (along x: a shear
+    wave along z), and the outputs then record that velocity component."""
 
     restart: str
     velocity: float
@@ -64,9 +66,11 @@ class RandomWaveSpec:
     wavelet_amplitude: float | None = None
     tof_steps: int | None = None
     slabs: int = 64
+    polarization: str = "P"
 
     def __post_init__(self) -> None:
         filename(self.restart)
+        _checks.choice("polarization", self.polarization, ("P", "S"))
         _checks.positive("velocity", self.velocity, "m/s")
         _checks.positive("bin_half", self.bin_half, "m")
         _checks.positive_int("steps", self.steps)
@@ -84,6 +88,11 @@ class RandomWaveSpec:
         if self.velocity > 1e-3:
             raise InputError(f"velocity {self.velocity!r} m/s: the random-packing wave is a linear response, use <= 1e-3 m/s")
 
+    @property
+    def component(self) -> str:
+        """The kicked and recorded velocity component: z for P, x for S."""
+        return "z" if self.polarization == "P" else "x"
+
     def deck(self, run: str, dialect: str = "lammps") -> Deck:
         """The deck of one run, ``reference`` or ``excited``, in ``dialect`` ("lammps" or
         "lammps-2021"). Separate LAMMPS instances: a second ``clear`` + ``read_restart`` in one
@@ -93,7 +102,8 @@ class RandomWaveSpec:
         if run not in RUNS:
             raise InputError(f"unknown run {run!r}; valid choices: {', '.join(RUNS)}")
         b = DeckBuilder(f"wave through a random packing as a linear response (thesis ch. 5.5): {run} run", [
-            f"packing {self.restart}; kick v0 = {self.velocity!r} m/s along +z for centres in z = zlo + {self.bin_center!r} +- {self.bin_half!r} m",
+            f"packing {self.restart}; kick v0 = {self.velocity!r} m/s along +{self.component} for centres in z = zlo + "
+            f"{self.bin_center!r} +- {self.bin_half!r} m ({self.polarization} wave)",
             f"undamped, {self.steps} steps, dt = {self.timestep!r} s, output every {self.stride}",
         ], dialect)
         b.section(run)
@@ -113,15 +123,20 @@ class RandomWaveSpec:
             b.comment("bin_center is measured from the box's lower z bound")
             b.cmd("region", "r_bin block INF INF INF INF", f"$(zlo+{num(lo)})", f"$(zlo+{num(hi)})", "units box")
             b.cmd("group", "source region r_bin")
+            c = "xyz".index(self.component)
             if self.wavelet_frequency is None:
-                b.cmd("velocity", "source set NULL NULL", num(self.velocity), "units box")
+                vel = ["NULL"] * 3
+                vel[c] = num(self.velocity)
+                b.cmd("velocity", "source set", " ".join(vel), "units box")
             else:
                 f, A = self.wavelet_frequency, self.wavelet_amplitude
                 t0 = 1.5 / f
                 b.comment(f"Ricker wavelet, centre frequency {f!r} Hz, peak force {A!r} N per bin particle, centred at t0 = {t0!r} s")
                 b.cmd("variable", "arg", "equal", f'"(PI * {num(f)} * (time - {num(t0)}))^2"')
                 b.cmd("variable", "fz", "equal", f'"{num(A)} * (1.0 - 2.0 * v_arg) * exp(-v_arg)"')
-                b.cmd("fix", "source_force source addforce 0.0 0.0 v_fz")
+                force = ["0.0"] * 3
+                force[c] = "v_fz"
+                b.cmd("fix", "source_force source addforce", " ".join(force))
         else:
             b.cmd("compute", "cn all contact/atom")
             b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
@@ -147,10 +162,10 @@ class RandomWaveSpec:
         b.cmd("variable", "slab_f", "atom", f'"floor((z - zlo) * {n} / lz)"')
         b.cmd("variable", "slab_id", "atom", f'"v_slab_f - (v_slab_f >= {n}) + 1"')
         b.cmd("compute", "slabs all chunk/atom v_slab_id nchunk once ids once discard yes")
-        b.cmd("fix", "slab_out all ave/chunk", str(self.stride), "1", str(self.stride), "slabs vz",
+        b.cmd("fix", "slab_out all ave/chunk", str(self.stride), "1", str(self.stride), f"slabs v{self.component}",
               "norm all ave one file", b.output("slabs", f"{run}_slabs.txt"), 'format " %.16g"')
         tof = self.steps if self.tof_steps is None else self.tof_steps
-        b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), "id x y z vz")
+        b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), f"id x y z v{self.component}")
         b.cmd("dump_modify", "d_run sort id format float %.16g")
         b.cmd("thermo_style", "custom step ke")
         b.cmd("thermo", str(max(1, self.steps // 10)))

@@ -116,19 +116,22 @@ def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int 
     return rows
 
 
-def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | None, speed_from: str = "given") -> tuple[float, str]:
+def _speed_estimate(pack_dir: Path, rho: float, walton: dict, speed: float | None, speed_from: str = "given",
+                    polarization: str = "P") -> tuple[float, str]:
     """The long-wave speed [m/s] that sizes the record, and where it came from: ``speed`` if
-    given, else the loaded probe's √(M33/ρ_bulk) from a probe of this packing (DIR/probe*/probe.json),
-    else Walton's smooth estimate (below the measured speeds of 2 bar glass packings; the mode
-    fits then count each mode's periods with its own measured frequency)."""
+    given, else the loaded probe's √(C33/ρ_bulk) (P) or √(C55/ρ_bulk) (S: along z, polarized along
+    x) from a probe of this packing (DIR/probe*/probe.json), else Walton's smooth estimate (below
+    the measured speeds of 2 bar glass packings; the mode fits then count each mode's periods with
+    their own measured frequency)."""
     if speed is not None:
         return _checks.positive("speed", speed, "m/s"), speed_from
     found = sorted(Path(pack_dir).glob("probe*/probe.json"))
     for f in found:
         r = json.loads(f.read_text(encoding="utf-8")).get("result", {})
         if r.get("M33", 0) > 0 and "C_voigt" in r:  # a probe that loaded the tangential springs
-            return math.sqrt(r["M33"] / rho), f"probe ({f.parent.name})"
-    return math.sqrt(walton["M_smooth"] / rho), "walton-smooth"
+            C = r["C_voigt"][2][2] if polarization == "P" else r["C_voigt"][4][4]
+            return math.sqrt(C / rho), f"probe ({f.parent.name})"
+    return math.sqrt(walton["M_smooth" if polarization == "P" else "G_smooth"] / rho), "walton-smooth"
 
 
 @dataclass(frozen=True)
@@ -150,14 +153,16 @@ class WavePlan:
 
 def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor: float = 1.3,
               wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
-              periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> WavePlan:
+              periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1, polarization: str = "P") -> WavePlan:
     """Plan the linear-response wave of the packing in ``pack_dir`` (every input checked here,
     before any run): with
     ``wavelet_frequency`` [Hz] the bin is driven by a Ricker wavelet whose peak force gives
     the bin particles a velocity of the order of ``velocity``. The record holds ``periods``
     periods of the column's lowest mode at the long-wave speed of :func:`_speed_estimate`
     (``speed`` [m/s] overrides it; ``speed_from`` says where it came from). ``onset_level``: the
-    onset picker's threshold, a fraction of each trace's energy peak. A kick too small for the position round-off is refused
+    onset picker's threshold, a fraction of each trace's energy peak. ``polarization``: "P" (the kick
+    along z) or "S" (along x, a shear wave; the speeds are then v_S and the reference the probe's
+    √(C55/ρ)). A kick too small for the position round-off is refused
     unless ``check_resolution`` is False (for demonstrations)."""
     pack_dir = Path(pack_dir)
     ps, rec = load_spec(pack_dir)
@@ -165,13 +170,14 @@ def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor
         raise InputError(f"{pack_dir} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
     _checks.positive("periods", periods)
     _checks.in_open_interval("onset_level", onset_level, 0.0, 1.0)
+    _checks.choice("polarization", polarization, ("P", "S"))
     if periods < MIN_PERIODS:
         raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
     res = rec["result"]
     lz = res["box"][2]
     rho = res["volume_fraction"] * ps.density
     w = walton_moduli(res["Z_mech"], res["volume_fraction"], res["pressure"], ps.material.shear_modulus, ps.material.poisson_ratio)
-    v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from)
+    v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from, polarization)
     dt = ps.timestep
     # the displacement scale of the kicked bin, v0 t_c / 2, against the round-off of absolute positions
     t_c = math.pi * math.sqrt(ps.density * sphere_volume(1.0) * ps.mean_cube / ps.hertz_at(ps.contact_force(), ps.mean_radius)[1])
@@ -206,19 +212,20 @@ def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor
         m_mean = ps.density * sphere_volume(1.0) * ps.mean_cube
         amp = 2.0 * math.pi * wavelet_frequency * m_mean * velocity
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
-                          *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb)
+                          *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization)
     return WavePlan(spec, v_est, v_from, tof_steps, steps, rho, w, periods, onset_level)
 
 
 def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WAVE_KICK, runner=None,
                  duration_factor: float = 1.3, wavelet_frequency: float | None = None,
                  check_resolution: bool = True, plot: bool = True, speed: float | None = None,
-                 periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1) -> RandomWaveResult:
+                 periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1,
+                 polarization: str = "P") -> RandomWaveResult:
     """Plan (:func:`plan_wave`, where every argument is documented and checked), run the reference
     and excited decks in fresh processes, and analyse them (:func:`analyse_wave_runs`)."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
     plan = plan_wave(pack_dir, velocity, duration_factor, wavelet_frequency, check_resolution, speed, periods,
-                     speed_from, onset_level)
+                     speed_from, onset_level, polarization)
     spec = plan.spec
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
@@ -242,11 +249,12 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
     velocity, wavelet_frequency, dt = spec.velocity, spec.wavelet_frequency, spec.timestep
     t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
     d_mean = 2.0 * ps.mean_radius
-    ref = read_dump(recs["reference"].outputs["velocity"], ["vz"], dt)
-    exc = read_dump(recs["excited"].outputs["velocity"], ["vz"], dt)
+    vc = f"v{spec.component}"  # the kicked component: vz (P) or vx (S)
+    ref = read_dump(recs["reference"].outputs["velocity"], [vc], dt)
+    exc = read_dump(recs["excited"].outputs["velocity"], [vc], dt)
     if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
         raise ReadError("the reference and excited runs do not hold the same particles and frames")
-    dv = exc["vz"] - ref["vz"]  # (nf, n)
+    dv = exc[vc] - ref[vc]  # (nf, n)
     t = exc.time
     ts = t[1] - t[0]
     s_ref = read_ave_chunk(recs["reference"].outputs["slabs"], dt)
@@ -255,7 +263,7 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
         raise ReadError("the reference and excited runs do not average the same particles per slab")
     if np.any(s_ref.count[0] == 0):
         raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
-    field = s_exc["vz"] - s_ref["vz"]  # (nf_long, nb), slab means
+    field = s_exc[vc] - s_ref[vc]  # (nf_long, nb), slab means
     t_long = s_exc.time
     init, bounds = read_frame(recs["reference"].outputs["initial"])
     box_lo = bounds[2, 0]
@@ -277,7 +285,7 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
     speeds: dict[str, Speed] = {}
 
     def put(key: str, v: float, err: float, n: int, picker: str, signal: str, f_dom: float, **kw) -> None:
-        speeds[key] = Speed(key, v, err, v_est, "P", wall, picker, f_dom, signal=signal, n=n, **kw)
+        speeds[key] = Speed(key, v, err, v_est, spec.polarization, wall, picker, f_dom, signal=signal, n=n, **kw)
 
     per_height: dict[str, list] = {}
     picks: dict[str, tuple] = {}

@@ -22,6 +22,9 @@ def main() -> None:
     t0 = time.perf_counter()
     rows = validate_lattices("thesis", "/tmp/granwave-validation-runs", LibraryRunner(progress=False), HERE / "plots")
     total = time.perf_counter() - t0
+    # each sample's S-wave run is counted once (its four wave rows share it)
+    s_wall = sum(max(r.wall_s for r in rows if r.lattice == lat and r.polarization == "S" and r.method.startswith(("wave", "fourier")))
+                 for lat in {r.lattice for r in rows if r.polarization == "S" and r.method == "wave"})
     atomic_write_json(HERE / "rows.json", [r.to_dict() for r in rows])
     md = [
         "# Lattice validation at thesis size",
@@ -33,8 +36,11 @@ def main() -> None:
         "ρ = 2500 kg/m³, E = 59 GPa, ν = 0.2, 2 bar; μ = 0.3 and frictionless; kick 0.5 % of the static contact "
         "strain × v_P). Time step t_c/50 (Hertz: also ≤ 0.2 T_R). Probe rows: the fully periodic 4³-cell sample, "
         "ε = 1e-6. `rel_error` = v / v_ref − 1 against the analytical long-wave v_ref of the same sample "
-        "(probe-shear: √(C44/ρ) of the exact static response). "
-        f"One core, library runner; whole study {total:.1f} s.",
+        "(probe-shear: √(C44/ρ) of the exact static response). S rows (issue 10): the shear wave polarized along x, "
+        "held against the Christoffel speed of that polarization with the preload's prestress; only the samples that "
+        "carry shear have them (sc and square with central springs have no shear stiffness). "
+        f"One core, library runner; whole study {total:.1f} s, of which the S-wave runs {s_wall:.1f} s "
+        f"(+{s_wall / (total - s_wall):.0%} on the study without them).",
         "",
         "```",
         format_table(rows),
@@ -46,7 +52,7 @@ def main() -> None:
         "|---|---|---|---|---|---|",
     ]
     for r in rows:
-        tab = THESIS.get(r.method, {})
+        tab = THESIS.get(r.method, {}) if r.polarization == "P" else {}
         if r.lattice in tab:
             tv = tab[r.lattice][0]
             md.append(f"| {r.lattice} | {r.method} | {r.v:.6g} | {r.rel_error:+.2e} | {tv:.5g} | {tv / r.v_ref - 1:+.2e} |")
