@@ -205,6 +205,15 @@ def test_random_wave_small_packing(tmp_path, capsys):
         assert a.speeds[f"fit-onset {d}"].value > a.speeds[f"fit {d}"].value
         assert a.speeds[f"coherent fit-onset {d}"].value > a.speeds[f"coherent fit-peak {d}"].value
     assert a.record["speed_estimate_from"] == "walton-smooth"
+    # issue 10: the same packing's S wave (the bin kicked along x): every speed is an S speed, held against
+    # Walton's smooth shear speed here (no probe), and slower than the P speed of the same method
+    with pytest.warns(UserWarning):
+        sw = wave_packing(tmp_path / "pack", tmp_path / "ws", 1e-6, polarization="S")
+    v_s_walton = math.sqrt(w["G_smooth"] / (r.volume_fraction * spec.density))
+    assert sw.record["speed_estimate"] == pytest.approx(v_s_walton)
+    assert all(x.polarization == "S" for x in sw.speeds.values())
+    for d in ("+e3", "-e3"):
+        assert 0.5 * v_s_walton < sw.speeds[f"coherent fit-xcorr {d}"].value < 0.9 * a.speeds[f"coherent fit-xcorr {d}"].value
     with pytest.raises(InputError, match="overlaps its own periodic images; use at least"):
         wave_packing(tmp_path / "pack", tmp_path / "w4", 1e-6, wavelet_frequency=2e3)  # refused before any run
     assert not (tmp_path / "w4").exists()
@@ -246,6 +255,17 @@ def test_ensemble_study_small(tmp_path, capsys):
     for m in tuple(METHODS) + ("walton-rough", "walton-smooth"):
         assert m in s["methods"] and s["methods"][m]["v_P"] > 0, m
     assert 0.5 < s["methods"]["wave-fit"]["v_P"] / s["methods"]["walton-rough"]["v_P"] < 2.0
+    # issue 10: the S wave of every sample gives v_S and G by every method, and v_P/v_S with its Poisson ratio
+    from granwave.studies.random_study import poisson_ratio
+
+    for m in tuple(METHODS) + ("walton-rough", "walton-smooth"):
+        assert s["methods_S"][m]["v_S"] > 0 and s["methods_S"][m]["G"] > 0, m
+    # the loaded probe's shear speed and the S wave's cross-correlation speed measure the same modulus (regression
+    # guard: +0.6 to +2 % measured on a 300-bead packing)
+    assert s["methods_S"]["coherent-xcorr"]["v_S"] / s["methods_S"]["probe"]["v_S"] == pytest.approx(1.0, abs=0.08)
+    r = s["ratio"]["probe"]
+    assert 1.2 < r["vP_over_vS"] < 2.5 and r["poisson"] == pytest.approx(poisson_ratio(r["vP_over_vS"]), abs=0.02)
+    assert poisson_ratio(math.sqrt(3.0)) == pytest.approx(0.25)  # the closed form: v_P/v_S = √3 <=> ν = 1/4
     # the long-wave dynamic speed and the loaded quasi-static probe measure the same modulus: a few per cent
     # apart (measured on 2000 beads: +2 %), far closer than the remap probe's 0.86 x
     assert s["methods"]["fourier-modes"]["v_P"] / s["methods"]["probe"]["v_P"] == pytest.approx(1.0, abs=0.08)

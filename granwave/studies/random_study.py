@@ -52,7 +52,25 @@ METHODS = {
 }
 
 
-def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
+def _shear(probe, swave, rho: float, walton: dict) -> tuple[dict, dict]:
+    """(v_S by method, band by method) of one sample: the probe's √(C55/ρ) (the S wave's
+    polarization: along x, travelling along z), √(mean G/ρ) and the affine C55, the S wave's
+    methods as for v_P, and Walton's G."""
+    v = {"probe": math.sqrt(probe.C_voigt[4, 4] / rho), "probe-mean": math.sqrt(float(np.mean(probe.G)) / rho),
+         "probe-affine": math.sqrt(probe.C_affine[4, 4] / rho)}
+    band = {k: 0.0 for k in v}
+    for name, (key, _) in METHODS.items():
+        if key is None:
+            continue
+        ss = [swave.speeds[key]] if key == "fourier-modes" else [swave.speeds[f"{key} {d}"] for d in ("+e3", "-e3")]
+        v[name] = float(np.nanmean([x.value for x in ss]))
+        band[name] = float(np.nanmean([x.band for x in ss]))
+    v["walton-rough"] = math.sqrt(walton["G_rough"] / rho)
+    v["walton-smooth"] = math.sqrt(walton["G_smooth"] / rho)
+    return v, band
+
+
+def _per_sample(pack, probe, wave, spec: PackingSpec, swave=None) -> dict:
     w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
     rho = pack.volume_fraction * spec.density
 
@@ -81,6 +99,7 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
         "C_voigt": probe.C_voigt.tolist(), "C_affine": probe.C_affine.tolist(),
         "v_P": v,
         "f_band": band,
+        **(dict(zip(("v_S", "f_band_S"), _shear(probe, swave, rho, w))) if swave is not None else {}),
         "modes": wave.modes,
         "walton": w,
         "wall_s": {"pack": pack.wall_s, "probe": probe.wall_s, "wave": wave.wall_s},
@@ -88,9 +107,10 @@ def _per_sample(pack, probe, wave, spec: PackingSpec) -> dict:
 
 
 def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
-                 aspect: tuple[float, float, float] | None = None) -> dict:
+                 aspect: tuple[float, float, float] | None = None, shear: bool = True) -> dict:
     """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
-    ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT."""
+    ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT.
+    ``shear``: also the S wave (polarized along x), for v_S, G, v_P/v_S and the Poisson ratio."""
     out = Path(out_dir)
     runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
     from ..scenes.packing import available_pressure_control
@@ -107,37 +127,70 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
         pack = prepare_packing(spec, d / "pack", runner)
         # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
         probe = probe_packing(d / "pack", d / "probe", strain, BinaryRunner(progress=False))
-        wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=math.sqrt(probe.M[2] / probe.rho_bulk),
-                            speed_from="probe")
-        samples.append(_per_sample(pack, probe, wave, spec))
+        wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=probe.speeds["probe"].value, speed_from="probe")
+        swave = wave_packing(d / "pack", d / "wave_S", velocity, runner, speed=probe.speeds["probe-shear"].value,
+                             speed_from="probe", polarization="S") if shear else None
+        samples.append(_per_sample(pack, probe, wave, spec, swave))
     total = time.perf_counter() - t0
     keys = tuple(METHODS) + ("walton-rough", "walton-smooth")
-    stats = {}
-    notes = []
-    for k in keys:
-        v = np.array([s["v_P"][k] for s in samples])
-        if np.any(~np.isfinite(v)):
-            notes.append(f"{k}: no value for {int(np.sum(~np.isfinite(v)))} of {len(v)} samples (see their wave.json notes)")
-            v = v[np.isfinite(v)]
-        if len(v) == 0:
-            stats[k] = {"v_P": float("nan"), "v_std": float("nan"), "M": float("nan"), "M_std": float("nan")}
-            continue
-        M = np.array([s["v_P"][k] ** 2 * s["rho_bulk"] for s in samples if np.isfinite(s["v_P"][k])])
-        f = np.array([s["f_band"].get(k, np.nan) for s in samples])
-        stats[k] = {"v_P": float(np.mean(v)), "v_std": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"),
-                    "v_sem": float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan"),
-                    "M": float(np.mean(M)), "M_std": float(np.std(M, ddof=1)) if len(M) > 1 else float("nan"),
-                    "f_band": float(np.nanmean(f)) if np.any(np.isfinite(f)) else float("nan"),
-                    "what": METHODS[k][1] if k in METHODS else "Walton effective medium from the sample's Z_mech, psi, p"}
+    notes: list[str] = []
+    stats = _method_stats(samples, keys, "v_P", "f_band", notes)
+    stats_S = _method_stats(samples, keys, "v_S", "f_band_S", notes) if shear else {}
+    ratio = _ratios(samples, keys) if shear else {}
     state = {k: (float(np.mean([s[k] for s in samples])), float(np.std([s[k] for s in samples], ddof=1)) if len(samples) > 1 else float("nan"))
              for k in ("volume_fraction", "pressure", "Z", "Z_mech", "rattler_fraction")}
     iso = [float(np.std([s["M11"], s["M22"], s["M33"]]) / np.mean([s["M11"], s["M22"], s["M33"]])) for s in samples]
-    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "state": state, "anisotropy": iso, "notes": notes,
+    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "methods_S": stats_S, "ratio": ratio,
+               "state": state, "anisotropy": iso, "notes": notes,
                "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "summary.md", _markdown(summary))
     _plot(summary, out / "summary.png")
     return summary
+
+
+def _method_stats(samples: list[dict], keys, vkey: str, bkey: str, notes: list[str]) -> dict:
+    """Per method: mean, std and sem over samples of ``vkey`` ("v_P" or "v_S"), the modulus ρ v²
+    (M or G) with its std, and the mean band."""
+    stats = {}
+    mod = "M" if vkey == "v_P" else "G"
+    for k in keys:
+        v = np.array([s[vkey][k] for s in samples])
+        if np.any(~np.isfinite(v)):
+            notes.append(f"{k} ({vkey}): no value for {int(np.sum(~np.isfinite(v)))} of {len(v)} samples (see their wave.json notes)")
+            v = v[np.isfinite(v)]
+        if len(v) == 0:
+            stats[k] = {vkey: float("nan"), "v_std": float("nan"), "v_sem": float("nan"), mod: float("nan"),
+                        f"{mod}_std": float("nan"), "f_band": float("nan"), "what": METHODS.get(k, ("", ""))[1]}
+            continue
+        m = np.array([s[vkey][k] ** 2 * s["rho_bulk"] for s in samples if np.isfinite(s[vkey][k])])
+        f = np.array([s[bkey].get(k, np.nan) for s in samples])
+        stats[k] = {vkey: float(np.mean(v)), "v_std": float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"),
+                    "v_sem": float(np.std(v, ddof=1) / math.sqrt(len(v))) if len(v) > 1 else float("nan"),
+                    mod: float(np.mean(m)), f"{mod}_std": float(np.std(m, ddof=1)) if len(m) > 1 else float("nan"),
+                    "f_band": float(np.nanmean(f)) if np.any(np.isfinite(f)) else float("nan"),
+                    "what": METHODS[k][1] if k in METHODS else "Walton effective medium from the sample's Z_mech, psi, p"}
+    return stats
+
+
+def poisson_ratio(ratio: float) -> float:
+    """The isotropic Poisson ratio ν = (r² − 2) / (2 (r² − 1)) of a medium with v_P/v_S = r."""
+    r2 = ratio * ratio
+    return (r2 - 2.0) / (2.0 * (r2 - 1.0))
+
+
+def _ratios(samples: list[dict], keys) -> dict:
+    """Per method: v_P/v_S per sample (mean, std) and the implied Poisson ratio (mean, std)."""
+    out = {}
+    for k in keys:
+        r = np.array([s["v_P"][k] / s["v_S"][k] for s in samples])
+        r = r[np.isfinite(r)]
+        if len(r) == 0:
+            continue
+        nu = np.array([poisson_ratio(x) for x in r])
+        sd = (lambda a: float(np.std(a, ddof=1)) if len(a) > 1 else float("nan"))
+        out[k] = {"vP_over_vS": float(np.mean(r)), "std": sd(r), "poisson": float(np.mean(nu)), "poisson_std": sd(nu)}
+    return out
 
 
 def _markdown(s: dict) -> str:
@@ -171,6 +224,16 @@ def _markdown(s: dict) -> str:
         band = "static" if k.startswith("probe") else ("-" if not np.isfinite(v["f_band"]) else f"{v['f_band'] / 1e3:.3g}")
         lines.append(f"| {k} | {v['v_P']:.4g} | {v['v_std']:.2g} | {v['v_sem']:.2g} | {v['M'] / 1e6:.4g} | "
                      f"{v['M_std'] / 1e6:.2g} | {band} | {thesis.get(k, '-')} | {v['what']} |")
+    if s.get("methods_S"):
+        lines += ["", "## Shear waves: v_S and G by method (the S wave polarized along x; the probe's √(C55/ρ))", "",
+                  "| method | v_S [m/s] | std | sem | G [MPa] | std | band [kHz] | v_P/v_S | std | Poisson ratio | std |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for k, v in s["methods_S"].items():
+            band = "static" if k.startswith("probe") else ("-" if not np.isfinite(v["f_band"]) else f"{v['f_band'] / 1e3:.3g}")
+            r = s["ratio"].get(k)
+            rr = (f"{r['vP_over_vS']:.4g} | {r['std']:.2g} | {r['poisson']:.3g} | {r['poisson_std']:.2g}" if r else "- | - | - | -")
+            lines.append(f"| {k} | {v['v_S']:.4g} | {v['v_std']:.2g} | {v['v_sem']:.2g} | {v['G'] / 1e6:.4g} | "
+                         f"{v['G_std'] / 1e6:.2g} | {band} | {rr} |")
     modes = [m for smp in s["samples"] for m in smp["modes"]]
     if modes:
         lines += ["", "## Per-mode phase velocities (the column's dispersion), mean ± std over samples", "",
