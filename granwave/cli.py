@@ -172,14 +172,21 @@ def _parser() -> argparse.ArgumentParser:
     _add_runner_options(pw, "binary")
     pw.add_argument("--json", action="store_true", help="print JSON")
 
-    py = sub.add_parser("study", help="the random-packing ensemble study: pack, probe and wave per seed, one summary")
-    py.add_argument("study", metavar="STUDY", help="random")
-    py.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5], help="seeds (default 1 2 3 4 5)")
+    py = sub.add_parser("study", help="ensemble studies of random packings: random (pack, probe, P and S waves per seed) or "
+                        "pressure (v_P, v_S against the confining pressure)")
+    py.add_argument("study", metavar="STUDY", help="random or pressure")
+    py.add_argument("--seeds", type=int, nargs="+", default=None, help="seeds (default 1 2 3 4 5 for random, 1 for pressure)")
     py.add_argument("--n", type=int, default=defaults.PACK_N, help=f"particles per sample (default {defaults.PACK_N})")
-    py.add_argument("--out", default="runs/study_random", help="output directory (default runs/study_random)")
+    py.add_argument("--out", default=None, help="output directory (default runs/study_<STUDY>)")
     py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
     py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
-    py.add_argument("--json", action="store_true", help="print the summary as JSON")
+    py.add_argument("--pressures", type=float, nargs="+", default=None, metavar="PA",
+                    help="pressure: confining pressures [Pa], increasing (e.g. 2e4 5e4 1e5 2e5 4e5 8e5)")
+    py.add_argument("--protocol", nargs="+", default=None, help="pressure: fresh (a new preparation per pressure), loaded "
+                    "(one packing loaded step by step) or both (default fresh loaded)")
+    py.add_argument("--plots", metavar="DIR", default=None, help="pressure: write pressure.png into DIR")
+    py.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                    help="print the summary as JSON (or write it to FILE)")
 
     pn = sub.add_parser("run", help="run a TOML scene file (see `granwave examples`)")
     pn.add_argument("scene_file", metavar="SCENE.toml")
@@ -708,11 +715,46 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
 def cmd_study(args: argparse.Namespace) -> int:
     from ._checks import choice
 
-    choice("study", args.study, ("random",))
-    return _show_study(args.seeds, args.out, args.n, args.ranks, args.aspect, args.json)
+    choice("study", args.study, ("random", "pressure"))
+    out = args.out or f"runs/study_{args.study}"
+    if args.study == "pressure":
+        if args.pressures is None:
+            raise InputError("--pressures is required for the pressure study (e.g. --pressures 2e4 5e4 1e5 2e5 4e5 8e5) [Pa]")
+        return _show_pressure_study(args.pressures, out, args.n, args.seeds or [1], args.protocol, args.ranks, args.aspect,
+                                    args.json, args.plots)
+    for opt in ("pressures", "protocol", "plots"):
+        if getattr(args, opt) is not None:
+            raise InputError(f"--{opt} applies to the pressure study, not to {args.study}")
+    return _show_study(args.seeds or [1, 2, 3, 4, 5], out, args.n, args.ranks, args.aspect, args.json)
 
 
-def _show_study(seeds, out, n: int, ranks: int, aspect, as_json: bool) -> int:
+def _show_pressure_study(pressures, out, n: int, seeds, protocols, ranks: int, aspect, json_to, plots) -> int:
+    """Run the pressure study, print its exponents and write the rows (``study pressure``)."""
+    from ._atomic import atomic_write_json
+    from .studies.pressure_study import PROTOCOLS, check_pressures, pressure_study
+
+    check_pressures(pressures)  # before anything runs
+    protocols = tuple(protocols or PROTOCOLS)
+    s = pressure_study(pressures, out, n=n, seeds=tuple(seeds), protocols=protocols, ranks=ranks, aspect=aspect, plots_dir=plots)
+    if json_to == "-":
+        print(json.dumps(s, indent=2, default=_json_default))
+        return 0
+    if json_to:
+        atomic_write_json(json_to, s)
+    print(f"granwave {__version__}: pressure study, {n} beads, seeds {' '.join(map(str, seeds))}; v ∝ p^n fitted over "
+          f"{len(s['pressures'])} pressures")
+    print(f"{'protocol':>8} {'method':>16} {'pol':>3} {'n':>8} {'± s.e.':>8}")
+    for e in s["exponents_by_method"]:
+        print(f"{e['protocol']:>8} {e['method']:>16} {e['polarization']:>3} {e['n']:8.4f} {e['err']:8.4f}")
+    lat = s["lattice_fcc_hertz"]
+    print(f"Hertz FCC lattice: n_P = {lat['n_P']:.4f}, n_S = {lat['n_S']:.4f} (exact 1/6 = {1 / 6:.4f})")
+    print("stage wall times [s]: " + ", ".join(f"{k} {v:.0f}" for k, v in s["stage_wall_s"].items()) + f"; total {s['wall_s']:.0f}")
+    if json_to:
+        print(f"rows written to {json_to}")
+    return 0
+
+
+def _show_study(seeds, out, n: int, ranks: int, aspect, as_json) -> int:
     """Run the random ensemble study and print its summary (``study random``, ``run``)."""
     from pathlib import Path
 
@@ -721,7 +763,12 @@ def _show_study(seeds, out, n: int, ranks: int, aspect, as_json: bool) -> int:
     if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
         raise InputError(f"seeds must be distinct integers, got {seeds!r}")
     s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect)
-    if as_json:
+    if as_json and as_json != "-":
+        from ._atomic import atomic_write_json
+
+        atomic_write_json(as_json, {k: v for k, v in s.items() if k != "samples"})
+        print(f"summary written to {as_json}")
+    elif as_json:
         print(json.dumps({k: v for k, v in s.items() if k != "samples"}, indent=2, default=_json_default))
     else:
         print((Path(out) / "summary.md").read_text())
@@ -799,7 +846,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         names = tuple(choice("lattice", n, SAMPLES) for n in st.get("lattices", list(SAMPLES)))
         return _show_validate(size, names, out, make_runner(kind, ranks, **engine), None, out / "rows.json" if args.json else None)
     # study-random
-    return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), args.json)
+    return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), "-" if args.json else None)
 
 
 def cmd_decks(args: argparse.Namespace) -> int:

@@ -399,3 +399,67 @@ def test_resume_needs_an_interrupted_run(tmp_path, capsys):
     (tmp_path / "spec.json").write_text(json.dumps(__import__("granwave.studies.packing", fromlist=["_spec_dict"])._spec_dict(PackingSpec(**SMALL))))
     assert main(["pack", "--resume", str(tmp_path)]) == 2
     assert "no interrupted preparation" in capsys.readouterr().err
+
+
+# --- issue 10: the pressure study
+def test_fit_exponent_recovers_a_power_law():
+    """Known answer: v = A p^(1/6) gives n = 1/6 with zero error; with 1 % noise the stated standard
+    error gives the 95 % interval of Student's t with 4 degrees of freedom."""
+    from granwave.studies.pressure_study import fit_exponent
+
+    p = np.array([2e4, 5e4, 1e5, 2e5, 4e5, 8e5])
+    n, err = fit_exponent(p, 123.0 * p ** (1 / 6))
+    assert n == pytest.approx(1 / 6, abs=1e-12) and err < 1e-12
+    from scipy.stats import t as student
+
+    rng = np.random.default_rng(5)
+    q = student.ppf(0.975, len(p) - 2)  # the 95 % interval of a slope fitted to 6 points (4 degrees of freedom)
+    hits = 0
+    for _ in range(400):
+        n, err = fit_exponent(p, 123.0 * p**0.25 * (1 + 0.01 * rng.standard_normal(len(p))))
+        hits += abs(n - 0.25) <= q * err
+    assert 0.92 < hits / 400 < 0.98  # the stated error is the fit's standard error: 95 % coverage
+
+
+def test_hertz_lattice_reference_grows_as_p_to_one_sixth():
+    """The Hertz-Mindlin FCC lattice keeps its structure: v_P and v_S grow as p^(1/6) (to the small
+    prestress and compression terms)."""
+    from granwave.studies.pressure_study import fit_exponent, lattice_reference
+
+    p = np.array([2e4, 1e5, 8e5])
+    v = np.array([lattice_reference(x) for x in p])
+    for i in range(2):
+        assert fit_exponent(p, v[:, i])[0] == pytest.approx(1 / 6, abs=2e-3)
+
+
+@pytest.mark.parametrize("pressures, match", [(["2e5", "1e5"], r"pressures\[1\] = 100000.0 Pa does not exceed"),
+                                              (["-1", "1e5"], r"pressures\[0\] = -1.0: a pressure must be a positive"),
+                                              (["1e5", "1e9"], r"pressures\[1\] = 1000000000.0 Pa: .*beyond small-strain Hertz"),
+                                              (["1e5"], "at least two")])
+def test_pressure_study_refuses_bad_pressures(pressures, match, capsys):
+    assert main(["study", "pressure", "--pressures", *pressures]) == 2
+    import re
+
+    assert re.search(match, capsys.readouterr().err)
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+def test_pressure_study_small(tmp_path, capsys):
+    """`granwave study pressure` on 300 beads at three pressures, both protocols: rows with the
+    issue's keys, the probe's exponents near the Walton-to-measured range (regression guard: a
+    random packing stiffens faster than p^(1/6) because contacts form), the loaded protocol
+    continuing one packing (its psi grows with p)."""
+    out = tmp_path / "rows.json"
+    assert main(["study", "pressure", "--pressures", "5e4", "1e5", "2e5", "--n", "300", "--aspect", "1", "1", "3",
+                 "--out", str(tmp_path / "s"), "--np", "1", "--json", str(out), "--plots", str(tmp_path / "plots")]) == 0
+    s = json.loads(out.read_text())
+    keys = {"pressure", "method", "polarization", "v", "psi", "Z"}
+    assert all(keys <= set(r) for r in s["rows"])
+    assert set(s["exponents"]) == {"P", "S"} and all({"n", "err"} <= set(e) for e in s["exponents"].values())
+    for pol in ("P", "S"):
+        assert 0.12 < s["exponents"][pol]["n"] < 0.4, s["exponents"][pol]
+    loaded = sorted({(r["pressure"], r["psi"]) for r in s["rows"] if r["protocol"] == "loaded"})
+    assert [x[1] for x in loaded] == sorted(x[1] for x in loaded)
+    assert (tmp_path / "plots" / "pressure.png").stat().st_size > 10_000
+    assert abs(s["lattice_fcc_hertz"]["n_P"] - 1 / 6) < 2e-3

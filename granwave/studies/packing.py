@@ -24,7 +24,7 @@ import numpy as np
 from .._atomic import atomic_write_json
 from ..io.local import read_contact_frames
 from ..errors import EngineError, InputError, ReadError, RunError
-from ..lammps.runners import LibraryRunner
+from ..lammps.runners import BinaryRunner, LibraryRunner
 from ..contact import HertzMindlin
 from ..scenes.packing import PackingSpec, for_engine
 from ..signal.network import network_stats
@@ -260,6 +260,39 @@ def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: b
             f"the packing did not relax within {spec.max_steps} steps per stage: p = {result.pressure:.6g} Pa "
             f"(target {spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps"
         )
+    return result
+
+
+def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, runner=None, plot: bool = False) -> PackingResult:
+    """The packing of ``prev_dir`` brought to a new confining ``pressure`` [Pa] (what a triaxial cell
+    does step by step): its restart, friction on, the servo at the new target, relaxed by the same
+    criteria as a preparation (its stage 5). Writes spec.json and packing.json like
+    :func:`prepare_packing`; the restart is read by the engine that wrote it."""
+    from dataclasses import replace
+
+    prev_dir, out_dir = Path(prev_dir), Path(out_dir)
+    prev, rec = load_spec(prev_dir)
+    runner = runner or BinaryRunner()  # a restart needs a fresh process
+    check_restart_engine(rec, runner.engine, prev_dir)
+    spec = for_engine(replace(prev, pressure=pressure), runner.engine)
+    if (out_dir / "record.json").exists():
+        raise InputError(f"{out_dir} already holds a finished packing; choose a new directory")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_json(out_dir / "spec.json", _spec_dict(spec))
+    deck = spec.deck("reload", resume=("packing.restart", 5), dialect=runner.engine.dialect)
+    t0 = time.perf_counter()
+    record = runner.run(deck, out_dir, inputs={"packing.restart": (prev_dir / "packing.restart").read_bytes()})
+    result = read_packing(out_dir, spec, time.perf_counter() - t0)
+    atomic_write_json(out_dir / "packing.json", {
+        "spec": _spec_dict(spec), "result": result.summary(), "loaded_from": str(prev_dir),
+        "history": {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in result.history.items()},
+        "run": record.to_dict(),
+    })
+    if plot:
+        plot_preparation(result, out_dir / "preparation.png")
+    if not result.relaxed:
+        raise RunError(f"the packing did not relax at {pressure:g} Pa within {spec.max_steps} steps: p = {result.pressure:.6g} Pa, "
+                       f"E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps")
     return result
 
 

@@ -28,9 +28,9 @@ from ..results import Speed
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner
-from ..scenes.probe import CASES, ProbeSpec
+from ..scenes.probe import ProbeSpec
 from ..scenes.strain import result_line
-from ..signal.probe import stiffness_from_cases
+from ..signal.probe import VOIGT_CASES, stiffness_column, stiffness_from_cases
 from ..lattice import sphere_volume
 from .packing import check_restart_engine, load_spec
 
@@ -87,6 +87,16 @@ class ProbeResult:
             "C_voigt": self.C_voigt.tolist(), "C_affine": self.C_affine.tolist(),
             "rho_bulk": self.rho_bulk, "strain": self.strain, "wall_s": self.wall_s, "concurrency": self.concurrency,
         }
+
+
+def _stiffness(pressures: dict, strain: float, columns: tuple[str, ...]) -> np.ndarray:
+    """C (6, 6) [Pa] with the measured ``columns`` and NaN in the others."""
+    if tuple(columns) == VOIGT_CASES:
+        return stiffness_from_cases(pressures, strain)
+    C = np.full((6, 6), np.nan)
+    for c in columns:
+        C[:, VOIGT_CASES.index(c)] = stiffness_column(pressures, c, strain)
+    return C
 
 
 def available_cores() -> int:
@@ -152,8 +162,13 @@ def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, st
 
 
 def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PROBE_STRAIN, runner=None,
-                  workers: int | None = None) -> ProbeResult:
-    """Probe the packing prepared in ``pack_dir``; the runs go into ``out_dir``."""
+                  workers: int | None = None, columns: tuple[str, ...] = VOIGT_CASES) -> ProbeResult:
+    """Probe the packing prepared in ``pack_dir``; the runs go into ``out_dir``. ``columns``: the
+    Voigt columns to measure (default all six, 13 cases); a study that needs only C33 and C55 (v_P and
+    v_S along z) runs ("z", "xz"), 5 cases, and the other columns are NaN."""
+    for c in columns:
+        if c not in VOIGT_CASES:
+            raise InputError(f"columns: unknown Voigt column {c!r}; valid: {', '.join(VOIGT_CASES)}")
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
     ps, rec = load_spec(pack_dir)
     spec, res = rec["spec"], rec["result"]
@@ -170,17 +185,18 @@ def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PRO
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
     dialect = runner.engine.dialect
-    rows, records, workers = run_cases({c: probe.deck(c, dialect) for c in CASES}, out_dir, runner, restart, strain, workers)
+    cases = ("ref",) + tuple(f"{c}{sign}" for c in columns for sign in "+-")
+    rows, records, workers = run_cases({c: probe.deck(c, dialect) for c in cases}, out_dir, runner, restart, strain, workers)
     wall = time.perf_counter() - t0
-    missing = [c for c in CASES if "relaxed" not in rows.get(c, {})]
+    missing = [c for c in cases if "relaxed" not in rows.get(c, {})]
     if missing:
         raise ReadError(f"probe cases {missing} wrote no result")
     for c, r in rows.items():
         last = r["relaxed"]
         if last["step"] >= probe.max_steps and last["ke"] > probe.ke_tol:
             raise RunError(f"probe case {c} did not relax within {probe.max_steps} steps (E_kin {last['ke']:.3g} J)")
-    C = stiffness_from_cases({c: np.array(r["relaxed"]["p"]) for c, r in rows.items() if c != "ref"}, strain)
-    Ca = stiffness_from_cases({c: np.array(r["affine"]["p"]) for c, r in rows.items() if c != "ref"}, strain)
+    C, Ca = (_stiffness({c: np.array(r[stage]["p"]) for c, r in rows.items() if c != "ref"}, strain, columns)
+             for stage in ("relaxed", "affine"))
     M = (float(C[0, 0]), float(C[1, 1]), float(C[2, 2]))
     G = (float(C[5, 5]), float(C[4, 4]), float(C[3, 3]))
     rho = res["volume_fraction"] * spec["density"]

@@ -1,0 +1,220 @@
+"""How v_P and v_S of a random packing grow with the confining pressure (issue 10).
+
+For each pressure (strictly increasing) and seed, two protocols:
+
+- ``fresh``: a new preparation at that pressure (:func:`granwave.studies.packing.prepare_packing`);
+- ``loaded``: one packing prepared at the first pressure, then brought to each next one in turn
+  with friction on (:func:`granwave.studies.packing.reload_packing`), as a triaxial cell loads a
+  sample.
+
+At every point: the state (ψ, Z, Z_mech, rattlers), the strain probe's C33 and C55 (5 cases: v_P
+and v_S along z), and the P and S waves analysed by every method of the ensemble study. The
+exponent n of v ∝ pⁿ is fitted per method over the pressures (least squares in log–log, its
+standard error from the residuals). References on the same axes: Walton's rough and smooth
+moduli from each packing's own Z_mech and ψ (an affine medium: p^(1/6) at fixed structure), and
+the Hertz–Mindlin FCC lattice of the same grains, whose speeds grow exactly as p^(1/6).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .._atomic import atomic_write_json
+from ..defaults import PACK_N, WAVE_KICK
+from ..errors import InputError
+from ..lammps.runners import BinaryRunner, MpiRunner
+from ..theory.effective_medium import walton_moduli
+from .packing import prepare_packing, reload_packing
+from .probe import probe_packing
+from .random_study import METHODS
+from .random_wave import wave_packing
+
+__all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
+
+PROTOCOLS = ("fresh", "loaded")
+WAVE_METHODS = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-peak", "wave-fit")
+"""The wave methods reported per pressure (keys of :data:`granwave.studies.random_study.METHODS`)."""
+
+
+def check_pressures(pressures) -> tuple[float, ...]:
+    """The pressures [Pa] as floats: at least two, positive, strictly increasing, each one a
+    packing can be prepared at (small-strain Hertz: :class:`PackingSpec` checks it); else an
+    :class:`InputError` naming the value."""
+    from ..scenes.packing import PackingSpec
+
+    ps = []
+    for i, p in enumerate(pressures):
+        if isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p) or p <= 0:
+            raise InputError(f"pressures[{i}] = {p!r}: a pressure must be a positive number [Pa]")
+        if ps and not p > ps[-1]:
+            raise InputError(f"pressures[{i}] = {p!r} Pa does not exceed the one before ({ps[-1]:g} Pa): give them increasing")
+        try:
+            PackingSpec(n=PACK_N, pressure=float(p))  # refuses a pressure beyond small-strain Hertz
+        except InputError as exc:
+            raise InputError(f"pressures[{i}] = {p!r} Pa: {str(exc).removeprefix('pressure ')}") from None
+        ps.append(float(p))
+    if len(ps) < 2:
+        raise InputError(f"pressures: give at least two for a pressure dependence, got {list(pressures)!r}")
+    return tuple(ps)
+
+
+def fit_exponent(p: np.ndarray, v: np.ndarray) -> tuple[float, float]:
+    """(n, its standard error) of v ∝ pⁿ by least squares in log–log (NaN error for two points)."""
+    x, y = np.log(np.asarray(p, dtype=float)), np.log(np.asarray(v, dtype=float))
+    ok = np.isfinite(x) & np.isfinite(y)
+    x, y = x[ok], y[ok]
+    if len(x) < 2:
+        return float("nan"), float("nan")
+    A = np.column_stack([x, np.ones_like(x)])
+    coef, res, *_ = np.linalg.lstsq(A, y, rcond=None)
+    if len(x) < 3:
+        return float(coef[0]), float("nan")
+    s2 = float(np.sum((A @ coef - y) ** 2)) / (len(x) - 2)
+    cov = s2 * np.linalg.inv(A.T @ A)
+    return float(coef[0]), float(math.sqrt(cov[0, 0]))
+
+
+def lattice_reference(pressure: float, radius: float = 0.45e-3) -> tuple[float, float]:
+    """(v_P, v_S) [m/s] along z of the Hertz–Mindlin FCC lattice of glass grains (E 59 GPa, ν 0.2,
+    μ 0.3, ρ 2500 kg/m³, r = ``radius``) at ``pressure``: exact p^(1/6) speeds of a fixed structure."""
+    from ..contact import HertzMindlin
+    from ..scenes import LatticeSystem, LatticeWave
+
+    s = LatticeSystem("fcc", (4, 4, 20), radius=radius, density=2500.0, contact=HertzMindlin(59e9, 0.2), pressure=pressure,
+                      friction=0.3)
+    return s.theory.v_P, LatticeWave(s, polarization="S").reference_speed
+
+
+def _wave_value(wave, key: str) -> float:
+    if key == "fourier-modes":
+        return wave.speeds[key].value
+    return float(np.nanmean([wave.speeds[f"{key} {d}"].value for d in ("+e3", "-e3")]))
+
+
+def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), protocols=PROTOCOLS, ranks: int = 2,
+                   aspect: tuple[float, float, float] | None = None, velocity: float = WAVE_KICK,
+                   plots_dir: str | Path | None = None) -> dict:
+    """Run the study (see the module docstring) into ``out_dir``; return (and write
+    ``pressure.json``) ``rows`` (pressure, protocol, seed, method, polarization, v [m/s], modulus
+    [Pa], psi, Z, Z_mech, rattler_fraction), ``exponents`` {"P": ..., "S": ...} of the probe (the
+    fresh protocol; with their standard errors), ``exponents_by_method``, ``stage_wall_s``."""
+    from dataclasses import replace
+
+    from ..scenes.packing import PackingSpec, available_pressure_control
+
+    pressures = check_pressures(pressures)
+    for pr in protocols:
+        if pr not in PROTOCOLS:
+            raise InputError(f"protocol {pr!r}: valid choices are {', '.join(PROTOCOLS)}")
+    if len(set(seeds)) != len(seeds):
+        raise InputError(f"seeds must be distinct, got {list(seeds)}")
+    out = Path(out_dir)
+    runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+    kw = {"pressure_control": available_pressure_control(runner.engine)}
+    if aspect is not None:
+        kw["aspect"] = tuple(aspect)
+    base = PackingSpec(n=n, **kw)
+    rows, walls = [], {"pack": 0.0, "reload": 0.0, "probe": 0.0, "wave P": 0.0, "wave S": 0.0}
+    t_all = time.perf_counter()
+    for protocol in protocols:
+        for seed in seeds:
+            prev = None
+            for p in pressures:
+                d = out / protocol / f"seed_{seed}" / f"p_{p:g}"
+                t0 = time.perf_counter()
+                if protocol == "fresh" or prev is None:
+                    pack = prepare_packing(replace(base, seed=int(seed), pressure=p), d / "pack", runner, plot=False)
+                    walls["pack"] += time.perf_counter() - t0
+                else:
+                    pack = reload_packing(prev, p, d / "pack", runner)
+                    walls["reload"] += time.perf_counter() - t0
+                prev = d / "pack"
+                t0 = time.perf_counter()
+                probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
+                walls["probe"] += time.perf_counter() - t0
+                vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
+                t0 = time.perf_counter()
+                wp = wave_packing(d / "pack", d / "wave", velocity, runner, plot=False, speed=vp, speed_from="probe")
+                walls["wave P"] += time.perf_counter() - t0
+                t0 = time.perf_counter()
+                ws = wave_packing(d / "pack", d / "wave_S", velocity, runner, plot=False, speed=vs, speed_from="probe",
+                                  polarization="S")
+                walls["wave S"] += time.perf_counter() - t0
+                rho = probe.rho_bulk
+                mat = base.material
+                w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, mat.shear_modulus, mat.poisson_ratio)
+                values = {("probe", "P"): vp, ("probe", "S"): vs,
+                          ("probe-affine", "P"): math.sqrt(probe.C_affine[2, 2] / rho),
+                          ("probe-affine", "S"): math.sqrt(probe.C_affine[4, 4] / rho),
+                          ("walton-rough", "P"): math.sqrt(w["M_rough"] / rho), ("walton-rough", "S"): math.sqrt(w["G_rough"] / rho),
+                          ("walton-smooth", "P"): math.sqrt(w["M_smooth"] / rho),
+                          ("walton-smooth", "S"): math.sqrt(w["G_smooth"] / rho)}
+                for m in WAVE_METHODS:
+                    key = METHODS[m][0]
+                    values[(m, "P")] = _wave_value(wp, key)
+                    values[(m, "S")] = _wave_value(ws, key)
+                state = {"psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction,
+                         "pressure_measured": pack.pressure, "steps": pack.steps}
+                for (m, pol), v in values.items():
+                    rows.append({"pressure": p, "protocol": protocol, "seed": int(seed), "method": m, "polarization": pol,
+                                 "v": v, "modulus": rho * v * v if math.isfinite(v) else float("nan"), **state})
+                print(f"pressure study: {protocol} seed {seed} p = {p:g} Pa: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
+                      f"v_P {vp:.1f}, v_S {vs:.1f} m/s", flush=True)
+    exps = []
+    for protocol in protocols:
+        for m in sorted({r["method"] for r in rows}):
+            for pol in ("P", "S"):
+                sel = [r for r in rows if r["protocol"] == protocol and r["method"] == m and r["polarization"] == pol]
+                p_arr = np.array(pressures)
+                v_arr = np.array([np.nanmean([r["v"] for r in sel if r["pressure"] == p]) for p in pressures])
+                nexp, err = fit_exponent(p_arr, v_arr)
+                exps.append({"protocol": protocol, "method": m, "polarization": pol, "n": nexp, "err": err})
+    lat = [lattice_reference(p) for p in pressures]
+    lat_n = {pol: fit_exponent(np.array(pressures), np.array([x[i] for x in lat])) for i, pol in enumerate(("P", "S"))}
+    head = next(e for e in exps if e["protocol"] == protocols[0] and e["method"] == "probe" and e["polarization"] == "P")
+    head_s = next(e for e in exps if e["protocol"] == protocols[0] and e["method"] == "probe" and e["polarization"] == "S")
+    summary = {
+        "pressures": list(pressures), "n": n, "seeds": list(seeds), "protocols": list(protocols), "rows": rows,
+        "exponents": {"P": {"n": head["n"], "err": head["err"], "method": "probe", "protocol": protocols[0]},
+                      "S": {"n": head_s["n"], "err": head_s["err"], "method": "probe", "protocol": protocols[0]}},
+        "exponents_by_method": exps,
+        "lattice_fcc_hertz": {"v_P": [x[0] for x in lat], "v_S": [x[1] for x in lat],
+                              "n_P": lat_n["P"][0], "n_S": lat_n["S"][0]},
+        "stage_wall_s": walls, "wall_s": time.perf_counter() - t_all,
+    }
+    atomic_write_json(out / "pressure.json", summary)
+    if plots_dir is not None:
+        plot_pressure(summary, Path(plots_dir))
+    return summary
+
+
+def plot_pressure(s: dict, plots_dir: Path) -> None:
+    """v_P and v_S against p (log–log) per protocol for the probe and two wave methods, with
+    Walton's lines and the Hertz FCC lattice (exact p^(1/6))."""
+    from ..plotting import plt, save_figure
+
+    p = np.array(s["pressures"])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    for ax, pol in zip(axes, ("P", "S")):
+        for protocol, mk in zip(s["protocols"], ("o", "s")):
+            for m, c in (("probe", "tab:blue"), ("coherent-xcorr", "tab:orange"), ("fourier-modes", "tab:green")):
+                v = [np.nanmean([r["v"] for r in s["rows"] if r["protocol"] == protocol and r["method"] == m
+                                 and r["polarization"] == pol and r["pressure"] == x]) for x in p]
+                e = next(x for x in s["exponents_by_method"] if x["protocol"] == protocol and x["method"] == m and x["polarization"] == pol)
+                ax.loglog(p, v, mk + ("-" if protocol == "fresh" else "--"), color=c, ms=4,
+                          label=f"{m}, {protocol} (n = {e['n']:.3f} ± {e['err']:.3f})")
+        for m, ls in (("walton-rough", ":"), ("walton-smooth", "-.")):
+            v = [np.nanmean([r["v"] for r in s["rows"] if r["method"] == m and r["polarization"] == pol and r["pressure"] == x]) for x in p]
+            ax.loglog(p, v, ls, color="grey", label=f"{m} (own Z_mech, psi)")
+        lat = s["lattice_fcc_hertz"][f"v_{pol}"]
+        ax.loglog(p, lat, "-", color="black", lw=0.8, label="Hertz FCC lattice (exact p^(1/6))")
+        ax.set_xlabel("confining pressure p [Pa]")
+        ax.set_ylabel(f"v_{pol} [m/s]")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6)
+    fig.suptitle(f"random packings of {s['n']} glass beads: speed against pressure")
+    save_figure(fig, plots_dir / "pressure.png")
