@@ -74,6 +74,10 @@ class Speed:
         """ρ_bulk v² [Pa] (M for a P speed, G for an S speed)."""
         return rho_bulk * self.value**2
 
+    def row(self, rho_bulk: float) -> dict:
+        """:meth:`to_dict` with the modulus under its name: ``M`` [Pa] for a P speed, ``G`` for an S speed."""
+        return {**self.to_dict(), ("M" if self.polarization == "P" else "G"): self.modulus(rho_bulk)}
+
     def to_dict(self) -> dict:
         """JSON-ready: the fields, ``v`` (and ``v_P`` for P speeds), ``v_ref``, ``v_err``, ``rel_error``."""
         d = asdict(self)
@@ -99,13 +103,13 @@ class SceneResult:
 
     def rows(self) -> list[dict]:
         """One dict per speed with the keys of ``validate lattices`` rows: lattice, method, polarization,
-        v (and v_P), v_ref, v_err, rel_error, M [Pa], wall_s."""
-        return [{"lattice": self.sample, **s.to_dict(), "M": s.modulus(self.rho_bulk)} for s in self.speeds.values()]
+        v (and v_P), v_ref, v_err, rel_error, M [Pa] (G for S rows), wall_s."""
+        return [{"lattice": self.sample, **s.row(self.rho_bulk)} for s in self.speeds.values()]
 
 
 def format_speeds(rows: list[dict]) -> str:
     """A table with units of rows as :meth:`SceneResult.rows` gives them."""
-    head = (f"{'lattice':>22} {'method':>21} {'pol':>3} {'v [m/s]':>14} {'v_ref [m/s]':>14} {'M [Pa]':>13} "
+    head = (f"{'lattice':>22} {'method':>21} {'pol':>3} {'v [m/s]':>14} {'v_ref [m/s]':>14} {'M|G [Pa]':>13} "
             f"{'rel_error':>11} {'wall_s':>8}")
     out = [head, "-" * len(head)]
     nan = float("nan")
@@ -113,7 +117,7 @@ def format_speeds(rows: list[dict]) -> str:
         ref = r["v_ref"] if r["v_ref"] is not None else nan
         rel = r["rel_error"] if r["rel_error"] is not None else nan
         wall = r["wall_s"] if r["wall_s"] is not None else nan
-        out.append(f"{r['lattice']:>22} {r['method']:>21} {r['polarization']:>3} {r['v']:14.7g} {ref:14.7g} {r['M']:13.6g} "
+        out.append(f"{r['lattice']:>22} {r['method']:>21} {r['polarization']:>3} {r['v']:14.7g} {ref:14.7g} {r.get('M', r.get('G')):13.6g} "
                    f"{rel:+11.2e} {wall:8.3f}")
     return "\n".join(out)
 
@@ -125,7 +129,7 @@ def format_packing_speeds(rows: list[dict]) -> str:
     w = max([len(r["method"]) for r in rows] + [6])
     wh = max([len(r["how"]) for r in rows] + [6])
     head = (f"{'method':>{w}} {'pol':>3} {'v [m/s]':>10} {'± [m/s]':>9} {'(kind)':>8} {'n':>5} "
-            f"{'band [kHz]':>10} {'M [Pa]':>11} {'vs ref':>8}  {'how':<{wh}}")
+            f"{'band [kHz]':>10} {'M|G [Pa]':>11} {'vs ref':>8}  {'how':<{wh}}")
     out = [head, "-" * len(head)]
     nan = float("nan")
 
@@ -135,5 +139,5 @@ def format_packing_speeds(rows: list[dict]) -> str:
     for r in rows:
         kind = "std" if r["error_kind"] == "std" else "s.e."
         out.append(f"{r['method']:>{w}} {r['polarization']:>3} {num(r['v']):10.5g} {num(r['v_err']):9.3g} {kind:>8} "
-                   f"{r['n']:5d} {num(r['band']) / 1e3:10.4g} {num(r['M']):11.5g} {num(r['rel_error']):+8.2%}  {r['how']:<{wh}}")
+                   f"{r['n']:5d} {num(r['band']) / 1e3:10.4g} {num(r.get('M', r.get('G'))):11.5g} {num(r['rel_error']):+8.2%}  {r['how']:<{wh}}")
     return "\n".join(out)

@@ -150,7 +150,7 @@ def test_probe_small_packing(tmp_path, capsys):
     rows = {r["method"]: r for r in out["rows"]}
     assert rows["probe"]["v"] == pytest.approx(math.sqrt(out["C_voigt"][2][2] / out["rho_bulk"]))
     assert rows["probe-shear"]["polarization"] == "S"
-    assert rows["probe-shear"]["M"] == pytest.approx(out["C_voigt"][4][4])
+    assert rows["probe-shear"]["G"] == pytest.approx(out["C_voigt"][4][4]) and "M" not in rows["probe-shear"]
     assert main(["probe", str(tmp_path / "pack"), "--out", str(tmp_path / "p3")]) == 0  # reuses p3's cases
     assert "probe-shear" in capsys.readouterr().out
     # an interrupted probe: remove two finished cases' records; the rerun reuses the rest
@@ -435,7 +435,8 @@ def test_hertz_lattice_reference_grows_as_p_to_one_sixth():
 @pytest.mark.parametrize("pressures, match", [(["2e5", "1e5"], r"pressures\[1\] = 100000.0 Pa does not exceed"),
                                               (["-1", "1e5"], r"pressures\[0\] = -1.0: a pressure must be a positive"),
                                               (["1e5", "1e9"], r"pressures\[1\] = 1000000000.0 Pa: .*beyond small-strain Hertz"),
-                                              (["1e5"], "at least two")])
+                                              (["1e5"], "at least two"),
+                                              (["10", "1e5"], r"pressures\[0\] = 10.0 Pa is below 1000 Pa")])
 def test_pressure_study_refuses_bad_pressures(pressures, match, capsys):
     assert main(["study", "pressure", "--pressures", *pressures]) == 2
     import re

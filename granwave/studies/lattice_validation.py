@@ -102,7 +102,7 @@ class MethodResult:
 
     def to_dict(self) -> dict:
         """The row as JSON-ready data (the keys of :meth:`granwave.results.SceneResult.rows`)."""
-        return {"lattice": self.lattice, **self.speed.to_dict(), "M": self.M}
+        return {"lattice": self.lattice, **self.speed.to_dict(), ("M" if self.polarization == "P" else "G"): self.M}
 
 
 def _rows(result) -> list[MethodResult]:

@@ -36,6 +36,10 @@ from .random_wave import wave_packing
 __all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
 
 PROTOCOLS = ("fresh", "loaded")
+MIN_PRESSURE = 1e3
+"""Lowest pressure [Pa] of the study. The preparation's step count grows fast as the pressure falls (300
+beads, seed 1: 159 000 steps at 2e5 Pa, 615 000 at 2e4, 3.7 million at 1e3, where it still converges;
+measured): below 1e3 Pa it is neither validated nor affordable."""
 WAVE_METHODS = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-peak", "wave-fit")
 """The wave methods reported per pressure (keys of :data:`granwave.studies.random_study.METHODS`)."""
 
@@ -50,6 +54,9 @@ def check_pressures(pressures) -> tuple[float, ...]:
     for i, p in enumerate(pressures):
         if isinstance(p, bool) or not isinstance(p, (int, float)) or not math.isfinite(p) or p <= 0:
             raise InputError(f"pressures[{i}] = {p!r}: a pressure must be a positive number [Pa]")
+        if p < MIN_PRESSURE:
+            raise InputError(f"pressures[{i}] = {p!r} Pa is below {MIN_PRESSURE:g} Pa: the preparation needs millions of steps "
+                             f"there (3.7 million for 300 beads at {MIN_PRESSURE:g} Pa) and is not validated below it")
         if ps and not p > ps[-1]:
             raise InputError(f"pressures[{i}] = {p!r} Pa does not exceed the one before ({ps[-1]:g} Pa): give them increasing")
         try:

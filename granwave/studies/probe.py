@@ -81,7 +81,7 @@ class ProbeResult:
 
     def summary(self) -> dict:
         return {
-            "rows": [{**v.to_dict(), "M": v.modulus(self.rho_bulk)} for v in self.speeds.values()],
+            "rows": [v.row(self.rho_bulk) for v in self.speeds.values()],
             "M11": self.M[0], "M22": self.M[1], "M33": self.M[2], "G": float(np.mean(self.G)),
             "G_planes": list(self.G), "v_P": self.v_P, "v_S": self.v_S, "anisotropy": self.anisotropy,
             "C_voigt": self.C_voigt.tolist(), "C_affine": self.C_affine.tolist(),

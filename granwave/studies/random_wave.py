@@ -92,7 +92,7 @@ class RandomWaveResult:
 
     def rows(self) -> list[dict]:
         """One JSON-ready dict per speed (:meth:`granwave.results.Speed.to_dict`) with ``M`` [Pa]."""
-        return [{**s.to_dict(), "M": s.modulus(self.rho_bulk)} for s in self.speeds.values()]
+        return [s.row(self.rho_bulk) for s in self.speeds.values()]
 
     def summary(self) -> dict:
         return {"rows": self.rows(), "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
