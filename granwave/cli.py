@@ -65,6 +65,8 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool 
         w.add_argument("--strain", type=float, default=None, help="hooke: target strain (default 1e-4)")
         w.add_argument("--polarization", default="P", help="wave: P (kick along the layer axis, default), S (a shear wave, "
                        "kick along x) or S2 (along y, 3D)")
+        w.add_argument("--spectral", action="store_true", help="wave: also the phase velocity c(f), attenuation and cut-off "
+                       "frequency between layer pairs, against the exact dispersion")
     else:
         w.add_argument("--direction", type=float, nargs="+", default=None, help="propagation direction, d components (default: the last axis)")
         w.add_argument("--layers", type=int, default=200, help="layers along the propagation axis, for the allowed k range (default 200)")
@@ -537,21 +539,34 @@ def _scene(args: argparse.Namespace):
     return LatticeHooke(system, strain=args.strain)
 
 
-def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: bool) -> int:
-    """Run a lattice scene's ``deck``, write ``result.json`` and print its measured speeds (``simulate``, ``run``)."""
+def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: bool, spectral: bool = False) -> int:
+    """Run a lattice scene's ``deck``, write ``result.json`` and print its measured speeds (``simulate``, ``run``);
+    ``spectral``: also c(f), α(f), Q(f) and the cut-off frequency against the exact dispersion."""
     from ._atomic import atomic_write_json
     from .results import format_speeds
 
     record = runner.run(deck, out)
-    rows = scene.analyse(record, label).rows()
-    atomic_write_json(out / "result.json", {"scene": kind, "rows": rows, "record": record.to_dict()})
+    result = scene.analyse(record, label)
+    rows = result.rows()
+    sp = None
+    if spectral:
+        from .studies.lattice_spectral import lattice_spectral
+
+        sp = lattice_spectral(scene, result.details)
+    atomic_write_json(out / "result.json", {"scene": kind, "rows": rows, "record": record.to_dict(), **({"spectral": sp} if sp else {})})
     if as_json:
-        print(json.dumps(rows, indent=2, default=_json_default))
+        print(json.dumps({"rows": rows, **sp} if sp else rows, indent=2, default=_json_default))
         return 0
     pol = getattr(scene, "polarization", "P")
     print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave "
           f"{'v_P' if pol == 'P' else f'{pol} speed (v_S polarized along ' + 'xyz'[scene.component] + ')'}")
     print(format_speeds(rows))
+    if sp:
+        lo, hi = sp["band_fraction_of_f_max"]
+        print(f"spectral ratio between layer pairs: c(f) within {sp['max_rel_error']:.2e} of the exact omega/k over "
+              f"{sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz ({lo:.2f}-{hi:.2f} f_max); cut-off "
+              f"{sp['cutoff_frequency'] / 1e3:.4g} kHz vs the branch top {sp['f_max_theory'] / 1e3:.4g} kHz "
+              f"({sp['cutoff_rel_error']:+.2%}); attenuation within its noise at {sp['alpha_within_noise']:.0%} of the band")
     print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
           f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
     return 0
@@ -571,8 +586,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     scene = _scene(args)
     runner = _runner(args)
     out = Path(args.out) if args.out else _default_out(args.scene, args.lattice)
+    if args.spectral and args.scene != "wave":
+        raise InputError("--spectral applies to the wave scene")
     deck = scene.deck(f"{args.scene}_{args.lattice}", dialect=runner.engine.dialect)
-    return _show_lattice_run(deck, scene, args.lattice, args.scene, runner, out, args.json)
+    return _show_lattice_run(deck, scene, args.lattice, args.scene, runner, out, args.json, args.spectral)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:

@@ -343,3 +343,65 @@ def test_local_maxima_are_scipys_find_peaks(values):
 
     x = np.array(values, dtype=float)
     np.testing.assert_array_equal(local_maxima(x), find_peaks(x)[0])
+
+
+# --- issue 11: the spectral ratio, on signals with a known answer
+def _dispersive_pair(delay_band_start=False):
+    """A Ricker pulse and the same pulse after d = 1 cm of a medium with c(f) = c0 (1 - 0.1 (f/100 kHz)^2)
+    and alpha = 2 /m, built exactly in the frequency domain."""
+    dt, nt = 1e-7, 8192
+    t = np.arange(nt) * dt
+    f0 = 50e3
+    a = (1 - 2 * (math.pi * f0 * (t - 3 / f0)) ** 2) * np.exp(-((math.pi * f0 * (t - 3 / f0)) ** 2))
+    f = np.fft.rfftfreq(nt, dt)
+    c = 500.0 * (1 - 0.1 * (f / 1e5) ** 2)
+    b = np.fft.irfft(np.fft.rfft(a) * np.exp(-2j * math.pi * f * 0.01 / c) * np.exp(-2.0 * 0.01), nt)
+    return a, b, dt, c
+
+
+def test_spectral_ratio_recovers_a_known_dispersion_and_attenuation():
+    from granwave.signal.spectral import attenuation, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
+
+    a, b, dt, c_true = _dispersive_pair()
+    f, H, coh = transfer_function(a, b, dt)
+    band = energy_band(f, spectrum(a, dt)[1], 0.01)
+    assert band.sum() > 50
+    c = phase_velocity(f, H, 0.01, band)
+    np.testing.assert_allclose(c[band], c_true[band], rtol=1e-9)
+    assert np.all(np.isnan(c[~band]))  # nothing reported outside the band
+    alpha = attenuation(H, 0.01, band)
+    np.testing.assert_allclose(alpha[band], 2.0, rtol=1e-9)
+    np.testing.assert_allclose(quality_factor(f[band], alpha[band], c[band]), math.pi * f[band] / (2.0 * c_true[band]), rtol=1e-9)
+    np.testing.assert_allclose(coh[band], 1.0, atol=1e-12)  # one pair: coherence is 1 and says nothing
+    # a band that starts where the delay is several periods: the 2π count still comes out right
+    late = band & (f > 40e3)
+    np.testing.assert_allclose(phase_velocity(f, H, 0.01, late)[late], c_true[late], rtol=1e-9)
+
+
+def test_group_velocity_of_a_pure_delay_and_the_cutoff_of_a_band_limited_signal():
+    from granwave.signal.spectral import cutoff_frequency, energy_band, group_velocity, spectrum, transfer_function
+
+    dt, nt = 1e-6, 4096
+    rng = np.random.default_rng(2)
+    f = np.fft.rfftfreq(nt, dt)
+    X = np.where(f < 100e3, 1.0, 0.0) * np.exp(2j * math.pi * rng.random(len(f)))
+    a = np.fft.irfft(X, nt)
+    b = np.fft.irfft(X * np.exp(-2j * math.pi * f * 40 * dt), nt)  # 40 samples later
+    ff, H, _ = transfer_function(a, b, dt)
+    band = energy_band(ff, spectrum(a, dt)[1], 0.01)
+    vg = group_velocity(ff, H, 0.02, band)
+    np.testing.assert_allclose(vg[band][2:-2], 0.02 / (40 * dt), rtol=1e-6)
+    assert abs(cutoff_frequency(ff, spectrum(a, dt)[1], 0.01) - 100e3) <= ff[1]
+
+
+def test_coherent_split():
+    from granwave.signal.spectral import coherent_split
+
+    rng = np.random.default_rng(1)
+    noise = rng.standard_normal((50, 2000))
+    assert coherent_split(noise)[2] == pytest.approx(1 / 50, rel=0.2)  # independent receivers: ~1/n
+    s = np.sin(np.linspace(0, 30, 2000))
+    mean, rest, frac = coherent_split(np.tile(s, (7, 1)))
+    assert frac == pytest.approx(1.0) and np.allclose(mean, s) and np.allclose(rest, 0.0)
+    with pytest.raises(InputError, match="NaN"):
+        coherent_split(np.full((3, 20), np.nan))

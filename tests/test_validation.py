@@ -132,3 +132,24 @@ def test_cli_json(tmp_path, capsys):
         assert set(d) >= {"lattice", "method", "v_P", "v", "polarization", "v_ref", "M", "rel_error", "wall_s"}
     for p in ("kw_sc.png", "ke_sc.png", "arrival_sc.png"):
         assert (tmp_path / "plots" / p).stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("name, polarization", [("sc", "P"), ("fcc", "S")])
+def test_spectral_ratio_meets_the_exact_dispersion(tmp_path, name, polarization):
+    """Issue 11, the known answer: on a lattice column the phase velocity measured between layer pairs is
+    omega/k of the exact dispersion branch (to 1 % over the band the analysis reports, which must reach
+    from 0.15 to 0.85 of the branch top), the cut-off is the top of the branch (2 %), and the undamped
+    lattice does not attenuate (alpha inside its 95 % interval about zero at >= 80 % of the band)."""
+    from granwave import LatticeWave, run
+    from granwave.studies.lattice_spectral import lattice_spectral
+
+    dim_shape = (3, 3, 100)
+    wave = LatticeWave(sample_system(name, dim_shape), polarization=polarization)
+    sp = lattice_spectral(wave, run(wave, out=tmp_path / "w").details)
+    lo, hi = sp["band_fraction_of_f_max"]
+    assert lo < 0.15 and hi > 0.85, sp["band_fraction_of_f_max"]
+    assert sp["max_rel_error"] < 1e-2
+    c, th = np.array(sp["phase_velocity"]["c"]), np.array(sp["phase_velocity"]["c_theory"])
+    assert th[0] > th[-1] * 1.2  # the band spans real dispersion (omega/k falls toward the zone edge)
+    assert abs(sp["cutoff_rel_error"]) < 2e-2
+    assert sp["alpha_within_noise"] >= 0.8
