@@ -170,6 +170,8 @@ def _parser() -> argparse.ArgumentParser:
     pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="drive the bin with a Ricker wavelet of this centre frequency [Hz] instead of a kick")
     pw.add_argument("--polarization", default="P", help="P (the bin kicked along z, default) or S (along x: a shear wave, "
                     "held against the probe's sqrt(C55/rho))")
+    pw.add_argument("--spectral", action="store_true", help="also c(f), attenuation and Q(f) between slabs and the cut-off "
+                    "frequency (phase_velocity, attenuation, cutoff_frequency in --json)")
     pw.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
     _add_runner_options(pw, "binary")
     pw.add_argument("--json", action="store_true", help="print JSON")
@@ -699,10 +701,12 @@ def cmd_wave(args: argparse.Namespace) -> int:
 
     tag = "" if args.polarization == "P" else f"_{args.polarization}"
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave{tag}_{args.velocity:g}"
-    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: _runner(args), args.json, args.polarization)
+    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: _runner(args), args.json, args.polarization,
+                      args.spectral)
 
 
-def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, polarization: str = "P") -> int:
+def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, polarization: str = "P",
+               spectral: bool = False) -> int:
     """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
     from pathlib import Path
 
@@ -714,7 +718,8 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
     from ._checks import choice
 
     choice("polarization", polarization, ("P", "S"))
-    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet, polarization=polarization)
+    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet, polarization=polarization,
+                          spectral=spectral)
     if as_json:
         print(json.dumps({**result.summary(), "run_dir": str(out)}, indent=2, default=_json_default))
         return 0
@@ -725,6 +730,14 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
     for m in result.modes:
         print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
               f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
+    sp = result.spectral
+    if sp and sp.get("note"):
+        print(f"spectral ratio: {sp['note']}")
+    elif sp:
+        pv = sp["phase_velocity"]
+        print(f"spectral ratio between slabs: c(f) over {sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz, "
+              f"{min(pv['c']):.4g}-{max(pv['c']):.4g} m/s; cut-off {sp['cutoff_frequency'] / 1e3:.4g} kHz at "
+              f"{sp['cutoff_height'] * 1e3:.3g} mm from the bin")
     print(f"run directory {out}")
     return 0
 

@@ -189,7 +189,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     with pytest.warns(UserWarning, match="raise the sample's length along z"):
         a = wave_packing(tmp_path / "pack", tmp_path / "w1", 1e-6)
     with pytest.warns(UserWarning, match="raise periods"):
-        b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5)
+        b = wave_packing(tmp_path / "pack", tmp_path / "w2", 1e-5, spectral=True)
     tof = [k for k, v in a.speeds.items() if v.how in ("peak", "onset", "xcorr")]
     assert len(tof) == 22
     for k in tof:
@@ -205,6 +205,10 @@ def test_random_wave_small_packing(tmp_path, capsys):
         assert a.speeds[f"fit-onset {d}"].value > a.speeds[f"fit {d}"].value
         assert a.speeds[f"coherent fit-onset {d}"].value > a.speeds[f"coherent fit-peak {d}"].value
     assert a.record["speed_estimate_from"] == "walton-smooth"
+    # issue 11: on a column this short no receiver pair spans a wavelength of the received band: the spectral
+    # ratio reports nothing and says which number to change
+    assert b.spectral["phase_velocity"]["f"] == [] and "use a longer sample" in b.spectral["note"]
+    assert 0.0 < min(b.spectral["coherent_fraction"]["fraction"]) <= 1.0
     # issue 10: the same packing's S wave (the bin kicked along x): every speed is an S speed, held against
     # Walton's smooth shear speed here (no probe), and slower than the P speed of the same method
     with pytest.warns(UserWarning):

@@ -405,3 +405,30 @@ def test_coherent_split():
     assert frac == pytest.approx(1.0) and np.allclose(mean, s) and np.allclose(rest, 0.0)
     with pytest.raises(InputError, match="NaN"):
         coherent_split(np.full((3, 20), np.nan))
+
+
+def test_packing_spectral_ratio_on_a_synthetic_column():
+    """Known answer for the packing estimator: a non-dispersive pulse at c0 = 500 m/s reaching each slab's
+    particles (plus independent noise, 20 particles a slab) gives c(f) = c0 within 1 % over the band it
+    reports, no attenuation, and a coherent energy fraction near 1 where the pulse dominates."""
+    from granwave.studies.packing_spectral import packing_spectral
+
+    rng = np.random.default_rng(3)
+    dt, nt, nb, per = 2e-7, 2000, 48, 20
+    t = np.arange(nt) * dt
+    lz = 0.048
+    dist = (np.arange(nb) + 0.5) * lz / nb  # slab centres from the bin at z = 0
+    f0 = 60e3
+    dv, slab_of = [], []
+    for j in range(nb):
+        tau = t - 3 / f0 - dist[j] / 500.0
+        pulse = (1 - 2 * (math.pi * f0 * tau) ** 2) * np.exp(-((math.pi * f0 * tau) ** 2))
+        dv.append(pulse[:, None] + 0.02 * rng.standard_normal((nt, per)))
+        slab_of += [j] * per
+    dv = np.concatenate(dv, axis=1)
+    sp = packing_spectral(dv, t, np.array(slab_of), {"+e3": dist}, lz / 6, 5 * lz / 12, t[-1], 500.0)
+    c = np.array(sp["phase_velocity"]["c"])
+    assert len(c) > 10 and np.max(np.abs(c / 500.0 - 1)) < 1e-2
+    a, e = np.array(sp["attenuation"]["alpha"]), np.array(sp["attenuation"]["alpha_err"])
+    assert np.median(np.abs(a) / e) < 3
+    assert min(sp["coherent_fraction"]["fraction"]) > 0.8

@@ -75,7 +75,9 @@ class RandomWaveResult:
     kick [m/s]; ``wall_s``; ``per_height``: direction → rows {d_lo, d_hi [m], n, t_mean, t_std [s],
     v_mean, v_std [m/s]} (the thesis' Tables A.4–A.9, peak picker); ``modes``: per-mode rows {m,
     k [rad/m], f [Hz], omega, omega_err [rad/s], c, c_err [m/s], decay [1/s], periods, trusted,
-    used}; ``record``: how the record was sized (speed estimate and its source, steps, duration)."""
+    used}; ``record``: how the record was sized (speed estimate and its source, steps, duration);
+    ``spectral``: with ``spectral=True``, c(f), α(f), Q(f), the cut-off and the coherent fraction
+    (:func:`granwave.studies.packing_spectral.packing_spectral`)."""
 
     speeds: dict[str, Speed]
     rho_bulk: float
@@ -84,6 +86,7 @@ class RandomWaveResult:
     per_height: dict
     modes: list
     record: dict
+    spectral: dict | None = None
 
     @property
     def M(self) -> dict[str, float]:
@@ -96,7 +99,7 @@ class RandomWaveResult:
 
     def summary(self) -> dict:
         return {"rows": self.rows(), "rho_bulk": self.rho_bulk, "velocity": self.velocity, "wall_s": self.wall_s,
-                "modes": self.modes, "record": self.record}
+                "modes": self.modes, "record": self.record, **(self.spectral or {})}
 
 
 def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int = 5) -> list[dict]:
@@ -220,7 +223,7 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WA
                  duration_factor: float = 1.3, wavelet_frequency: float | None = None,
                  check_resolution: bool = True, plot: bool = True, speed: float | None = None,
                  periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1,
-                 polarization: str = "P") -> RandomWaveResult:
+                 polarization: str = "P", spectral: bool = False) -> RandomWaveResult:
     """Plan (:func:`plan_wave`, where every argument is documented and checked), run the reference
     and excited decks in fresh processes, and analyse them (:func:`analyse_wave_runs`)."""
     pack_dir, out_dir = Path(pack_dir), Path(out_dir)
@@ -233,11 +236,11 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WA
     check_restart_engine(load_spec(pack_dir)[1], runner.engine, Path(pack_dir))
     recs = {run: runner.run(spec.deck(run, runner.engine.dialect), out_dir / run, inputs=restart) for run in RUNS}
     wall = time.perf_counter() - t0
-    return analyse_wave_runs(pack_dir, plan, recs, out_dir, wall, plot)
+    return analyse_wave_runs(pack_dir, plan, recs, out_dir, wall, plot, spectral)
 
 
 def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir: str | Path, wall: float = float("nan"),
-                      plot: bool = True) -> RandomWaveResult:
+                      plot: bool = True, spectral: bool = False) -> RandomWaveResult:
     """The speeds of a finished pair of wave runs (``recs``: run name → RunRecord of
     :data:`granwave.scenes.random_wave.RUNS`) planned by :func:`plan_wave`; reads through io/,
     computes with signal/, writes ``wave.json`` (and ``arrivals.png``) into ``out_dir``."""
@@ -387,7 +390,13 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
         put("fourier-modes", float("nan"), float("nan"), 0, "mode-fit", "coherent", float("nan"), note=note)
     record = {"speed_estimate": v_est, "speed_estimate_from": v_from, "steps": steps, "tof_steps": tof_steps,
               "duration_s": steps * dt, "lowest_mode_period_s": lz / v_est, "slabs": nb}
-    out = RandomWaveResult(speeds, rho, velocity, wall, per_height, modes, record)
+    sp = None
+    if spectral:
+        from .packing_spectral import packing_spectral
+
+        slab_of = np.minimum((np.mod(z0 - box_lo, lz) * nb / lz).astype(int), nb - 1)  # as the deck assigns them
+        sp = packing_spectral(dv, t, slab_of, slab_dist, lo_d, hi_d, t_cut, v_est)
+    out = RandomWaveResult(speeds, rho, velocity, wall, per_height, modes, record, sp)
     if plot:
         _plot_arrivals(picks, per_height, out_dir / "arrivals.png", wavelet_frequency)
     atomic_write_json(out_dir / "wave.json", {**out.summary(), "per_height": per_height, "walton": w,

@@ -1,0 +1,127 @@
+"""Frequency-resolved speed, attenuation and cut-off of a random packing's wave (issue 11).
+
+Receivers at one height are the particles of a slab (the ensemble); the coherent signal is their
+mean. Pairs: the slab nearest L/6 from the kicked bin against every slab farther out up to 5L/12,
+in both directions, over the record before the pulse sent the other way round the period arrives.
+Per pair: H(f) between the slab means (:func:`granwave.signal.spectral.transfer_function`) and
+c(f); the band is where the far slab holds ≥ 1 % of its peak power, the coherent fraction of the
+power (|⟨X⟩|² / ⟨|X|²⟩ over the slab's particles) is ≥ :data:`MIN_COHERENCE` at both heights, the
+window holds ≥ 3 periods, and the pair is at least one wavelength apart (f ≥ c/d). c(f) is the
+mean over the pairs that hold f (± standard error, at least 3 pairs, the error at most 5 %); α(f) the slope of −ln|H|
+against distance over those pairs (± its standard error), Q = π f / (α c). The cut-off: the
+highest frequency at which the farthest slab's coherent spectrum holds 1 % of its peak power. The
+coherent energy fraction of each slab against its distance from the bin shows the pulse turning
+into incoherent coda.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from ..signal.spectral import coherent_split, cutoff_frequency, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
+
+__all__ = ["packing_spectral", "MIN_COHERENCE", "MIN_PAIRS"]
+
+MIN_COHERENCE = 0.5
+"""Smallest coherent fraction of the power at either height for a frequency to be reported."""
+MIN_PAIRS = 3
+"""Fewest receiver pairs that must hold a frequency for c(f) to be reported there."""
+MAX_REL_ERR = 0.05
+"""Largest standard error of c(f), relative, at a reported frequency."""
+
+
+def _taper(n: int) -> np.ndarray:
+    w = np.ones(n)
+    m = max(2, n // 10)
+    w[-m:] = 0.5 * (1.0 + np.cos(np.linspace(0.0, math.pi, m)))
+    return w
+
+
+def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_dist: dict, lo: float, hi: float,
+                     t_cut: float, v_ref: float) -> dict:
+    """``dv`` (nf, n) the particles' velocity response [m/s] at times ``t`` (nf,) [s]; ``slab_of``
+    (n,) each particle's slab; ``slab_dist`` direction → (nb,) slab distances from the bin [m];
+    pairs between ``lo`` and ``hi`` [m]; signals up to ``t_cut`` [s]; ``v_ref`` [m/s] the long-wave
+    speed (the one-wavelength rule). Returns JSON-ready ``phase_velocity`` {f, c, c_err, n_pairs,
+    heights}, ``attenuation`` {f, alpha, alpha_err, Q}, ``cutoff_frequency`` [Hz] with its height,
+    ``coherent_fraction`` {d [m], fraction}."""
+    win = t <= t_cut
+    nt = int(win.sum())
+    dt = float(t[1] - t[0])
+    n_fft = 1 << int(math.ceil(math.log2(4 * nt)))
+    taper = _taper(nt)
+    nb = len(next(iter(slab_dist.values())))
+    members = [np.flatnonzero(slab_of == j) for j in range(nb)]
+    mean = np.stack([dv[win][:, m].mean(axis=1) if len(m) else np.zeros(nt) for m in members], axis=1) * taper[:, None]
+
+    gamma, fr = {}, {}
+    for j in range(nb):  # coherent fraction of the power per frequency, and of the energy, per slab
+        if len(members[j]) < 2:
+            continue
+        X = spectrum((dv[win][:, members[j]] * taper[:, None]).T, dt, n_fft)[1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            gamma[j] = np.abs(X.mean(axis=0)) ** 2 / np.mean(np.abs(X) ** 2, axis=0)
+        fr[j] = coherent_split(dv[win][:, members[j]].T)[2]
+    f = np.fft.rfftfreq(n_fft, dt)
+    cs, ds, lnH, heights = [], [], [], []
+    far = None
+    for name, dist in slab_dist.items():
+        idx = [j for j in np.argsort(dist) if lo <= dist[j] <= hi and j in gamma]
+        if len(idx) < 2:
+            continue
+        ref = idx[0]
+        for j in idx[1:]:
+            d = float(dist[j] - dist[ref])
+            _, H, _ = transfer_function(mean[:, ref], mean[:, j], dt, n_fft)
+            band = (energy_band(f, spectrum(mean[:, j], dt, n_fft)[1], 1e-2) & (gamma[ref] >= MIN_COHERENCE)
+                    & (gamma[j] >= MIN_COHERENCE) & (f >= 3.0 / t_cut) & (f >= v_ref / d))
+            c = phase_velocity(f, H, d, band)
+            cs.append(c)
+            ds.append(d)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                lnH.append(np.where(np.isfinite(c), np.log(np.abs(H)), np.nan))
+            heights.append([name, float(dist[ref]), float(dist[j])])
+            if far is None or dist[j] > far[1]:
+                far = (j, float(dist[j]))
+    if not cs:
+        return {"note": "no receiver pairs: the sample is too short for the spectral ratio"}
+    C, L, D = np.array(cs), np.array(lnH), np.array(ds)
+    n = np.sum(np.isfinite(C), axis=0)
+    ok = n >= MIN_PAIRS
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns off the band
+        c = np.nanmean(np.where(ok, C, np.nan), axis=0)
+        c_err = np.nanstd(np.where(ok, C, np.nan), axis=0, ddof=1) / np.sqrt(np.maximum(n, 1))
+    ok &= c_err <= MAX_REL_ERR * c  # the pairs disagree (a phase-unwrapping slip in some): not a number to report
+    alpha = np.full(f.shape, np.nan)
+    alpha_err = np.full(f.shape, np.nan)
+    for i in np.flatnonzero(ok):
+        m = np.isfinite(L[:, i])
+        x, y = D[m], L[m, i]
+        A = np.column_stack([x, np.ones_like(x)])
+        coef, *_ = np.linalg.lstsq(A, y, rcond=None)
+        s2 = float(np.sum((A @ coef - y) ** 2)) / max(len(x) - 2, 1)
+        alpha[i] = -coef[0]
+        alpha_err[i] = math.sqrt(s2 * np.linalg.inv(A.T @ A)[0, 0]) if len(x) > 2 else float("nan")
+    fs = f[ok]
+    fc = cutoff_frequency(f, spectrum(mean[:, far[0]], dt, n_fft)[1], 1e-2)
+    note = ""
+    if not len(fs):
+        d_max = float(np.max(D))
+        note = (f"no frequency passes: the farthest pair is {d_max * 1e3:.3g} mm apart, one wavelength at f >= "
+                f"{v_ref / d_max / 1e3:.3g} kHz, while the far slab's spectrum ends near {fc / 1e3:.3g} kHz; use a longer "
+                f"sample (aspect) so that the pairs span at least v/f")
+    dists = sorted((float(slab_dist["+e3"][j]), fr[j]) for j in fr if slab_dist["+e3"][j] <= hi)
+    return {
+        "phase_velocity": {"f": fs.tolist(), "c": c[ok].tolist(), "c_err": c_err[ok].tolist(), "n_pairs": n[ok].tolist(),
+                           "heights": heights},
+        "attenuation": {"f": fs.tolist(), "alpha": alpha[ok].tolist(), "alpha_err": alpha_err[ok].tolist(),
+                        "Q": quality_factor(fs, alpha[ok], c[ok]).tolist(), "heights": heights},
+        "cutoff_frequency": fc, "cutoff_height": far[1],
+        "coherent_fraction": {"d": [x[0] for x in dists], "fraction": [x[1] for x in dists]},
+        "band": [float(fs.min()), float(fs.max())] if len(fs) else [float("nan")] * 2,
+        **({"note": note} if note else {}),
+    }
