@@ -222,3 +222,17 @@ def test_packing_pipeline_on_lammps_2021(tmp_path, capsys):
     assert math.isfinite(w["fit +e3"]["v"]) and w["fit +e3"]["v_ref"] == pytest.approx(math.sqrt(p["M33"] / p["rho_bulk"]))
     assert main(["probe", str(tmp_path / "old"), "--out", str(tmp_path / "x")]) == 1  # the wheel may not read 2021's restart
     assert "version-bound" in capsys.readouterr().err
+
+
+@needs_liggghts
+def test_validate_on_liggghts_is_refused_with_what_to_run(capsys):
+    assert main(["validate", "lattices", "--lmp", LIGGGHTS]) == 1
+    err = capsys.readouterr().err
+    assert "cannot express" in err and "simulate wave fcc --contact hertz --lmp" in err
+
+
+@needs_liggghts
+def test_packing_on_liggghts_is_refused_before_running(tmp_path, capsys):
+    assert main(["pack", "--n", "60", "--aspect", "1", "1", "2", "--lmp", LIGGGHTS, "--out", str(tmp_path / "p")]) == 1
+    assert "rendered for LAMMPS only" in capsys.readouterr().err
+    assert not (tmp_path / "p" / "pack.in").exists()
