@@ -236,3 +236,29 @@ def test_packing_on_liggghts_is_refused_before_running(tmp_path, capsys):
     assert main(["pack", "--n", "60", "--aspect", "1", "1", "2", "--lmp", LIGGGHTS, "--out", str(tmp_path / "p")]) == 1
     assert "rendered for LAMMPS only" in capsys.readouterr().err
     assert not (tmp_path / "p" / "pack.in").exists()
+
+
+def test_engine_probe_is_cached_per_file_version(tmp_path, monkeypatch):
+    """The -h probe of a binary is kept on disk for that exact file (path, mtime, size): a later process
+    reads it back without starting the binary; a changed file is probed again."""
+    import os
+
+    from granwave.lammps import engines
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    fake = tmp_path / "lmp"
+    banner = "Large-scale Atomic/Molecular Massively Parallel Simulator - 29 Sep 2021 - Update 2"
+    fake.write_text(f"#!/bin/sh\necho '{banner}'\necho 'MPI v3.1: Open MPI v4.1.4'\n")
+    fake.chmod(0o755)
+    engines._probe.cache_clear()
+    first = engines.probe_binary(str(fake))
+    assert first.dialect == "lammps-2021" and first.mpi == "openmpi"
+    os.utime(fake, ns=(os.stat(fake).st_atime_ns, os.stat(fake).st_mtime_ns))  # same file version
+    calls = []
+    real = engines._probe_help
+    monkeypatch.setattr(engines, "_probe_help", lambda *a: calls.append(a) or real(*a))
+    engines._probe.cache_clear()
+    assert engines.probe_binary(str(fake)) == first and calls == []  # read from the disk cache
+    fake.write_text(f"#!/bin/sh\necho 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled)'\n")
+    engines._probe.cache_clear()
+    assert engines.probe_binary(str(fake)).dialect == "liggghts" and len(calls) == 1  # a changed file: probed again

@@ -161,8 +161,38 @@ def probe_binary(path: str, option: str = "--lmp") -> Engine:
     return _probe(full, st.st_mtime_ns, st.st_size, option)
 
 
+def _cache_file(path: str, mtime: int, size: int) -> Path:
+    """Where the probe of this binary (this exact file: path, modification time, size) is kept, so
+    that every later process skips the ``-h`` run (0.15–0.4 s)."""
+    import hashlib
+
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "granwave" / "engines"
+    return base / (hashlib.sha256(f"{path}\0{mtime}\0{size}".encode()).hexdigest()[:32] + ".json")
+
+
 @lru_cache(maxsize=16)
 def _probe(path: str, mtime: int, size: int, option: str) -> Engine:
+    import json
+
+    cache = _cache_file(path, mtime, size)
+    try:
+        d = json.loads(cache.read_text(encoding="utf-8"))
+        return Engine(d["dialect"], d["version"], d["date"], d["path"], d["mpi"], tuple(d["packages"]),
+                      {k: frozenset(v) for k, v in d["styles"].items()})
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    engine = _probe_help(path, option)
+    try:
+        from .._atomic import atomic_write_json
+
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(cache, {**engine.to_dict(), "styles": {k: sorted(v) for k, v in engine.styles.items()}})
+    except OSError:
+        pass  # no writable cache: probe again next time
+    return engine
+
+
+def _probe_help(path: str, option: str) -> Engine:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     try:
         p = subprocess.run([path, "-h"], capture_output=True, text=True, timeout=60, env=env, stdin=subprocess.DEVNULL)
