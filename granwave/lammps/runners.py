@@ -407,13 +407,6 @@ class LibraryRunner(_RunnerBase):
             raise RunError(f"LAMMPS failed: {msg}\n--- log tail ({log_path}):\n{_tail(log_path)}")
 
 
-def _venv_tool(name: str) -> str | None:
-    """A tool from this Python's environment (the wheel's lmp, mpich's mpirun), else PATH."""
-    from .engines import _venv_tool as tool
-
-    return tool(name)
-
-
 class BinaryRunner(_RunnerBase):
     """An engine binary on the written deck (one rank): the wheel's ``lmp`` by default, or ``lmp``
     (any LAMMPS or LIGGGHTS executable, probed for its dialect and styles before any run)."""

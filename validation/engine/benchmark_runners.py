@@ -22,7 +22,8 @@ from pathlib import Path
 from granwave._atomic import atomic_write_text
 from granwave.io import read_ave_chunk
 from granwave.lammps.memory import run_wave_in_memory
-from granwave.lammps.runners import BinaryRunner, LibraryRunner, MpiRunner, _venv_tool
+from granwave.lammps.engines import _venv_tool
+from granwave.lammps.runners import BinaryRunner, LibraryRunner, MpiRunner
 from granwave.scenes import LatticeSystem, LatticeWave
 
 HERE = Path(__file__).resolve().parent
