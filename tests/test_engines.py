@@ -262,3 +262,21 @@ def test_engine_probe_is_cached_per_file_version(tmp_path, monkeypatch):
     fake.write_text(f"#!/bin/sh\necho 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled)'\n")
     engines._probe.cache_clear()
     assert engines.probe_binary(str(fake)).dialect == "liggghts" and len(calls) == 1  # a changed file: probed again
+
+
+@pytest.mark.lammps
+@needs_liggghts
+def test_runner_side_guard_stops_a_liggghts_run(tmp_path):
+    """LIGGGHTS has no fix halt: the runner itself stops the run at the first thermo row above the
+    guard's kinetic-energy limit, keeps the files in failed/, and says why and what to change."""
+    from dataclasses import replace
+
+    from granwave import RunError
+    from granwave.lammps.runners import BinaryRunner
+
+    wave = LatticeWave(_hertz_fcc())
+    deck = wave.deck("w", dialect="liggghts")
+    tight = replace(deck, guard=replace(deck.guard, ke_limit=1e-30))  # any motion breaks it
+    with pytest.raises(RunError, match="went unstable at step .*reduce the time step"):
+        BinaryRunner(progress=False, lmp=LIGGGHTS).run(tight, tmp_path / "r")
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["failed"]
