@@ -230,6 +230,7 @@ def test_lmp_that_is_not_an_engine_is_refused(tmp_path):
     """Issue 12, bad input: --lmp that is missing, not executable, or not a LAMMPS/LIGGGHTS binary is
     refused with what was found; the CLI says so in one line with exit status 2."""
     from granwave.cli import main
+    from granwave.lammps.runners import make_runner
 
     plain = tmp_path / "notes.txt"
     plain.write_text("x")
@@ -241,6 +242,10 @@ def test_lmp_that_is_not_an_engine_is_refused(tmp_path):
     with pytest.raises(InputError, match="not a LAMMPS or LIGGGHTS binary: '-h' printed 'GROMACS 2023'"):
         BinaryRunner(lmp=str(fake))
     assert main(["info", "--lmp", str(fake)]) == 2
+    with pytest.raises(InputError, match="--mpirun applies to the mpi runners"):
+        make_runner("library", mpirun="/usr/bin/mpirun")
+    with pytest.raises(InputError, match="names a binary; the library runner"):
+        make_runner("library", lmp=str(fake))
 
 
 def test_relative_run_directory(tmp_path, monkeypatch):

@@ -482,12 +482,12 @@ RUNNERS = ("library", "binary", "mpi")
 def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | None = None, mpirun: str | None = None):
     """A runner by name: 'library', 'binary', 'mpi' (binary under mpirun with ``ranks``) or
     'mpi-library'; ``lmp`` an engine binary for binary and mpi, ``mpirun`` the launcher for mpi."""
+    if mpirun is not None and kind not in ("mpi", "mpi-library"):
+        raise InputError(f"--mpirun applies to the mpi runners (--runner mpi or mpi-library), not to {kind}")
     if kind == "library":
         if lmp is not None:
             raise InputError(f"--lmp {lmp} names a binary; the library runner runs the Python module: use --runner binary or mpi")
         return LibraryRunner(progress)
-    if mpirun is not None and kind not in ("mpi", "mpi-library"):
-        raise InputError(f"--mpirun applies to the mpi runners, not to {kind}")
     if kind == "binary":
         return BinaryRunner(progress, lmp)
     if kind == "mpi":
