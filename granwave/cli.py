@@ -917,17 +917,19 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = _parser()
     args = ap.parse_args(argv)
-    with warnings.catch_warnings(record=True) as caught:
+    seen: set[str] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        """A warning as one line, when it happens (before the long run it concerns), each text once."""
+        msg = str(message)
+        if issubclass(category, UserWarning) and msg not in seen:
+            seen.add(msg)
+            print(f"granwave: warning: {msg}", file=sys.stderr, flush=True)
+
+    with warnings.catch_warnings():
         warnings.simplefilter("always")
-        try:
-            return _dispatch(args)
-        finally:
-            seen = set()
-            for w in caught:
-                msg = str(w.message)
-                if msg not in seen and issubclass(w.category, UserWarning):
-                    seen.add(msg)
-                    print(f"granwave: warning: {msg}", file=sys.stderr)
+        warnings.showwarning = show
+        return _dispatch(args)
 
 
 _OPTION_OF = {"poisson_ratio": "--nu", "youngs_modulus": "--E", "k_n": "--kn", "k_t": "--kt", "radius": "--radius",

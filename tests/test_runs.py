@@ -242,6 +242,10 @@ def test_lmp_that_is_not_an_engine_is_refused(tmp_path):
     with pytest.raises(InputError, match="not a LAMMPS or LIGGGHTS binary: '-h' printed 'GROMACS 2023'"):
         BinaryRunner(lmp=str(fake))
     assert main(["info", "--lmp", str(fake)]) == 2
+    import os
+
+    with pytest.warns(UserWarning, match="oversubscribe"):
+        make_runner("mpi", ranks=len(os.sched_getaffinity(0)) + 1)
     with pytest.raises(InputError, match="--mpirun applies to the mpi runners"):
         make_runner("library", mpirun="/usr/bin/mpirun")
     with pytest.raises(InputError, match="names a binary; the library runner"):

@@ -28,6 +28,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 from collections import deque
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -432,6 +433,14 @@ class BinaryRunner(_RunnerBase):
         return {}
 
 
+def _available_cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def _last_row(log_path: Path) -> list[str] | None:
     """The last thermo row (its columns as text, step first) of a LAMMPS log being written."""
     for line in reversed(_tail(log_path, 5).splitlines()):
@@ -460,6 +469,10 @@ class MpiRunner(BinaryRunner):
             _RunnerBase.__init__(self, progress)
             self.lmp = None
             self._engine = module_engine()
+        cores = _available_cores()
+        if ranks > cores:
+            warnings.warn(f"--np {ranks} exceeds the {cores} cores this process may use: the ranks oversubscribe them and each "
+                          f"runs slower than one rank alone; use --np {cores} or fewer", stacklevel=2)
         self.ranks = ranks
         self.inner = inner
         self.name = "mpi" if inner == "binary" else "mpi-library"  # the names make_runner takes

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
 import sys
 import time
@@ -101,10 +100,9 @@ def _stiffness(pressures: dict, strain: float, columns: tuple[str, ...]) -> np.n
 
 def available_cores() -> int:
     """Cores this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
+    from ..lammps.runners import _available_cores
+
+    return _available_cores()
 
 
 def parse_results(path: Path) -> dict[str, dict]:
