@@ -259,7 +259,7 @@ def test_engine_probe_is_cached_per_file_version(tmp_path, monkeypatch):
     monkeypatch.setattr(engines, "_probe_help", lambda *a: calls.append(a) or real(*a))
     engines._probe.cache_clear()
     assert engines.probe_binary(str(fake)) == first and calls == []  # read from the disk cache
-    fake.write_text(f"#!/bin/sh\necho 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled)'\n")
+    fake.write_text("#!/bin/sh\necho 'LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0, compiled)'\n")
     engines._probe.cache_clear()
     assert engines.probe_binary(str(fake)).dialect == "liggghts" and len(calls) == 1  # a changed file: probed again
 

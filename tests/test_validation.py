@@ -150,6 +150,7 @@ def test_spectral_ratio_meets_the_exact_dispersion(tmp_path, name, polarization)
     assert lo < 0.15 and hi > 0.85, sp["band_fraction_of_f_max"]
     assert sp["max_rel_error"] < 1e-2
     c, th = np.array(sp["phase_velocity"]["c"]), np.array(sp["phase_velocity"]["c_theory"])
+    np.testing.assert_allclose(c, th, rtol=1e-2)  # the reported arrays themselves, point by point
     assert th[0] > th[-1] * 1.2  # the band spans real dispersion (omega/k falls toward the zone edge)
     assert abs(sp["cutoff_rel_error"]) < 2e-2
     assert sp["alpha_within_noise"] >= 0.8

@@ -433,7 +433,7 @@ class BinaryRunner(_RunnerBase):
         return {}
 
 
-def _available_cores() -> int:
+def available_cores() -> int:
     """Cores this process may run on."""
     try:
         return len(os.sched_getaffinity(0))
@@ -469,7 +469,7 @@ class MpiRunner(BinaryRunner):
             _RunnerBase.__init__(self, progress)
             self.lmp = None
             self._engine = module_engine()
-        cores = _available_cores()
+        cores = available_cores()
         if ranks > cores:
             warnings.warn(f"--np {ranks} exceeds the {cores} cores this process may use: the ranks oversubscribe them and each "
                           f"runs slower than one rank alone; use --np {cores} or fewer", stacklevel=2)

@@ -217,6 +217,11 @@ class PackingSpec:
         return max(r for r, k in zip(self.radii, self.counts) if k)
 
     @property
+    def mass_mean(self) -> float:
+        """Mean particle mass ρ (4/3)π⟨r³⟩ [kg]."""
+        return self.density * sphere_volume(1.0) * self.mean_cube
+
+    @property
     def mass_min(self) -> float:
         return self.density * sphere_volume(self.r_min)
 

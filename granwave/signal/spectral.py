@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["spectrum", "transfer_function", "phase_velocity", "group_velocity", "attenuation", "quality_factor",
+__all__ = ["end_taper", "spectrum", "transfer_function", "phase_velocity", "group_velocity", "attenuation", "quality_factor",
            "cutoff_frequency", "coherent_split", "energy_band"]
 
 
@@ -41,6 +41,15 @@ def _series(x, name: str) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise InputError(f"{name} holds NaN or infinite samples")
     return a
+
+
+def end_taper(n: int) -> np.ndarray:
+    """(n,) weights: 1, then a half cosine to 0 over the last tenth (at least 2 samples), so that a
+    window cut before a reflection ends without a step."""
+    w = np.ones(n)
+    m = max(2, n // 10)
+    w[-m:] = 0.5 * (1.0 + np.cos(np.linspace(0.0, math.pi, m)))
+    return w
 
 
 def spectrum(x, dt: float, n_fft: int | None = None) -> tuple[np.ndarray, np.ndarray]:

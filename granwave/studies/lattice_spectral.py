@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from ..signal.spectral import attenuation, cutoff_frequency, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
+from ..signal.spectral import attenuation, end_taper, cutoff_frequency, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
 
 __all__ = ["lattice_spectral", "MAX_SPREAD", "CUTOFF_FRACTION"]
 
@@ -73,9 +73,7 @@ def lattice_spectral(wave, analysis) -> dict:
         tw = min(float(t[-1]), (2.0 * (N - 1) * h - x[ib]) / (1.1 * v_ref))
         win = t <= tw
         nt = int(win.sum())
-        taper = np.ones(nt)
-        m = max(2, nt // 10)
-        taper[-m:] = 0.5 * (1.0 + np.cos(np.linspace(0.0, math.pi, m)))
+        taper = end_taper(nt)
         a, b = v[win, ia] * taper, v[win, ib] * taper
         f, H, _ = transfer_function(a, b, dt, n_fft)
         band = energy_band(f, spectrum(b, dt, n_fft)[1], CUTOFF_FRACTION) & (f >= 3.0 / tw)

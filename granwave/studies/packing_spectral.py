@@ -21,7 +21,7 @@ import warnings
 
 import numpy as np
 
-from ..signal.spectral import coherent_split, cutoff_frequency, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
+from ..signal.spectral import coherent_split, end_taper, cutoff_frequency, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
 
 __all__ = ["packing_spectral", "MIN_COHERENCE", "MIN_PAIRS"]
 
@@ -31,13 +31,6 @@ MIN_PAIRS = 3
 """Fewest receiver pairs that must hold a frequency for c(f) to be reported there."""
 MAX_REL_ERR = 0.05
 """Largest standard error of c(f), relative, at a reported frequency."""
-
-
-def _taper(n: int) -> np.ndarray:
-    w = np.ones(n)
-    m = max(2, n // 10)
-    w[-m:] = 0.5 * (1.0 + np.cos(np.linspace(0.0, math.pi, m)))
-    return w
 
 
 def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_dist: dict, lo: float, hi: float,
@@ -52,7 +45,7 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
     nt = int(win.sum())
     dt = float(t[1] - t[0])
     n_fft = 1 << int(math.ceil(math.log2(4 * nt)))
-    taper = _taper(nt)
+    taper = end_taper(nt)
     nb = len(next(iter(slab_dist.values())))
     members = [np.flatnonzero(slab_of == j) for j in range(nb)]
     mean = np.stack([dv[win][:, m].mean(axis=1) if len(m) else np.zeros(nt) for m in members], axis=1) * taper[:, None]

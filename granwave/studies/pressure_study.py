@@ -30,7 +30,7 @@ from ..lammps.runners import BinaryRunner, MpiRunner
 from ..theory.effective_medium import walton_moduli
 from .packing import prepare_packing, reload_packing
 from .probe import probe_packing
-from .random_study import METHODS
+from .random_study import METHODS, method_value
 from .random_wave import wave_packing
 
 __all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
@@ -96,12 +96,6 @@ def lattice_reference(pressure: float, radius: float = 0.45e-3) -> tuple[float, 
     return s.theory.v_P, LatticeWave(s, polarization="S").reference_speed
 
 
-def _wave_value(wave, key: str) -> float:
-    if key == "fourier-modes":
-        return wave.speeds[key].value
-    return float(np.nanmean([wave.speeds[f"{key} {d}"].value for d in ("+e3", "-e3")]))
-
-
 def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), protocols=PROTOCOLS, ranks: int = 2,
                    aspect: tuple[float, float, float] | None = None, velocity: float = WAVE_KICK,
                    plots_dir: str | Path | None = None) -> dict:
@@ -162,8 +156,8 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
                           ("walton-smooth", "S"): math.sqrt(w["G_smooth"] / rho)}
                 for m in WAVE_METHODS:
                     key = METHODS[m][0]
-                    values[(m, "P")] = _wave_value(wp, key)
-                    values[(m, "S")] = _wave_value(ws, key)
+                    values[(m, "P")] = method_value(wp, key)
+                    values[(m, "S")] = method_value(ws, key)
                 state = {"psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction,
                          "pressure_measured": pack.pressure, "steps": pack.steps}
                 for (m, pol), v in values.items():

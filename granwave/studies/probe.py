@@ -26,11 +26,10 @@ from ..defaults import PROBE_STRAIN
 from ..results import Speed
 from .._atomic import atomic_write_json
 from ..errors import InputError, ReadError, RunError
-from ..lammps.runners import BinaryRunner
+from ..lammps.runners import BinaryRunner, available_cores
 from ..scenes.probe import ProbeSpec
 from ..scenes.strain import result_line
 from ..signal.probe import VOIGT_CASES, stiffness_column, stiffness_from_cases
-from ..lattice import sphere_volume
 from .packing import check_restart_engine, load_spec
 
 __all__ = ["ProbeResult", "probe_packing", "run_cases", "parse_results", "available_cores"]
@@ -96,13 +95,6 @@ def _stiffness(pressures: dict, strain: float, columns: tuple[str, ...]) -> np.n
     for c in columns:
         C[:, VOIGT_CASES.index(c)] = stiffness_column(pressures, c, strain)
     return C
-
-
-def available_cores() -> int:
-    """Cores this process may run on."""
-    from ..lammps.runners import _available_cores
-
-    return _available_cores()
 
 
 def parse_results(path: Path) -> dict[str, dict]:
@@ -175,9 +167,8 @@ def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PRO
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
     # rotations damped on the same time scale as translations: I/γ_rot = m/γ
     rot = ps.viscous_gamma * 0.4 * ps.mean_radius**2
-    m_mean = ps.density * sphere_volume(1.0) * ps.mean_cube
     probe = ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
-                      rot_damping=rot, min_steps=min_steps, damping_time=m_mean / ps.viscous_gamma)
+                      rot_damping=rot, min_steps=min_steps, damping_time=ps.mass_mean / ps.viscous_gamma)
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     check_restart_engine(rec, runner.engine, pack_dir)
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}

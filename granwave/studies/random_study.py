@@ -52,6 +52,14 @@ METHODS = {
 }
 
 
+def method_value(wave, key: str, field: str = "value") -> float:
+    """A wave method's ``field`` of :class:`granwave.results.Speed` (value or band): the mean of its
+    +e3 and −e3 entries (ignoring a NaN one), or the single ``fourier-modes`` entry."""
+    if key == "fourier-modes":
+        return float(getattr(wave.speeds[key], field))
+    return float(np.nanmean([getattr(wave.speeds[f"{key} {d}"], field) for d in ("+e3", "-e3")]))
+
+
 def _shear(probe, swave, rho: float, walton: dict) -> tuple[dict, dict]:
     """(v_S by method, band by method) of one sample: the probe's √(C55/ρ) (the S wave's
     polarization: along x, travelling along z), √(mean G/ρ) and the affine C55, the S wave's
@@ -62,9 +70,8 @@ def _shear(probe, swave, rho: float, walton: dict) -> tuple[dict, dict]:
     for name, (key, _) in METHODS.items():
         if key is None:
             continue
-        ss = [swave.speeds[key]] if key == "fourier-modes" else [swave.speeds[f"{key} {d}"] for d in ("+e3", "-e3")]
-        v[name] = float(np.nanmean([x.value for x in ss]))
-        band[name] = float(np.nanmean([x.band for x in ss]))
+        v[name] = method_value(swave, key)
+        band[name] = method_value(swave, key, "band")
     v["walton-rough"] = math.sqrt(walton["G_rough"] / rho)
     v["walton-smooth"] = math.sqrt(walton["G_smooth"] / rho)
     return v, band
@@ -74,17 +81,12 @@ def _per_sample(pack, probe, wave, spec: PackingSpec, swave=None) -> dict:
     w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, spec.material.shear_modulus, spec.material.poisson_ratio)
     rho = pack.volume_fraction * spec.density
 
-    def both(key, field="value"):
-        if key == "fourier-modes":
-            return float(getattr(wave.speeds[key], field))
-        return float(np.nanmean([getattr(wave.speeds[f"{key} {d}"], field) for d in ("+e3", "-e3")]))
-
     v = {k: probe.speeds[k].value for k in ("probe", "probe-mean", "probe-affine")}
     band = {"probe": 0.0, "probe-mean": 0.0, "probe-affine": 0.0}
     for name, (key, _) in METHODS.items():
         if key is not None:
-            v[name] = both(key)
-            band[name] = both(key, "band")
+            v[name] = method_value(wave, key)
+            band[name] = method_value(wave, key, "band")
     v["walton-rough"] = math.sqrt(w["M_rough"] / rho)
     v["walton-smooth"] = math.sqrt(w["M_smooth"] / rho)
     return {

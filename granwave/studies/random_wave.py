@@ -183,7 +183,7 @@ def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor
     v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from, polarization)
     dt = ps.timestep
     # the displacement scale of the kicked bin, v0 t_c / 2, against the round-off of absolute positions
-    t_c = math.pi * math.sqrt(ps.density * sphere_volume(1.0) * ps.mean_cube / ps.hertz_at(ps.contact_force(), ps.mean_radius)[1])
+    t_c = math.pi * math.sqrt(ps.mass_mean / ps.hertz_at(ps.contact_force(), ps.mean_radius)[1])
     resolution = 2.2e-16 * max(res["box"]) * RESOLUTION_DIGITS
     if check_resolution and velocity * t_c / 2.0 < resolution:
         raise InputError(
@@ -212,8 +212,7 @@ def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor
     nb = max(16, int(round(lz / (0.5 * d_mean))))
     amp = None
     if wavelet_frequency:
-        m_mean = ps.density * sphere_volume(1.0) * ps.mean_cube
-        amp = 2.0 * math.pi * wavelet_frequency * m_mean * velocity
+        amp = 2.0 * math.pi * wavelet_frequency * ps.mass_mean * velocity
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, stride, dt, 0.2 * ps.r_min,
                           *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization)
     return WavePlan(spec, v_est, v_from, tof_steps, steps, rho, w, periods, onset_level)

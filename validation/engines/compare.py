@@ -115,7 +115,6 @@ def packing_rows(workdir: Path, n: int) -> dict:
     # the 2021 probe deck (langevin relaxation) run by the wheel: the damping's share of the difference
     import math
 
-    from granwave.lattice import sphere_volume
     from granwave.scenes.probe import CASES
     from granwave.signal.probe import stiffness_from_cases
     from granwave.studies.packing import load_spec
@@ -124,7 +123,7 @@ def packing_rows(workdir: Path, n: int) -> dict:
     probe = ProbeSpec("packing.restart", 1e-6, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
                       rot_damping=ps.viscous_gamma * 0.4 * ps.mean_radius**2,
                       min_steps=max(2000, math.ceil(20 * ps.sound_time / ps.timestep)),
-                      damping_time=ps.density * sphere_volume(1.0) * ps.mean_cube / ps.viscous_gamma)
+                      damping_time=ps.mass_mean / ps.viscous_gamma)
     decks = {c: replace(probe.deck(c, "lammps-2021"), dialect="lammps") for c in CASES}  # 2021 syntax reads in modern LAMMPS
     restart = {"packing.restart": (workdir / "pack_wheel" / "pack" / "packing.restart").read_bytes()}
     rows, _, _ = run_cases(decks, workdir / "probe_langevin_wheel", BinaryRunner(progress=False, lmp=WHEEL), restart, 1e-6)
