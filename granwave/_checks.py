@@ -117,3 +117,20 @@ def output_folder(name: str, path) -> Path:
             raise InputError(f"{name}: cannot create the folder {folder} ({exc.strerror or exc})") from None
         print(f"granwave: created the folder {folder} for {name}", file=sys.stderr)
     return folder
+
+
+def source(name: str, value: object) -> float | None:
+    """Parse an excitation ``kick`` (None) or ``ricker:F0`` (F0 [Hz] > 0, returned)."""
+    if not isinstance(value, str):
+        raise InputError(f"{name} must be 'kick' or 'ricker:F0' (F0 the centre frequency in Hz), got {value!r}")
+    text = value.strip().lower()
+    if text == "kick":
+        return None
+    kind, _, f0 = text.partition(":")
+    if kind != "ricker" or not f0:
+        raise InputError(f"{name} must be 'kick' or 'ricker:F0' (F0 the centre frequency in Hz, e.g. ricker:1e5), got {value!r}")
+    try:
+        f = float(f0)
+    except ValueError:
+        raise InputError(f"{name} {value!r}: the centre frequency {f0!r} is not a number (Hz)") from None
+    return positive(f"{name} centre frequency", f, "Hz")

@@ -67,6 +67,8 @@ def _add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool 
                        "kick along x) or S2 (along y, 3D)")
         w.add_argument("--spectral", action="store_true", help="wave: also the phase velocity c(f), attenuation and cut-off "
                        "frequency between layer pairs, against the exact dispersion")
+        w.add_argument("--source", default="kick", help="wave: kick (the source layer's velocity, broadband; default) or "
+                       "ricker:F0 (a Ricker wavelet force of centre frequency F0 [Hz], peak velocity of the order of --velocity)")
     else:
         w.add_argument("--direction", type=float, nargs="+", default=None, help="propagation direction, d components (default: the last axis)")
         w.add_argument("--layers", type=int, default=200, help="layers along the propagation axis, for the allowed k range (default 200)")
@@ -167,7 +169,9 @@ def _parser() -> argparse.ArgumentParser:
     pw = sub.add_parser("wave", help="wave speed of a prepared packing: time of flight and space-time FFT (thesis ch. 5.5-5.6)")
     pw.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
     pw.add_argument("--velocity", type=float, default=defaults.WAVE_KICK, help=f"kick velocity of the source bin [m/s] (default {defaults.WAVE_KICK:g})")
-    pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="drive the bin with a Ricker wavelet of this centre frequency [Hz] instead of a kick")
+    pw.add_argument("--source", default=None, help="kick (the bin's velocity, broadband; default) or ricker:F0 (a Ricker wavelet "
+                    "force of centre frequency F0 [Hz] on the bin)")
+    pw.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="the same as --source ricker:HZ")
     pw.add_argument("--polarization", default="P", help="P (the bin kicked along z, default) or S (along x: a shear wave, "
                     "held against the probe's sqrt(C55/rho))")
     pw.add_argument("--spectral", action="store_true", help="also c(f), attenuation and Q(f) between slabs and the cut-off "
@@ -189,6 +193,13 @@ def _parser() -> argparse.ArgumentParser:
     py.add_argument("--protocol", nargs="+", default=None, help="pressure: fresh (a new preparation per pressure), loaded "
                     "(one packing loaded step by step) or both (default fresh loaded)")
     py.add_argument("--plots", metavar="DIR", default=None, help="pressure: write pressure.png into DIR")
+    py.add_argument("--spectral", action="store_true", help="random: also c(f), attenuation and Q(f) of each P wave, their "
+                    "ensemble, the frequency each method measures at, and the laboratory against c(f) (spectral.png)")
+    py.add_argument("--source", default=None, help="random --spectral: kick (default: the P wave's own) or ricker:F0 (an extra "
+                    "P wave driven by a Ricker wavelet of centre F0 [Hz])")
+    py.add_argument("--lab-frequency", type=float, nargs=2, default=None, metavar=("F_LO", "F_HI"),
+                    help="random --spectral: the laboratory measurement's frequency band [Hz] (default 5e4 2e5: see "
+                    "granwave.studies.spectral_ensemble.LAB_FREQUENCY)")
     py.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
                     help="print the summary as JSON (or write it to FILE)")
 
@@ -503,6 +514,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 def _scene(args: argparse.Namespace):
     from .scenes import LatticeHooke, LatticeSystem, LatticeWave
+    from . import _checks
     from ._checks import choice
 
     kind = choice("scene", args.scene, ("wave", "hooke"))
@@ -533,11 +545,14 @@ def _scene(args: argparse.Namespace):
         if args.strain is not None:
             raise InputError("--strain applies to the hooke scene")
         kw = {} if args.velocity is None else {"velocity": args.velocity}
-        return LatticeWave(system, duration_factor=args.duration_factor, polarization=args.polarization, **kw)
+        f0 = _checks.source("--source", args.source)
+        return LatticeWave(system, duration_factor=args.duration_factor, polarization=args.polarization, wavelet_frequency=f0, **kw)
     if args.polarization != "P":
         raise InputError(f"--polarization {args.polarization} applies to the wave scene; hooke is a P (compression) test")
     if args.velocity is not None:
         raise InputError("--velocity applies to the wave scene")
+    if args.source != "kick":
+        raise InputError(f"--source {args.source} applies to the wave scene")
     return LatticeHooke(system, strain=args.strain)
 
 
@@ -567,7 +582,7 @@ def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: 
         lo, hi = sp["band_fraction_of_f_max"]
         print(f"spectral ratio between layer pairs: c(f) within {sp['max_rel_error']:.2e} of the exact omega/k over "
               f"{sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz ({lo:.2f}-{hi:.2f} f_max); cut-off "
-              f"{sp['cutoff_frequency'] / 1e3:.4g} kHz vs the branch top {sp['f_max_theory'] / 1e3:.4g} kHz "
+              f"{sp['cutoff_frequency'] / 1e3:.4g} kHz vs the {sp['cutoff_reference_kind']} {sp['cutoff_reference'] / 1e3:.4g} kHz "
               f"({sp['cutoff_rel_error']:+.2%}); attenuation within its noise at {sp['alpha_within_noise']:.0%} of the band")
     print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
           f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
@@ -590,6 +605,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else _default_out(args.scene, args.lattice)
     if args.spectral and args.scene != "wave":
         raise InputError("--spectral applies to the wave scene")
+    if args.spectral:
+        import warnings
+
+        from .studies.lattice_spectral import spectral_warnings
+
+        for w in spectral_warnings(scene):
+            warnings.warn(w, stacklevel=2)
     deck = scene.deck(f"{args.scene}_{args.lattice}", dialect=runner.engine.dialect)
     return _show_lattice_run(deck, scene, args.lattice, args.scene, runner, out, args.json, args.spectral)
 
@@ -699,9 +721,17 @@ def cmd_wave(args: argparse.Namespace) -> int:
     from pathlib import Path
 
 
+    from . import _checks
+
+    wavelet = args.wavelet
+    if args.source is not None:
+        if wavelet is not None:
+            raise InputError("give --source or --wavelet, not both (--wavelet HZ is --source ricker:HZ)")
+        wavelet = _checks.source("--source", args.source)
     tag = "" if args.polarization == "P" else f"_{args.polarization}"
+    tag += f"_ricker{wavelet:g}" if wavelet else ""
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave{tag}_{args.velocity:g}"
-    return _show_wave(args.pack_dir, out, args.velocity, args.wavelet, lambda: _runner(args), args.json, args.polarization,
+    return _show_wave(args.pack_dir, out, args.velocity, wavelet, lambda: _runner(args), args.json, args.polarization,
                       args.spectral)
 
 
@@ -748,6 +778,11 @@ def cmd_study(args: argparse.Namespace) -> int:
     choice("study", args.study, ("random", "pressure"))
     out = args.out or f"runs/study_{args.study}"
     if args.study == "pressure":
+        for opt in ("source", "lab_frequency"):
+            if getattr(args, opt) is not None:
+                raise InputError(f"--{opt.replace('_', '-')} applies to the random study's spectral analysis, not to pressure")
+        if args.spectral:
+            raise InputError("--spectral applies to the random study, not to pressure")
         if args.pressures is None:
             raise InputError("--pressures is required for the pressure study (e.g. --pressures 2e4 5e4 1e5 2e5 4e5 8e5) [Pa]")
         return _show_pressure_study(args.pressures, out, args.n, args.seeds or [1], args.protocol, args.ranks, args.aspect,
@@ -755,7 +790,13 @@ def cmd_study(args: argparse.Namespace) -> int:
     for opt in ("pressures", "protocol", "plots"):
         if getattr(args, opt) is not None:
             raise InputError(f"--{opt} applies to the pressure study, not to {args.study}")
-    return _show_study(args.seeds or [1, 2, 3, 4, 5], out, args.n, args.ranks, args.aspect, args.json)
+    from . import _checks
+
+    source = _checks.source("--source", args.source) if args.source is not None else None
+    if (args.source is not None or args.lab_frequency is not None) and not args.spectral:
+        raise InputError("--source and --lab-frequency apply to the spectral analysis: add --spectral")
+    return _show_study(args.seeds or [1, 2, 3, 4, 5], out, args.n, args.ranks, args.aspect, args.json,
+                       spectral=args.spectral, source=source, lab_frequency=args.lab_frequency)
 
 
 def _show_pressure_study(pressures, out, n: int, seeds, protocols, ranks: int, aspect, json_to, plots) -> int:
@@ -784,7 +825,8 @@ def _show_pressure_study(pressures, out, n: int, seeds, protocols, ranks: int, a
     return 0
 
 
-def _show_study(seeds, out, n: int, ranks: int, aspect, as_json) -> int:
+def _show_study(seeds, out, n: int, ranks: int, aspect, as_json, spectral: bool = False, source: float | None = None,
+                lab_frequency=None) -> int:
     """Run the random ensemble study and print its summary (``study random``, ``run``)."""
     from pathlib import Path
 
@@ -792,7 +834,7 @@ def _show_study(seeds, out, n: int, ranks: int, aspect, as_json) -> int:
 
     if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
         raise InputError(f"seeds must be distinct integers, got {seeds!r}")
-    s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect)
+    s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect, spectral=spectral, source=source, lab_frequency=lab_frequency)
     if as_json and as_json != "-":
         from ._atomic import atomic_write_json
 

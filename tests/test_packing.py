@@ -221,6 +221,16 @@ def test_random_wave_small_packing(tmp_path, capsys):
     with pytest.raises(InputError, match="overlaps its own periodic images; use at least"):
         wave_packing(tmp_path / "pack", tmp_path / "w4", 1e-6, wavelet_frequency=2e3)  # refused before any run
     assert not (tmp_path / "w4").exists()
+    # issue 11: a centre frequency above what a chain of these beads can carry (v / (pi d)) is refused
+    # before any run, naming the bound; one whose band the short column's slab pairs cannot span is warned
+    with pytest.raises(InputError, match=r"above the packing's cut-off.*v/\(pi d\)"):
+        wave_packing(tmp_path / "pack", tmp_path / "w6", 1e-6, wavelet_frequency=5e5)
+    assert not (tmp_path / "w6").exists()
+    from granwave.studies.packing_spectral import spectral_warnings
+
+    lz = json.loads((tmp_path / "pack" / "packing.json").read_text())["result"]["box"][2]
+    notes = spectral_warnings(lz, a.record["speed_estimate"], 1.5e5)
+    assert any("less than one wavelength" in n and "column at least" in n for n in notes), notes
     assert a.modes and all(m["periods"] > 2 for m in a.modes[:1])
     assert main(["wave", str(tmp_path / "pack"), "--out", str(tmp_path / "w3"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

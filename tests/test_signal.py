@@ -432,3 +432,66 @@ def test_packing_spectral_ratio_on_a_synthetic_column():
     a, e = np.array(sp["attenuation"]["alpha"]), np.array(sp["attenuation"]["alpha_err"])
     assert np.median(np.abs(a) / e) < 3
     assert min(sp["coherent_fraction"]["fraction"]) > 0.8
+
+
+def test_ricker_band_is_the_wavelets_spectrum():
+    """Known answer: the FFT of the sampled Ricker wavelet (and of its time derivative) falls to 1 % of its
+    peak power where ricker_band says, and peaks at f0 (√1.5 f0 for the derivative)."""
+    from granwave.signal.spectral import ricker, ricker_band
+
+    f0, dt = 1.0e5, 1e-8
+    t = np.arange(0, 4e-3, dt)
+    r = ricker(t, f0)
+    assert r.max() == pytest.approx(1.0) and t[np.argmax(r)] == pytest.approx(1.5 / f0, abs=dt)
+    f = np.fft.rfftfreq(len(t), dt)
+    for deriv, peak in ((0, 1.0), (1, np.sqrt(1.5))):
+        x = np.gradient(r, dt) if deriv else r
+        P = np.abs(np.fft.rfft(x)) ** 2
+        assert f[np.argmax(P)] == pytest.approx(peak * f0, rel=2e-3)
+        m = P >= 0.01 * P.max()
+        lo, hi = ricker_band(f0, 0.01, deriv)
+        df = f[1]  # the FFT's resolution
+        assert abs(f[m].min() - lo) <= df and abs(f[m].max() - hi) <= df
+    assert ricker_band(1.0) == pytest.approx((0.1955, 2.2113), abs=1e-4)
+
+
+def test_source_option_parses_kick_and_ricker():
+    from granwave._checks import source
+
+    assert source("--source", "kick") is None
+    assert source("--source", "Ricker:1.5e5") == 1.5e5
+    for bad, msg in (("ricker", "ricker:F0"), ("ricker:abc", "not a number"), ("ricker:-1", "> 0"), ("wavelet:3", "ricker:F0")):
+        with pytest.raises(InputError, match=msg):
+            source("--source", bad)
+
+
+def test_spectral_ensemble_on_known_curves():
+    """Known answer: two samples with c(f) = 500 ± 10 m/s and α = 1 ± 0.5 1/m on different grids and bands;
+    the ensemble reports the mean and the standard error of two values where both hold a frequency and
+    nothing where one does; a gap inside one sample's band stays a gap; the equivalent frequency of a
+    linear c(f) is exact; the laboratory verdicts follow the ranges."""
+    from granwave.studies.spectral_ensemble import ensemble_curves, equivalent_frequency, lab_comparison
+
+    fa = np.arange(40e3, 100e3 + 1, 1e3)
+    fb = np.arange(60e3, 120e3 + 1, 1e3)
+    fb = fb[(fb < 80e3) | (fb > 85e3)]  # a gap in sample b's band
+    sa = {"phase_velocity": {"f": fa.tolist(), "c": (510 - 1e-4 * fa).tolist()},
+          "attenuation": {"f": fa.tolist(), "alpha": np.full(fa.shape, 1.5).tolist()}, "cutoff_frequency": 1.0e5}
+    sb = {"phase_velocity": {"f": fb.tolist(), "c": (490 - 1e-4 * fb).tolist()},
+          "attenuation": {"f": fb.tolist(), "alpha": np.full(fb.shape, 0.5).tolist()}, "cutoff_frequency": 1.2e5}
+    cv = ensemble_curves([sa, sb], df=1e3)
+    f = np.array(cv["f"])
+    assert f.min() == 60e3 and f.max() == 100e3 and not np.any((f > 80e3) & (f < 85e3))
+    np.testing.assert_allclose(cv["c"], 500 - 1e-4 * f, rtol=1e-12)
+    np.testing.assert_allclose(cv["c_sem"], 10.0, rtol=1e-9)  # std of (+10, -10) / sqrt 2
+    np.testing.assert_allclose(cv["alpha"], 1.0)
+    np.testing.assert_allclose(cv["Q"], np.pi * f / (1.0 * (500 - 1e-4 * f)))
+    assert cv["cutoff_frequency"]["mean"] == pytest.approx(1.1e5) and cv["cutoff_frequency"]["sem"] == pytest.approx(1e4)
+    assert equivalent_frequency(f, cv["c"], 493.0) == pytest.approx(70e3)
+    assert np.isnan(equivalent_frequency(f, cv["c"], 600.0))
+    assert lab_comparison(cv, (672, 746), (5e4, 2e5))["verdict"] == "below"
+    assert lab_comparison(cv, (480, 600), (5e4, 2e5))["verdict"] == "inside"
+    assert lab_comparison(cv, (300, 400), (5e4, 2e5))["verdict"] == "above"
+    assert lab_comparison(cv, (672, 746), (3e5, 4e5))["verdict"] == "not covered"
+    with pytest.raises(InputError, match="lab_frequency"):
+        lab_comparison(cv, (672, 746), (2e5, 5e4))

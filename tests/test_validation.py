@@ -154,3 +154,56 @@ def test_spectral_ratio_meets_the_exact_dispersion(tmp_path, name, polarization)
     assert th[0] > th[-1] * 1.2  # the band spans real dispersion (omega/k falls toward the zone edge)
     assert abs(sp["cutoff_rel_error"]) < 2e-2
     assert sp["alpha_within_noise"] >= 0.8
+
+
+def test_ricker_source_meets_the_exact_dispersion(tmp_path):
+    """Issue 11 with the Ricker source (known answer: the exact branch): c(f) between layer pairs is
+    omega/k to 1 % over a band inside the wavelet's own (1 % power: 0.2-2.2 f0, velocity 0.36-2.42 f0); the
+    cut-off is the top of the source's velocity band (2 %), the source's band ending below the branch top;
+    the energy the run holds after the wavelet is the work of the force on the layer chain
+    (:func:`ricker_chain_energy`, closed form) to 3 %."""
+    from granwave import LatticeWave, run
+    from granwave.signal.spectral import ricker_band
+    from granwave.studies.lattice_spectral import lattice_spectral
+
+    system = sample_system("sc", (3, 3, 100))
+    f0 = 0.3 * LatticeWave(system).branch_top
+    wave = LatticeWave(system, wavelet_frequency=f0)
+    res = run(wave, out=tmp_path / "w")
+    sp = lattice_spectral(wave, res.details)
+    np.testing.assert_allclose(sp["phase_velocity"]["c"], sp["phase_velocity"]["c_theory"], rtol=1e-2)
+    lo, hi = ricker_band(f0, 0.01, derivative=1)
+    assert 0.8 * lo < sp["band"][0] < 1.5 * lo and 0.8 * hi < sp["band"][1] <= 1.05 * hi, (sp["band"], lo, hi)
+    assert sp["cutoff_reference_kind"] == "source band top" and abs(sp["cutoff_rel_error"]) < 2e-2
+    assert sp["source"].startswith("ricker:")
+    # the energy: etotal at the end of the run (the wavelet is over; springs conserve energy) against the closed form
+    log = (tmp_path / "w" / "log.lammps").read_text().splitlines()
+    rows = [ln.split() for ln in log if ln.strip() and ln.split()[0].isdigit() and len(ln.split()) == 6]
+    e_end = float(rows[-1][4])
+    from granwave.scenes.lattice_wave import ricker_chain_energy
+
+    m, w_max = system.geometry.mass, 2 * np.pi * wave.branch_top
+    e_th = ricker_chain_energy(wave.source_force, f0, m * w_max**2 / 4, w_max) * system.layout.n_side
+    assert e_end == pytest.approx(e_th, rel=3e-2)
+    assert e_end < wave.injected_energy  # the guard's reference bounds what the run holds
+
+
+def test_ricker_above_the_branch_top_is_refused():
+    from granwave import LatticeWave
+    from granwave.errors import InputError
+    from granwave.studies.lattice_spectral import spectral_warnings
+
+    system = sample_system("sc", (3, 3, 100))
+    top = LatticeWave(system).branch_top
+    with pytest.raises(InputError, match="at or above the top of the P branch"):
+        LatticeWave(system, wavelet_frequency=1.01 * top)
+    with pytest.warns(UserWarning, match="above the branch top"):
+        LatticeWave(system, wavelet_frequency=0.6 * top)
+    low = LatticeWave(system, wavelet_frequency=0.02 * top)
+    notes = spectral_warnings(low)
+    assert any("less than one wavelength" in n and "raise f0 to at least" in n for n in notes), notes
+    assert any("fewer than 3" in n for n in notes), notes
+    assert any("less than one wavelength" in n for n in spectral_warnings(LatticeWave(system, wavelet_frequency=0.3 * top)))
+    # 200 layers: pairs 40 layers apart span a wavelength of the whole band of f0 = 0.44 f_max (0.2-2.2 f0)
+    assert spectral_warnings(LatticeWave(sample_system("sc", (3, 3, 200)), wavelet_frequency=0.44 * top)) == []
+    assert spectral_warnings(LatticeWave(system)) == []  # the kick: its band is the record's

@@ -19,7 +19,9 @@ stops one that loses atoms.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -29,7 +31,7 @@ from ..errors import EngineError, InputError
 from ..lammps.deck import Deck, DeckBuilder, Guard, num
 from .lattice import LatticeSystem, write_lattice
 
-__all__ = ["LatticeWave", "WaveAnalysis", "analyse_layers"]
+__all__ = ["LatticeWave", "WaveAnalysis", "analyse_layers", "ricker_chain_energy"]
 
 DEFAULT_VELOCITY = 0.01
 """Initial velocity of the source layer [m/s] (thesis) for the spring lattices."""
@@ -49,6 +51,20 @@ ROUND_OFF_BUDGET = 1e-6
 """Largest relative energy error the round-off of absolute positions may cause in a wave run."""
 
 
+def ricker_chain_energy(A: float, f0: float, k: float, w_max: float) -> float:
+    """Energy [J] a Ricker force of peak ``A`` [N] and centre ``f0`` [Hz] on the first free particle
+    radiates into a semi-infinite chain (spring ``k`` [N/m], branch top ``w_max`` [rad/s], the
+    particle before it fixed). The chain's response to a force F e^{iωt} there is u_n = (F/k) e^{-iqn}
+    (ω = ω_max sin(q/2)), so the work is E = (1/π) ∫₀^{ω_max} |F̂(ω)|² ω sin q / k dω with
+    |F̂| = A (2/√π) f²/f0³ e^{-f²/f0²}, the Ricker's Fourier amplitude."""
+    w = np.linspace(0.0, w_max, 4001)[1:-1]
+    f = w / (2.0 * math.pi)
+    F = A * (2.0 / math.sqrt(math.pi)) * f**2 / f0**3 * np.exp(-((f / f0) ** 2))
+    x = w / w_max
+    sin_q = 2.0 * x * np.sqrt(1.0 - x * x)
+    return float(np.trapezoid(F**2 * w * sin_q / k, w)) / math.pi
+
+
 @dataclass(frozen=True)
 class LatticeWave:
     """A lattice wave run.
@@ -64,7 +80,13 @@ class LatticeWave:
     (default 1e-2; a study of amplitude effects may raise it to 0.5); ``polarization``: "P"
     (the kick along the propagation axis), "S" (a shear wave: the kick along x) or "S2" (along
     y, 3D), with the bottom layer clamped along the kick and the axis; every speed is then held
-    against the theory's speed of that polarization (:meth:`reference_speed`).
+    against the theory's speed of that polarization (:meth:`reference_speed`);
+    ``wavelet_frequency`` f0 [Hz]: drive the source layer with a Ricker wavelet force of this
+    centre frequency instead of the kick, F(t) = A (1 − 2π²f0²τ²) e^{−π²f0²τ²}, τ = t − 1.5/f0,
+    A = 2π f0 m v0 per particle (a free particle's peak velocity is then 0.86 v0); refused at or
+    above the top of the branch along the axis (no wave of that frequency propagates). The speeds are
+    held against the long-wave speed either way: the first-peak picks follow the pulse's leading,
+    low-frequency part, not the group velocity at f0 (measured: validation/frequency/README.md).
     """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
@@ -76,6 +98,7 @@ class LatticeWave:
     energy_limit: float = 2.0
     max_strain: float = MAX_STRAIN
     polarization: str = "P"
+    wavelet_frequency: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
@@ -102,6 +125,55 @@ class LatticeWave:
         if _checks.positive("energy_limit", self.energy_limit) <= 1.0:
             raise InputError(f"energy_limit must be > 1 (a multiple of the injected energy), got {self.energy_limit!r}")
         self._check_amplitude(v0)
+        if self.wavelet_frequency is not None:
+            self._check_wavelet(_checks.positive("wavelet_frequency", self.wavelet_frequency, "Hz"))
+
+    def _check_wavelet(self, f0: float) -> None:
+        """Refuse a centre frequency at or above the branch top; warn when part of the wavelet's band
+        (1 % power, 0.2-2.2 f0) lies above it (that part stays at the source, evanescent)."""
+        from ..signal.spectral import ricker_band
+
+        f_max = self.branch_top
+        if f0 >= f_max:
+            raise InputError(
+                f"wavelet_frequency {f0:.6g} Hz is at or above the top of the {self.polarization} branch along the axis, "
+                f"f_max = {f_max:.6g} Hz: no wave of that frequency propagates in the {self.system.lattice} lattice; use a "
+                f"centre frequency below {f_max / 2.21:.4g} Hz (the Ricker's band reaches 2.21 f0 at 1 % of its peak power)")
+        hi = ricker_band(f0)[1]
+        if hi > f_max:
+            warnings.warn(f"wavelet_frequency {f0:.6g} Hz: its band reaches {hi:.4g} Hz, above the branch top {f_max:.4g} Hz; "
+                          f"that part of the source's energy does not propagate (below {f_max / 2.21:.4g} Hz all of it does)",
+                          stacklevel=3)
+
+    @cached_property
+    def branch(self) -> tuple[np.ndarray, np.ndarray]:
+        """(ω (nk,) [rad/s], k (nk,) [rad/m]): the theory's acoustic branch of this polarization along
+        the layer axis, on a fine grid to the zone edge π/h (the P branch, or the S branch whose
+        long-wave slope is :attr:`reference_speed`)."""
+        from ..theory.dispersion import dispersion
+
+        s = self.system
+        h = s.layout.h
+        k = np.linspace(1e-4, 1.0, 4000) * math.pi / h
+        disp = dispersion(s.geometry, s.state, k=k)
+        if self.polarization == "P":
+            b = disp.branch("P")[0]
+        else:
+            cand = disp.branch("S")
+            b = cand[int(np.argmin([abs(disp.omega[i, 0] / k[0] - self.reference_speed) for i in cand]))]
+        return disp.omega[b], k
+
+    @property
+    def branch_top(self) -> float:
+        """ω_max / 2π [Hz] of :attr:`branch`: the highest frequency the column carries in this polarization."""
+        return float(np.max(self.branch[0])) / (2.0 * math.pi)
+
+    @property
+    def source_force(self) -> float:
+        """Peak Ricker force A = 2π f0 m v0 per source particle [N] (2D: per metre); 0 for the kick."""
+        if self.wavelet_frequency is None:
+            return 0.0
+        return 2.0 * math.pi * self.wavelet_frequency * self.system.geometry.mass * self.velocity
 
     @property
     def component(self) -> int:
@@ -179,8 +251,16 @@ class LatticeWave:
     @property
     def steps(self) -> int:
         dt = self.system.time_step.dt
-        T = self.duration if self.duration is not None else self.duration_factor * self.travel_time
+        T = self.duration if self.duration is not None else self.duration_factor * self.travel_time + self.source_delay
         return max(1, math.ceil(T / dt))
+
+    @property
+    def source_delay(self) -> float:
+        """Time [s] from the start to the wavelet's centre, 1.5/f0 (0 for the kick); the wavelet lasts
+        about twice that."""
+        from ..signal.spectral import RICKER_DELAY
+
+        return RICKER_DELAY / self.wavelet_frequency if self.wavelet_frequency else 0.0
 
     @property
     def output_stride(self) -> int:
@@ -192,9 +272,20 @@ class LatticeWave:
 
     @property
     def injected_energy(self) -> float:
-        """½ m v0² over the source layer, J (2D: per metre)."""
+        """The energy the source gives the column, J (2D: per metre): ½ m v0² over the source layer for
+        the kick; for the wavelet, the work of the force on a semi-infinite nearest-layer chain with a
+        fixed end (:func:`ricker_chain_energy`) plus the largest elastic energy it stores on the way,
+        A²/(2 k) per particle (the low-frequency transient), where k = m ω_max²/4 is the layer chain's
+        spring (measured on sc and fcc at f0 = 0.05-0.99 f_max: the largest total energy of the run is
+        0.52-0.99 of this)."""
         s = self.system
-        return 0.5 * s.geometry.mass * self.velocity**2 * s.layout.n_side
+        m = s.geometry.mass
+        if self.wavelet_frequency is None:
+            return 0.5 * m * self.velocity**2 * s.layout.n_side
+        w_max = 2.0 * math.pi * self.branch_top
+        k = m * w_max**2 / 4.0
+        A = self.source_force
+        return (ricker_chain_energy(A, self.wavelet_frequency, k, w_max) + A**2 / (2.0 * k)) * s.layout.n_side
 
     # ------------------------------------------------------------------ deck
     def deck(self, name: str = "lattice_wave", outputs: bool = True, dialect: str = "lammps") -> Deck:
@@ -210,10 +301,12 @@ class LatticeWave:
             why = liggghts_refusal(s, "wave")
             if why:
                 raise EngineError(why)
+        src = (f"Ricker wavelet force, f0 = {self.wavelet_frequency!r} Hz, peak {self.source_force!r} N per particle"
+               if self.wavelet_frequency else f"v0 = {self.velocity!r} m/s")
         b = DeckBuilder(f"lattice wave scene (thesis ch. 3.4): {s.lattice}", s.describe() + [
-            (f"excitation: source layer (second) v0 = {self.velocity!r} m/s along the axis; bottom layer fixed along it"
+            (f"excitation: source layer (second) {src} along the axis; bottom layer fixed along it"
              if self.polarization == "P" else
-             f"excitation ({self.polarization} wave): source layer (second) v0 = {self.velocity!r} m/s along "
+             f"excitation ({self.polarization} wave): source layer (second) {src} along "
              f"{'xyz'[self.component]}; bottom layer fixed along it and along the axis"),
             f"run {self.steps} steps ({self.steps * s.time_step.dt:.6g} s = {self.steps * s.time_step.dt / self.travel_time:.3f} x travel time), "
             f"output every {self.output_stride} steps",
@@ -226,7 +319,18 @@ class LatticeWave:
         frozen = ["NULL"] * 3
         frozen[d - 1] = frozen[c] = "0.0"
         b.section("excitation and integration")
-        b.cmd("velocity", "source set", " ".join(vel), "units box")
+        if self.wavelet_frequency is None:
+            b.cmd("velocity", "source set", " ".join(vel), "units box")
+        else:
+            f0, A, t0 = self.wavelet_frequency, self.source_force, self.source_delay
+            b.comment(f"Ricker wavelet on the source layer: centre frequency {f0!r} Hz, peak force {A!r} N per particle at "
+                      f"t0 = {t0!r} s")
+            b.cmd("variable", "ricker_arg", "equal", f'"(PI * {num(f0)} * (time - {num(t0)}))^2"')
+            b.cmd("variable", "ricker_f", "equal", f'"{num(A)} * (1.0 - 2.0 * v_ricker_arg) * exp(-v_ricker_arg)"')
+            force = ["0.0"] * 3
+            force[c] = "v_ricker_f"
+            b.cmd("fix", "source_force source addforce", " ".join(force))
+            b.needs("fix", "addforce")
         rot = s.frictional
         b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 else "")) if rot else "nve")
         b.needs("fix", "nve/sphere" if rot else "nve")
@@ -291,6 +395,7 @@ class LatticeWave:
             "layer_spacing": lay.h,
             "axis": lay.axis,
             "polarization": self.polarization,
+            "wavelet_frequency": self.wavelet_frequency,
             "component": ax,
             "v_P_theory": s.theory.v_P,
             "v_theory": self.reference_speed,
@@ -324,6 +429,8 @@ class LatticeWave:
         pol, ref = self.polarization[0], self.reference_speed
         if pol == "S":
             how = {m: f"{h} ({'xyz'[self.component]} component)" for m, h in how.items()}
+        if self.wavelet_frequency:  # the picks still follow the pulse's leading, low-frequency part (validation/frequency)
+            how = {m: f"{h}, Ricker {self.wavelet_frequency / 1e3:.4g} kHz" for m, h in how.items()}
         speeds = {m: Speed(m, v, err, ref, pol, record.wall_s + wa.timing[m], how[m]) for m, (v, err) in wa.speeds.items()}
         return SceneResult(label or self.system.lattice, "lattice-wave", speeds, th.rho_bulk, record.run_dir,
                            record.wall_s + sum(wa.timing.values()), wa)

@@ -29,7 +29,10 @@ import numpy as np
 from ..errors import InputError
 
 __all__ = ["end_taper", "spectrum", "transfer_function", "phase_velocity", "group_velocity", "attenuation", "quality_factor",
-           "cutoff_frequency", "coherent_split", "energy_band"]
+           "cutoff_frequency", "coherent_split", "energy_band", "ricker", "ricker_band", "RICKER_DELAY"]
+
+RICKER_DELAY = 1.5
+"""A Ricker source is centred at t0 = RICKER_DELAY / f0: its force is then below 1e-8 of its peak at t = 0."""
 
 
 def _series(x, name: str) -> np.ndarray:
@@ -164,3 +167,31 @@ def coherent_split(x) -> tuple[np.ndarray, np.ndarray, float]:
     rest = a - mean
     total = float(np.sum(a**2)) / a.shape[0]
     return mean, rest, (float(np.sum(mean**2)) / total if total > 0 else float("nan"))
+
+
+def ricker(t, f0: float, t0: float | None = None) -> np.ndarray:
+    """The Ricker wavelet (1 − 2π²f0²τ²) e^{−π²f0²τ²}, τ = t − t0 (t0 default
+    :data:`RICKER_DELAY`/f0), peak 1 at τ = 0; ``t`` [s] any shape, ``f0`` [Hz] its centre
+    (peak-power) frequency."""
+    f0 = float(f0)
+    if not f0 > 0:
+        raise InputError(f"f0 must be > 0 Hz, got {f0!r}")
+    tau = np.asarray(t, dtype=float) - (RICKER_DELAY / f0 if t0 is None else t0)
+    a = (math.pi * f0 * tau) ** 2
+    return (1.0 - 2.0 * a) * np.exp(-a)
+
+
+def ricker_band(f0: float, fraction: float = 0.01, derivative: int = 0) -> tuple[float, float]:
+    """(f_lo, f_hi) [Hz]: where the power spectrum of the Ricker wavelet of centre ``f0`` [Hz] — or of
+    its ``derivative``-th time derivative (a force's velocity response in a chain: 1) — falls to
+    ``fraction`` of its peak. The power is ∝ (f/f0)^p e^{−2(f/f0)²}, p = 4 + 2·derivative, with its
+    peak at f0 √(p/4) (1 %, derivative 0: 0.196 f0 and 2.21 f0)."""
+    from scipy.optimize import brentq
+
+    if not 0.0 < fraction < 1.0:
+        raise InputError(f"fraction must be in (0, 1), got {fraction!r}")
+    p = 4.0 + 2.0 * int(derivative)
+    xp = math.sqrt(p / 4.0)
+    peak = p * math.log(xp) - 2.0 * xp * xp
+    g = lambda x: p * math.log(x) - 2.0 * x * x - peak - math.log(fraction)  # log power relative to the peak
+    return f0 * brentq(g, 1e-9, xp), f0 * brentq(g, xp, 1e3)

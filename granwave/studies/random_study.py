@@ -19,6 +19,7 @@ import numpy as np
 
 from ..defaults import PACK_N, PROBE_STRAIN, WAVE_KICK
 from .._atomic import atomic_write_json, atomic_write_text
+from ..errors import InputError
 from ..lammps.runners import BinaryRunner, MpiRunner
 from ..scenes.packing import PackingSpec
 from ..theory.effective_medium import walton_moduli
@@ -109,10 +110,28 @@ def _per_sample(pack, probe, wave, spec: PackingSpec, swave=None) -> dict:
 
 
 def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
-                 aspect: tuple[float, float, float] | None = None, shear: bool = True) -> dict:
+                 aspect: tuple[float, float, float] | None = None, shear: bool = True, spectral: bool = False,
+                 source: float | None = None, lab_frequency: tuple[float, float] | None = None) -> dict:
     """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
     ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT.
-    ``shear``: also the S wave (polarized along x), for v_S, G, v_P/v_S and the Poisson ratio."""
+    ``shear``: also the S wave (polarized along x), for v_S, G, v_P/v_S and the Poisson ratio.
+    ``spectral``: also c(f), α(f), Q(f) and the cut-off of each sample's P wave, their ensemble, the
+    frequency at which each method measures, and the laboratory's speed against c(f) in its band
+    ``lab_frequency`` (f_lo, f_hi) [Hz] (default :data:`~granwave.studies.spectral_ensemble.LAB_FREQUENCY`);
+    ``source`` [Hz]: take the spectra from an extra P wave driven by a Ricker wavelet of this centre
+    frequency instead of the kick's. Writes spectral.png."""
+    from .. import _checks
+    from .spectral_ensemble import LAB_FREQUENCY
+
+    if source is not None:
+        _checks.positive("source centre frequency", source, "Hz")
+        if not spectral:
+            raise InputError("source applies to the spectral analysis: pass spectral=True (--spectral)")
+    if lab_frequency is not None and not spectral:
+        raise InputError("lab_frequency applies to the spectral analysis: pass spectral=True (--spectral)")
+    lab_frequency = tuple(lab_frequency) if lab_frequency is not None else LAB_FREQUENCY
+    if len(lab_frequency) != 2 or not 0 < lab_frequency[0] < lab_frequency[1]:
+        raise InputError(f"lab_frequency must be (f_lo, f_hi) with 0 < f_lo < f_hi [Hz], got {lab_frequency!r}")
     out = Path(out_dir)
     runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
     from ..scenes.packing import available_pressure_control
@@ -129,10 +148,19 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
         pack = prepare_packing(spec, d / "pack", runner)
         # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
         probe = probe_packing(d / "pack", d / "probe", strain, BinaryRunner(progress=False))
-        wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=probe.speeds["probe"].value, speed_from="probe")
+        v_probe = probe.speeds["probe"].value
+        wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=v_probe, speed_from="probe",
+                            spectral=spectral and source is None)
         swave = wave_packing(d / "pack", d / "wave_S", velocity, runner, speed=probe.speeds["probe-shear"].value,
                              speed_from="probe", polarization="S") if shear else None
-        samples.append(_per_sample(pack, probe, wave, spec, swave))
+        sample = _per_sample(pack, probe, wave, spec, swave)
+        if spectral:
+            sw = wave if source is None else wave_packing(d / "pack", d / f"wave_ricker{source:g}", velocity, runner,
+                                                          wavelet_frequency=source, speed=v_probe, speed_from="probe",
+                                                          spectral=True)
+            sample["spectral"] = {k: v for k, v in (sw.spectral or {}).items() if k != "coherent_fraction"}
+            sample["spectral"]["source"] = "kick" if source is None else f"ricker:{source:g}"
+        samples.append(sample)
     total = time.perf_counter() - t0
     keys = tuple(METHODS) + ("walton-rough", "walton-smooth")
     notes: list[str] = []
@@ -145,10 +173,34 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
     summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "methods_S": stats_S, "ratio": ratio,
                "state": state, "anisotropy": iso, "notes": notes,
                "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
+    if spectral:
+        summary["spectral"] = _spectral_summary(samples, stats, lab_frequency, notes)
     atomic_write_json(out / "summary.json", summary)
     atomic_write_text(out / "summary.md", _markdown(summary))
     _plot(summary, out / "summary.png")
+    if spectral:
+        _plot_spectral(summary, out / "spectral.png")
     return summary
+
+
+def _spectral_summary(samples: list[dict], stats: dict, lab_frequency, notes: list[str]) -> dict:
+    """The ensemble c(f), α(f), Q(f) (:func:`~granwave.studies.spectral_ensemble.ensemble_curves`),
+    each method's band and equivalent frequency on c(f), and the laboratory comparison."""
+    from .spectral_ensemble import MIN_SAMPLES, ensemble_curves, equivalent_frequency, lab_comparison
+
+    spectra = [s["spectral"] for s in samples]
+    for s in samples:
+        if s["spectral"].get("note"):
+            notes.append(f"spectral, seed {s['seed']}: {s['spectral']['note']}")
+    curves = ensemble_curves(spectra, min_samples=min(MIN_SAMPLES, len(samples)))
+    at = {}
+    for k, st in stats.items():
+        if k.startswith("walton"):
+            continue
+        at[k] = {"v_P": st["v_P"], "band": 0.0 if k.startswith("probe") else st["f_band"],
+                 "equivalent_frequency": equivalent_frequency(curves["f"], curves["c"], st["v_P"])}
+    return {"source": spectra[0].get("source", "kick") if spectra else "kick", "curves": curves, "methods": at,
+            "lab": lab_comparison(curves, LAB_BAND, lab_frequency)}
 
 
 def _method_stats(samples: list[dict], keys, vkey: str, bkey: str, notes: list[str]) -> dict:
@@ -246,10 +298,88 @@ def _markdown(s: dict) -> str:
             lines.append(f"| {m} | {np.mean([r['f'] for r in rows]) / 1e3:.3g} | {np.mean(c):.4g} | "
                          f"{np.std(c, ddof=1) if len(c) > 1 else float('nan'):.2g} | {len(rows)} | "
                          f"{sum(r['used'] for r in rows)} of {len(rows)} |")
+    if s.get("spectral"):
+        lines += _spectral_markdown(s["spectral"])
     lines += ["", f"Laboratory (thesis ch. 5.1): v_P = {s['lab_band'][0]:g}–{s['lab_band'][1]:g} m/s at 1.95–2.00 bar.", ""]
     if s.get("notes"):
         lines += ["**Warnings:** " + "; ".join(s["notes"]), ""]
     return "\n".join(lines)
+
+
+def _spectral_markdown(sp: dict) -> list[str]:
+    cv, lab = sp["curves"], sp["lab"]
+    lines = ["", f"## Frequency-resolved P wave (spectral ratio between slabs, source: {sp['source']})", ""]
+    if not cv["f"]:
+        return lines + [cv.get("note", "no frequency reported"), ""]
+    f, c, e, n = (np.asarray(cv[k], float) for k in ("f", "c", "c_sem", "n"))
+    lines += [f"c(f) over {f[0] / 1e3:.4g}–{f[-1] / 1e3:.4g} kHz (at least 2 samples per frequency): "
+              f"{np.nanmin(c):.4g}–{np.nanmax(c):.4g} m/s; cut-off {cv['cutoff_frequency']['mean'] / 1e3:.4g} ± "
+              f"{cv['cutoff_frequency']['sem'] / 1e3:.2g} kHz (mean ± standard error over samples).", "",
+              "| f [kHz] | c [m/s] | sem | α [1/m] | sem | Q | samples |", "|---|---|---|---|---|---|---|"]
+    step = max(1, len(f) // 12)
+    for i in range(0, len(f), step):
+        lines.append(f"| {f[i] / 1e3:.4g} | {c[i]:.4g} | {e[i]:.2g} | {cv['alpha'][i]:.3g} | {cv['alpha_sem'][i]:.2g} | "
+                     f"{cv['Q'][i]:.3g} | {int(n[i])} |")
+    lines += ["", "At which frequency each method measures: its own band (the dominant frequency of the pulse it picks; "
+              "the probe is static) and the frequency at which the ensemble's c(f) equals its mean speed ('-': its speed "
+              "lies outside the c(f) measured).", "",
+              "| method | v_P [m/s] | band [kHz] | c(f) = v_P at [kHz] |", "|---|---|---|---|"]
+    for k, m in sp["methods"].items():
+        band = "static" if k.startswith("probe") else ("-" if not np.isfinite(m["band"]) else f"{m['band'] / 1e3:.3g}")
+        eq = m["equivalent_frequency"]
+        lines.append(f"| {k} | {m['v_P']:.4g} | {band} | {'-' if not np.isfinite(eq) else f'{eq / 1e3:.3g}'} |")
+    lo, hi = lab["lab_frequency"]
+    if lab["verdict"] == "not covered":
+        lines += ["", f"**Laboratory**: {lab['note']}.", ""]
+    else:
+        a, b = lab["covered"]
+        lines += ["", f"**Laboratory** ({lab['lab_speed'][0]:g}–{lab['lab_speed'][1]:g} m/s at {lo / 1e3:g}–{hi / 1e3:g} kHz, the "
+                  f"frequency an input): the DEM's c(f) over {a / 1e3:.4g}–{b / 1e3:.4g} kHz, the part of that band it "
+                  f"covers, is {lab['c_range'][0]:.4g}–{lab['c_range'][1]:.4g} m/s (± 2 standard errors): "
+                  f"**{lab['verdict']}** the laboratory band" + (f", by {lab['gap']:.3g} m/s" if lab["gap"] else "") + ".", ""]
+    return lines
+
+
+def _plot_spectral(s: dict, path: Path) -> None:
+    """c(f) over the samples with each method's speed at its band, and Q(f)."""
+    from ..plotting import plt, save_figure
+
+    sp = s["spectral"]
+    cv = sp["curves"]
+    fig, (ax, aq) = plt.subplots(1, 2, figsize=(11, 4.4))
+    if cv["f"]:
+        f = np.asarray(cv["f"]) / 1e3
+        for row in cv["per_sample"]:
+            ax.plot(f, row, "-", color="grey", lw=0.6, alpha=0.6)
+        c, e = np.asarray(cv["c"]), np.asarray(cv["c_sem"])
+        ax.plot(f, c, "-", color="tab:blue", lw=1.6, label="c(f), mean over samples")
+        ax.fill_between(f, c - 2 * e, c + 2 * e, color="tab:blue", alpha=0.2, label="± 2 standard errors")
+        Q = np.asarray(cv["Q"])
+        aq.plot(f, Q, "o-", ms=2.5, lw=0.8, color="tab:purple")
+    marks = {"probe": ("k", "s"), "fourier-modes": ("tab:orange", "D"), "fourier": ("tab:orange", "v"),
+             "coherent-peak": ("tab:red", "o"), "wave-fit": ("tab:red", "^"), "coherent-onset": ("tab:green", "o")}
+    for k, (col, mk) in marks.items():
+        m = sp["methods"].get(k)
+        if not m or not np.isfinite(m["v_P"]):
+            continue
+        if k.startswith("probe"):
+            ax.axhline(m["v_P"], color=col, ls="--", lw=0.8, label=f"{k} (static) {m['v_P']:.0f} m/s")
+        else:
+            ax.plot(m["band"] / 1e3, m["v_P"], mk, color=col, ms=6, label=f"{k} at its band")
+    lab = sp["lab"]
+    (f1, f2), (v1, v2) = lab["lab_frequency"], lab["lab_speed"]
+    ax.add_patch(plt.Rectangle((f1 / 1e3, v1), (f2 - f1) / 1e3, v2 - v1, color="green", alpha=0.15, label="laboratory"))
+    ax.set_xlabel("f [kHz]")
+    ax.set_ylabel("phase velocity c [m/s]")
+    ax.set_title(f"{len(s['samples'])} packings of {s['n']} beads: c(f) ({sp['source']})")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=6.5, loc="lower left")
+    aq.set_xlabel("f [kHz]")
+    aq.set_ylabel("Q = π f / (α c)")
+    aq.set_yscale("log")
+    aq.grid(alpha=0.3)
+    aq.set_title("quality factor (mean α, mean c)")
+    save_figure(fig, path)
 
 
 def _plot(s: dict, path: Path) -> None:

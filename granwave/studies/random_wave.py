@@ -154,6 +154,16 @@ class WavePlan:
     onset_level: float
 
 
+def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) -> tuple[float, float, float]:
+    """(lo, hi [m], t_cut [s]): receivers between ``lo`` = L/6 and ``hi`` = 5L/12 from the bin
+    centre (column length ``lz`` [m]), and signals used until ``t_cut``, before the pulse sent the
+    other way round the period reaches the farthest receiver (at L − 5L/12, its leading edge at up
+    to 1.25 × the long-wave speed ``v_est`` [m/s]), after the wavelet's 3/f0 of drive."""
+    t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
+    hi = 5.0 * lz / 12.0
+    return lz / 6.0, hi, t_extra + (lz - hi) / (1.25 * v_est)
+
+
 def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor: float = 1.3,
               wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
               periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1, polarization: str = "P") -> WavePlan:
@@ -194,6 +204,14 @@ def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor
         )
     if wavelet_frequency is not None:
         _checks.positive("wavelet_frequency", wavelet_frequency, "Hz")
+        d_mean = 2.0 * ps.mean_radius
+        f_chain = v_est / (math.pi * d_mean)
+        if wavelet_frequency >= f_chain:
+            raise InputError(
+                f"wavelet_frequency {wavelet_frequency:g} Hz is above the packing's cut-off: even a chain of beads "
+                f"{d_mean * 1e3:.3g} mm apart at the long-wave speed {v_est:.4g} m/s carries nothing above v/(pi d) = "
+                f"{f_chain:.4g} Hz, and a random packing filters lower; use a centre frequency below {f_chain / 2.21:.4g} Hz "
+                "(the Ricker's band reaches 2.21 f0 at 1 % of its peak power)")
         f_min = 2.0 * v_est / lz
         if wavelet_frequency < f_min:
             raise InputError(
@@ -229,6 +247,12 @@ def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WA
     plan = plan_wave(pack_dir, velocity, duration_factor, wavelet_frequency, check_resolution, speed, periods,
                      speed_from, onset_level, polarization)
     spec = plan.spec
+    if spectral:
+        from .packing_spectral import spectral_warnings
+
+        lz = load_spec(pack_dir)[1]["result"]["box"][2]
+        for note in spectral_warnings(lz, plan.speed_estimate, wavelet_frequency):
+            warnings.warn(note, stacklevel=2)
     runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
     restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
     t0 = time.perf_counter()
@@ -280,7 +304,7 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
     contacts = read_local_entries(recs["reference"].outputs["forces"])
     fc = force_chain_mask(contacts[:, :2].astype(np.int64), contacts[:, 2], ps.n) & ~rattler
     sets = {"": (cn > 5) & ~rattler, "force-chains ": fc}
-    lo_d, hi_d = lz / 6.0, 5.0 * lz / 12.0
+    lo_d, hi_d, t_cut = receiver_window(lz, v_est, wavelet_frequency)
     # time origin of the source's first kinetic-energy peak: the kick at t = 0; the Ricker force centred at
     # t0 = 1.5/f drives a velocity ∝ (t - t0) exp(-(π f (t - t0))²), whose first peak is at t0 - 1/(√2 π f)
     t_start = (1.5 - 1.0 / (math.sqrt(2.0) * math.pi)) / wavelet_frequency if wavelet_frequency else 0.0
@@ -291,9 +315,6 @@ def analyse_wave_runs(pack_dir: str | Path, plan: WavePlan, recs: dict, out_dir:
 
     per_height: dict[str, list] = {}
     picks: dict[str, tuple] = {}
-    # signals are used before the pulse sent the other way round the period reaches the farthest receiver
-    # (at L - 5L/12, its leading edge at up to 1.25 x the long-wave speed)
-    t_cut = t_extra + (lz - hi_d) / (1.25 * v_est)
     z_slab = (np.arange(nb) + 0.5) * lz / nb
     slab_dist = {"+e3": np.mod(z_slab - zc, lz), "-e3": np.mod(zc - z_slab, lz)}  # slab centres from the bin
     if not np.array_equal(exc.steps, s_exc.steps[: len(exc.steps)]):
