@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["end_taper", "spectrum", "transfer_function", "phase_velocity", "group_velocity", "attenuation", "quality_factor",
+__all__ = ["end_taper", "spectrum", "transfer_function", "transfer_from_spectra", "phase_velocity", "group_velocity", "attenuation", "quality_factor",
            "cutoff_frequency", "coherent_split", "energy_band", "ricker", "ricker_band", "RICKER_DELAY"]
 
 RICKER_DELAY = 1.5
@@ -76,14 +76,20 @@ def transfer_function(a, b, dt: float, n_fft: int | None = None) -> tuple[np.nda
         raise InputError(f"a and b must hold as many receivers (or one), got {A.shape[0]} and {B.shape[0]}")
     f, FA = spectrum(A, dt, n_fft)
     _, FB = spectrum(B, dt, n_fft)
-    FA, FB = np.broadcast_arrays(FA, FB)
+    return (f, *transfer_from_spectra(FA, FB))
+
+
+def transfer_from_spectra(FA, FB) -> tuple[np.ndarray, np.ndarray]:
+    """(H (nf,), coherence γ² (nf,)) of :func:`transfer_function` from the spectra ``FA``, ``FB``
+    ((n, nf) or (nf,) complex, the ensemble on the leading axis) already taken."""
+    FA, FB = np.broadcast_arrays(np.atleast_2d(FA), np.atleast_2d(FB))
     sab = np.mean(np.conj(FA) * FB, axis=0)
     saa = np.mean(np.abs(FA) ** 2, axis=0)
     sbb = np.mean(np.abs(FB) ** 2, axis=0)
     with np.errstate(divide="ignore", invalid="ignore"):
         H = np.where(saa > 0, sab / saa, np.nan)
         coh = np.where((saa > 0) & (sbb > 0), np.abs(sab) ** 2 / (saa * sbb), np.nan)
-    return f, H, coh
+    return H, coh
 
 
 def energy_band(f: np.ndarray, X, fraction: float = 0.01) -> np.ndarray:

@@ -21,7 +21,7 @@ import warnings
 
 import numpy as np
 
-from ..signal.spectral import coherent_split, end_taper, cutoff_frequency, energy_band, phase_velocity, quality_factor, spectrum, transfer_function
+from ..signal.spectral import cutoff_frequency, end_taper, energy_band, phase_velocity, quality_factor, spectrum, transfer_from_spectra
 
 __all__ = ["packing_spectral", "spectral_warnings", "MIN_COHERENCE", "MIN_PAIRS"]
 
@@ -68,24 +68,38 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
     speed (the one-wavelength rule). Returns JSON-ready ``phase_velocity`` {f, c, c_err, n_pairs,
     heights}, ``attenuation`` {f, alpha, alpha_err, Q}, ``cutoff_frequency`` [Hz] with its height,
     ``coherent_fraction`` {d [m], fraction}."""
+    from scipy import sparse
+
     win = t <= t_cut
     nt = int(win.sum())
     dt = float(t[1] - t[0])
     n_fft = 1 << int(math.ceil(math.log2(4 * nt)))
     taper = end_taper(nt)
     nb = len(next(iter(slab_dist.values())))
-    members = [np.flatnonzero(slab_of == j) for j in range(nb)]
-    mean = np.stack([dv[win][:, m].mean(axis=1) if len(m) else np.zeros(nt) for m in members], axis=1) * taper[:, None]
-
-    gamma, fr = {}, {}
-    for j in range(nb):  # coherent fraction of the power per frequency, and of the energy, per slab
-        if len(members[j]) < 2:
-            continue
-        X = spectrum((dv[win][:, members[j]] * taper[:, None]).T, dt, n_fft)[1]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            gamma[j] = np.abs(X.mean(axis=0)) ** 2 / np.mean(np.abs(X) ** 2, axis=0)
-        fr[j] = coherent_split(dv[win][:, members[j]].T)[2]
+    n = dv.shape[1]
+    raw = np.ascontiguousarray((dv[:nt] if np.all(win[:nt]) else dv[win]).T)  # (n, nt): the window, receivers first
+    count = np.bincount(slab_of, minlength=nb)
+    # St (nb, n): each particle's weight 1/count in its slab; slab means of any (n, ..) array by one product
+    St = sparse.csr_matrix((1.0 / count[slab_of], (slab_of, np.arange(n))), shape=(nb, n))
+    mean_raw = St @ raw  # (nb, nt)
+    mean = mean_raw * taper
+    # the coherent fraction of the energy per slab: Σ_t mean² / ⟨Σ_t x²⟩ over its particles (coherent_split)
+    e_rx = np.einsum("it,it->i", raw, raw)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = np.sum(mean_raw**2, axis=1) / (np.bincount(slab_of, e_rx, minlength=nb) / count)
+    # the coherent fraction of the power per frequency, |⟨X⟩|² / ⟨|X|²⟩ over a slab's particles: every
+    # particle's spectrum once, on the unpadded grid (a smooth ratio on the scale 1/T), then interpolated
+    n_c = 1 << int(math.ceil(math.log2(nt)))
+    X = np.fft.rfft(raw * taper, n=n_c, axis=1)  # (n, n_c/2 + 1)
+    Xm = St @ X
+    P = St @ (X.real**2 + X.imag**2)
+    f_c = np.fft.rfftfreq(n_c, dt)
     f = np.fft.rfftfreq(n_fft, dt)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        g_c = (Xm.real**2 + Xm.imag**2) / P
+    gamma = {j: np.interp(f, f_c, g_c[j]) for j in range(nb) if count[j] >= 2}
+    fr = {j: float(frac[j]) for j in gamma}
+    M = spectrum(mean, dt, n_fft)[1]  # (nb, nf): every slab mean's spectrum once
     cs, ds, lnH, heights = [], [], [], []
     far = None
     for name, dist in slab_dist.items():
@@ -95,8 +109,8 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
         ref = idx[0]
         for j in idx[1:]:
             d = float(dist[j] - dist[ref])
-            _, H, _ = transfer_function(mean[:, ref], mean[:, j], dt, n_fft)
-            band = (energy_band(f, spectrum(mean[:, j], dt, n_fft)[1], 1e-2) & (gamma[ref] >= MIN_COHERENCE)
+            H = transfer_from_spectra(M[ref], M[j])[0]
+            band = (energy_band(f, M[j], 1e-2) & (gamma[ref] >= MIN_COHERENCE)
                     & (gamma[j] >= MIN_COHERENCE) & (f >= 3.0 / t_cut) & (f >= v_ref / d))
             c = phase_velocity(f, H, d, band)
             cs.append(c)
@@ -127,7 +141,7 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
         alpha[i] = -coef[0]
         alpha_err[i] = math.sqrt(s2 * np.linalg.inv(A.T @ A)[0, 0]) if len(x) > 2 else float("nan")
     fs = f[ok]
-    fc = cutoff_frequency(f, spectrum(mean[:, far[0]], dt, n_fft)[1], 1e-2)
+    fc = cutoff_frequency(f, M[far[0]], 1e-2)
     note = ""
     if not len(fs):
         d_max = float(np.max(D))
