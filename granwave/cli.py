@@ -85,6 +85,8 @@ def _add_runner_options(p: argparse.ArgumentParser, default: str = "library") ->
                    "Debian's /usr/bin/lmp) or LIGGGHTS (/usr/bin/liggghts); the deck is rendered for it")
     p.add_argument("--mpirun", default=None, metavar="PATH", help="the MPI launcher for --runner mpi (default: the one "
                    "matching the engine's MPI)")
+    p.add_argument("--launcher", default="mpirun", help="how --runner mpi starts its ranks: mpirun (default) or srun "
+                   "(inside a Slurm allocation)")
 
 
 def _runner(args: argparse.Namespace, kind: str | None = None):
@@ -93,7 +95,7 @@ def _runner(args: argparse.Namespace, kind: str | None = None):
     from .lammps.runners import make_runner
 
     kind = args.runner or kind or ("binary" if args.lmp and args.default_runner == "library" else args.default_runner)
-    return make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun)
+    return make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -208,9 +210,22 @@ def _parser() -> argparse.ArgumentParser:
     pn.add_argument("--out", default=None, help="run directory (overrides [run] out)")
     pn.add_argument("--json", action="store_true", help="print the result as JSON")
 
-    pq = sub.add_parser("deck", help="write the LAMMPS deck of a TOML scene file without running it")
+    pq = sub.add_parser("deck", help="write the LAMMPS deck of a TOML scene file without running it, or (--job slurm) a "
+                        "batch job: every deck of the scene, its data files and a script that runs them and the analysis")
     pq.add_argument("scene_file", metavar="SCENE.toml")
-    pq.add_argument("-o", "--output", required=True, help="deck file to write")
+    pq.add_argument("-o", "--output", required=True, help="deck file to write (with --job: the job directory, new or empty)")
+    pq.add_argument("--job", default=None, help="slurm: write a batch job (srun lmp per stage, then granwave analyse)")
+    pq.add_argument("--nodes", type=int, default=None, help="--job: nodes")
+    pq.add_argument("--ntasks-per-node", type=int, default=None, help="--job: MPI ranks per node")
+    pq.add_argument("--time", default=None, help="--job: wall-clock limit HH:MM:SS or D-HH:MM:SS")
+    pq.add_argument("--partition", default=None, help="--job: Slurm partition (optional)")
+    pq.add_argument("--account", default=None, help="--job: Slurm account (optional)")
+    pq.add_argument("--lmp", default=None, metavar="PATH", help="--job: the engine the decks are rendered for and the job runs "
+                    "(default the wheel's lmp; GRANWAVE_LMP overrides it when the job runs)")
+
+    pa = sub.add_parser("analyse", help="analyse a batch job's finished runs (written by `granwave deck ... --job slurm`)")
+    pa.add_argument("job_dir", metavar="DIR", help="the job directory")
+    pa.add_argument("--json", action="store_true", help="print JSON")
 
     pe = sub.add_parser("examples", help="list the built-in example scene files, or print one")
     pe.add_argument("name", nargs="?", default=None, help="example name (e.g. lattice_wave)")
@@ -654,7 +669,7 @@ def cmd_pack(args: argparse.Namespace) -> int:
         spec = load_spec_file(out / "spec.json")
         interrupted_scratch(out)
         kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
-        result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun), resume=True)
+        result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher), resume=True)
         _emit({**result.summary(), "run_dir": str(out), "resumed": True}, args.json)
         return 0
 
@@ -848,10 +863,9 @@ def _show_study(seeds, out, n: int, ranks: int, aspect, as_json, spectral: bool 
 
 
 def _single_deck(sf, dialect: str = "lammps"):
-    if sf.scene not in ("lattice-wave", "lattice-hooke", "pack"):
-        raise InputError(f"scene {sf.scene!r} runs several decks or reads a packing; use `granwave run` instead")
-    default = {"lattice-wave": "lattice_wave", "lattice-hooke": "lattice_hooke", "pack": "pack"}[sf.scene]
-    return sf.objects["scene"].deck(sf.label or default, dialect=dialect)
+    from .scenefile import single_deck
+
+    return single_deck(sf, dialect)
 
 
 def cmd_deck(args: argparse.Namespace) -> int:
@@ -860,10 +874,53 @@ def cmd_deck(args: argparse.Namespace) -> int:
 
     from ._checks import output_folder
 
-    deck = _single_deck(load_scene(args.scene_file))
-    output_folder("-o", args.output)
-    atomic_write_text(args.output, deck.text)
-    print(f"deck written to {args.output} ({deck.steps} steps, dt = {deck.timestep:.6g} s)")
+    job_opts = ("nodes", "ntasks_per_node", "time", "partition", "account")
+    if args.job is None:
+        given = [o for o in job_opts if getattr(args, o) is not None]
+        if given:
+            raise InputError(f"--{given[0].replace('_', '-')} applies to a batch job: add --job slurm")
+        deck = _single_deck(load_scene(args.scene_file))
+        output_folder("-o", args.output)
+        atomic_write_text(args.output, deck.text)
+        print(f"deck written to {args.output} ({deck.steps} steps, dt = {deck.timestep:.6g} s)")
+        return 0
+    return _write_job(args)
+
+
+def _write_job(args: argparse.Namespace) -> int:
+    """``deck SCENE.toml -o DIR --job slurm``: the scene's decks staged under DIR/run, job.json and job.sh."""
+    import shutil
+    from pathlib import Path
+
+    from ._checks import choice
+    from .lammps.engines import default_binary, probe_binary
+    from .lammps.jobs import SCHEDULERS, SlurmOptions, write_job
+    from .scenefile import load_scene
+    from .studies.jobs import JOB_SCENES, job_stages
+
+    choice("--job", args.job, SCHEDULERS)
+    missing = [o for o in ("nodes", "ntasks_per_node", "time") if getattr(args, o) is None]
+    if missing:
+        raise InputError(f"--job {args.job} needs {', '.join('--' + m.replace('_', '-') for m in missing)} "
+                         "(e.g. --nodes 2 --ntasks-per-node 64 --time 12:00:00)")
+    opts = SlurmOptions(args.nodes, args.ntasks_per_node, args.time, args.partition, args.account)
+    sf = load_scene(args.scene_file)
+    if sf.scene not in JOB_SCENES:
+        raise InputError(f"scene {sf.scene!r} has no batch job: --job applies to {', '.join(JOB_SCENES)} (a study runs "
+                         "many scenes; write one job per scene)")
+    engine = probe_binary(args.lmp or sf.run.get("lmp") or default_binary())
+    job = Path(args.output).resolve()
+    if job.exists() and any(job.iterdir()):
+        raise InputError(f"-o {job}: the job directory must be new or empty")
+    stages = job_stages(sf, job / "run", engine)
+    name = f"granwave-{sf.label or sf.scene}"
+    meta = {"scene": sf.scene, "scene_file": str(Path(args.scene_file).resolve())}
+    if "pack_dir" in sf.objects.get("settings", {}):
+        meta["pack_dir"] = str(Path(sf.objects["settings"]["pack_dir"]).resolve())
+    script = write_job(stages, job, opts, name, engine, meta)
+    shutil.copyfile(args.scene_file, job / "scene.toml")
+    print(f"job written to {job}: {len(stages)} stage{'s' if len(stages) != 1 else ''}, {opts.ntasks} ranks on {opts.nodes} "
+          f"node{'s' if opts.nodes > 1 else ''}; submit with `cd {job} && sbatch job.sh` (or run it here: bash {script})")
     return 0
 
 
@@ -895,30 +952,55 @@ def cmd_run(args: argparse.Namespace) -> int:
     out = Path(args.out or run.get("out") or _default_out(sf.label or sf.scene))
     ranks = run.get("ranks", 2)
     kind = run.get("runner", "binary" if sf.scene in ("probe", "wave") or "lmp" in run else "library")
-    engine = {"lmp": run.get("lmp"), "mpirun": run.get("mpirun")}
+    engine = {"lmp": run.get("lmp"), "mpirun": run.get("mpirun"), "launcher": run.get("launcher", "mpirun")}
+    return _run_scene(sf, out, lambda: make_runner(kind, ranks, **engine), args.json, ranks)
+
+
+def _run_scene(sf, out, make, as_json: bool, ranks: int = 2) -> int:
+    """The path of a parsed scene file's command into ``out``, with the runner ``make()`` builds
+    (``run``; ``analyse`` with the runner that adopts a batch job's runs)."""
     st = sf.objects.get("settings", {})
     if sf.scene in ("lattice-wave", "lattice-hooke"):
         scene = sf.objects["scene"]
         label = sf.label or scene.system.lattice
-        runner = make_runner(kind, ranks, **engine)
+        runner = make()
         return _show_lattice_run(_single_deck(sf, runner.engine.dialect), scene, label, sf.scene.removeprefix("lattice-"), runner,
-                                 out, args.json)
+                                 out, as_json)
     if sf.scene == "pack":
-        return _show_pack(sf.objects["scene"], out, make_runner(kind, ranks, **engine), args.json)
+        return _show_pack(sf.objects["scene"], out, make(), as_json)
     if sf.scene == "probe":
-        return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), lambda: make_runner(kind, ranks, **engine), args.json)
+        return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), make, as_json)
     if sf.scene == "wave":
         return _show_wave(st["pack_dir"], out, st.get("velocity", defaults.WAVE_KICK), st.get("wavelet_frequency"),
-                          lambda: make_runner(kind, ranks, **engine), args.json, st.get("polarization", "P"))
+                          make, as_json, st.get("polarization", "P"))
     if sf.scene == "validate-lattices":
         from ._checks import choice
         from .studies.lattice_validation import SAMPLES, SIZES
 
         size = choice("size", st.get("size", "small"), SIZES)
         names = tuple(choice("lattice", n, SAMPLES) for n in st.get("lattices", list(SAMPLES)))
-        return _show_validate(size, names, out, make_runner(kind, ranks, **engine), None, out / "rows.json" if args.json else None)
+        return _show_validate(size, names, out, make(), None, out / "rows.json" if as_json else None)
     # study-random
-    return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), "-" if args.json else None)
+    return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), "-" if as_json else None)
+
+
+def cmd_analyse(args: argparse.Namespace) -> int:
+    """The analysis of a batch job's finished runs (``granwave deck ... --job``): the scene's usual
+    path, its runs adopted from the job directory instead of run."""
+    from pathlib import Path
+
+    from .lammps.jobs import AdoptRunner
+    from .scenefile import load_scene
+
+    job = Path(args.job_dir)
+    meta_path = job / "job.json"
+    if not meta_path.exists():
+        raise InputError(f"{job} holds no job.json: write a job with `granwave deck SCENE.toml -o DIR --job slurm`")
+    meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    sf = load_scene(job / "scene.toml")
+    if meta.get("pack_dir"):  # the packing the job's decks were written from, wherever the job runs from
+        sf.objects["settings"] = {**sf.objects["settings"], "pack_dir": meta["pack_dir"]}
+    return _run_scene(sf, job / "run", lambda: AdoptRunner(meta.get("lmp")), args.json)
 
 
 def cmd_decks(args: argparse.Namespace) -> int:
@@ -948,6 +1030,7 @@ COMMANDS = {
     "study": cmd_study,
     "run": cmd_run,
     "deck": cmd_deck,
+    "analyse": cmd_analyse,
     "examples": cmd_examples,
     "decks": cmd_decks,
 }

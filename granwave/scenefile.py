@@ -38,7 +38,7 @@ from .contact import CONTACT_LAWS, HertzMindlin, Hooke, LinearSpring
 from .errors import InputError
 from .lammps.deck import name as safe_name
 
-__all__ = ["SCENES", "SceneFile", "load_scene", "parse_scene", "EXAMPLES_DIR"]
+__all__ = ["SCENES", "SceneFile", "load_scene", "parse_scene", "single_deck", "EXAMPLES_DIR"]
 
 EXAMPLES_DIR = Path(__file__).resolve().parent / "examples"
 
@@ -52,7 +52,7 @@ SCENES: dict[str, tuple[str, ...]] = {
     "validate-lattices": ("validate",),
     "study-random": ("study",),
 }
-RUN_KEYS = {"runner": str, "ranks": int, "out": str, "lmp": str, "mpirun": str}
+RUN_KEYS = {"runner": str, "ranks": int, "out": str, "lmp": str, "mpirun": str, "launcher": str}
 SIMPLE = {
     "probe": {"pack_dir": str, "strain": float},
     "wave": {"pack_dir": str, "velocity": float, "wavelet_frequency": float, "polarization": str},
@@ -243,3 +243,11 @@ def load_scene(path: str | os.PathLike) -> SceneFile:
     except OSError as exc:
         raise InputError(f"cannot read scene file {p}: {exc.strerror or exc}") from None
     return parse_scene(text, str(p))
+
+
+def single_deck(sf: SceneFile, dialect: str = "lammps"):
+    """The one deck of a single-deck scene (a lattice scene, a packing preparation) in ``dialect``."""
+    if sf.scene not in ("lattice-wave", "lattice-hooke", "pack"):
+        raise InputError(f"scene {sf.scene!r} runs several decks or reads a packing; use `granwave run` instead")
+    default = {"lattice-wave": "lattice_wave", "lattice-hooke": "lattice_hooke", "pack": "pack"}[sf.scene]
+    return sf.objects["scene"].deck(sf.label or default, dialect=dialect)

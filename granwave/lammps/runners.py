@@ -40,7 +40,7 @@ from .deck import Deck, filename
 from .engine import start_lammps
 from .engines import Engine, default_binary, module_engine, mpi_launcher, probe_binary
 
-__all__ = ["RunRecord", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "make_runner"]
+__all__ = ["RunRecord", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "LAUNCHERS", "make_runner", "stage_deck"]
 
 _STEP_LINE = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
 _HALT = re.compile(r"Fix halt condition for fix-id (\w+) met on step (\d+) with value (\S+)")
@@ -216,13 +216,7 @@ class _RunnerBase:
         if (run_dir / "record.json").exists():
             raise InputError(f"run directory {run_dir} already holds a finished run; choose a new one")
         work = run_dir / ".running"
-        if work.exists():
-            shutil.rmtree(work)
-        work.mkdir(parents=True)
-        deck_path = work / f"{deck.name}.in"
-        deck_path.write_text(deck.text, encoding="utf-8")
-        for fname, content in {**deck.inputs, **(inputs or {})}.items():
-            (work / filename(fname)).write_bytes(content)
+        deck_path = self._stage(deck, work, inputs)
         log_path = work / "log.lammps"
         t0 = time.perf_counter()
         try:
@@ -237,6 +231,7 @@ class _RunnerBase:
             raise
         wall = time.perf_counter() - t0
         log = log_path.read_text(encoding="utf-8", errors="replace")
+        wall = self._wall(log, wall)
         halts = _HALT.findall(log)
         if not halts and deck.guard is not None and deck.guard.ke_limit is not None:
             # no fix halt in this engine: the runner's own guard, over every thermo row of the log
@@ -263,7 +258,7 @@ class _RunnerBase:
             log=run_dir / log_path.name,
             outputs={k: run_dir / v for k, v in deck.outputs.items()},
             runner=self.name,
-            ranks=self.ranks,
+            ranks=self._ranks(log),
             wall_s=wall,
             loop_s=_loop_time(log),
             steps=steps,
@@ -280,6 +275,32 @@ class _RunnerBase:
             "run": record.to_dict(),
         })
         return record
+
+
+    def _stage(self, deck: Deck, work: Path, inputs: dict[str, bytes] | None) -> Path:
+        """Lay out the working directory ``work`` (fresh): the deck and its input files; return the deck's path."""
+        stage_deck(deck, work, inputs)
+        return work / f"{deck.name}.in"
+
+    def _wall(self, log: str, measured: float) -> float:
+        """The run's wall time [s]: the one measured around :meth:`_execute`."""
+        return measured
+
+    def _ranks(self, log: str) -> int:
+        """The ranks the run used."""
+        return self.ranks
+
+
+def stage_deck(deck: Deck, work: Path, inputs: dict[str, bytes] | None = None) -> None:
+    """Write ``deck`` (as ``<name>.in``) and its input files, with ``inputs`` (file name → content), into
+    a fresh ``work`` directory: the working directory a runner, or a batch job, runs it in."""
+    work = Path(work)
+    if work.exists():
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    (work / f"{deck.name}.in").write_text(deck.text, encoding="utf-8")
+    for fname, content in {**deck.inputs, **(inputs or {})}.items():
+        (work / filename(fname)).write_bytes(content)
 
 
 def _steps_run(log: str) -> int:
@@ -456,7 +477,11 @@ class MpiRunner(BinaryRunner):
     the wheel, OpenMPI's for Debian's builds, or ``mpirun`` when named (checked)."""
 
     def __init__(self, ranks: int = 2, inner: str = "binary", progress: bool = True, mpirun: str | None = None,
-                 lmp: str | None = None):
+                 lmp: str | None = None, launcher: str = "mpirun"):
+        if launcher not in LAUNCHERS:
+            raise InputError(f"launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
+        if launcher == "srun" and mpirun is not None:
+            raise InputError(f"--mpirun {mpirun} names an mpirun; --launcher srun starts the ranks through Slurm instead")
         if inner not in ("binary", "library"):
             raise InputError(f"inner runner must be 'binary' or 'library', got {inner!r}")
         if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
@@ -476,27 +501,41 @@ class MpiRunner(BinaryRunner):
         self.ranks = ranks
         self.inner = inner
         self.name = "mpi" if inner == "binary" else "mpi-library"  # the names make_runner takes
-        launcher, self._launch_env = mpi_launcher(self._engine, mpirun)
-        self.mpirun = launcher[0]
+        self.launcher = launcher
+        if launcher == "srun":
+            srun = shutil.which("srun")
+            if srun is None:
+                raise EngineError("--launcher srun: no srun on PATH; it runs inside a Slurm allocation (sbatch, salloc). "
+                                  "Here use --launcher mpirun, or write a batch job with `granwave deck SCENE.toml -o DIR --job slurm`")
+            self.mpirun, self._launch_env = srun, {}
+        else:
+            cmd, self._launch_env = mpi_launcher(self._engine, mpirun)
+            self.mpirun = cmd[0]
 
     def _env(self) -> dict:
         return self._launch_env
 
     def _command(self, deck_path, log_path):
-        base = [self.mpirun, "-np", str(self.ranks)]
+        base = [self.mpirun, "-n" if self.launcher == "srun" else "-np", str(self.ranks)]
         if self.inner == "binary":
             return base + super()._command(deck_path, log_path)
         return base + [sys.executable, "-m", _WORKER, deck_path.name, log_path.name]
 
 
 RUNNERS = ("library", "binary", "mpi")
+LAUNCHERS = ("mpirun", "srun")
+"""How the mpi runners start their ranks: the engine's own mpirun, or Slurm's srun inside an allocation."""
 
 
-def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | None = None, mpirun: str | None = None):
+def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | None = None, mpirun: str | None = None,
+                launcher: str = "mpirun"):
     """A runner by name: 'library', 'binary', 'mpi' (binary under mpirun with ``ranks``) or
-    'mpi-library'; ``lmp`` an engine binary for binary and mpi, ``mpirun`` the launcher for mpi."""
+    'mpi-library'; ``lmp`` an engine binary for binary and mpi, ``mpirun`` the launcher for mpi,
+    ``launcher`` "mpirun" or "srun" (:data:`LAUNCHERS`) for mpi."""
     if mpirun is not None and kind not in ("mpi", "mpi-library"):
         raise InputError(f"--mpirun applies to the mpi runners (--runner mpi or mpi-library), not to {kind}")
+    if launcher != "mpirun" and kind not in ("mpi", "mpi-library"):
+        raise InputError(f"--launcher {launcher} applies to the mpi runners (--runner mpi or mpi-library), not to {kind}")
     if kind == "library":
         if lmp is not None:
             raise InputError(f"--lmp {lmp} names a binary; the library runner runs the Python module: use --runner binary or mpi")
@@ -504,7 +543,7 @@ def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | Non
     if kind == "binary":
         return BinaryRunner(progress, lmp)
     if kind == "mpi":
-        return MpiRunner(ranks, "binary", progress, mpirun, lmp)
+        return MpiRunner(ranks, "binary", progress, mpirun, lmp, launcher)
     if kind == "mpi-library":
-        return MpiRunner(ranks, "library", progress, mpirun, lmp)
+        return MpiRunner(ranks, "library", progress, mpirun, lmp, launcher)
     raise InputError(f"unknown runner {kind!r}; valid choices: library, binary, mpi, mpi-library")

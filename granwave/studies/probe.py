@@ -32,7 +32,7 @@ from ..scenes.strain import result_line
 from ..signal.probe import VOIGT_CASES, stiffness_column, stiffness_from_cases
 from .packing import check_restart_engine, load_spec
 
-__all__ = ["ProbeResult", "probe_packing", "run_cases", "parse_results", "available_cores"]
+__all__ = ["ProbeResult", "probe_packing", "probe_decks", "run_cases", "parse_results", "available_cores"]
 
 _LINE = re.compile(result_line())
 
@@ -151,17 +151,15 @@ def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, st
     return rows, records, workers
 
 
-def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PROBE_STRAIN, runner=None,
-                  workers: int | None = None, columns: tuple[str, ...] = VOIGT_CASES) -> ProbeResult:
-    """Probe the packing prepared in ``pack_dir``; the runs go into ``out_dir``. ``columns``: the
-    Voigt columns to measure (default all six, 13 cases); a study that needs only C33 and C55 (v_P and
-    v_S along z) runs ("z", "xz"), 5 cases, and the other columns are NaN."""
+def probe_decks(pack_dir: Path, strain: float, engine, columns: tuple[str, ...] = VOIGT_CASES) -> tuple[ProbeSpec, dict, dict]:
+    """(the probe's spec, its case decks {case: Deck} for ``engine``'s dialect, their input files) for
+    the packing in ``pack_dir``: the reference and a ± ``strain`` case per Voigt column in ``columns``.
+    Checked here: the columns, the packing's restart and the engine that may read it."""
     for c in columns:
         if c not in VOIGT_CASES:
             raise InputError(f"columns: unknown Voigt column {c!r}; valid: {', '.join(VOIGT_CASES)}")
-    pack_dir, out_dir = Path(pack_dir), Path(out_dir)
+    pack_dir = Path(pack_dir)
     ps, rec = load_spec(pack_dir)
-    spec, res = rec["spec"], rec["result"]
     if not (pack_dir / "packing.restart").exists():
         raise InputError(f"{pack_dir} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
@@ -169,13 +167,24 @@ def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PRO
     rot = ps.viscous_gamma * 0.4 * ps.mean_radius**2
     probe = ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
                       rot_damping=rot, min_steps=min_steps, damping_time=ps.mass_mean / ps.viscous_gamma)
-    runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
-    check_restart_engine(rec, runner.engine, pack_dir)
-    restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
-    t0 = time.perf_counter()
-    dialect = runner.engine.dialect
+    check_restart_engine(rec, engine, pack_dir)
     cases = ("ref",) + tuple(f"{c}{sign}" for c in columns for sign in "+-")
-    rows, records, workers = run_cases({c: probe.deck(c, dialect) for c in cases}, out_dir, runner, restart, strain, workers)
+    return probe, {c: probe.deck(c, engine.dialect) for c in cases}, {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
+
+
+def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PROBE_STRAIN, runner=None,
+                  workers: int | None = None, columns: tuple[str, ...] = VOIGT_CASES) -> ProbeResult:
+    """Probe the packing prepared in ``pack_dir``; the runs go into ``out_dir``. ``columns``: the
+    Voigt columns to measure (default all six, 13 cases); a study that needs only C33 and C55 (v_P and
+    v_S along z) runs ("z", "xz"), 5 cases, and the other columns are NaN."""
+    pack_dir, out_dir = Path(pack_dir), Path(out_dir)
+    runner = runner or BinaryRunner()  # fresh processes: see LibraryRunner and read_restart
+    probe, decks, restart = probe_decks(pack_dir, strain, runner.engine, columns)
+    rec = load_spec(pack_dir)[1]
+    spec, res = rec["spec"], rec["result"]
+    cases = tuple(decks)
+    t0 = time.perf_counter()
+    rows, records, workers = run_cases(decks, out_dir, runner, restart, strain, workers)
     wall = time.perf_counter() - t0
     missing = [c for c in cases if "relaxed" not in rows.get(c, {})]
     if missing:
