@@ -182,11 +182,14 @@ def _parser() -> argparse.ArgumentParser:
     _add_runner_options(pw, "binary")
     pw.add_argument("--json", action="store_true", help="print JSON")
 
-    py = sub.add_parser("study", help="ensemble studies of random packings: random (pack, probe, P and S waves per seed) or "
+    py = sub.add_parser("study", help="ensemble studies of random packings: random (pack, probe, P and S waves per seed), "
+                        "size (the same against the number of beads, with cost and the large-N limit) or "
                         "pressure (v_P, v_S against the confining pressure)")
-    py.add_argument("study", metavar="STUDY", help="random or pressure")
+    py.add_argument("study", metavar="STUDY", help="random, pressure or size")
     py.add_argument("--seeds", type=int, nargs="+", default=None, help="seeds (default 1 2 3 4 5 for random, 1 for pressure)")
-    py.add_argument("--n", type=int, default=defaults.PACK_N, help=f"particles per sample (default {defaults.PACK_N})")
+    py.add_argument("--n", type=int, nargs="+", default=None, help=f"particles per sample (default {defaults.PACK_N}); "
+                    "size: the sizes, increasing (e.g. 500 2000 8000)")
+    py.add_argument("--shape", default=None, help="size: column (the thesis aspect 1:1:5.2, default) or cube")
     py.add_argument("--out", default=None, help="output directory (default runs/study_<STUDY>)")
     py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
     py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
@@ -194,7 +197,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="pressure: confining pressures [Pa], increasing (e.g. 2e4 5e4 1e5 2e5 4e5 8e5)")
     py.add_argument("--protocol", nargs="+", default=None, help="pressure: fresh (a new preparation per pressure), loaded "
                     "(one packing loaded step by step) or both (default fresh loaded)")
-    py.add_argument("--plots", metavar="DIR", default=None, help="pressure: write pressure.png into DIR")
+    py.add_argument("--plots", metavar="DIR", default=None, help="pressure, size: write pressure.png or size.png into DIR")
     py.add_argument("--spectral", action="store_true", help="random: also c(f), attenuation and Q(f) of each P wave, their "
                     "ensemble, the frequency each method measures at, and the laboratory against c(f) (spectral.png)")
     py.add_argument("--source", default=None, help="random --spectral: kick (default: the P wave's own) or ricker:F0 (an extra "
@@ -790,14 +793,28 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
 def cmd_study(args: argparse.Namespace) -> int:
     from ._checks import choice
 
-    choice("study", args.study, ("random", "pressure"))
+    choice("study", args.study, ("random", "pressure", "size"))
     out = args.out or f"runs/study_{args.study}"
-    if args.study == "pressure":
+    if args.study != "random":
         for opt in ("source", "lab_frequency"):
             if getattr(args, opt) is not None:
-                raise InputError(f"--{opt.replace('_', '-')} applies to the random study's spectral analysis, not to pressure")
+                raise InputError(f"--{opt.replace('_', '-')} applies to the random study's spectral analysis, not to {args.study}")
         if args.spectral:
-            raise InputError("--spectral applies to the random study, not to pressure")
+            raise InputError(f"--spectral applies to the random study, not to {args.study}")
+    if args.study != "size" and args.shape is not None:
+        raise InputError(f"--shape applies to the size study, not to {args.study}")
+    if args.study == "size":
+        for opt in ("pressures", "protocol", "aspect"):
+            if getattr(args, opt) is not None:
+                raise InputError(f"--{opt} does not apply to the size study (its box is --shape column or cube)")
+        if args.n is None:
+            raise InputError("--n is required for the size study: the sizes, increasing (e.g. --n 500 2000 8000)")
+        return _show_size_study(args.n, out, args.shape or "column", args.seeds or [1], args.ranks, args.json, args.plots)
+    if args.n is not None and len(args.n) != 1:
+        raise InputError(f"--n takes one size for the {args.study} study, got {' '.join(map(str, args.n))} (several sizes: "
+                         "granwave study size)")
+    args.n = args.n[0] if args.n else defaults.PACK_N
+    if args.study == "pressure":
         if args.pressures is None:
             raise InputError("--pressures is required for the pressure study (e.g. --pressures 2e4 5e4 1e5 2e5 4e5 8e5) [Pa]")
         return _show_pressure_study(args.pressures, out, args.n, args.seeds or [1], args.protocol, args.ranks, args.aspect,
@@ -837,6 +854,35 @@ def _show_pressure_study(pressures, out, n: int, seeds, protocols, ranks: int, a
     print("stage wall times [s]: " + ", ".join(f"{k} {v:.0f}" for k, v in s["stage_wall_s"].items()) + f"; total {s['wall_s']:.0f}")
     if json_to:
         print(f"rows written to {json_to}")
+    return 0
+
+
+def _show_size_study(sizes, out, shape: str, seeds, ranks: int, json_to, plots) -> int:
+    """Run the size study, print per method its speeds against N, the extrapolation and the cost (``study size``)."""
+    from pathlib import Path
+
+    from ._atomic import atomic_write_json
+    from ._checks import choice
+    from .studies.size_study import SHAPES, check_sizes, size_study
+
+    check_sizes(sizes)
+    choice("shape", shape, SHAPES)
+    s = size_study(sizes, out, shape, tuple(seeds), ranks, plots_dir=plots)
+    if json_to == "-":
+        print(json.dumps({k: v for k, v in s.items() if k != "samples"}, indent=2, default=_json_default))
+        return 0
+    if json_to:
+        atomic_write_json(json_to, s)
+    print(f"granwave {__version__}: size study, {shape} samples of {' '.join(map(str, s['sizes']))} beads, seeds "
+          f"{' '.join(map(str, seeds))}; mean ± std over seeds [m/s], large-N value by the better of v_inf + a/L and v_inf + a/N")
+    for k, e in s["extrapolated"].items():
+        vals = "  ".join(f"{r['v']:.1f}±{r['spread']:.1f}" if math.isfinite(r["spread"]) else f"{r['v']:.1f}"
+                         for r in s["rows"] if f"{r['method']} {r['polarization']}" == k)
+        print(f"  {k:22s} {vals}   -> {e['value']:.1f} ± {e['err']:.2g} ({e['form']})")
+    for st, c in s["cost"].items():
+        print(f"  cost {st:8s}: steps ∝ N^{c['steps_exponent']:.2f}, wall ∝ N^{c['wall_exponent']:.2f}; bead-steps/s "
+              f"{min(c['bead_steps_per_s']):.3g}-{max(c['bead_steps_per_s']):.3g}")
+    print(f"rows in {Path(out) / 'size.json'}" + (f"; size.png in {plots}" if plots else ""))
     return 0
 
 

@@ -90,6 +90,18 @@ def test_dispersion_table(capsys):
         (["theory", "sc", "--radius", "nan"], "--radius must be finite"),
         (["dispersion", "all"], "unknown lattice 'all'"),
         (["dispersion", "sc", "--layers", "1"], "--layers must be an integer >= 2"),
+        # issues 11 and 13: study options, refused before any run
+        (["study", "size"], "--n is required for the size study"),
+        (["study", "size", "--n", "2000", "500"], "does not exceed the one before"),
+        (["study", "size", "--n", "500", "2000", "--aspect", "1", "1", "3"], "--aspect does not apply to the size study"),
+        (["study", "size", "--n", "500", "2000", "--shape", "sphere"], "unknown shape 'sphere'"),
+        (["study", "random", "--n", "500", "2000"], "--n takes one size for the random study"),
+        (["study", "random", "--shape", "cube"], "--shape applies to the size study"),
+        (["study", "random", "--source", "ricker:1e5"], "add --spectral"),
+        (["study", "random", "--spectral", "--source", "ricker:x"], "is not a number"),
+        (["study", "pressure", "--spectral", "--pressures", "1e5", "2e5"], "--spectral applies to the random study"),
+        (["simulate", "wave", "sc", "--source", "ricker:1e9"], "at or above the top of the P branch"),
+        (["simulate", "hooke", "sc", "--source", "ricker:1e3"], "applies to the wave scene"),
     ],
 )
 def test_bad_input_is_a_clean_error(args, needle, capsys):

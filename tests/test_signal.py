@@ -495,3 +495,24 @@ def test_spectral_ensemble_on_known_curves():
     assert lab_comparison(cv, (672, 746), (3e5, 4e5))["verdict"] == "not covered"
     with pytest.raises(InputError, match="lab_frequency"):
         lab_comparison(cv, (672, 746), (2e5, 5e4))
+
+
+def test_size_extrapolation_recovers_known_limits():
+    """Known answer: v = v_inf + a N^(-1/3) and v = v_inf + b/N are extrapolated to v_inf by the form that
+    fits; with noise of stated size the error covers the truth about as often as it should (68 %)."""
+    from granwave.studies.size_study import check_sizes, extrapolate
+
+    n = np.array([500, 1000, 2000, 4000, 8000, 16000], float)
+    a = extrapolate(n, 600 - 300 * n ** (-1 / 3))
+    assert a["form"] == "1/L" and a["value"] == pytest.approx(600, abs=1e-8)
+    b = extrapolate(n, 600 - 3000 / n)
+    assert b["form"] == "1/N" and b["value"] == pytest.approx(600, abs=1e-8)
+    rng = np.random.default_rng(3)
+    hits = 0
+    for _ in range(300):
+        e = extrapolate(n, 600 - 300 * n ** (-1 / 3) + rng.normal(0, 2.0, n.size), np.full(n.size, 2.0))["fits"]["1/L"]
+        hits += abs(e["value"] - 600) <= e["err"]
+    assert 0.6 < hits / 300 < 0.8, hits / 300
+    for bad, msg in (([2000, 500], "does not exceed"), ([2000], "at least two"), ([50, 100], "at least 100")):
+        with pytest.raises(InputError, match=msg):
+            check_sizes(bad)
