@@ -185,11 +185,14 @@ def _parser() -> argparse.ArgumentParser:
     py = sub.add_parser("study", help="ensemble studies of random packings: random (pack, probe, P and S waves per seed), "
                         "size (the same against the number of beads, with cost and the large-N limit) or "
                         "pressure (v_P, v_S against the confining pressure)")
-    py.add_argument("study", metavar="STUDY", help="random, pressure or size")
+    py.add_argument("study", metavar="STUDY", help="random, pressure, size or calibration")
     py.add_argument("--seeds", type=int, nargs="+", default=None, help="seeds (default 1 2 3 4 5 for random, 1 for pressure)")
     py.add_argument("--n", type=int, nargs="+", default=None, help=f"particles per sample (default {defaults.PACK_N}); "
                     "size: the sizes, increasing (e.g. 500 2000 8000)")
     py.add_argument("--shape", default=None, help="size: column (the thesis aspect 1:1:5.2, default) or cube")
+    py.add_argument("--nu", type=float, nargs="+", default=None, help="calibration: Poisson ratios to scan (default 0.2 0.3)")
+    py.add_argument("--prep-friction", type=float, nargs="+", default=None,
+                    help="calibration: preparation friction coefficients to scan (default 0 0.1 0.3)")
     py.add_argument("--out", default=None, help="output directory (default runs/study_<STUDY>)")
     py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
     py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
@@ -793,7 +796,7 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
 def cmd_study(args: argparse.Namespace) -> int:
     from ._checks import choice
 
-    choice("study", args.study, ("random", "pressure", "size"))
+    choice("study", args.study, ("random", "pressure", "size", "calibration"))
     out = args.out or f"runs/study_{args.study}"
     if args.study != "random":
         for opt in ("source", "lab_frequency"):
@@ -803,6 +806,18 @@ def cmd_study(args: argparse.Namespace) -> int:
             raise InputError(f"--spectral applies to the random study, not to {args.study}")
     if args.study != "size" and args.shape is not None:
         raise InputError(f"--shape applies to the size study, not to {args.study}")
+    if args.study != "calibration":
+        for opt in ("nu", "prep_friction"):
+            if getattr(args, opt) is not None:
+                raise InputError(f"--{opt.replace('_', '-')} applies to the calibration study, not to {args.study}")
+    if args.study == "calibration":
+        for opt in ("pressures", "protocol", "aspect"):
+            if getattr(args, opt) is not None:
+                raise InputError(f"--{opt} does not apply to the calibration study (the thesis box at the laboratory's 1.975 bar)")
+        if args.n is not None and len(args.n) != 1:
+            raise InputError("--n takes one size for the calibration study")
+        return _show_calibration(out, args.nu or [0.2, 0.3], args.prep_friction or [0.0, 0.1, 0.3], args.seeds or [1],
+                                 args.n[0] if args.n else defaults.PACK_N, args.ranks, args.json, args.plots)
     if args.study == "size":
         for opt in ("pressures", "protocol", "aspect"):
             if getattr(args, opt) is not None:
@@ -854,6 +869,36 @@ def _show_pressure_study(pressures, out, n: int, seeds, protocols, ranks: int, a
     print("stage wall times [s]: " + ", ".join(f"{k} {v:.0f}" for k, v in s["stage_wall_s"].items()) + f"; total {s['wall_s']:.0f}")
     if json_to:
         print(f"rows written to {json_to}")
+    return 0
+
+
+def _show_calibration(out, nus, prep_frictions, seeds, n: int, ranks: int, json_to, plots) -> int:
+    """Run the calibration scan and print its points and the stated answer (``study calibration``)."""
+    from ._atomic import atomic_write_json
+    from .studies.calibration import _check, calibration_study
+
+    _check("nu", nus, 0.0, 0.5)
+    _check("prep_friction", prep_frictions, 0.0, 2.0)
+    s = calibration_study(out, tuple(nus), tuple(prep_frictions), tuple(seeds), n, ranks, plots_dir=plots)
+    if json_to == "-":
+        print(json.dumps(s, indent=2, default=_json_default))
+        return 0
+    if json_to:
+        atomic_write_json(json_to, s)
+    lab = s["lab"]
+    print(f"granwave {__version__}: calibration at {s['pressure'] / 1e5:.4g} bar, {n} beads; laboratory psi "
+          f"{lab['psi'][0]:g}-{lab['psi'][1]:g}, v_P {lab['v_P'][0]:g}-{lab['v_P'][1]:g} m/s")
+    for p in s["points"]:
+        print(f"  nu {p['nu']:g}  prep friction {p['prep_friction']:g}  seed {p['seed']}: psi {p['psi']:.4f}  Z {p['Z']:.3f}  "
+              + "  ".join(f"{m} {v:.1f}" for m, v in p["v_P"].items()))
+    for m, a in s["answers"].items():
+        if a.get("inside"):
+            print(f"  {m}: inside the laboratory box at " + ", ".join(f"nu {x['nu']:g}/mu0 {x['prep_friction']:g}" for x in a["inside"]))
+        elif "closest" in a:
+            c = a["closest"]
+            print(f"  {m}: no scanned point inside; closest nu {c['nu']:g}, mu0 {c['prep_friction']:g}: {c['v']:.1f} m/s at psi "
+                  f"{c['psi']:.4f}, {c['gap']:.0f} m/s {c['side']} the band; dv/dnu {s['sensitivity'][m]['dv_dnu']:.3g}, "
+                  f"dv/dpsi {s['sensitivity'][m]['dv_dpsi']:.3g} m/s")
     return 0
 
 

@@ -516,3 +516,24 @@ def test_size_extrapolation_recovers_known_limits():
     for bad, msg in (([2000, 500], "does not exceed"), ([2000], "at least two"), ([50, 100], "at least 100")):
         with pytest.raises(InputError, match=msg):
             check_sizes(bad)
+
+
+def test_calibration_answer_on_known_points():
+    """Known answer: points on v = 600 + 8000 (psi - 0.62) with one inside the laboratory box; the answer names
+    it, the trend is recovered exactly, and a scan wholly below the band names the closest point and its gap."""
+    from granwave.studies.calibration import _check, calibration_answer
+
+    pts = [{"nu": 0.2, "prep_friction": mu, "psi": psi, "v_P": {"probe": 600 + 8000 * (psi - 0.62)}}
+           for mu, psi in ((0.3, 0.60), (0.1, 0.615), (0.0, 0.63))]
+    a = calibration_answer(pts, "probe", (0.627, 0.638), (672.0, 746.0))
+    assert [x["prep_friction"] for x in a["inside"]] == [0.0]
+    assert a["trend_psi"]["slope"] == pytest.approx(8000.0)
+    assert a["trend_psi"]["at_lab_psi"] == pytest.approx([656.0, 744.0])
+    assert a["trend_psi"]["psi_for_lab_low"] == pytest.approx(0.629)
+    low = [{**p, "v_P": {"probe": p["v_P"]["probe"] - 100}} for p in pts]
+    b = calibration_answer(low, "probe", (0.627, 0.638), (672.0, 746.0))
+    assert b["inside"] == [] and b["closest"]["side"] == "below" and b["closest"]["gap"] == pytest.approx(672 - 580)
+    assert b["closest"]["prep_friction"] == 0.0
+    for bad, msg in (((0.2, 0.2), "given twice"), ((0.6,), r"in \[0, 0.5\)"), ((), "at least one")):
+        with pytest.raises(InputError, match=msg):
+            _check("nu", bad, 0.0, 0.5)

@@ -120,6 +120,8 @@ class PackingSpec:
     monitor_every: int = 1000
     max_steps: int = 2_000_000
     insertion: str = "engine"
+    gain_factor: float = 1.0
+    viscous_factor: float = 1.0
 
     def __post_init__(self) -> None:
         n = _checks.positive_int("n", self.n, 1)
@@ -160,6 +162,8 @@ class PackingSpec:
         _checks.in_open_interval("psi_gas", self.psi_gas, self.psi_insert, 0.58)
         _checks.positive("rate_gas", self.rate_gas, "1/s")
         _checks.positive("rate_jam", self.rate_jam, "1/s")
+        _checks.positive("gain_factor", self.gain_factor)
+        _checks.positive("viscous_factor", self.viscous_factor)
         _checks.in_open_interval("damping_ratio", self.damping_ratio, 0.0, 1.0)
         _checks.in_open_interval("pressure_tol", self.pressure_tol, 0.0, 0.1)
         if self.ke_tol is not None:
@@ -262,7 +266,7 @@ class PackingSpec:
     def gain(self) -> float:
         """Proportional gain of deform/pressure (normalized), 1/s: 1/(τ K/p), so that the
         servo's relaxation rate K k/p is about the inverse sound-crossing time."""
-        return self.pressure / (self.sound_time * self.walton["K"])
+        return self.gain_factor * self.pressure / (self.sound_time * self.walton["K"])
 
     @property
     def gamma_n(self) -> float:
@@ -289,6 +293,12 @@ class PackingSpec:
         m = self.density * sphere_volume(r)
         _, kn = self.hertz_at(self.contact_force(), r)
         return m / (2.0 * math.pi * math.sqrt(m / kn))
+
+    @property
+    def prep_viscous_gamma(self) -> float:
+        """fix viscous coefficient of the preparation's stages, kg/s: ``viscous_factor`` × :attr:`viscous_gamma`
+        (the probe keeps :attr:`viscous_gamma`)."""
+        return self.viscous_factor * self.viscous_gamma
 
     @property
     def ke_threshold(self) -> float:
@@ -381,8 +391,8 @@ class PackingSpec:
         b.section("integration and damping (preparation only)")
         b.cmd("fix", "integrate all nve/sphere")
         b.needs("fix", "nve/sphere")
-        b.comment(f"background damping: gamma = m_mean / (2 t_c) = {self.viscous_gamma:.6g} kg/s, about critical for the packing's lowest modes")
-        b.cmd("fix", "damp all viscous", num(self.viscous_gamma))
+        b.comment(f"background damping: gamma = {self.viscous_factor:g} x m_mean / (2 t_c) = {self.prep_viscous_gamma:.6g} kg/s")
+        b.cmd("fix", "damp all viscous", num(self.prep_viscous_gamma))
         b.cmd("timestep", num(dt))
         b.section("monitoring")
         b.cmd("compute", "pv all pressure NULL virial")

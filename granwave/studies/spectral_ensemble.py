@@ -22,6 +22,7 @@ import warnings
 import numpy as np
 
 from ..errors import InputError
+from ..signal.spectral import quality_factor
 
 __all__ = ["ensemble_curves", "equivalent_frequency", "lab_comparison", "LAB_FREQUENCY", "MIN_SAMPLES"]
 
@@ -67,8 +68,8 @@ def ensemble_curves(spectra: list[dict], df: float | None = None, min_samples: i
     """``spectra``: per sample, a packing spectral result (``phase_velocity`` {f [Hz], c [m/s]},
     ``attenuation`` {f, alpha [1/m]}, ``cutoff_frequency`` [Hz]). Returns the ensemble on one grid
     (spacing ``df`` [Hz], default the finest of the samples'): ``f``, ``c`` and ``c_sem`` [m/s],
-    ``alpha`` and ``alpha_sem`` [1/m], ``Q`` (π f / (α c), NaN where α ≤ 0 within noise is not
-    resolved), ``n`` samples per frequency (only frequencies held by ≥ ``min_samples``), the
+    ``alpha`` and ``alpha_sem`` [1/m], ``Q`` (π f / (α c) of the means; infinite where the mean α ≤ 0: no
+    measurable loss), ``n`` samples per frequency (only frequencies held by ≥ ``min_samples``), the
     per-sample curves on that grid, and the cut-off mean ± standard error."""
     if min_samples < 1:
         raise InputError(f"min_samples must be >= 1, got {min_samples!r}")
@@ -91,7 +92,7 @@ def ensemble_curves(spectra: list[dict], df: float | None = None, min_samples: i
         na = np.sum(np.isfinite(A), axis=0)
         a = np.nanmean(A, axis=0)
         a_sem = np.nanstd(A, axis=0, ddof=1) / np.sqrt(na)
-        Q = np.where(a > 0, math.pi * f / (a * c), np.nan)
+        Q = quality_factor(f, a, c)
     k = keep
     return {"f": f[k].tolist(), "c": c[k].tolist(), "c_sem": c_sem[k].tolist(), "alpha": a[k].tolist(),
             "alpha_sem": a_sem[k].tolist(), "Q": Q[k].tolist(), "n": n[k].tolist(),
