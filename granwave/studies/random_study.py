@@ -373,7 +373,7 @@ def _plot_spectral(s: dict, path: Path) -> None:
     ax.set_ylabel("phase velocity c [m/s]")
     ax.set_title(f"{len(s['samples'])} packings of {s['n']} beads: c(f) ({sp['source']})")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=6.5, loc="lower left")
+    ax.legend(fontsize=6.5, loc="center right")
     aq.set_xlabel("f [kHz]")
     aq.set_ylabel("Q = π f / (α c)")
     aq.set_yscale("log")

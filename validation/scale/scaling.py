@@ -3,8 +3,9 @@
     python validation/scale/scaling.py PACK_DIR [--replicate 2 2 1 --replicate 4 4 1] [--steps 2000] [--ranks 1 2]
 
 PACK_DIR: a packing written by `granwave pack` (2000 beads of the thesis box by default). Each size is that
-packing replicated a x b x c times by LAMMPS (`replicate`: periodic images of a packing at rest, so the
-replicated sample is at rest too, with the same contacts per bead), then `--steps` steps of the wave stage's
+packing's data file replicated a x b x c times by LAMMPS (`replicate`: periodic images of the packing, so the
+replicated sample has the same contacts per bead; the tangential springs restart at zero, as from any data
+file, which changes no cost), then `--steps` steps of the wave stage's
 integration (gran/hertz/history undamped, nve/sphere, the same time step and skin, no output). For every
 size and rank count: LAMMPS' loop time, bead-steps per second, the speed-up and parallel efficiency against
 one rank of the same size, and LAMMPS' own per-rank memory. Writes scaling.json and scaling.md here.
@@ -31,7 +32,9 @@ def deck(ps, rep: tuple[int, int, int], steps: int, name: str):
     b = DeckBuilder("strong-scaling benchmark: the wave stage's integration on a replicated packing",
                     [f"packing.restart replicated {rep[0]} x {rep[1]} x {rep[2]}; {steps} undamped steps, no output"])
     b.section("run")
-    b.cmd("read_restart", "packing.restart")
+    b.comment("the data file (LAMMPS refuses to replicate a restart's contact history): the tangential springs start at zero")
+    b.cmd("units", "si").cmd("atom_style", "sphere").cmd("boundary", "p p p")
+    b.cmd("read_data", "packing.data")
     b.cmd("replicate", *map(str, rep))
     b.cmd("comm_modify", "vel yes")
     b.cmd("neighbor", num(0.2 * ps.r_min), "bin")
@@ -58,7 +61,7 @@ def main() -> None:
     reps = [tuple(r) for r in (args.replicate or [[2, 2, 1], [4, 4, 1]])]
     pack = Path(args.pack_dir)
     ps, rec = load_spec(pack)
-    restart = {"packing.restart": (pack / "packing.restart").read_bytes()}
+    restart = {"packing.data": (pack / "packing.data").read_bytes()}
     tmp = Path(tempfile.mkdtemp(prefix="granwave-scaling-"))
     rows = []
     for rep in reps:
