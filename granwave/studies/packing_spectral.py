@@ -66,8 +66,9 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
     (n,) each particle's slab; ``slab_dist`` direction → (nb,) slab distances from the bin [m];
     pairs between ``lo`` and ``hi`` [m]; signals up to ``t_cut`` [s]; ``v_ref`` [m/s] the long-wave
     speed (the one-wavelength rule). Returns JSON-ready ``phase_velocity`` {f, c, c_err, n_pairs,
-    heights}, ``attenuation`` {f, alpha, alpha_err, Q}, ``cutoff_frequency`` [Hz] with its height,
-    ``coherent_fraction`` {d [m], fraction}."""
+    heights, per_pair (pairs, nf): each pair's c(f), NaN where it does not hold f}, ``attenuation``
+    {f, alpha, alpha_err, Q} (α the slope of −ln|H| over the pairs' distances: the fitted curve over
+    heights), ``cutoff_frequency`` [Hz] with its height, ``coherent_fraction`` {d [m], fraction}."""
     from scipy import sparse
 
     win = t <= t_cut
@@ -151,7 +152,7 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
     dists = sorted((float(slab_dist["+e3"][j]), fr[j]) for j in fr if slab_dist["+e3"][j] <= hi)
     return {
         "phase_velocity": {"f": fs.tolist(), "c": c[ok].tolist(), "c_err": c_err[ok].tolist(), "n_pairs": n[ok].tolist(),
-                           "heights": heights},
+                           "heights": heights, "per_pair": C[:, ok].tolist()},
         "attenuation": {"f": fs.tolist(), "alpha": alpha[ok].tolist(), "alpha_err": alpha_err[ok].tolist(),
                         "Q": quality_factor(fs, alpha[ok], c[ok]).tolist(), "heights": heights},
         "cutoff_frequency": fc, "cutoff_height": far[1],
