@@ -482,6 +482,9 @@ class MpiRunner(BinaryRunner):
             raise InputError(f"launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
         if launcher == "srun" and mpirun is not None:
             raise InputError(f"--mpirun {mpirun} names an mpirun; --launcher srun starts the ranks through Slurm instead")
+        if launcher == "srun" and shutil.which("srun") is None:
+            raise EngineError("--launcher srun: no srun on PATH; it runs inside a Slurm allocation (sbatch, salloc). "
+                              "Here use --launcher mpirun, or write a batch job with `granwave deck SCENE.toml -o DIR --job slurm`")
         if inner not in ("binary", "library"):
             raise InputError(f"inner runner must be 'binary' or 'library', got {inner!r}")
         if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
@@ -503,11 +506,7 @@ class MpiRunner(BinaryRunner):
         self.name = "mpi" if inner == "binary" else "mpi-library"  # the names make_runner takes
         self.launcher = launcher
         if launcher == "srun":
-            srun = shutil.which("srun")
-            if srun is None:
-                raise EngineError("--launcher srun: no srun on PATH; it runs inside a Slurm allocation (sbatch, salloc). "
-                                  "Here use --launcher mpirun, or write a batch job with `granwave deck SCENE.toml -o DIR --job slurm`")
-            self.mpirun, self._launch_env = srun, {}
+            self.mpirun, self._launch_env = shutil.which("srun"), {}
         else:
             cmd, self._launch_env = mpi_launcher(self._engine, mpirun)
             self.mpirun = cmd[0]
