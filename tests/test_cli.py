@@ -95,6 +95,7 @@ def test_dispersion_table(capsys):
         (["study", "size", "--n", "2000", "500"], "does not exceed the one before"),
         (["study", "size", "--n", "500", "2000", "--aspect", "1", "1", "3"], "--aspect does not apply to the size study"),
         (["study", "size", "--n", "500", "2000", "--shape", "sphere"], "unknown shape 'sphere'"),
+        (["study", "size", "--n", "200", "500", "--shape", "cube"], "the wave needs a column of at least 9 mm"),
         (["study", "random", "--n", "500", "2000"], "--n takes one size for the random study"),
         (["study", "random", "--shape", "cube"], "--shape applies to the size study"),
         (["study", "random", "--source", "ricker:1e5"], "add --spectral"),

@@ -154,6 +154,23 @@ class WavePlan:
     onset_level: float
 
 
+MIN_WINDOW_DIAMETERS = 2.5
+"""Fewest mean bead diameters the receiving window (L/6 to 5L/12 from the bin, a quarter of the column)
+must span: five per-height bins of half a diameter each, so that every bin holds its own receivers."""
+
+
+def check_column_length(lz: float, d_mean: float, n: int | None = None) -> None:
+    """Refuse a column ``lz`` [m] too short for the receivers' per-height bins (``d_mean`` [m] the
+    mean bead diameter), naming the minimum length and, given the beads ``n``, the size that reaches it."""
+    lz_min = 4.0 * MIN_WINDOW_DIAMETERS * d_mean
+    if lz < lz_min:
+        more = f" (about {math.ceil(n * lz_min / lz)} beads at this cross-section)" if n else ""
+        raise InputError(
+            f"the column is {lz * 1e3:.3g} mm long: its receiving window (L/6 to 5L/12 from the bin) spans "
+            f"{lz / 4 / d_mean:.2g} mean diameters, fewer than {MIN_WINDOW_DIAMETERS:g}; the wave needs a column of at least "
+            f"{lz_min * 1e3:.3g} mm (10 mean diameters): raise the aspect along z{more}")
+
+
 def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) -> tuple[float, float, float]:
     """(lo, hi [m], t_cut [s]): receivers between ``lo`` = L/6 and ``hi`` = 5L/12 from the bin
     centre (column length ``lz`` [m]), and signals used until ``t_cut``, before the pulse sent the
@@ -188,6 +205,7 @@ def plan_wave(pack_dir: str | Path, velocity: float = WAVE_KICK, duration_factor
         raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
     res = rec["result"]
     lz = res["box"][2]
+    check_column_length(lz, 2.0 * ps.mean_radius, ps.n)
     rho = res["volume_fraction"] * ps.density
     w = walton_moduli(res["Z_mech"], res["volume_fraction"], res["pressure"], ps.material.shear_modulus, ps.material.poisson_ratio)
     v_est, v_from = _speed_estimate(pack_dir, rho, w, speed, speed_from, polarization)

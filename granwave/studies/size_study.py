@@ -103,10 +103,14 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
         raise InputError(f"shape {shape!r}: valid choices are {', '.join(SHAPES)}")
     if len(set(seeds)) != len(seeds) or not seeds:
         raise InputError(f"seeds must be distinct and at least one, got {list(seeds)}")
+    from ..scenes.packing import JAMMED_PSI
+    from .random_wave import check_column_length
+
+    for n in sizes:  # every size against the box rules and the wave's receiving window before any run
+        spec = PackingSpec(n=n, aspect=SHAPES[shape])
+        check_column_length(spec.box_at(JAMMED_PSI)[2], 2.0 * spec.mean_radius, n)
     runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
     base = PackingSpec(n=sizes[0], aspect=SHAPES[shape], pressure_control=available_pressure_control(runner.engine))
-    for n in sizes:  # every size against the box rules before any run
-        replace(base, n=n)
     out = Path(out_dir)
     samples = []
     t_all = time.perf_counter()

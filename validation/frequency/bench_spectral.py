@@ -1,10 +1,11 @@
 """Benchmark (issue 11's goal: the spectral analysis of 2000 receivers x 4000 samples in <= 0.5 s).
 
-    python validation/frequency/bench_spectral.py [--repeat 5]
+    python validation/frequency/bench_spectral.py [--repeat 5] [--receivers 2000 8000]
 
-A synthetic column: 2000 receivers in 64 slabs, each a delayed pulse with noise, 4000 samples; prints the
+A synthetic column: N receivers in 64 slabs, each a delayed pulse with noise, 4000 samples; prints, per N, the
 median wall time of `packing_spectral` over the repeats and the median of one `np.fft.rfft` of the same
-array (the floor: every receiver's spectrum has to be taken once per slab).
+array (the floor: every receiver's spectrum has to be taken once), and the time ratio between the sizes
+against the receiver ratio (issue 13: the analysis must scale linearly in receivers x samples).
 """
 
 from __future__ import annotations
@@ -21,9 +22,16 @@ from granwave.studies.packing_spectral import packing_spectral
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--receivers", type=int, nargs="+", default=[2000])
     args = ap.parse_args()
+    meds = [bench(n, args.repeat) for n in args.receivers]
+    for n, m in zip(args.receivers[1:], meds[1:]):
+        print(f"{n} / {args.receivers[0]} receivers: time ratio {m / meds[0]:.2f} for a size ratio {n / args.receivers[0]:.2f}")
+
+
+def bench(n: int, repeat: int) -> float:
     rng = np.random.default_rng(1)
-    n, nt, nb, lz, v = 2000, 4000, 64, 0.0324, 560.0
+    nt, nb, lz, v = 4000, 64, 0.0324, 560.0
     dt = 1e-7
     t = np.arange(nt) * dt
     z = rng.uniform(0, lz, n)
@@ -35,7 +43,7 @@ def main() -> None:
     z_slab = (np.arange(nb) + 0.5) * lz / nb
     slab_dist = {"+e3": np.mod(z_slab - zc, lz), "-e3": np.mod(zc - z_slab, lz)}
     times, floor = [], []
-    for _ in range(args.repeat):
+    for _ in range(repeat):
         t0 = time.perf_counter()
         packing_spectral(dv, t, slab_of, slab_dist, lz / 6, 5 * lz / 12, t[-1], v)
         times.append(time.perf_counter() - t0)
@@ -43,8 +51,9 @@ def main() -> None:
         np.fft.rfft(dv, axis=0)
         floor.append(time.perf_counter() - t0)
     med, fl = statistics.median(times), statistics.median(floor)
-    print(f"packing_spectral, {n} receivers x {nt} samples: median {med:.3f} s over {args.repeat} (goal <= 0.5 s); "
+    print(f"packing_spectral, {n} receivers x {nt} samples: median {med:.3f} s over {repeat} (goal <= 0.5 s at 2000); "
           f"one rfft of the array {fl:.3f} s; ratio {med / fl:.2f}")
+    return med
 
 
 if __name__ == "__main__":
