@@ -51,9 +51,10 @@ def check_sizes(sizes) -> tuple[int, ...]:
 
 def extrapolate(n, v, err=None) -> dict:
     """Large-N value of ``v`` (k,) measured at sizes ``n`` (k,) with standard errors ``err`` (k,)
-    (None or NaN: unweighted): weighted least squares of v = v∞ + a x for x = N^(-1/3) and x = 1/N;
+    (None or NaN: unweighted, the error from the residuals): weighted least squares of v = v∞ + a x for x = N^(-1/3) and x = 1/N;
     returns ``value``, ``err`` (from the fit's covariance, scaled by the residuals when there are
-    more points than parameters), ``form`` (the one with the smaller reduced χ²) and both fits."""
+    more points than parameters), ``form`` (the one with the smaller ``chi2_red``: the reduced χ²,
+    or unweighted the residual variance [m²/s²]) and both fits."""
     n, v = np.asarray(n, float), np.asarray(v, float)
     e = np.full(v.shape, np.nan) if err is None else np.asarray(err, float)
     ok = np.isfinite(v)
@@ -173,7 +174,8 @@ def _summarise(samples: list[dict], sizes, shape: str, seeds: list) -> dict:
             sems.append(spread / math.sqrt(len(vv)) if len(vv) > 1 else float("nan"))
             rows.append({"n": n, "method": name, "polarization": pol, "v": mean, "spread": spread, "n_seeds": int(len(vv)),
                          "wall_s": wall, "steps": steps, "bead_steps_per_s": n * steps / wall if wall > 0 else float("nan")})
-        ext[k] = extrapolate(sizes, means, sems)
+        # a standard error from two seeds is itself uncertain by ~70 %: weight by it only from three seeds on
+        ext[k] = extrapolate(sizes, means, sems if len(seeds) >= 3 else None)
         for n, m, r in zip(sizes, means, [r for r in rows if f"{r['method']} {r['polarization']}" == k]):
             dev.append({"method": k, "n": n, "deviation": abs(m / ext[k]["value"] - 1.0) if math.isfinite(ext[k]["value"]) else float("nan"),
                         "wall_s": r["wall_s"]})
