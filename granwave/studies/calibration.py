@@ -23,7 +23,7 @@ import numpy as np
 from .._atomic import atomic_write_json
 from ..contact import HertzMindlin
 from ..defaults import PACK_N, WAVE_KICK
-from ..errors import InputError
+from ..errors import GranwaveError, InputError
 from ..lammps.runners import BinaryRunner, MpiRunner
 from .packing import prepare_packing
 from .pressure_study import WAVE_METHODS
@@ -101,11 +101,19 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
         pack = prepare_packing(spec, d / "pack", runner, plot=False)
         probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
         vp = probe.speeds["probe"].value
-        wave = wave_packing(d / "pack", d / "wave", velocity, runner, plot=False, speed=vp, speed_from="probe")
-        v = {"probe": vp, **{m: method_value(wave, METHODS[m][0]) for m in WAVE_METHODS + ("coherent-onset", "wave-fit-onset")}}
+        names = WAVE_METHODS + ("coherent-onset", "wave-fit-onset")
+        note = ""
+        try:
+            wave = wave_packing(d / "pack", d / "wave", velocity, runner, plot=False, speed=vp, speed_from="probe")
+            v = {"probe": vp, **{m: method_value(wave, METHODS[m][0]) for m in names}}
+        except GranwaveError as exc:  # a packing the wave cannot be read on (e.g. no receivers): a point without wave speeds
+            note = f"wave: {exc}"
+            v = {"probe": vp, **dict.fromkeys(names, float("nan"))}
+            print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: {note}", flush=True)
         points.append({"nu": nu, "prep_friction": mu0, "seed": int(seed), "psi": pack.volume_fraction, "Z": pack.Z,
-                       "Z_mech": pack.Z_mech, "pressure": pack.pressure, "steps": pack.steps, "v_P": v,
-                       "wall_s": time.perf_counter() - t0})
+                       "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure,
+                       "steps": pack.steps, "v_P": v, "note": note, "wall_s": time.perf_counter() - t0})
+        atomic_write_json(out / "points.json", points)  # what is measured so far survives a later failure
         print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
               f"v_P probe {vp:.1f}, coherent-xcorr {v['coherent-xcorr']:.1f}, onset {v['coherent-onset']:.1f} m/s", flush=True)
     methods = list(points[0]["v_P"])

@@ -29,6 +29,8 @@ MIN_COHERENCE = 0.5
 """Smallest coherent fraction of the power at either height for a frequency to be reported."""
 MIN_PAIRS = 3
 """Fewest receiver pairs that must hold a frequency for c(f) to be reported there."""
+CHUNK = 512
+"""Receivers per block of the per-particle spectra."""
 MAX_REL_ERR = 0.05
 """Largest standard error of c(f), relative, at a reported frequency."""
 
@@ -91,9 +93,14 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
     # the coherent fraction of the power per frequency, |⟨X⟩|² / ⟨|X|²⟩ over a slab's particles: every
     # particle's spectrum once, on the unpadded grid (a smooth ratio on the scale 1/T), then interpolated
     n_c = 1 << int(math.ceil(math.log2(nt)))
-    X = np.fft.rfft(raw * taper, n=n_c, axis=1)  # (n, n_c/2 + 1)
-    Xm = St @ X
-    P = St @ (X.real**2 + X.imag**2)
+    nf_c = n_c // 2 + 1
+    Xm = np.zeros((nb, nf_c), complex)
+    P = np.zeros((nb, nf_c))
+    Stc = St.tocsc()
+    for a in range(0, n, CHUNK):  # blocks of receivers: the FFT's working set stays in cache, the cost linear in n
+        X = np.fft.rfft(raw[a:a + CHUNK] * taper, n=n_c, axis=1)  # (block, nf_c)
+        Xm += Stc[:, a:a + CHUNK] @ X
+        P += Stc[:, a:a + CHUNK] @ (X.real**2 + X.imag**2)
     f_c = np.fft.rfftfreq(n_c, dt)
     f = np.fft.rfftfreq(n_fft, dt)
     with np.errstate(invalid="ignore", divide="ignore"):
