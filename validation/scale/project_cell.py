@@ -67,7 +67,8 @@ def main() -> None:
     out = {"cell": CELL, "n_cell": n_cell, "length_ratio": ratio, "stages": stages, "bytes_per_bead": bytes_per_bead,
            "memory_from": [[n1, m1], [n2, m2]], "wave_bead_steps_per_s_one_rank": wave_bsps_core,
            "efficiency": args.efficiency, "cores_per_node": args.cores_per_node, "total_bead_steps": total_bead_steps,
-           "core_hours": core_h, "nodes_for_one_day": nodes_day, "memory_total_GB": mem_total / 1e9}
+           "core_hours": core_h, "nodes_for_one_day": nodes_day, "cores_for_one_day": core_h / 24.0,
+           "hours_on_one_node": core_h / args.cores_per_node, "memory_total_GB": mem_total / 1e9}
     atomic_write_json(HERE / "cell.json", out)
     md = ["# The laboratory cell projected (`python validation/scale/project_cell.py`)", "",
           f"Cell: {CELL['diameter'] * 1e3:.0f} mm across, {CELL['length'] * 1e3:.0f} mm long, ψ {CELL['psi']}: "
@@ -80,8 +81,10 @@ def main() -> None:
            f"{mem_total / 1e9:.2f} GB for the cell in all.",
            f"- Work: {total_bead_steps:.3g} bead-steps; at the per-core rates above and a parallel efficiency of "
            f"{args.efficiency:.2f} (LAMMPS' chute benchmark), **{core_h:.3g} core-hours**.",
-           f"- A one-day job: **{nodes_day:.2g} nodes** of {args.cores_per_node} cores "
-           f"({n_cell / (max(nodes_day, 1e-9) * args.cores_per_node):.3g} beads per core)."]
+           f"- A one-day job: {nodes_day:.2g} nodes of {args.cores_per_node} cores, that is **{core_h / 24.0:.2g} cores for 24 h**; "
+           f"**one {args.cores_per_node}-core node does it in {core_h / args.cores_per_node:.2g} h** "
+           f"({n_cell / args.cores_per_node:.3g} beads per core, more than the 8000 of LAMMPS' 4-rank chute benchmark, so the "
+           "benchmark's efficiency is a fair guess there; node count = ceil(that) = 1)."]
     atomic_write_text(HERE / "cell.md", "\n".join(md) + "\n")
     print("\n".join(md))
 
