@@ -478,3 +478,46 @@ def test_pressure_study_small(tmp_path, capsys):
     assert [x[1] for x in loaded] == sorted(x[1] for x in loaded)
     assert (tmp_path / "plots" / "pressure.png").stat().st_size > 10_000
     assert abs(s["lattice_fcc_hertz"]["n_P"] - 1 / 6) < 2e-3
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+def test_size_study_small(tmp_path, capsys):
+    """`granwave study size` on 200 and 400 beads (one seed): rows with the issue's keys, the
+    extrapolated value per method, the cost exponents per stage; steps grow with the column's length
+    (regression guard), the speeds are within a factor two of Walton's rough estimate."""
+    out = tmp_path / "size.json"
+    assert main(["study", "size", "--n", "200", "400", "--seeds", "1", "--np", "1", "--out", str(tmp_path / "s"),
+                 "--json", str(out), "--plots", str(tmp_path / "plots")]) == 0
+    s = json.loads(out.read_text())
+    assert all({"n", "method", "v", "spread", "wall_s", "steps", "bead_steps_per_s"} <= set(r) for r in s["rows"])
+    assert {"probe P", "probe S", "coherent-xcorr P"} <= set(s["extrapolated"])
+    assert all({"value", "err", "form", "fits"} <= set(e) for e in s["extrapolated"].values())
+    assert set(s["cost"]) == {"pack", "probe", "wave P", "wave S"}
+    for st in ("probe", "wave P"):  # sized by sound-crossing times of a longer column
+        a, b = (next(x["steps"][st] for x in s["samples"] if x["n"] == n) for n in (200, 400))
+        assert b > a, st
+    for x in s["samples"]:
+        w = walton_moduli(x["Z_mech"], x["psi"], 2e5, HertzMindlin().shear_modulus, 0.2)
+        v_w = math.sqrt(w["M_rough"] / (x["psi"] * 2500.0))
+        assert 0.5 * v_w < x["v"]["probe P"] < 2.0 * v_w
+    assert (tmp_path / "plots" / "size.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+def test_calibration_study_small(tmp_path, capsys):
+    """`granwave study calibration` on 300 beads, one nu and two preparation frictions: the points with
+    their state and v_P by method, an answer per method, the laboratory box; friction while compressing
+    leaves a looser packing (regression guard, the known trend)."""
+    out = tmp_path / "cal.json"
+    assert main(["study", "calibration", "--n", "300", "--nu", "0.2", "--prep-friction", "0", "0.3", "--np", "1",
+                 "--out", str(tmp_path / "c"), "--json", str(out), "--plots", str(tmp_path / "plots")]) == 0
+    s = json.loads(out.read_text())
+    pts = {p["prep_friction"]: p for p in s["points"]}
+    assert pts[0.3]["psi"] < pts[0.0]["psi"] and pts[0.3]["Z"] < pts[0.0]["Z"]
+    assert set(s["answers"]) == set(s["points"][0]["v_P"]) and "probe" in s["answers"]
+    assert s["lab"]["psi"] == [0.627, 0.638] and s["lab"]["v_P"] == [672.0, 746.0]
+    assert (tmp_path / "plots" / "calibration.png").stat().st_size > 10_000
+    text = capsys.readouterr().out
+    assert "calibration" in text and "probe" in text

@@ -24,12 +24,12 @@ from .._atomic import atomic_write_json
 from ..contact import HertzMindlin
 from ..defaults import PACK_N, WAVE_KICK
 from ..errors import GranwaveError, InputError
-from ..lammps.runners import BinaryRunner, MpiRunner
+from ..lammps.runners import BinaryRunner
 from .packing import prepare_packing
+from .pipeline import probe_and_waves, study_runner
 from .pressure_study import WAVE_METHODS
 from .probe import probe_packing
 from .random_study import LAB_BAND, METHODS, method_value
-from .random_wave import wave_packing
 
 __all__ = ["calibration_study", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]
 
@@ -89,7 +89,7 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
     prep_frictions = _check("prep_friction", prep_frictions, 0.0, 2.0)
     if len(set(seeds)) != len(seeds) or not seeds:
         raise InputError(f"seeds must be distinct and at least one, got {list(seeds)}")
-    runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+    runner = study_runner(ranks)
     base = PackingSpec(n=n, pressure=pressure, pressure_control=available_pressure_control(runner.engine))
     out = Path(out_dir)
     points = []
@@ -99,23 +99,22 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
         d = out / f"nu_{nu:g}_mu0_{mu0:g}" / f"seed_{seed}"
         t0 = time.perf_counter()
         pack = prepare_packing(spec, d / "pack", runner, plot=False)
-        probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
-        vp = probe.speeds["probe"].value
         names = WAVE_METHODS + ("coherent-onset", "wave-fit-onset")
         note = ""
         try:
-            wave = wave_packing(d / "pack", d / "wave", velocity, runner, plot=False, speed=vp, speed_from="probe")
-            v = {"probe": vp, **{m: method_value(wave, METHODS[m][0]) for m in names}}
+            probe, waves = probe_and_waves(d / "pack", d, runner, ("P",), velocity)
+            v = {"probe": probe.speeds["probe"].value, **{m: method_value(waves["P"], METHODS[m][0]) for m in names}}
         except GranwaveError as exc:  # a packing the wave cannot be read on (e.g. no receivers): a point without wave speeds
             note = f"wave: {exc}"
-            v = {"probe": vp, **dict.fromkeys(names, float("nan"))}
+            probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
+            v = {"probe": probe.speeds["probe"].value, **dict.fromkeys(names, float("nan"))}
             print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: {note}", flush=True)
         points.append({"nu": nu, "prep_friction": mu0, "seed": int(seed), "psi": pack.volume_fraction, "Z": pack.Z,
                        "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure,
                        "steps": pack.steps, "v_P": v, "note": note, "wall_s": time.perf_counter() - t0})
         atomic_write_json(out / "points.json", points)  # what is measured so far survives a later failure
         print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
-              f"v_P probe {vp:.1f}, coherent-xcorr {v['coherent-xcorr']:.1f}, onset {v['coherent-onset']:.1f} m/s", flush=True)
+              f"v_P probe {v['probe']:.1f}, coherent-xcorr {v['coherent-xcorr']:.1f}, onset {v['coherent-onset']:.1f} m/s", flush=True)
     methods = list(points[0]["v_P"])
     answers = {m: calibration_answer(points, m) for m in methods}
     sens = {}

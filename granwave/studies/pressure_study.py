@@ -26,12 +26,10 @@ import numpy as np
 from .._atomic import atomic_write_json
 from ..defaults import PACK_N, WAVE_KICK
 from ..errors import InputError
-from ..lammps.runners import BinaryRunner, MpiRunner
 from ..theory.effective_medium import walton_moduli
 from .packing import prepare_packing, reload_packing
-from .probe import probe_packing
+from .pipeline import probe_and_waves, study_runner
 from .random_study import METHODS, method_value
-from .random_wave import wave_packing
 
 __all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
 
@@ -114,7 +112,7 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
     if len(set(seeds)) != len(seeds):
         raise InputError(f"seeds must be distinct, got {list(seeds)}")
     out = Path(out_dir)
-    runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+    runner = study_runner(ranks)
     kw = {"pressure_control": available_pressure_control(runner.engine)}
     if aspect is not None:
         kw["aspect"] = tuple(aspect)
@@ -134,17 +132,9 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
                     pack = reload_packing(prev, p, d / "pack", runner)
                     walls["reload"] += time.perf_counter() - t0
                 prev = d / "pack"
-                t0 = time.perf_counter()
-                probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
-                walls["probe"] += time.perf_counter() - t0
+                probe, waves = probe_and_waves(d / "pack", d, runner, ("P", "S"), velocity, walls)
                 vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
-                t0 = time.perf_counter()
-                wp = wave_packing(d / "pack", d / "wave", velocity, runner, plot=False, speed=vp, speed_from="probe")
-                walls["wave P"] += time.perf_counter() - t0
-                t0 = time.perf_counter()
-                ws = wave_packing(d / "pack", d / "wave_S", velocity, runner, plot=False, speed=vs, speed_from="probe",
-                                  polarization="S")
-                walls["wave S"] += time.perf_counter() - t0
+                wp, ws = waves["P"], waves["S"]
                 rho = probe.rho_bulk
                 mat = base.material
                 w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, mat.shear_modulus, mat.poisson_ratio)

@@ -22,12 +22,10 @@ import numpy as np
 from .._atomic import atomic_write_json
 from ..defaults import WAVE_KICK
 from ..errors import InputError
-from ..lammps.runners import BinaryRunner, MpiRunner
 from .packing import prepare_packing
+from .pipeline import probe_and_waves, study_runner
 from .pressure_study import WAVE_METHODS, fit_exponent
-from .probe import probe_packing
 from .random_study import METHODS, method_value
-from .random_wave import wave_packing
 
 __all__ = ["SHAPES", "size_study", "extrapolate", "check_sizes"]
 
@@ -110,7 +108,7 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
     for n in sizes:  # every size against the box rules and the wave's receiving window before any run
         spec = PackingSpec(n=n, aspect=SHAPES[shape])
         check_column_length(spec.box_at(JAMMED_PSI)[2], 2.0 * spec.mean_radius, n)
-    runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+    runner = study_runner(ranks)
     base = PackingSpec(n=sizes[0], aspect=SHAPES[shape], pressure_control=available_pressure_control(runner.engine))
     out = Path(out_dir)
     samples = []
@@ -122,16 +120,9 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
             t0 = time.perf_counter()
             pack = prepare_packing(replace(base, n=n, seed=int(seed)), d / "pack", runner, plot=False)
             walls["pack"] = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
-            walls["probe"] = time.perf_counter() - t0
+            probe, by_pol = probe_and_waves(d / "pack", d, runner, ("P", "S") if shear else ("P",), velocity, walls)
             vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
-            waves = {}
-            for pol, v_ref in (("P", vp), ("S", vs)) if shear else (("P", vp),):
-                t0 = time.perf_counter()
-                waves[f"wave {pol}"] = wave_packing(d / "pack", d / f"wave_{pol}", velocity, runner, plot=False, speed=v_ref,
-                                                    speed_from="probe", polarization=pol)
-                walls[f"wave {pol}"] = time.perf_counter() - t0
+            waves = {f"wave {pol}": w for pol, w in by_pol.items()}
             values = {("probe", "P"): vp, ("probe", "S"): vs}
             for m in WAVE_METHODS:
                 for pol in ("P", "S") if shear else ("P",):
