@@ -192,7 +192,7 @@ def _parser() -> argparse.ArgumentParser:
     py.add_argument("--shape", default=None, help="size: column (the thesis aspect 1:1:5.2, default) or cube")
     py.add_argument("--nu", type=float, nargs="+", default=None, help="calibration: Poisson ratios to scan (default 0.2 0.3)")
     py.add_argument("--prep-friction", type=float, nargs="+", default=None,
-                    help="calibration: preparation friction coefficients to scan (default 0 0.1 0.3)")
+                    help="calibration: preparation friction coefficients to scan (default 0 0.03 0.1)")
     py.add_argument("--out", default=None, help="output directory (default runs/study_<STUDY>)")
     py.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
     py.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
@@ -816,7 +816,7 @@ def cmd_study(args: argparse.Namespace) -> int:
                 raise InputError(f"--{opt} does not apply to the calibration study (the thesis box at the laboratory's 1.975 bar)")
         if args.n is not None and len(args.n) != 1:
             raise InputError("--n takes one size for the calibration study")
-        return _show_calibration(out, args.nu or [0.2, 0.3], args.prep_friction or [0.0, 0.1, 0.3], args.seeds or [1],
+        return _show_calibration(out, args.nu or [0.2, 0.3], args.prep_friction or [0.0, 0.03, 0.1], args.seeds or [1],
                                  args.n[0] if args.n else defaults.PACK_N, args.ranks, args.json, args.plots)
     if args.study == "size":
         for opt in ("pressures", "protocol", "aspect"):

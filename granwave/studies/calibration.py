@@ -76,7 +76,7 @@ def calibration_answer(points: list[dict], method: str, lab_psi=LAB_PSI, lab_v=L
             "trend_psi": trend}
 
 
-def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 0.1, 0.3), seeds=(1,), n: int = PACK_N,
+def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 0.03, 0.1), seeds=(1,), n: int = PACK_N,
                       ranks: int = 2, pressure: float = LAB_PRESSURE, velocity: float = WAVE_KICK,
                       plots_dir: str | Path | None = None) -> dict:
     """Run the scan (module docstring) over every (ν, μ_prep) in ``nus`` × ``prep_frictions`` and
