@@ -201,6 +201,22 @@ def test_one_scene_on_three_engines(tmp_path, capsys):
     assert out["wheel_engine"]["path"] is None and out["liggghts_engine"]["path"] == LIGGGHTS
 
 
+@pytest.mark.lammps
+@needs_debian
+@needs_liggghts
+def test_ricker_source_on_three_engines(tmp_path, capsys):
+    """Issue 11 on every engine: the Ricker wavelet force (fix addforce with a time variable) renders for
+    LAMMPS 2021 and LIGGGHTS 3.8 and gives the wheel's speeds (1e-9 and 1e-5, as the kick does)."""
+    out = {}
+    for name, extra in (("wheel", ()), ("debian", ("--lmp", DEBIAN_LMP)), ("liggghts", ("--lmp", LIGGGHTS))):
+        _wave_rows(tmp_path, name, "--source", "ricker:1e5", *extra)
+        out[name] = {r["method"]: r["v"] for r in json.loads(capsys.readouterr().out)}
+    assert out["wheel"]["wave"] > 0
+    for m, v in out["wheel"].items():
+        assert out["debian"][m] == pytest.approx(v, rel=1e-9), m
+        assert out["liggghts"][m] == pytest.approx(v, rel=1e-5), m
+
+
 @pytest.mark.slow
 @pytest.mark.lammps
 @needs_debian
