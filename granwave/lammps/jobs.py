@@ -183,13 +183,9 @@ class AdoptRunner(_RunnerBase):
         """The log's total wall time (whole seconds), or its loop time where that is longer."""
         from .runners import _loop_time
 
-        m = _WALL.findall(log)
-        total = float("nan")
-        if m:
-            h, mi, s = (int(x) for x in m[-1])
-            total = float(3600 * h + 60 * mi + s)
-        loop = _loop_time(log) or float("nan")
-        return max(total, loop) if total == total and loop == loop else (total if total == total else loop)
+        times = [float(3600 * int(h) + 60 * int(mi) + int(s)) for h, mi, s in _WALL.findall(log)[-1:]]
+        times += [t for t in (_loop_time(log),) if t is not None]
+        return max(times) if times else float("nan")
 
     def _ranks(self, log: str) -> int:
         m = _PROCS.findall(log)
