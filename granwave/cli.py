@@ -588,7 +588,7 @@ def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: 
     rows = result.rows()
     sp = None
     if spectral:
-        from .studies.lattice_spectral import lattice_spectral
+        from .measure.lattice_spectral import lattice_spectral
 
         sp = lattice_spectral(scene, result.details)
     atomic_write_json(out / "result.json", {"scene": kind, "rows": rows, "record": record.to_dict(), **({"spectral": sp} if sp else {})})
@@ -629,7 +629,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.spectral:
         import warnings
 
-        from .studies.lattice_spectral import spectral_warnings
+        from .measure.lattice_spectral import spectral_warnings
 
         for w in spectral_warnings(scene):
             warnings.warn(w, stacklevel=2)
@@ -669,7 +669,7 @@ def cmd_pack(args: argparse.Namespace) -> int:
     from .scenes.packing import PackingSpec
 
     if args.resume:
-        from .studies.packing import interrupted_scratch, load_spec_file, prepare_packing
+        from .measure.packing import interrupted_scratch, load_spec_file, prepare_packing
 
         out = Path(args.resume)
         spec = load_spec_file(out / "spec.json")
@@ -699,7 +699,7 @@ def cmd_pack(args: argparse.Namespace) -> int:
 
 def _show_pack(spec, out, runner, as_json: bool) -> int:
     """Prepare a packing and print its state beside the thesis' Table 5.5 (``pack``, ``run``)."""
-    from .studies.packing import THESIS_TABLE_5_5, prepare_packing
+    from .measure.packing import THESIS_TABLE_5_5, prepare_packing
 
     try:
         result = prepare_packing(spec, out, runner)
@@ -723,8 +723,8 @@ def _show_probe(pack_dir, out, strain: float, runner, as_json: bool) -> int:
     directory is known to hold a packing."""
     from pathlib import Path
 
-    from .studies.packing import load_spec
-    from .studies.probe import probe_packing
+    from .measure.packing import load_spec
+    from .measure.probe import probe_packing
 
     load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     summary = {**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}
@@ -762,8 +762,8 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
     from pathlib import Path
 
     from .results import format_packing_speeds
-    from .studies.packing import load_spec
-    from .studies.random_wave import wave_packing
+    from .measure.packing import load_spec
+    from .measure.wave import wave_packing
 
     load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     from ._checks import choice
@@ -987,7 +987,7 @@ def _write_job(args: argparse.Namespace) -> int:
     from .lammps.engines import default_binary, probe_binary
     from .lammps.jobs import SCHEDULERS, SlurmOptions, write_job
     from .scenefile import load_scene
-    from .studies.jobs import JOB_SCENES, job_stages
+    from .measure.jobs import JOB_SCENES, job_stages
 
     choice("--job", args.job, SCHEDULERS)
     missing = [o for o in ("nodes", "ntasks_per_node", "time") if getattr(args, o) is None]
@@ -1095,7 +1095,7 @@ def cmd_analyse(args: argparse.Namespace) -> int:
 
 
 def cmd_decks(args: argparse.Namespace) -> int:
-    from .studies.reference_decks import stale_reference_decks, write_reference_decks
+    from .scenes.reference_decks import stale_reference_decks, write_reference_decks
 
     if args.check:
         stale = stale_reference_decks(args.dir)

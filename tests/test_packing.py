@@ -12,7 +12,7 @@ from granwave.cli import main
 from granwave.scenes.packing import PackingSpec
 from granwave.theory.effective_medium import walton_moduli
 from granwave.signal.network import network_stats
-from granwave.studies.packing import prepare_packing
+from granwave.measure.packing import prepare_packing
 
 SMALL = dict(n=150, aspect=(1.0, 1.0, 1.5), monitor_every=500)
 
@@ -127,7 +127,7 @@ def test_probe_small_packing(tmp_path, capsys):
     """Strain probe: the same stiffness at two strains in the linear regime, positive M and G,
     a symmetric stiffness matrix, and the affine response above the relaxed one (non-affine
     relaxation only lowers the stiffness); an interrupted probe continues from its finished cases."""
-    from granwave.studies.probe import probe_packing
+    from granwave.measure.probe import probe_packing
 
     prepare_packing(PackingSpec(**SMALL), tmp_path / "pack", plot=False)
     a = probe_packing(tmp_path / "pack", tmp_path / "p1", 1e-7)
@@ -180,7 +180,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     Z, ψ, p; independent of the kick amplitude (excited − reference is linear); every speed
     names its picker and band; the FFT of a sample this short is refused with the input to
     raise, not returned as a number."""
-    from granwave.studies.random_wave import wave_packing
+    from granwave.measure.wave import wave_packing
 
     spec = PackingSpec(n=300, aspect=(1.0, 1.0, 3.0), monitor_every=500)
     r = prepare_packing(spec, tmp_path / "pack", plot=False)
@@ -226,7 +226,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     with pytest.raises(InputError, match=r"above the packing's cut-off.*v/\(pi d\)"):
         wave_packing(tmp_path / "pack", tmp_path / "w6", 1e-6, wavelet_frequency=5e5)
     assert not (tmp_path / "w6").exists()
-    from granwave.studies.packing_spectral import spectral_warnings
+    from granwave.measure.packing_spectral import spectral_warnings
 
     lz = json.loads((tmp_path / "pack" / "packing.json").read_text())["result"]["box"][2]
     notes = spectral_warnings(lz, a.record["speed_estimate"], 1.5e5)
@@ -264,7 +264,7 @@ def test_ensemble_study_small(tmp_path, capsys):
     assert main(["study", "random", "--seeds", "3", "4", "--n", "300", "--aspect", "1", "1", "12", "--out", str(tmp_path),
                  "--np", "1", "--json"]) == 0
     s = json.loads(capsys.readouterr().out)
-    from granwave.studies.random_study import METHODS
+    from granwave.studies.methods import METHODS
 
     for m in tuple(METHODS) + ("walton-rough", "walton-smooth"):
         assert m in s["methods"] and s["methods"][m]["v_P"] > 0, m
@@ -342,7 +342,7 @@ def test_random_wave_decks():
 def test_force_chain_receivers_and_per_height(tmp_path):
     from granwave.io.local import read_local_entries
     from granwave.signal.network import force_chain_mask
-    from granwave.studies.random_wave import _per_height
+    from granwave.measure.wave import _per_height
 
     p = tmp_path / "forces.dump"
     p.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
@@ -376,7 +376,7 @@ def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys, kill_sta
     spec = PackingSpec(n=300, aspect=(1.0, 1.0, 2.0), monitor_every=500)
     a = prepare_packing(spec, tmp_path / "a", BinaryRunner(progress=False), plot=False)
     b_dir = tmp_path / "b"
-    code = ("from granwave.scenes.packing import PackingSpec; from granwave.studies.packing import prepare_packing; "
+    code = ("from granwave.scenes.packing import PackingSpec; from granwave.measure.packing import prepare_packing; "
             "from granwave.lammps.runners import BinaryRunner; "
             f"prepare_packing(PackingSpec(n=300, aspect=(1.0, 1.0, 2.0), monitor_every=500), {str(b_dir)!r}, "
             "BinaryRunner(progress=False), plot=False)")
@@ -410,7 +410,7 @@ def test_killed_preparation_resumes_to_the_same_state(tmp_path, capsys, kill_sta
 
 
 def test_resume_needs_an_interrupted_run(tmp_path, capsys):
-    (tmp_path / "spec.json").write_text(json.dumps(__import__("granwave.studies.packing", fromlist=["_spec_dict"])._spec_dict(PackingSpec(**SMALL))))
+    (tmp_path / "spec.json").write_text(json.dumps(__import__("granwave.measure.packing", fromlist=["_spec_dict"])._spec_dict(PackingSpec(**SMALL))))
     assert main(["pack", "--resume", str(tmp_path)]) == 2
     assert "no interrupted preparation" in capsys.readouterr().err
 

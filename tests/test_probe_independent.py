@@ -238,7 +238,7 @@ def test_granwave_probe_matches_boundary_driven(crystal, boundary_driven, tmp_pa
     from granwave.lammps.runners import LibraryRunner
     from granwave.scenes.lattice import LatticeSystem
     from granwave.scenes.lattice_probe import LatticeProbe
-    from granwave.studies.probe import run_cases
+    from granwave.measure.probe import run_cases
 
     system = LatticeSystem("fcc", radius=RADIUS, density=DENSITY, contact=GwHertzMindlin(YOUNG, POISSON),
                            friction=FRICTION)  # 2e5 Pa default

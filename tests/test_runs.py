@@ -297,7 +297,7 @@ def test_library_runs_in_threads_do_not_mix(tmp_path):
     four periodic-lattice probe cases on two threads give the exact static response."""
     from granwave.scenes.lattice_probe import LatticeProbe
     from granwave.signal.probe import stiffness_column
-    from granwave.studies.probe import run_cases
+    from granwave.measure.probe import run_cases
     from granwave.theory.static import static_moduli
 
     s = LatticeSystem("sc", contact=Hooke(1e5, 3e4), pressure=1e4, friction=0.5)

@@ -11,7 +11,7 @@ from granwave import HertzMindlin, Hooke, InputError, LinearSpring
 from granwave._version import __version__
 from granwave.scenes import LatticeHooke, LatticeSystem, LatticeWave
 from granwave.scenes.timestep import AccuracyWarning
-from granwave.studies.reference_decks import stale_reference_decks
+from granwave.scenes.reference_decks import stale_reference_decks
 
 ROOT = Path(__file__).resolve().parents[1]
 

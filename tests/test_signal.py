@@ -411,7 +411,7 @@ def test_packing_spectral_ratio_on_a_synthetic_column():
     """Known answer for the packing estimator: a non-dispersive pulse at c0 = 500 m/s reaching each slab's
     particles (plus independent noise, 20 particles a slab) gives c(f) = c0 within 1 % over the band it
     reports, no attenuation, and a coherent energy fraction near 1 where the pulse dominates."""
-    from granwave.studies.packing_spectral import packing_spectral
+    from granwave.measure.packing_spectral import packing_spectral
 
     rng = np.random.default_rng(3)
     dt, nt, nb, per = 2e-7, 2000, 48, 20

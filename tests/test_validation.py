@@ -141,7 +141,7 @@ def test_spectral_ratio_meets_the_exact_dispersion(tmp_path, name, polarization)
     from 0.15 to 0.85 of the branch top), the cut-off is the top of the branch (2 %), and the undamped
     lattice does not attenuate (alpha inside its 95 % interval about zero at >= 80 % of the band)."""
     from granwave import LatticeWave, run
-    from granwave.studies.lattice_spectral import lattice_spectral
+    from granwave.measure.lattice_spectral import lattice_spectral
 
     dim_shape = (3, 3, 100)
     wave = LatticeWave(sample_system(name, dim_shape), polarization=polarization)
@@ -164,7 +164,7 @@ def test_ricker_source_meets_the_exact_dispersion(tmp_path):
     (:func:`ricker_chain_energy`, closed form) to 3 %."""
     from granwave import LatticeWave, run
     from granwave.signal.spectral import ricker_band
-    from granwave.studies.lattice_spectral import lattice_spectral
+    from granwave.measure.lattice_spectral import lattice_spectral
 
     system = sample_system("sc", (3, 3, 100))
     f0 = 0.3 * LatticeWave(system).branch_top
@@ -191,7 +191,7 @@ def test_ricker_source_meets_the_exact_dispersion(tmp_path):
 def test_ricker_above_the_branch_top_is_refused():
     from granwave import LatticeWave
     from granwave.errors import InputError
-    from granwave.studies.lattice_spectral import spectral_warnings
+    from granwave.measure.lattice_spectral import spectral_warnings
 
     system = sample_system("sc", (3, 3, 100))
     top = LatticeWave(system).branch_top

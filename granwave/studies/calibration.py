@@ -25,11 +25,10 @@ from ..contact import HertzMindlin
 from ..defaults import PACK_N, WAVE_KICK
 from ..errors import GranwaveError, InputError
 from ..lammps.runners import BinaryRunner
-from .packing import prepare_packing
+from ..measure.packing import prepare_packing
 from .pipeline import probe_and_waves, study_runner
-from .pressure_study import WAVE_METHODS
-from .probe import probe_packing
-from .random_study import LAB_BAND, METHODS, method_value
+from ..measure.probe import probe_packing
+from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value
 
 __all__ = ["calibration_study", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]
 

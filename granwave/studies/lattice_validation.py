@@ -117,7 +117,7 @@ def _row(lattice, method, v, v_err, ref, rho, wall, polarization="P", how="") ->
 def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list[MethodResult]:
     """The strain probe's C33 (a P row against the theory's v_P) and C44 (an S row against the
     exact static response) of the periodic ``system``; none for 2D lattices."""
-    from .probe import run_cases
+    from ..measure.probe import run_cases
 
     if system.dim != 3:
         return []
@@ -193,7 +193,7 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     wa = result.details
     rows += shear_rows(system, name, workdir, runner, C, rho)
     if plots_dir is not None:
-        from .lattice_plots import plot_wave_analysis
+        from ..measure.lattice_plots import plot_wave_analysis
 
         plot_wave_analysis(system, wa, disp, Path(plots_dir), name)
     return rows

@@ -2,9 +2,9 @@
 
 For each pressure (strictly increasing) and seed, two protocols:
 
-- ``fresh``: a new preparation at that pressure (:func:`granwave.studies.packing.prepare_packing`);
+- ``fresh``: a new preparation at that pressure (:func:`granwave.measure.packing.prepare_packing`);
 - ``loaded``: one packing prepared at the first pressure, then brought to each next one in turn
-  with friction on (:func:`granwave.studies.packing.reload_packing`), as a triaxial cell loads a
+  with friction on (:func:`granwave.measure.packing.reload_packing`), as a triaxial cell loads a
   sample.
 
 At every point: the state (ψ, Z, Z_mech, rattlers), the strain probe's C33 and C55 (5 cases: v_P
@@ -27,9 +27,9 @@ from .._atomic import atomic_write_json
 from ..defaults import PACK_N, WAVE_KICK
 from ..errors import InputError
 from ..theory.effective_medium import walton_moduli
-from .packing import prepare_packing, reload_packing
+from ..measure.packing import prepare_packing, reload_packing
 from .pipeline import probe_and_waves, study_runner
-from .random_study import METHODS, method_value
+from .methods import METHODS, WAVE_METHODS, method_value
 
 __all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
 
@@ -38,8 +38,6 @@ MIN_PRESSURE = 1e3
 """Lowest pressure [Pa] of the study. The preparation's step count grows fast as the pressure falls (300
 beads, seed 1: 159 000 steps at 2e5 Pa, 615 000 at 2e4, 3.7 million at 1e3, where it still converges;
 measured): below 1e3 Pa it is neither validated nor affordable."""
-WAVE_METHODS = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-peak", "wave-fit")
-"""The wave methods reported per pressure (keys of :data:`granwave.studies.random_study.METHODS`)."""
 
 
 def check_pressures(pressures) -> tuple[float, ...]:

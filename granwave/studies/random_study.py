@@ -23,43 +23,15 @@ from ..errors import InputError
 from ..lammps.runners import BinaryRunner, MpiRunner
 from ..scenes.packing import PackingSpec
 from ..theory.effective_medium import walton_moduli
-from .packing import THESIS_TABLE_5_5, prepare_packing
-from .probe import probe_packing
-from .random_wave import wave_packing
+from ..measure.packing import THESIS_TABLE_5_5, prepare_packing
+from ..measure.probe import probe_packing
+from ..measure.wave import wave_packing
+from .methods import LAB_BAND, METHODS, method_value
 
-__all__ = ["random_study", "THESIS_RANDOM", "LAB_BAND"]
+__all__ = ["random_study", "THESIS_RANDOM"]
 
 THESIS_RANDOM = {"probe": (527.0, None, 432e6), "wave-source-centre": (642.0, 127.0, None), "fourier": (580.0, None, None)}
 """Thesis ch. 5 results: (v_P [m/s], spread [m/s], M [Pa]); its Hooke (TRUBAL probe) row is compared with ours."""
-
-LAB_BAND = (672.0, 746.0)
-"""Measured v_P of the glass beads in the triaxial cell, 1.95–2.00 bar [m/s] (thesis ch. 5.1)."""
-
-METHODS = {
-    # name: (wave.json key without direction, or None for the probe rows; what it measures)
-    "probe": (None, "quasi-static: loaded strain probe, sqrt(M33 / rho_bulk)"),
-    "probe-mean": (None, "quasi-static: sqrt(mean(M11, M22, M33) / rho_bulk)"),
-    "probe-affine": (None, "quasi-static, no relaxation: sqrt(C33 affine / rho_bulk), an upper bound"),
-    "fourier-modes": ("fourier-modes", "long-wave limit of the per-mode phase velocities (k <= 2 pi / 8 d)"),
-    "fourier": ("fourier", "space-time FFT ridge, low-k fit"),
-    "coherent-xcorr": ("coherent fit-xcorr", "slab means, cross-correlation delays"),
-    "coherent-onset": ("coherent fit-onset", "slab means, onset (10 % of the energy peak)"),
-    "coherent-peak": ("coherent fit-peak", "slab means, first energy peak"),
-    "wave-fit-onset": ("fit-onset", "receivers, onset, linear fit"),
-    "wave-fit-xcorr": ("fit-xcorr", "receivers, cross-correlation with the slab nearest the bin, linear fit"),
-    "wave-fit": ("fit", "receivers, first energy peak, linear fit"),
-    "wave-source-centre": ("source-centre", "receivers, first peak, d/t from the bin centre (thesis)"),
-    "wave-source-boundary": ("source-boundary", "receivers, first peak, d/t from the bin boundary (thesis)"),
-}
-
-
-def method_value(wave, key: str, field: str = "value") -> float:
-    """A wave method's ``field`` of :class:`granwave.results.Speed` (value or band): the mean of its
-    +e3 and −e3 entries (ignoring a NaN one), or the single ``fourier-modes`` entry."""
-    if key == "fourier-modes":
-        return float(getattr(wave.speeds[key], field))
-    return float(np.nanmean([getattr(wave.speeds[f"{key} {d}"], field) for d in ("+e3", "-e3")]))
-
 
 def _shear(probe, swave, rho: float, walton: dict) -> tuple[dict, dict]:
     """(v_S by method, band by method) of one sample: the probe's √(C55/ρ) (the S wave's

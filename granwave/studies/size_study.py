@@ -22,10 +22,10 @@ import numpy as np
 from .._atomic import atomic_write_json
 from ..defaults import WAVE_KICK
 from ..errors import InputError
-from .packing import prepare_packing
+from ..measure.packing import prepare_packing
 from .pipeline import probe_and_waves, study_runner
-from .pressure_study import WAVE_METHODS, fit_exponent
-from .random_study import METHODS, method_value
+from .methods import METHODS, WAVE_METHODS, method_value
+from .pressure_study import fit_exponent
 
 __all__ = ["SHAPES", "size_study", "extrapolate", "check_sizes"]
 
@@ -103,7 +103,7 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
     if len(set(seeds)) != len(seeds) or not seeds:
         raise InputError(f"seeds must be distinct and at least one, got {list(seeds)}")
     from ..scenes.packing import JAMMED_PSI
-    from .random_wave import check_column_length
+    from ..measure.wave import check_column_length
 
     for n in sizes:  # every size against the box rules and the wave's receiving window before any run
         spec = PackingSpec(n=n, aspect=SHAPES[shape])

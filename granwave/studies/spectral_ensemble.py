@@ -1,7 +1,7 @@
 """Frequency-resolved speed and attenuation over an ensemble of packings, and the frequency at
 which each speed measurement measures (issue 11).
 
-Each sample's spectral ratio (:func:`granwave.studies.packing_spectral.packing_spectral`) gives
+Each sample's spectral ratio (:func:`granwave.measure.packing_spectral.packing_spectral`) gives
 c(f) and α(f) on its own frequency grid, only where it can trust them. The ensemble puts them on
 one grid (linear interpolation inside each sample's reported band, never beyond it) and reports,
 where at least :data:`MIN_SAMPLES` samples hold a frequency, the mean over samples with its

@@ -23,10 +23,10 @@ import numpy as np
 from granwave._atomic import atomic_write_json, atomic_write_text
 from granwave.lammps.runners import BinaryRunner, MpiRunner
 from granwave.scenes.packing import THESIS_BOX, PackingSpec
-from granwave.studies.packing import prepare_packing
-from granwave.studies.probe import probe_packing
-from granwave.studies.random_study import METHODS, method_value
-from granwave.studies.random_wave import wave_packing
+from granwave.measure.packing import prepare_packing
+from granwave.measure.probe import probe_packing
+from granwave.studies.methods import METHODS, method_value
+from granwave.measure.wave import wave_packing
 
 HERE = Path(__file__).resolve().parent
 SHOWN = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-peak", "wave-fit", "coherent-onset", "wave-fit-onset")

@@ -96,9 +96,9 @@ def hertz_wave_rows(workdir: Path) -> list[dict]:
 def packing_rows(workdir: Path, n: int) -> dict:
     from granwave.scenes.packing import PackingSpec
     from granwave.scenes.probe import ProbeSpec
-    from granwave.studies.packing import prepare_packing
-    from granwave.studies.probe import probe_packing, run_cases
-    from granwave.studies.random_wave import wave_packing
+    from granwave.measure.packing import prepare_packing
+    from granwave.measure.probe import probe_packing, run_cases
+    from granwave.measure.wave import wave_packing
 
     spec = PackingSpec(n=n, seed=1, insertion="granwave", pressure_control="press/berendsen")
     res: dict = {}
@@ -117,7 +117,7 @@ def packing_rows(workdir: Path, n: int) -> dict:
 
     from granwave.scenes.probe import CASES
     from granwave.signal.probe import stiffness_from_cases
-    from granwave.studies.packing import load_spec
+    from granwave.measure.packing import load_spec
 
     ps, _ = load_spec(workdir / "pack_wheel" / "pack")
     probe = ProbeSpec("packing.restart", 1e-6, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,

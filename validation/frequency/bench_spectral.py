@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from granwave.studies.packing_spectral import packing_spectral
+from granwave.measure.packing_spectral import packing_spectral
 
 
 def main() -> None:

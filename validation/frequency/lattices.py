@@ -16,7 +16,7 @@ import numpy as np
 from granwave import LatticeWave, run
 from granwave._atomic import atomic_write_json, atomic_write_text
 from granwave.errors import InputError
-from granwave.studies.lattice_spectral import CUTOFF_FRACTION, MAX_SPREAD, lattice_spectral
+from granwave.measure.lattice_spectral import CUTOFF_FRACTION, MAX_SPREAD, lattice_spectral
 from granwave.studies.lattice_validation import SAMPLES, SIZES, sample_system
 
 HERE = Path(__file__).resolve().parent

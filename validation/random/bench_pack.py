@@ -14,7 +14,7 @@ from pathlib import Path
 from granwave._atomic import atomic_write_text
 from granwave.lammps.runners import LibraryRunner, MpiRunner
 from granwave.scenes.packing import PackingSpec
-from granwave.studies.packing import prepare_packing
+from granwave.measure.packing import prepare_packing
 
 HERE = Path(__file__).resolve().parent
 

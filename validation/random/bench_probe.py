@@ -21,7 +21,7 @@ import numpy as np
 
 from granwave._atomic import atomic_write_text
 from granwave.lammps.runners import BinaryRunner, MpiRunner
-from granwave.studies.probe import available_cores, probe_packing
+from granwave.measure.probe import available_cores, probe_packing
 
 HERE = Path(__file__).resolve().parent
 

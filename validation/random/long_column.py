@@ -21,9 +21,9 @@ from pathlib import Path
 from granwave._atomic import atomic_write_text
 from granwave.lammps.runners import BinaryRunner, MpiRunner
 from granwave.scenes.packing import THESIS_BOX, PackingSpec
-from granwave.studies.packing import prepare_packing
-from granwave.studies.probe import probe_packing
-from granwave.studies.random_wave import wave_packing
+from granwave.measure.packing import prepare_packing
+from granwave.measure.probe import probe_packing
+from granwave.measure.wave import wave_packing
 
 HERE = Path(__file__).resolve().parent
 

@@ -22,7 +22,7 @@ from granwave import GranwaveError, HertzMindlin, LinearSpring
 from granwave._atomic import atomic_write_text
 from granwave.scenes import LatticeSystem, LatticeWave
 from granwave.scenes.packing import PackingSpec
-from granwave.studies.packing import prepare_packing
+from granwave.measure.packing import prepare_packing
 
 HERE = Path(__file__).resolve().parent
 

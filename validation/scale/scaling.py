@@ -22,7 +22,7 @@ from pathlib import Path
 from granwave._atomic import atomic_write_json, atomic_write_text
 from granwave.lammps.deck import DeckBuilder, num
 from granwave.lammps.runners import BinaryRunner, MpiRunner
-from granwave.studies.packing import load_spec
+from granwave.measure.packing import load_spec
 
 HERE = Path(__file__).resolve().parent
 _MEM = re.compile(r"Per MPI rank memory allocation \(min/avg/max\) = ([0-9.eE+-]+) \| ([0-9.eE+-]+) \| ([0-9.eE+-]+) Mbytes")

@@ -47,7 +47,7 @@ def job_stages(sf, out: Path, engine) -> list[Stage]:
     if sf.scene == "wave":
         from ..scenes.random_wave import RUNS
         from .packing import check_restart_engine, load_spec
-        from .random_wave import plan_wave
+        from .wave import plan_wave
 
         pack_dir = Path(st["pack_dir"])
         plan = plan_wave(pack_dir, st.get("velocity", defaults.WAVE_KICK), wavelet_frequency=st.get("wavelet_frequency"),

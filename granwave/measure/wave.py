@@ -77,7 +77,7 @@ class RandomWaveResult:
     k [rad/m], f [Hz], omega, omega_err [rad/s], c, c_err [m/s], decay [1/s], periods, trusted,
     used}; ``record``: how the record was sized (speed estimate and its source, steps, duration);
     ``spectral``: with ``spectral=True``, c(f), α(f), Q(f), the cut-off and the coherent fraction
-    (:func:`granwave.studies.packing_spectral.packing_spectral`)."""
+    (:func:`granwave.measure.packing_spectral.packing_spectral`)."""
 
     speeds: dict[str, Speed]
     rho_bulk: float

@@ -42,7 +42,7 @@ def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None) 
     the number to change; empty for the kick (its band is what the packing transmits) or when they can."""
     if not wavelet_frequency:
         return []
-    from .random_wave import receiver_window
+    from .wave import receiver_window
     from ..signal.spectral import ricker_band
 
     f0 = wavelet_frequency
