@@ -1,8 +1,10 @@
 """granwave: elastic waves in granular materials.
 
 Analytical lattice theory (``granwave.theory``) beside DEM simulations run
-with LAMMPS and its GRANULAR package (``granwave.scenes``, ``granwave.lammps``).
-SI units throughout.
+with LAMMPS and its GRANULAR package: scenes write decks (``granwave.scenes``), one
+layer runs one sample and reads it back (``granwave.measure``, ``granwave.run``,
+``granwave.Packing``, ``granwave.load``), studies loop over samples
+(``granwave.studies``). SI units throughout.
 
 After ``import granwave``, the MPI library of the PyPI LAMMPS wheel is loaded
 the moment ``lammps`` is imported (by granwave or by you), so that
@@ -51,9 +53,20 @@ _LAZY = {
     "LatticeSystem": "scenes.lattice",
     "LatticeWave": "scenes.lattice_wave",
     "LatticeHooke": "scenes.lattice_hooke",
+    "LatticeProbe": "scenes.lattice_probe",
+    "PackingSpec": "scenes.packing",
+    "Packing": "measure.sample",
+    "PackingProbe": "measure.probe",
+    "PackingWave": "measure.wave_plan",
     "run": "api",
+    "load": "api",
     "Speed": "results",
     "SceneResult": "results",
+    "PackingResult": "results",
+    "ProbeResult": "results",
+    "WaveResult": "results",
+    "SpectralResult": "results",
+    "StudyResult": "results",
 }
 
 __all__ = ["__version__", "start_lammps", "preload_mpi", *_LAZY]

@@ -577,23 +577,19 @@ def _scene(args: argparse.Namespace):
     return LatticeHooke(system, strain=args.strain)
 
 
-def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: bool, spectral: bool = False) -> int:
-    """Run a lattice scene's ``deck``, write ``result.json`` and print its measured speeds (``simulate``, ``run``);
-    ``spectral``: also c(f), α(f), Q(f) and the cut-off frequency against the exact dispersion."""
-    from ._atomic import atomic_write_json
+def _show_lattice_run(scene, label: str, kind: str, runner, out, as_json: bool) -> int:
+    """Run a lattice scene (:func:`granwave.run`, which writes ``result.json``) and print its measured
+    speeds (``simulate``, ``run``); a wave scene with ``spectral`` also prints c(f), α(f), Q(f) and the
+    cut-off frequency against the exact dispersion."""
+    from .api import run
     from .results import format_speeds
 
-    record = runner.run(deck, out)
-    result = scene.analyse(record, label)
+    result = run(scene, runner, out)
     rows = result.rows()
-    sp = None
-    if spectral:
-        from .measure.lattice_spectral import lattice_spectral
-
-        sp = lattice_spectral(scene, result.details)
-    atomic_write_json(out / "result.json", {"scene": kind, "rows": rows, "record": record.to_dict(), **({"spectral": sp} if sp else {})})
+    sp = result.spectral
+    record = result.record
     if as_json:
-        print(json.dumps({"rows": rows, **sp} if sp else rows, indent=2, default=_json_default))
+        print(json.dumps({"rows": rows, **sp.to_json()} if sp else rows, indent=2, default=_json_default))
         return 0
     pol = getattr(scene, "polarization", "P")
     print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave "
@@ -605,8 +601,9 @@ def _show_lattice_run(deck, scene, label: str, kind: str, runner, out, as_json: 
               f"{sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz ({lo:.2f}-{hi:.2f} f_max); cut-off "
               f"{sp['cutoff_frequency'] / 1e3:.4g} kHz vs the {sp['cutoff_reference_kind']} {sp['cutoff_reference'] / 1e3:.4g} kHz "
               f"({sp['cutoff_rel_error']:+.2%}); attenuation within its noise at {sp['alpha_within_noise']:.0%} of the band")
-    print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
-          f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
+    ranks = record["ranks"]
+    print(f"run directory {out} ({record['runner']}, {ranks} rank{'s' if ranks > 1 else ''}, {record['steps']} steps, "
+          f"dt = {scene.system.time_step.dt:.4g} s, LAMMPS loop {record['loop_s'] or float('nan'):.3g} s)")
     return 0
 
 
@@ -628,13 +625,12 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise InputError("--spectral applies to the wave scene")
     if args.spectral:
         import warnings
+        from dataclasses import replace
 
-        from .measure.lattice_spectral import spectral_warnings
-
-        for w in spectral_warnings(scene):
+        scene = replace(scene, spectral=True)
+        for w in scene.spectral_warnings():
             warnings.warn(w, stacklevel=2)
-    deck = scene.deck(f"{args.scene}_{args.lattice}", dialect=runner.engine.dialect)
-    return _show_lattice_run(deck, scene, args.lattice, args.scene, runner, out, args.json, args.spectral)
+    return _show_lattice_run(scene, args.lattice, args.scene, runner, out, args.json)
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -724,7 +720,7 @@ def _show_probe(pack_dir, out, strain: float, runner, as_json: bool) -> int:
     from pathlib import Path
 
     from .measure.packing import load_spec
-    from .measure.probe import probe_packing
+    from .measure.sample import probe_packing
 
     load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     summary = {**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}
@@ -763,7 +759,7 @@ def _show_wave(pack_dir, out, velocity: float, wavelet, runner, as_json: bool, p
 
     from .results import format_packing_speeds
     from .measure.packing import load_spec
-    from .measure.wave import wave_packing
+    from .measure.sample import wave_packing
 
     load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     from ._checks import choice
@@ -1052,11 +1048,10 @@ def _run_scene(sf, out, make, as_json: bool, ranks: int = 2) -> int:
     (``run``; ``analyse`` with the runner that adopts a batch job's runs)."""
     st = sf.objects.get("settings", {})
     if sf.scene in ("lattice-wave", "lattice-hooke"):
-        scene = sf.objects["scene"]
-        label = sf.label or scene.system.lattice
-        runner = make()
-        return _show_lattice_run(_single_deck(sf, runner.engine.dialect), scene, label, sf.scene.removeprefix("lattice-"), runner,
-                                 out, as_json)
+        from .measure.jobs import scene_of
+
+        scene = scene_of(sf)
+        return _show_lattice_run(scene, scene.name, sf.scene.removeprefix("lattice-"), make(), out, as_json)
     if sf.scene == "pack":
         return _show_pack(sf.objects["scene"], out, make(), as_json)
     if sf.scene == "probe":

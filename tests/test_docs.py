@@ -6,15 +6,21 @@ from pathlib import Path
 
 import pytest
 
+import importlib
+
 import granwave.api
-import granwave.results
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-@pytest.mark.parametrize("module", [granwave.results, pytest.param(granwave.api, marks=pytest.mark.lammps)],
-                         ids=lambda m: m.__name__)
-def test_docstring_examples(module):
+ENGINE_FREE = ("granwave.results", "granwave.results.speed", "granwave.scenes.lattice_wave", "granwave.scenes.lattice_hooke",
+               "granwave.scenes.lattice_probe")
+"""Modules whose docstring examples run without LAMMPS."""
+
+
+@pytest.mark.parametrize("name", [*ENGINE_FREE, pytest.param("granwave.api", marks=pytest.mark.lammps)])
+def test_docstring_examples(name):
+    module = importlib.import_module(name)
     failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
     assert tried > 0 and failures == 0
 

@@ -71,12 +71,12 @@ def test_slurm_job_runs_locally_and_analyses_like_run(tmp_path, capsys):
     sbatch = dict(re.findall(r"^#SBATCH --([a-z-]+)=(\S+)$", text, re.M))
     assert sbatch == {"job-name": "granwave-job_sc", "nodes": "2", "ntasks-per-node": "4", "time": "1-02:00:00",
                       "partition": "short", "output": "granwave-%j.out"}
-    assert re.search(r"^stage run job_sc\.in$", text, re.M)
+    assert re.search(r"^stage run wave_job_sc\.in$", text, re.M)
     assert "LAUNCH=(srun)" in text and '"${GW[@]}" analyse "$JOB_DIR"' in text
-    assert text.index("stage run job_sc.in") < text.index('analyse "$JOB_DIR"')
+    assert text.index("stage run wave_job_sc.in") < text.index('analyse "$JOB_DIR"')
     meta = json.loads((job / "job.json").read_text())
-    assert meta["stages"] == [{"run_dir": "run", "deck": "job_sc.in"}] and meta["slurm"]["nodes"] == 2
-    staged = (job / "run" / ".running" / "job_sc.in").read_text()
+    assert meta["stages"] == [{"run_dir": "run", "deck": "wave_job_sc.in"}] and meta["slurm"]["nodes"] == 2
+    staged = (job / "run" / ".running" / "wave_job_sc.in").read_text()
     # analysing before the job ran is refused with what to do
     assert main(["analyse", str(job)]) == 2
     assert "has not finished" in capsys.readouterr().err
@@ -88,7 +88,7 @@ def test_slurm_job_runs_locally_and_analyses_like_run(tmp_path, capsys):
     assert "granwave job: run" in p.stdout
     res = json.loads((job / "run" / "result.json").read_text())
     assert res["record"]["runner"] == "job" and res["record"]["ranks"] == 2
-    assert (job / "run" / "job_sc.in").read_text() == staged
+    assert (job / "run" / "wave_job_sc.in").read_text() == staged
     # the same scene through `granwave run` on two ranks: the same numbers
     assert main(["run", str(scene), "--out", str(tmp_path / "direct"), "--json"]) == 0
     direct = {r["method"]: r["v"] for r in json.loads(capsys.readouterr().out)}

@@ -127,7 +127,7 @@ def test_probe_small_packing(tmp_path, capsys):
     """Strain probe: the same stiffness at two strains in the linear regime, positive M and G,
     a symmetric stiffness matrix, and the affine response above the relaxed one (non-affine
     relaxation only lowers the stiffness); an interrupted probe continues from its finished cases."""
-    from granwave.measure.probe import probe_packing
+    from granwave.measure.sample import probe_packing
 
     prepare_packing(PackingSpec(**SMALL), tmp_path / "pack", plot=False)
     a = probe_packing(tmp_path / "pack", tmp_path / "p1", 1e-7)
@@ -160,7 +160,7 @@ def test_probe_small_packing(tmp_path, capsys):
         shutil.rmtree(tmp_path / "p2" / case)
     (tmp_path / "p2" / "probe.json").unlink()
     c = probe_packing(tmp_path / "pack", tmp_path / "p2", 1e-6)
-    assert "reusing 11 finished cases" in capsys.readouterr().err
+    assert "reusing 11 of 13 finished runs" in capsys.readouterr().err
     np.testing.assert_allclose(c.C_voigt, b.C_voigt, rtol=1e-12, atol=1e-6 * np.max(np.abs(C)))
     with pytest.raises(InputError, match="strain"):
         probe_packing(tmp_path / "pack", tmp_path / "p2", 2e-6)
@@ -180,7 +180,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     Z, ψ, p; independent of the kick amplitude (excited − reference is linear); every speed
     names its picker and band; the FFT of a sample this short is refused with the input to
     raise, not returned as a number."""
-    from granwave.measure.wave import wave_packing
+    from granwave.measure.sample import wave_packing
 
     spec = PackingSpec(n=300, aspect=(1.0, 1.0, 3.0), monitor_every=500)
     r = prepare_packing(spec, tmp_path / "pack", plot=False)
@@ -226,7 +226,7 @@ def test_random_wave_small_packing(tmp_path, capsys):
     with pytest.raises(InputError, match=r"above the packing's cut-off.*v/\(pi d\)"):
         wave_packing(tmp_path / "pack", tmp_path / "w6", 1e-6, wavelet_frequency=5e5)
     assert not (tmp_path / "w6").exists()
-    from granwave.measure.packing_spectral import spectral_warnings
+    from granwave.measure.wave_plan import spectral_warnings
 
     lz = json.loads((tmp_path / "pack" / "packing.json").read_text())["result"]["box"][2]
     notes = spectral_warnings(lz, a.record["speed_estimate"], 1.5e5)
@@ -342,7 +342,7 @@ def test_random_wave_decks():
 def test_force_chain_receivers_and_per_height(tmp_path):
     from granwave.io.local import read_local_entries
     from granwave.signal.network import force_chain_mask
-    from granwave.measure.wave import _per_height
+    from granwave.measure.wave_analysis import _per_height
 
     p = tmp_path / "forces.dump"
     p.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n3\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"

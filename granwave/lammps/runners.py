@@ -30,7 +30,7 @@ import threading
 import time
 import warnings
 from collections import deque
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from .._atomic import atomic_write_json
@@ -40,7 +40,7 @@ from .deck import Deck, filename
 from .engine import start_lammps
 from .engines import Engine, default_binary, module_engine, mpi_launcher, probe_binary
 
-__all__ = ["RunRecord", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "LAUNCHERS", "make_runner", "stage_deck"]
+__all__ = ["RunRecord", "finished_run", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "LAUNCHERS", "make_runner", "stage_deck"]
 
 _STEP_LINE = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
 _HALT = re.compile(r"Fix halt condition for fix-id (\w+) met on step (\d+) with value (\S+)")
@@ -79,6 +79,35 @@ class RunRecord:
             d[k] = str(d[k])
         d["outputs"] = {k: str(v) for k, v in self.outputs.items()}
         return d
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "RunRecord":
+        """The record a :meth:`to_dict` wrote (``record.json``'s ``run``)."""
+        kw = {k: d[k] for k in ("runner", "ranks", "wall_s", "loop_s", "steps", "halted_by", "lammps_version", "log_tail")}
+        return cls(run_dir=Path(d["run_dir"]), deck=Path(d["deck"]), log=Path(d["log"]),
+                   outputs={k: Path(v) for k, v in d["outputs"].items()}, engine=d.get("engine", {}), **kw)
+
+
+def finished_run(deck: Deck, run_dir: str | os.PathLike) -> RunRecord | None:
+    """The record of the finished run of ``deck`` in ``run_dir``, or None where it has not run there.
+    A finished run of another deck is refused: its results describe something else."""
+    run_dir = Path(run_dir)
+    rec = run_dir / "record.json"
+    if not rec.exists():
+        return None
+    from ..io.records import read_record
+
+    held = read_record(run_dir)
+    ran = run_dir / f"{deck.name}.in"
+    if not ran.exists() or ran.read_text(encoding="utf-8") != deck.text:
+        meta = held.get("meta", {})
+        diff = ", ".join(f"{k} {meta.get(k)!r} there, {v!r} now" for k, v in deck.meta.items() if meta.get(k) != v)
+        raise InputError(f"{run_dir} already holds a finished run of another deck ({diff or ran.name + ' differs'}): choose a "
+                         "new output directory (--out) for this run")
+    record = RunRecord.from_dict(held["run"])
+    return replace(record, run_dir=run_dir.resolve(), deck=run_dir.resolve() / record.deck.name,
+                   log=run_dir.resolve() / record.log.name,
+                   outputs={k: run_dir.resolve() / p.name for k, p in record.outputs.items()})
 
 
 class _Progress:

@@ -10,50 +10,46 @@ a probe and a wave are sized by the packing they read.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from .. import defaults
 from ..errors import InputError
 from ..lammps.jobs import Stage
+from .packing import Preparation
+from .probe import PackingProbe
+from .sample import Packing
+from .wave_plan import PackingWave
 
-__all__ = ["job_stages", "JOB_SCENES"]
+__all__ = ["job_stages", "JOB_SCENES", "scene_of"]
 
 JOB_SCENES = ("lattice-wave", "lattice-hooke", "pack", "probe", "wave")
 
 
-def job_stages(sf, out: Path, engine) -> list[Stage]:
-    """The stages of the parsed scene file ``sf`` with its runs under ``out`` (``granwave run``'s
-    run directory), rendered for ``engine``."""
-    from ..scenefile import single_deck
-
-    out = Path(out)
-    if sf.scene in ("lattice-wave", "lattice-hooke", "pack"):
-        if sf.scene == "pack":
-            from .._atomic import atomic_write_json
-            from ..scenes.packing import for_engine
-            from .packing import _spec_dict
-
-            spec = for_engine(sf.objects["scene"], engine)
-            out.mkdir(parents=True, exist_ok=True)
-            atomic_write_json(out / "spec.json", _spec_dict(spec))
-            return [Stage(out, spec.deck("pack", dialect=engine.dialect))]
-        return [Stage(out, single_deck(sf, engine.dialect))]
+def scene_of(sf):
+    """The scene a parsed scene file ``sf`` runs (a packing's probe or wave from its ``pack_dir``)."""
+    if sf.scene in ("lattice-wave", "lattice-hooke"):
+        scene = sf.objects["scene"]
+        return replace(scene, label=sf.label) if sf.label else scene
+    if sf.scene == "pack":
+        return Preparation(sf.objects["scene"])
     st = sf.objects.get("settings", {})
+    packing = Packing.load(Path(st["pack_dir"]))
     if sf.scene == "probe":
-        from .probe import probe_decks
-
-        _, decks, restart = probe_decks(Path(st["pack_dir"]), st.get("strain", defaults.PROBE_STRAIN), engine)
-        return [Stage(out / d.name, d, restart) for d in decks.values()]
+        return PackingProbe(packing, st.get("strain", defaults.PROBE_STRAIN))
     if sf.scene == "wave":
-        from ..scenes.random_wave import RUNS
-        from .packing import check_restart_engine, load_spec
-        from .wave import plan_wave
-
-        pack_dir = Path(st["pack_dir"])
-        plan = plan_wave(pack_dir, st.get("velocity", defaults.WAVE_KICK), wavelet_frequency=st.get("wavelet_frequency"),
-                         polarization=st.get("polarization", "P"))
-        check_restart_engine(load_spec(pack_dir)[1], engine, pack_dir)
-        restart = {"packing.restart": (pack_dir / "packing.restart").read_bytes()}
-        return [Stage(out / run, plan.spec.deck(run, engine.dialect), restart) for run in RUNS]
+        return PackingWave(packing, st.get("velocity", defaults.WAVE_KICK), st.get("wavelet_frequency"),
+                           st.get("polarization", "P"))
     raise InputError(f"scene {sf.scene!r} has no batch job: --job applies to {', '.join(JOB_SCENES)} (a study runs "
                      "many scenes; write one job per scene)")
+
+
+def job_stages(sf, out: Path, engine) -> list[Stage]:
+    """The stages of the parsed scene file ``sf`` with its runs under ``out`` (``granwave run``'s
+    run directory), rendered for ``engine``: the scene's own decks, in the run directories
+    :func:`granwave.run` would use, with the files they read."""
+    out = Path(out)
+    scene = scene_of(sf).for_engine(engine)
+    scene.begin(out)
+    inputs = scene.inputs()
+    return [Stage(out / key if key else out, deck, inputs) for key, deck in scene.decks(engine.dialect).items()]

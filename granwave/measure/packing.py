@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import json
 import re
-import time
 import warnings
-from dataclasses import asdict, dataclass
+import shutil
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -26,10 +26,13 @@ from ..io.local import read_contact_frames
 from ..errors import EngineError, InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner, LibraryRunner
 from ..contact import HertzMindlin
+from ..results import PackingResult
+from ..scenes.base import SceneBase, default_out, single_record
 from ..scenes.packing import PackingSpec, for_engine
 from ..signal.network import network_stats
+from .run import run
 
-__all__ = ["PackingResult", "prepare_packing", "read_packing", "read_contact_frames", "load_spec", "load_spec_file", "THESIS_TABLE_5_5"]
+__all__ = ["PackingResult", "Preparation", "prepare_packing", "reload_packing", "finished_packing", "read_packing", "read_contact_frames", "load_spec", "load_spec_file", "THESIS_TABLE_5_5"]
 
 RATTLER_WARNING = 0.2
 """Rattler fraction above which a packing is reported as rattler-dominated."""
@@ -38,53 +41,14 @@ THESIS_TABLE_5_5 = {"volume_fraction": (0.622, 0.624), "Z": (5.26, 5.38), "rattl
 """Thesis Table 5.5 ranges over its three samples (TRUBAL; ψ, Z, rattler fraction)."""
 
 
-@dataclass(frozen=True)
-class PackingResult:
-    """Final state of a prepared packing (SI) and its preparation history.
-
-    ``history`` maps step (nf,), psi, pressure [Pa], kinetic [J], Z (contact/atom),
-    and, from the contact dumps, Z_mech and rattler_fraction, each (nf,).
-    """
-
-    n: int
-    pressure: float
-    volume_fraction: float
-    Z: float
-    Z_mech: float
-    rattler_fraction: float
-    kinetic: float
-    box: tuple[float, float, float]
-    steps: int
-    relaxed: bool
-    wall_s: float
-    seed: int
-    history: dict
-
-    def summary(self) -> dict:
-        """The JSON keys of ``granwave pack --json``."""
-        return {
-            "n": self.n,
-            "pressure": self.pressure,
-            "volume_fraction": self.volume_fraction,
-            "Z": self.Z,
-            "Z_mech": self.Z_mech,
-            "rattler_fraction": self.rattler_fraction,
-            "wall_s": self.wall_s,
-            "kinetic": self.kinetic,
-            "box": list(self.box),
-            "steps": self.steps,
-            "relaxed": self.relaxed,
-            "seed": self.seed,
-        }
-
-
 def _monitor(path: Path) -> dict[str, np.ndarray]:
     a = np.loadtxt(path, comments="#", ndmin=2)
     return {"step": a[:, 0].astype(np.int64), "psi": a[:, 1], "pressure": a[:, 2], "kinetic": a[:, 3], "Z": a[:, 4]}
 
 
 def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("nan")) -> PackingResult:
-    """Analyse a finished preparation run directory."""
+    """The state and history of the finished preparation in ``run_dir`` (its final stage line, the
+    monitor file, the contact dumps)."""
     d = Path(run_dir)
     text = (d / "pack_result.txt").read_text(encoding="utf-8") if (d / "pack_result.txt").exists() else ""
     m = re.search(r"stage5 step (\d+) p (\S+) ke (\S+) psi (\S+) Z (\S+) lx (\S+) ly (\S+) lz (\S+)", text)
@@ -116,7 +80,7 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
         )
     relaxed = abs(p - spec.pressure) <= spec.pressure_tol * spec.pressure and ke <= spec.ke_threshold
     return PackingResult(spec.n, p, psi, final.Z, final.Z_mech, final.rattler_fraction, ke, box, step, relaxed, wall_s,
-                         spec.seed, hist)
+                         spec.seed, hist, d)
 
 
 def plot_preparation(result: PackingResult, path: Path) -> None:
@@ -221,46 +185,104 @@ def _dump_prefix_length(path: Path, last_step: int) -> int:
         pos = i + len(marker)
 
 
+@dataclass(frozen=True, eq=False)
+class Preparation(SceneBase):
+    """A packing's preparation as a scene (:func:`granwave.run` of a
+    :class:`~granwave.scenes.packing.PackingSpec` runs this): one deck in the packing directory, its
+    analysis the :class:`~granwave.results.PackingResult` written to ``packing.json`` beside
+    ``spec.json``, the restart and the data file. ``resume_from`` (restart file, stage, steps done
+    in it) and ``start_files`` (file name → bytes the deck reads) continue an interrupted
+    preparation or reload a packing (``stage`` "reload": from ``loaded_from``'s restart at a new
+    pressure); ``plot``: write ``preparation.png``."""
+
+    spec: PackingSpec
+    plot: bool = True
+    resume_from: tuple | None = None
+    start_files: dict | None = field(default=None, repr=False)
+    stage: str = "pack"
+    loaded_from: str | None = None
+
+    def for_engine(self, engine) -> "Preparation":
+        return replace(self, spec=for_engine(self.spec, engine))  # the fallbacks this engine needs, in spec.json
+
+    def default_out(self) -> Path:
+        return default_out("pack", str(self.spec.seed))
+
+    def begin(self, out: Path) -> None:
+        """A new preparation writes its spec.json; a directory prepared with another spec is refused."""
+        out = Path(out)
+        if self.resume_from is not None and self.stage == "pack":
+            return
+        saved = out / "spec.json"
+        if saved.exists():
+            differs = _spec_difference(load_spec_file(saved), self.spec)
+            if differs:
+                raise InputError(f"{out} holds a preparation of another packing ({differs}): choose a new directory (--out)")
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_json(saved, _spec_dict(self.spec))
+
+    def decks(self, dialect: str = "lammps") -> dict:
+        return {"": self.spec.deck(self.stage, resume=self.resume_from, dialect=dialect)}
+
+    def inputs(self) -> dict | None:
+        return self.start_files
+
+    def analyse(self, records, out=None) -> PackingResult:
+        """Read the finished run back, write packing.json (and the plot); a packing that did not relax
+        is a :class:`RunError` (its packing.json is kept: it says how far it got)."""
+        record = single_record(records)
+        out = Path(out or record.run_dir)
+        if self.resume_from is not None and (out / "failed").exists():
+            shutil.rmtree(out / "failed")
+        result = read_packing(out, self.spec, record.wall_s)
+        extra = {"spec": _spec_dict(self.spec), "run": record.to_dict()}
+        if self.loaded_from:
+            extra["loaded_from"] = self.loaded_from
+        result.save(extra)
+        if self.plot:
+            plot_preparation(result, out / "preparation.png")
+        if not result.relaxed:
+            where = f" at {self.spec.pressure:g} Pa" if self.stage == "reload" else ""
+            raise RunError(
+                f"the packing did not relax{where} within {self.spec.max_steps} steps per stage: p = {result.pressure:.6g} Pa "
+                f"(target {self.spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {self.spec.ke_threshold:.3g}); raise max_steps"
+            )
+        return result
+
+
+def _spec_difference(a: PackingSpec, b: PackingSpec) -> str:
+    """The fields in which two specs differ, as ``name a → b`` (empty when equal)."""
+    da, db = _spec_dict(a), _spec_dict(b)
+    return ", ".join(f"{k} {da[k]!r} -> {db[k]!r}" for k in da if da[k] != db.get(k))
+
+
+def finished_packing(out: Path, spec: PackingSpec) -> PackingResult | None:
+    """The finished packing of ``spec`` in ``out``, or None where there is none yet."""
+    if not (Path(out) / "packing.json").exists():
+        return None
+    held, rec = load_spec(out)
+    differs = _spec_difference(held, spec)
+    if differs:
+        raise InputError(f"{out} holds a finished packing of another spec ({differs}): choose a new directory (--out)")
+    return PackingResult.from_json(rec, Path(out))
+
+
 def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: bool = True, resume: bool = False) -> PackingResult:
     """Run the preparation into ``out_dir`` and analyse it; raises RunError if it did not relax.
+    A directory that already holds this packing, finished, returns it without running.
 
     ``resume=True`` continues a preparation that was interrupted (killed, Ctrl-C) in stage 4
     or 5 from its latest checkpoint; it needs a fresh-process runner (binary or mpi)."""
     out_dir = Path(out_dir)
     runner = runner or LibraryRunner()
-    engine = runner.engine
-    spec = for_engine(spec, engine)  # the fallbacks this engine needs, recorded in spec.json
+    scene = Preparation(spec, plot)
     if resume:
         point, inputs = _resume_inputs(out_dir, getattr(runner, "lmp", None))
-        deck = spec.deck("pack", resume=point, dialect=engine.dialect)
-    else:
-        if (out_dir / "record.json").exists():
-            raise InputError(f"{out_dir} already holds a finished packing; choose a new directory")
-        out_dir.mkdir(parents=True, exist_ok=True)
-        atomic_write_json(out_dir / "spec.json", _spec_dict(spec))
-        deck, inputs = spec.deck("pack", dialect=engine.dialect), None
-    t0 = time.perf_counter()
-    record = runner.run(deck, out_dir, inputs=inputs)
-    wall = time.perf_counter() - t0
-    if resume and (out_dir / "failed").exists():
-        import shutil
-
-        shutil.rmtree(out_dir / "failed")
-    result = read_packing(out_dir, spec, wall)
-    atomic_write_json(Path(out_dir) / "packing.json", {
-        "spec": _spec_dict(spec),
-        "result": result.summary(),
-        "history": {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in result.history.items()},
-        "run": record.to_dict(),
-    })
-    if plot:
-        plot_preparation(result, Path(out_dir) / "preparation.png")
-    if not result.relaxed:
-        raise RunError(
-            f"the packing did not relax within {spec.max_steps} steps per stage: p = {result.pressure:.6g} Pa "
-            f"(target {spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps"
-        )
-    return result
+        return run(replace(scene, resume_from=point, start_files=inputs), runner, out_dir)
+    done = finished_packing(out_dir, for_engine(spec, runner.engine))
+    if done is not None:
+        return done
+    return run(scene, runner, out_dir)
 
 
 def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, runner=None, plot: bool = False) -> PackingResult:
@@ -268,32 +290,17 @@ def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, r
     does step by step): its restart, friction on, the servo at the new target, relaxed by the same
     criteria as a preparation (its stage 5). Writes spec.json and packing.json like
     :func:`prepare_packing`; the restart is read by the engine that wrote it."""
-    from dataclasses import replace
-
     prev_dir, out_dir = Path(prev_dir), Path(out_dir)
     prev, rec = load_spec(prev_dir)
     runner = runner or BinaryRunner()  # a restart needs a fresh process
     check_restart_engine(rec, runner.engine, prev_dir)
     spec = for_engine(replace(prev, pressure=pressure), runner.engine)
-    if (out_dir / "record.json").exists():
-        raise InputError(f"{out_dir} already holds a finished packing; choose a new directory")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write_json(out_dir / "spec.json", _spec_dict(spec))
-    deck = spec.deck("reload", resume=("packing.restart", 5), dialect=runner.engine.dialect)
-    t0 = time.perf_counter()
-    record = runner.run(deck, out_dir, inputs={"packing.restart": (prev_dir / "packing.restart").read_bytes()})
-    result = read_packing(out_dir, spec, time.perf_counter() - t0)
-    atomic_write_json(out_dir / "packing.json", {
-        "spec": _spec_dict(spec), "result": result.summary(), "loaded_from": str(prev_dir),
-        "history": {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in result.history.items()},
-        "run": record.to_dict(),
-    })
-    if plot:
-        plot_preparation(result, out_dir / "preparation.png")
-    if not result.relaxed:
-        raise RunError(f"the packing did not relax at {pressure:g} Pa within {spec.max_steps} steps: p = {result.pressure:.6g} Pa, "
-                       f"E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps")
-    return result
+    done = finished_packing(out_dir, spec)
+    if done is not None:
+        return done
+    scene = Preparation(spec, plot, ("packing.restart", 5), {"packing.restart": (prev_dir / "packing.restart").read_bytes()},
+                        "reload", str(prev_dir))
+    return run(scene, runner, out_dir)
 
 
 def spec_from_dict(spec: dict) -> PackingSpec:

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..signal.spectral import cutoff_frequency, end_taper, energy_band, phase_velocity, quality_factor, spectrum, transfer_from_spectra
 
-__all__ = ["packing_spectral", "spectral_warnings", "MIN_COHERENCE", "MIN_PAIRS"]
+__all__ = ["packing_spectral", "MIN_COHERENCE", "MIN_PAIRS"]
 
 MIN_COHERENCE = 0.5
 """Smallest coherent fraction of the power at either height for a frequency to be reported."""
@@ -33,33 +33,6 @@ CHUNK = 512
 """Receivers per block of the per-particle spectra."""
 MAX_REL_ERR = 0.05
 """Largest standard error of c(f), relative, at a reported frequency."""
-
-
-def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None) -> list[str]:
-    """Why the slab pairs of a column ``lz`` [m] long (pairs within L/6 … 5L/12 of the bin: at most
-    L/4 apart) cannot cover the band a Ricker source of centre ``wavelet_frequency`` [Hz] asks for
-    (the 1 % power band of its force, 0.2–2.2 f0) at the long-wave speed ``v_est`` [m/s], each with
-    the number to change; empty for the kick (its band is what the packing transmits) or when they can."""
-    if not wavelet_frequency:
-        return []
-    from .wave import receiver_window
-    from ..signal.spectral import ricker_band
-
-    f0 = wavelet_frequency
-    lo, hi, t_cut = receiver_window(lz, v_est, f0)
-    f_lo = ricker_band(f0)[0]
-    d = hi - lo
-    out = []
-    if v_est / f_lo > d:
-        out.append(f"the farthest slab pair is {d * 1e3:.3g} mm apart, less than one wavelength ({v_est / f_lo * 1e3:.3g} mm) "
-                   f"at the low end of the Ricker band ({f_lo / 1e3:.4g} kHz, 0.2 f0): c(f) starts above "
-                   f"{v_est / d / 1e3:.4g} kHz; raise f0 to at least {v_est / d / (f_lo / f0):.4g} Hz or use a column at least "
-                   f"{4.0 * v_est / f_lo * 1e3:.3g} mm long (aspect)")
-    if 3.0 / f_lo > t_cut:
-        out.append(f"the record before the pulse returns round the period holds {t_cut * f_lo:.3g} periods at the low end of "
-                   f"the Ricker band ({f_lo / 1e3:.4g} kHz), fewer than 3: c(f) starts at {3.0 / t_cut / 1e3:.4g} kHz; raise "
-                   f"f0 to at least {3.0 / t_cut / (f_lo / f0):.4g} Hz or use a longer column")
-    return out
 
 
 def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_dist: dict, lo: float, hi: float,

@@ -30,12 +30,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, Watch, filename, num
+from .base import SceneBase, default_out, single_record
 from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeHooke"]
@@ -47,7 +49,7 @@ DEFAULT_STRAIN = 1e-4
 
 
 @dataclass(frozen=True)
-class LatticeHooke:
+class LatticeHooke(SceneBase):
     """A quasi-static compression of a lattice sample.
 
     ``force`` [N]: total extra force on the top layer, compressive when
@@ -57,7 +59,11 @@ class LatticeHooke:
     static contact strain for one-sided contacts, which stiffen with load:
     the secant modulus then differs from the tangent one by about 0.02 %);
     ``rest_tolerance``: relative kinetic energy that counts as rest;
-    ``max_steps``: safety limit (default 6 × the expected relaxation).
+    ``max_steps``: safety limit (default 6 × the expected relaxation);
+    ``label``: the sample's name in rows and the deck's (default the lattice's name).
+
+    >>> LatticeHooke(LatticeSystem("sc", (3, 3, 20))).decks()[""].name
+    'hooke_sc'
     """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
@@ -65,10 +71,13 @@ class LatticeHooke:
     strain: float | None = None
     rest_tolerance: float = 1e-12
     max_steps: int | None = None
+    label: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.label is not None:
+            filename(self.label)  # it names the deck file and the rows
         if self.force is not None and self.strain is not None:
             raise InputError("give either force [N] or strain, not both")
         if self.force is not None:
@@ -231,14 +240,28 @@ class LatticeHooke:
         return hooke_modulus(self.total_force, self.system.layout.length, self.top_area, line.dl, line.steps,
                              line.kinetic, relaxed=line.steps < self.steps_limit)
 
-    def analyse(self, record, label: str | None = None):
+    @property
+    def name(self) -> str:
+        """The sample's label (default the lattice's name)."""
+        return self.label or self.system.lattice
+
+    def decks(self, dialect: str = "lammps") -> dict[str, Deck]:
+        """One deck, ``hooke_<label>``, run in the output directory itself."""
+        return {"": self.deck(f"hooke_{self.name}", dialect=dialect)}
+
+    def default_out(self):
+        return default_out("hooke", self.name)
+
+    def analyse(self, records, out=None):
         """The run's :class:`granwave.results.SceneResult`: the ``hooke`` speed √(M/ρ_bulk) against
-        the theory's v_P; a run that did not come to rest is a :class:`RunError`."""
+        the theory's v_P; a run that did not come to rest is a :class:`RunError`. Writes
+        ``result.json`` into ``out`` (default the run's directory)."""
         import time
 
         from ..errors import RunError
         from ..results import SceneResult, Speed
 
+        record = single_record(records)
         t0 = time.perf_counter()
         h = self.hooke(record)
         if not h.relaxed:
@@ -247,4 +270,7 @@ class LatticeHooke:
         th = self.system.theory
         wall = record.wall_s + time.perf_counter() - t0
         speed = Speed("hooke", h.v_P(th.rho_bulk), reference=th.v_P, wall_s=wall, how="M = F l / (A dl), damped to rest")
-        return SceneResult(label or self.system.lattice, "lattice-hooke", {"hooke": speed}, th.rho_bulk, record.run_dir, wall, h)
+        result = SceneResult(self.name, "lattice-hooke", {"hooke": speed}, th.rho_bulk, Path(out or record.run_dir), wall, h,
+                             record=record.to_dict())
+        result.save()
+        return result

@@ -23,11 +23,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import InputError
-from ..lammps.deck import Deck, DeckBuilder, Watch, num
+from ..lammps.deck import Deck, DeckBuilder, Watch, filename, num
+from .base import SceneBase, default_out
 from .lattice import _CELL, LatticeSystem, write_contacts, write_particles
 from .strain import CASES, RelaxCriterion, write_strain_case
 
@@ -35,11 +37,19 @@ __all__ = ["LatticeProbe"]
 
 
 @dataclass(frozen=True)
-class LatticeProbe:
+class LatticeProbe(SceneBase):
     """``system`` a 3D :class:`LatticeSystem` (its ``shape`` is not used: the probe sample is
     ``cells`` repeat cells per axis, fully periodic); ``strain`` ε of each case; ``ramp_steps``
     of the affine ramp; ``rest_tolerance`` relative kinetic energy counted as rest;
-    ``min_t_c``, ``max_t_c``: relaxation length bounds in contact times t_c."""
+    ``min_t_c``, ``max_t_c``: relaxation length bounds in contact times t_c; ``cases`` the strain
+    cases run (default ±ε along z and ±γ in yz: C33 and C44); ``label`` the sample's name.
+
+    Its result (:meth:`analyse`): ``probe`` √(C33/ρ_bulk) against the theory's v_P and, where the
+    lattice carries shear, ``probe-shear`` √(C44/ρ_bulk) against the exact static response.
+
+    >>> sorted(LatticeProbe(LatticeSystem("sc")).decks())
+    ['probe_sc_yzm', 'probe_sc_yzp', 'probe_sc_zm', 'probe_sc_zp']
+    """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
     cells: int = 4
@@ -48,10 +58,17 @@ class LatticeProbe:
     rest_tolerance: float = 1e-12
     min_t_c: float = 100.0
     max_t_c: float = 5000.0
+    cases: tuple[str, ...] = ("z+", "z-", "yz+", "yz-")
+    label: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.label is not None:
+            filename(self.label)  # it names the deck file and the rows
+        for c in self.cases:
+            if c not in CASES:
+                raise InputError(f"unknown probe case {c!r}; valid choices: {', '.join(CASES)}")
         if self.system.dim != 3:
             raise InputError(f"the lattice probe is 3D (sc, bcc, fcc); {self.system.lattice} is {self.system.dim}D")
         n = _checks.positive_int("cells", self.cells)
@@ -119,3 +136,54 @@ class LatticeProbe:
         label = name or f"probe_{sys_.lattice}_{case.replace('+', 'p').replace('-', 'm')}"
         return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta, steps_are_limit=True,
                        watch=(Watch("kinetic energy", 1, relax.ke_tol, "J"),))
+
+    # ------------------------------------------------------------------ the scene
+    @property
+    def name(self) -> str:
+        """The sample's label (default the lattice's name)."""
+        return self.label or self.system.lattice
+
+    def decks(self, dialect: str = "lammps") -> dict[str, Deck]:
+        """One deck per case, each run in its own sub-directory named after the deck."""
+        decks = [self.deck(c, f"probe_{self.name}_{c.replace('+', 'p').replace('-', 'm')}", dialect) for c in self.cases]
+        return {d.name: d for d in decks}
+
+    def default_out(self):
+        return default_out("probe", self.name)
+
+    def analyse(self, records, out=None):
+        """The :class:`granwave.results.SceneResult` of the finished cases (``records``: deck name →
+        RunRecord): C33 from the ±z pair, C44 from the ±yz pair (central differences of the relaxed
+        stress), as speeds against the theory; writes ``result.json`` into ``out``."""
+        import time
+
+        import numpy as np
+
+        from ..measure.probe import parse_results
+        from ..results import SceneResult, Speed
+        from ..signal.probe import stiffness_column
+        from ..theory.static import static_moduli
+
+        t0 = time.perf_counter()
+        rows: dict = {}
+        for rec in records.values():
+            rows.update(parse_results(rec.outputs["result"]))
+        P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
+        th = self.system.theory
+        rho = th.rho_bulk
+        wall = sum(r.wall_s for r in records.values()) + time.perf_counter() - t0
+        speeds = {}
+        if {"z+", "z-"} <= set(P):
+            C33 = stiffness_column(P, "z", self.strain)[2]
+            speeds["probe"] = Speed("probe", math.sqrt(C33 / rho), reference=th.v_P, wall_s=wall,
+                                    how="periodic strain probe, relaxed C33")
+        C44_ref = static_moduli(self.system.geometry, self.system.state)[3, 3]
+        if {"yz+", "yz-"} <= set(P) and C44_ref > 1e-9 * th.M:
+            C44 = stiffness_column(P, "yz", self.strain)[3]
+            speeds["probe-shear"] = Speed("probe-shear", math.sqrt(max(C44, 0.0) / rho), reference=math.sqrt(C44_ref / rho),
+                                          polarization="S", wall_s=wall, how="periodic strain probe, relaxed C44")
+        out = Path(out) if out is not None else next(iter(records.values())).run_dir.parent
+        result = SceneResult(self.name, "lattice-probe", speeds, rho, out, wall,
+                             record={k: r.to_dict() for k, r in records.items()})
+        result.save()
+        return result

@@ -22,13 +22,15 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 
 from .. import _checks
 from ..contact import LinearSpring
 from ..errors import EngineError, InputError
-from ..lammps.deck import Deck, DeckBuilder, Guard, num
+from ..lammps.deck import Deck, DeckBuilder, Guard, filename, num
+from .base import SceneBase, default_out, single_record
 from .lattice import LatticeSystem, write_lattice
 
 __all__ = ["LatticeWave", "WaveAnalysis", "analyse_layers", "ricker_chain_energy"]
@@ -66,7 +68,7 @@ def ricker_chain_energy(A: float, f0: float, k: float, w_max: float) -> float:
 
 
 @dataclass(frozen=True)
-class LatticeWave:
+class LatticeWave(SceneBase):
     """A lattice wave run.
 
     ``system``: the sample; ``velocity`` v0 [m/s] given to the source layer (default: the
@@ -87,6 +89,15 @@ class LatticeWave:
     above the top of the branch along the axis (no wave of that frequency propagates). The speeds are
     held against the long-wave speed either way: the first-peak picks follow the pulse's leading,
     low-frequency part, not the group velocity at f0 (measured: validation/frequency/README.md).
+    ``spectral``: the analysis adds c(f), α(f), Q(f) and the cut-off between layer pairs, held
+    against the exact dispersion (:func:`granwave.measure.lattice_spectral.lattice_spectral`);
+    ``label``: the sample's name in rows and the deck's (default the lattice's name).
+
+    >>> w = LatticeWave(LatticeSystem("sc", (3, 3, 40)))
+    >>> list(w.decks())
+    ['']
+    >>> w.decks()[""].name
+    'wave_sc'
     """
 
     system: LatticeSystem = field(default_factory=LatticeSystem)
@@ -99,10 +110,16 @@ class LatticeWave:
     max_strain: float = MAX_STRAIN
     polarization: str = "P"
     wavelet_frequency: float | None = None
+    spectral: bool = False
+    label: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.label is not None:
+            filename(self.label)  # it names the deck file and the rows
+        if not isinstance(self.spectral, bool):
+            raise InputError(f"spectral must be true or false, got {self.spectral!r}")
         _checks.choice("polarization", self.polarization, POLARIZATIONS[: self.system.dim])
         self._check_shear()
         if self.velocity is None:
@@ -409,16 +426,36 @@ class LatticeWave:
         return b.build(name, self.steps, s.time_step.dt, meta, guard=guard)
 
     # ------------------------------------------------------------------ analysis
-    def analyse(self, record, label: str | None = None):
-        """The run's :class:`granwave.results.SceneResult` (a finished
-        :class:`granwave.lammps.runners.RunRecord` of :meth:`deck`): speeds ``wave`` (displacement
-        first-peak arrivals, front fit t = d/v + b d^{1/3} + c over the interior layers),
+    @property
+    def name(self) -> str:
+        """The sample's label (default the lattice's name)."""
+        return self.label or self.system.lattice
+
+    def decks(self, dialect: str = "lammps") -> dict[str, Deck]:
+        """One deck, ``wave_<label>``, run in the output directory itself."""
+        return {"": self.deck(f"wave_{self.name}", dialect=dialect)}
+
+    def default_out(self):
+        return default_out("wave", self.name)
+
+    def spectral_warnings(self) -> list[str]:
+        """What the layer pairs or the record cannot cover of a Ricker source's band (empty for the kick)."""
+        from ..measure.lattice_spectral import spectral_warnings
+
+        return spectral_warnings(self)
+
+    def analyse(self, records, out=None):
+        """The run's :class:`granwave.results.SceneResult` (``records``: {"": the finished
+        :class:`granwave.lammps.runners.RunRecord` of :meth:`decks`}, or that record): speeds ``wave``
+        (displacement first-peak arrivals, front fit t = d/v + b d^{1/3} + c over the interior layers),
         ``wave-ke-1``, ``wave-ke-2`` (the thesis' kinetic-energy picks: source → top, N/4 → 3N/4)
         and ``fourier`` (fixed-free space-time FFT, ridge, ω/k = v + a k² + b k⁴ for k ≤ π/(2h)),
         each against the theory's v_P with the run's wall time plus its own analysis time;
-        ``details`` holds the arrays (:class:`WaveAnalysis`)."""
-        from ..results import SceneResult, Speed
+        ``details`` holds the arrays (:class:`WaveAnalysis`); with ``spectral`` the spectral ratio.
+        Writes ``result.json`` into ``out`` (default the run's directory)."""
+        from ..results import SceneResult, SpectralResult, Speed
 
+        record = single_record(records)
         if "layers" not in record.outputs and "probes" not in record.outputs:
             raise InputError("the run has no layer output (a deck built with outputs=False): nothing to analyse")
         wa = analyse_layers(self.system, record.outputs.get("layers") or record.outputs["probes"], self.system.time_step.dt,
@@ -432,8 +469,15 @@ class LatticeWave:
         if self.wavelet_frequency:  # the picks still follow the pulse's leading, low-frequency part (validation/frequency)
             how = {m: f"{h}, Ricker {self.wavelet_frequency / 1e3:.4g} kHz" for m, h in how.items()}
         speeds = {m: Speed(m, v, err, ref, pol, record.wall_s + wa.timing[m], how[m]) for m, (v, err) in wa.speeds.items()}
-        return SceneResult(label or self.system.lattice, "lattice-wave", speeds, th.rho_bulk, record.run_dir,
-                           record.wall_s + sum(wa.timing.values()), wa)
+        sp = None
+        if self.spectral:
+            from ..measure.lattice_spectral import lattice_spectral
+
+            sp = SpectralResult("lattice", lattice_spectral(self, wa))
+        result = SceneResult(self.name, "lattice-wave", speeds, th.rho_bulk, Path(out or record.run_dir),
+                             record.wall_s + sum(wa.timing.values()), wa, sp, record.to_dict())
+        result.save()
+        return result
 
 
 @dataclass(frozen=True)

@@ -63,6 +63,11 @@ class ProbeSpec:
         return RelaxCriterion(self.damping, self.ke_tol, self.rot_damping, self.min_steps, self.check_every, self.max_steps,
                               self.damping_time)
 
+    @staticmethod
+    def deck_name(case: str) -> str:
+        """The deck (and run directory) name of a case: ``probe_zp`` for ``z+``."""
+        return f"probe_{case.replace('+', 'p').replace('-', 'm')}"
+
     def deck(self, case: str, dialect: str = "lammps") -> Deck:
         """The deck of one case (``ref``, ``x+``, ..., ``yz-``). One LAMMPS instance per case:
         a second ``clear`` + ``read_restart`` in the same instance does not restore the contact
@@ -88,5 +93,5 @@ class ProbeSpec:
         write_strain_case(b, case, self.strain, self.ramp_steps, self.timestep, self.relax, out)
         meta = {"scene": "probe", "case": case, "strain": self.strain, "ke_tol": self.ke_tol,
                 "max_steps": self.max_steps}
-        return b.build(f"probe_{case.replace('+', 'p').replace('-', 'm')}", self.max_steps + self.ramp_steps, self.timestep, meta,
+        return b.build(self.deck_name(case), self.max_steps + self.ramp_steps, self.timestep, meta,
                        steps_are_limit=True, watch=(Watch("kinetic energy", 1, self.ke_tol, "J"),))

@@ -27,7 +27,7 @@ from ..errors import GranwaveError, InputError
 from ..lammps.runners import BinaryRunner
 from ..measure.packing import prepare_packing
 from .pipeline import probe_and_waves, study_runner
-from ..measure.probe import probe_packing
+from ..measure.sample import probe_packing
 from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value
 
 __all__ = ["calibration_study", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]

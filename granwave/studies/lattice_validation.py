@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -49,14 +49,13 @@ from ..contact import HertzMindlin
 from ..errors import EngineError, InputError
 from ..lattice import LATTICES
 from ..lammps.runners import LibraryRunner
+from ..measure.run import run
 from ..scenes.lattice import LatticeSystem
 from ..scenes.lattice_hooke import LatticeHooke
 from ..scenes.lattice_probe import LatticeProbe
 from ..scenes.lattice_wave import LatticeWave
 from ..results import Speed, format_speeds
-from ..signal.probe import stiffness_column
 from ..theory.dispersion import dispersion
-from ..theory.static import static_moduli
 from ..theory.stiffness import modulus_along, stiffness_tensor
 
 __all__ = ["MethodResult", "SIZES", "SAMPLES", "sample_system", "validate_lattices", "validate_lattice", "format_table"]
@@ -117,26 +116,9 @@ def _row(lattice, method, v, v_err, ref, rho, wall, polarization="P", how="") ->
 def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list[MethodResult]:
     """The strain probe's C33 (a P row against the theory's v_P) and C44 (an S row against the
     exact static response) of the periodic ``system``; none for 2D lattices."""
-    from ..measure.probe import run_cases
-
     if system.dim != 3:
         return []
-    th = system.theory
-    rho = th.rho_bulk
-    probe = LatticeProbe(system)
-    t0 = time.perf_counter()
-    dialect = runner.engine.dialect
-    rows, _, _ = run_cases({c: probe.deck(c, f"probe_{label}_{c.replace('+', 'p').replace('-', 'm')}", dialect)
-                            for c in PROBE_CASES}, workdir, runner, workers=1)
-    P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
-    C33 = stiffness_column(P, "z", probe.strain)[2]
-    C44 = stiffness_column(P, "yz", probe.strain)[3]
-    wall = time.perf_counter() - t0
-    out = [_row(label, "probe", math.sqrt(C33 / rho), float("nan"), th.v_P, rho, wall)]
-    C44_ref = static_moduli(system.geometry, system.state)[3, 3]
-    if C44_ref > 1e-9 * th.M:
-        out.append(_row(label, "probe-shear", math.sqrt(max(C44, 0.0) / rho), float("nan"), math.sqrt(C44_ref / rho), rho, wall, "S"))
-    return out
+    return _rows(run(LatticeProbe(system, cases=PROBE_CASES, label=label), runner, workdir / f"probe_{label}"))
 
 
 def shear_rows(system: LatticeSystem, label: str, workdir: Path, runner, C: np.ndarray, rho: float) -> list[MethodResult]:
@@ -161,8 +143,7 @@ def shear_rows(system: LatticeSystem, label: str, workdir: Path, runner, C: np.n
     v_disp = long_wave_speed_along(system.geometry, system.state, ex)
     rows.append(_row(label, "dispersion", v_disp, float("nan"), ref, rho, time.perf_counter() - t0, "S",
                      "acoustic branch along x, long-wave slope"))
-    rec = runner.run(wave.deck(f"swave_{label}", dialect=runner.engine.dialect), workdir / f"swave_{label}")
-    return rows + _rows(wave.analyse(rec, label))
+    return rows + _rows(run(replace(wave, label=label), runner, workdir / f"swave_{label}"))
 
 
 def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_dir: Path | None = None,
@@ -170,7 +151,6 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     """All methods for one lattice sample; runs go under ``workdir``; ``label`` names the rows
     (default the lattice's name)."""
     runner = runner or LibraryRunner(progress=True)
-    dialect = runner.engine.dialect
     name = label or system.lattice
     th = system.theory
     ref, rho = th.v_P, th.rho_bulk
@@ -183,12 +163,10 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     disp = dispersion(system.geometry, system.state, n_layers=system.n_layers)
     rows.append(_row(name, "dispersion", disp.v_P, float("nan"), ref, rho, time.perf_counter() - t0))
 
-    hooke = LatticeHooke(system)
-    rows += _rows(hooke.analyse(runner.run(hooke.deck(f"hooke_{name}", dialect), workdir / f"hooke_{name}"), name))
+    rows += _rows(run(LatticeHooke(system, label=name), runner, workdir / f"hooke_{name}"))
     rows += probe_rows(system, name, workdir, runner)
 
-    wave = LatticeWave(system)
-    result = wave.analyse(runner.run(wave.deck(f"wave_{name}", dialect=dialect), workdir / f"wave_{name}"), name)
+    result = run(LatticeWave(system, label=name), runner, workdir / f"wave_{name}")
     rows += _rows(result)
     wa = result.details
     rows += shear_rows(system, name, workdir, runner, C, rho)

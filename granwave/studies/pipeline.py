@@ -8,8 +8,8 @@ from pathlib import Path
 
 from ..defaults import WAVE_KICK
 from ..lammps.runners import BinaryRunner, MpiRunner
-from ..measure.probe import probe_packing
-from ..measure.wave import wave_packing
+from ..measure.sample import probe_packing
+from ..measure.sample import wave_packing
 
 __all__ = ["study_runner", "probe_and_waves"]
 

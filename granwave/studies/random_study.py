@@ -24,8 +24,8 @@ from ..lammps.runners import BinaryRunner, MpiRunner
 from ..scenes.packing import PackingSpec
 from ..theory.effective_medium import walton_moduli
 from ..measure.packing import THESIS_TABLE_5_5, prepare_packing
-from ..measure.probe import probe_packing
-from ..measure.wave import wave_packing
+from ..measure.sample import probe_packing
+from ..measure.sample import wave_packing
 from .methods import LAB_BAND, METHODS, method_value
 
 __all__ = ["random_study", "THESIS_RANDOM"]

@@ -103,7 +103,7 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
     if len(set(seeds)) != len(seeds) or not seeds:
         raise InputError(f"seeds must be distinct and at least one, got {list(seeds)}")
     from ..scenes.packing import JAMMED_PSI
-    from ..measure.wave import check_column_length
+    from ..measure.wave_plan import check_column_length
 
     for n in sizes:  # every size against the box rules and the wave's receiving window before any run
         spec = PackingSpec(n=n, aspect=SHAPES[shape])

@@ -24,9 +24,9 @@ from granwave._atomic import atomic_write_json, atomic_write_text
 from granwave.lammps.runners import BinaryRunner, MpiRunner
 from granwave.scenes.packing import THESIS_BOX, PackingSpec
 from granwave.measure.packing import prepare_packing
-from granwave.measure.probe import probe_packing
+from granwave.measure.sample import probe_packing
 from granwave.studies.methods import METHODS, method_value
-from granwave.measure.wave import wave_packing
+from granwave.measure.sample import wave_packing
 
 HERE = Path(__file__).resolve().parent
 SHOWN = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-peak", "wave-fit", "coherent-onset", "wave-fit-onset")

@@ -97,8 +97,9 @@ def packing_rows(workdir: Path, n: int) -> dict:
     from granwave.scenes.packing import PackingSpec
     from granwave.scenes.probe import ProbeSpec
     from granwave.measure.packing import prepare_packing
-    from granwave.measure.probe import probe_packing, run_cases
-    from granwave.measure.wave import wave_packing
+    from granwave.measure.sample import probe_packing
+    from granwave.measure.probe import run_cases
+    from granwave.measure.sample import wave_packing
 
     spec = PackingSpec(n=n, seed=1, insertion="granwave", pressure_control="press/berendsen")
     res: dict = {}

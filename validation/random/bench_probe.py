@@ -21,7 +21,8 @@ import numpy as np
 
 from granwave._atomic import atomic_write_text
 from granwave.lammps.runners import BinaryRunner, MpiRunner
-from granwave.measure.probe import available_cores, probe_packing
+from granwave.measure.sample import probe_packing
+from granwave.lammps.runners import available_cores
 
 HERE = Path(__file__).resolve().parent
 

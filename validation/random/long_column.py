@@ -22,8 +22,8 @@ from granwave._atomic import atomic_write_text
 from granwave.lammps.runners import BinaryRunner, MpiRunner
 from granwave.scenes.packing import THESIS_BOX, PackingSpec
 from granwave.measure.packing import prepare_packing
-from granwave.measure.probe import probe_packing
-from granwave.measure.wave import wave_packing
+from granwave.measure.sample import probe_packing
+from granwave.measure.sample import wave_packing
 
 HERE = Path(__file__).resolve().parent
 

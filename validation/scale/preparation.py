@@ -23,7 +23,7 @@ from granwave._atomic import atomic_write_json, atomic_write_text
 from granwave.lammps.runners import BinaryRunner
 from granwave.scenes.packing import PackingSpec
 from granwave.measure.packing import prepare_packing
-from granwave.measure.probe import probe_packing
+from granwave.measure.sample import probe_packing
 
 HERE = Path(__file__).resolve().parent
 QUANTITIES = ("steps", "wall_s", "psi", "Z", "Z_mech", "C33", "C55")

@@ -13,10 +13,9 @@ True
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
-from pathlib import Path
+from dataclasses import asdict, dataclass, fields
 
-__all__ = ["Speed", "SceneResult", "format_speeds", "format_packing_speeds"]
+__all__ = ["Speed", "format_speeds", "format_packing_speeds"]
 
 
 @dataclass(frozen=True)
@@ -50,7 +49,7 @@ class Speed:
     note: str = ""
 
     def __post_init__(self) -> None:
-        from ._checks import choice
+        from .._checks import choice
 
         choice("polarization", self.polarization, ("P", "S"))
         choice("error_kind", self.error_kind, ("standard error", "std"))
@@ -86,25 +85,22 @@ class Speed:
             d["v_P"] = self.value
         return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
 
+    @classmethod
+    def from_dict(cls, d: dict) -> "Speed":
+        """The speed a :meth:`to_dict` (or :meth:`row`) wrote: its fields, None read as NaN where the
+        field is a float (``reference`` and ``band`` stay None).
 
-@dataclass(frozen=True)
-class SceneResult:
-    """What one scene's run measured: ``speeds`` method → :class:`Speed`; ``sample`` its label;
-    ``rho_bulk`` [kg/m³]; ``run_dir``; ``wall_s`` of the run and analysis [s]; ``details`` the
-    analysis' arrays (e.g. :class:`granwave.analysis.lattice.WaveAnalysis`), for plots."""
-
-    sample: str
-    scene: str
-    speeds: dict[str, Speed]
-    rho_bulk: float
-    run_dir: Path | None = None
-    wall_s: float = float("nan")
-    details: object = field(default=None, repr=False, compare=False)
-
-    def rows(self) -> list[dict]:
-        """One dict per speed with the keys of ``validate lattices`` rows: lattice, method, polarization,
-        v (and v_P), v_ref, v_err, rel_error, M [Pa] (G for S rows), wall_s."""
-        return [{"lattice": self.sample, **s.row(self.rho_bulk)} for s in self.speeds.values()]
+        >>> s = Speed("fourier", 218.5, 0.1, reference=218.51, wall_s=0.2, band=5e3, band_limits=(1e3, 9e3))
+        >>> Speed.from_dict(s.to_dict()) == s
+        True
+        """
+        kw = {f.name: d[f.name] for f in fields(cls) if f.name in d}
+        for name in ("value", "error", "wall_s"):
+            if kw.get(name) is None:
+                kw[name] = float("nan")
+        if kw.get("band_limits") is not None:
+            kw["band_limits"] = tuple(kw["band_limits"])
+        return cls(**kw)
 
 
 def format_speeds(rows: list[dict]) -> str:

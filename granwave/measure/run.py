@@ -1,0 +1,74 @@
+"""Run one sample's scene: its decks through one runner into one run directory, then its analysis.
+
+Every scene — a lattice wave, Hooke run or periodic probe, a packing's preparation, its probe,
+its wave — answers the same few questions (:class:`Scene`): which decks it runs and where, which
+files they read, how many may run at once, and what its finished runs measured. :func:`run` asks
+them in that order, so the Python call, a scene file, the command line and a batch job's
+``analyse`` take one path and leave the same run directory.
+
+A run directory that already holds the finished run of the same deck is reused, not run again:
+an interrupted measurement continues where it stopped, and re-analysing finished runs costs no
+engine time. A finished run of another deck there is refused.
+"""
+
+from __future__ import annotations
+
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from ..errors import InputError
+from ..lammps.deck import Deck
+from ..lammps.runners import RunRecord, finished_run
+from ..scenes.base import Scene, SceneBase, default_out
+
+__all__ = ["Scene", "SceneBase", "run", "run_decks", "default_out", "as_scene"]
+
+
+def run_decks(decks: dict[str, Deck], out: Path, runner, inputs: dict[str, bytes] | None = None,
+              workers: int = 1) -> dict[str, RunRecord]:
+    """Run each deck in ``out / key`` (``workers`` at a time), reusing those that finished there
+    before with the same deck; returns key → :class:`RunRecord`."""
+    out = Path(out)
+    records: dict[str, RunRecord] = {}
+    todo = {}
+    for key, deck in decks.items():
+        done = finished_run(deck, out / key if key else out)
+        if done is not None:
+            records[key] = done
+        else:
+            todo[key] = deck
+    if records and len(decks) > 1:
+        print(f"granwave: reusing {len(records)} of {len(decks)} finished runs in {out}", file=sys.stderr)
+
+    def one(item):
+        key, deck = item
+        return key, runner.run(deck, out / key if key else out, inputs=inputs)
+
+    if workers > 1 and len(todo) > 1:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            records.update(pool.map(one, todo.items()))
+    else:
+        records.update(map(one, todo.items()))
+    return {key: records[key] for key in decks}
+
+
+def as_scene(scene):
+    """``scene`` if it is one :func:`run` can run, else an :class:`InputError` naming what is."""
+    if not isinstance(scene, Scene):
+        raise InputError(f"scene must be a granwave scene (LatticeWave, LatticeHooke, LatticeProbe, PackingSpec, PackingProbe, "
+                         f"PackingWave), got {type(scene).__name__}")
+    return scene
+
+
+def run(scene, runner=None, out: str | Path | None = None):
+    """Run ``scene`` with ``runner`` (default: the scene's own, in-process for lattices and
+    preparations, fresh processes for what reads a restart) into ``out`` (default
+    ``runs/<scene>_<time>``), write its result file there, and return its typed result."""
+    scene = as_scene(scene)
+    out = Path(out) if out is not None else scene.default_out()
+    runner = runner or scene.default_runner()
+    scene = scene.for_engine(runner.engine)
+    scene.begin(out)
+    records = run_decks(scene.decks(runner.engine.dialect), out, runner, scene.inputs(), scene.workers(runner))
+    return scene.analyse(records, out)

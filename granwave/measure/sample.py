@@ -1,0 +1,154 @@
+"""A prepared packing you hold: read once, probed and waved from Python.
+
+>>> import granwave                                            # doctest: +SKIP
+>>> pk = granwave.Packing.prepare(granwave.PackingSpec(n=500, seed=3), "runs/p")   # doctest: +SKIP
+>>> probe = pk.probe()                                         # doctest: +SKIP
+>>> wave = pk.wave(polarization="P")                           # sized by that probe's speed  # doctest: +SKIP
+>>> granwave.load(wave.path).speeds["fourier-modes"].value     # doctest: +SKIP
+
+(The README's "Scripting" section runs the same steps on a small packing, in the tests.)
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..defaults import PROBE_STRAIN, WAVE_KICK
+from ..errors import InputError
+from ..results import PackingResult, ProbeResult, WaveResult
+from ..scenes.packing import PackingSpec
+from ..signal.probe import VOIGT_CASES
+from .packing import check_restart_engine, load_spec, prepare_packing, reload_packing
+from .probe import PackingProbe
+from .run import run
+from .wave_plan import PackingWave
+
+__all__ = ["Packing", "probe_packing", "wave_packing"]
+
+
+@dataclass(frozen=True, eq=False)
+class Packing:
+    """A prepared packing: ``path`` its directory, ``spec`` the :class:`PackingSpec` it was prepared
+    from (as the engine ran it), ``state`` its :class:`~granwave.results.PackingResult` (ψ, p, Z,
+    Z_mech, rattlers, box [m]), ``run`` the preparation's run record (the engine that wrote its
+    restart), ``loaded_from`` the packing it was reloaded from, if any. Read once from
+    ``packing.json`` (:meth:`load`); its probes and waves run from its restart file."""
+
+    path: Path
+    spec: PackingSpec
+    state: PackingResult
+    run: dict
+    loaded_from: str | None = None
+
+    @classmethod
+    def prepare(cls, spec: PackingSpec, out: str | Path, runner=None, resume: bool = False, plot: bool = True) -> "Packing":
+        """Prepare ``spec`` into ``out`` (in-process by default; a finished packing of the same spec
+        there is returned without running; ``resume`` continues an interrupted one) and hold it."""
+        if not isinstance(spec, PackingSpec):
+            raise InputError(f"spec must be a PackingSpec, got {type(spec).__name__}")
+        prepare_packing(spec, out, runner, plot, resume)
+        return cls.load(out)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Packing":
+        """The packing prepared in ``path`` (its ``packing.json``, read once)."""
+        path = Path(path)
+        spec, rec = load_spec(path)
+        try:
+            state = PackingResult.from_json(rec, path)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"{path / 'packing.json'} is not a packing record granwave can read ({type(exc).__name__}: {exc}); "
+                             "prepare the packing again") from None
+        return cls(path, spec, state, rec.get("run", {}), rec.get("loaded_from"))
+
+    # ------------------------------------------------------------------ what its runs read
+    @property
+    def restart(self) -> Path:
+        """The restart file its probes and waves start from."""
+        p = self.path / "packing.restart"
+        if not p.exists():
+            raise InputError(f"{self.path} holds no packing.restart: prepare a packing there first (granwave pack --out DIR)")
+        return p
+
+    def restart_files(self) -> dict[str, bytes]:
+        """``{"packing.restart": bytes}``: what a probe or wave deck reads."""
+        return {"packing.restart": self.restart.read_bytes()}
+
+    def check_engine(self, engine) -> None:
+        """Refuse an engine other than the one that wrote the restart (see :func:`check_restart_engine`)."""
+        check_restart_engine({"run": self.run}, engine, self.path)
+
+    @property
+    def rho_bulk(self) -> float:
+        """ψ ρ [kg/m³]."""
+        return self.state.volume_fraction * self.spec.density
+
+    @property
+    def length(self) -> float:
+        """The column's length along z [m]."""
+        return float(self.state.box[2])
+
+    # ------------------------------------------------------------------ its probes
+    def probes(self) -> list[ProbeResult]:
+        """The finished probes inside its directory (``probe*/probe.json``), oldest name first."""
+        from ..io.runs import load
+
+        return [load(f) for f in sorted(self.path.glob("probe*/probe.json"))]
+
+    def reference_speed(self, polarization: str = "P") -> tuple[float, str] | None:
+        """(long-wave speed [m/s], where from) of its first probe that loaded the tangential springs:
+        √(C33/ρ) for P, √(C55/ρ) for S (along z, polarized along x); None without one."""
+        for p in self.probes():
+            C = p.C_voigt[2, 2] if polarization == "P" else p.C_voigt[4, 4]
+            if math.isfinite(C) and C > 0:
+                return math.sqrt(C / p.rho_bulk), f"probe ({p.path.name})"
+        return None
+
+    def probe(self, strain: float = PROBE_STRAIN, out: str | Path | None = None, runner=None,
+              columns: tuple[str, ...] = VOIGT_CASES, workers: int | None = None) -> ProbeResult:
+        """Its strain probe (:class:`~granwave.measure.probe.PackingProbe`) into ``out`` (default
+        ``<packing>/probe_<strain>``): the 6 × 6 stiffness, relaxed and affine, M, G, v_P, v_S."""
+        scene = PackingProbe(self, strain, tuple(columns), workers)
+        return run(scene, runner, out if out is not None else scene.default_out())
+
+    # ------------------------------------------------------------------ its waves
+    def wave(self, polarization: str = "P", source: str | float | None = "kick", spectral: bool = False,
+             out: str | Path | None = None, runner=None, velocity: float = WAVE_KICK, speed: float | None = None,
+             plot: bool = True, **plan) -> WaveResult:
+        """Its linear-response wave (:class:`~granwave.measure.wave_plan.PackingWave`) into ``out``
+        (default ``<packing>/wave[_S][_rickerF0]_<velocity>``): ``polarization`` "P" or "S";
+        ``source`` "kick" or "ricker:F0" (or F0 [Hz]); ``spectral`` adds c(f), α(f), Q(f); the
+        record is sized by ``speed`` [m/s] if given, else by this packing's probe when it has one,
+        else by Walton's estimate. ``plan``: the other options of :func:`~granwave.measure.wave_plan.plan_wave`."""
+        from .. import _checks
+
+        if source is None or (isinstance(source, (int, float)) and not isinstance(source, bool)):
+            f0 = source
+        else:
+            f0 = _checks.source("source", source)
+        scene = PackingWave(self, velocity, f0, polarization, spectral, speed, plot=plot, **plan)
+        return run(scene, runner, out if out is not None else scene.default_out())
+
+    def reload(self, pressure: float, out: str | Path, runner=None, plot: bool = False) -> "Packing":
+        """This packing brought to another confining ``pressure`` [Pa] in ``out``, friction on (a
+        triaxial cell's next load step)."""
+        reload_packing(self.path, pressure, out, runner, plot)
+        return Packing.load(out)
+
+
+def probe_packing(pack_dir: str | Path, out_dir: str | Path, strain: float = PROBE_STRAIN, runner=None,
+                  workers: int | None = None, columns: tuple[str, ...] = VOIGT_CASES) -> ProbeResult:
+    """Probe the packing prepared in ``pack_dir`` into ``out_dir`` (:meth:`Packing.probe`). ``columns``:
+    the Voigt columns to measure (default all six, 13 cases); a study that needs only C33 and C55
+    (v_P and v_S along z) runs ("z", "xz"), 5 cases, and the other columns are NaN."""
+    return Packing.load(pack_dir).probe(strain, out_dir, runner, columns, workers)
+
+
+def wave_packing(pack_dir: str | Path, out_dir: str | Path, velocity: float = WAVE_KICK, runner=None,
+                 wavelet_frequency: float | None = None, spectral: bool = False, plot: bool = True, **plan) -> WaveResult:
+    """The wave of the packing prepared in ``pack_dir`` into ``out_dir`` (:meth:`Packing.wave`;
+    ``plan``: the options of :func:`granwave.measure.wave_plan.plan_wave`)."""
+    return Packing.load(pack_dir).wave(source=wavelet_frequency, spectral=spectral, out=out_dir, runner=runner,
+                                       velocity=velocity, plot=plot, **plan)

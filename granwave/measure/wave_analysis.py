@@ -1,0 +1,359 @@
+"""The analysis of a packing's wave: time of flight, space-time FFT and per-mode fits, in stages.
+
+The signal is excited − reference (:mod:`granwave.measure.wave_plan`): the axial velocity
+difference Δv of every particle (over the time-of-flight window) and of slab means along z (over
+the whole record). Receivers: particles with more than five contacts (the thesis' choice) that are
+not rattlers. Distances are measured along z from the kicked bin's centre (or from its boundary)
+in each direction, +e3 above and −e3 below, through the periodic box, at L/6 … 5L/12 (the
+thesis' heights 0.5–2/6 and 4–5.5/6).
+
+The column is dispersive, so each speed names its picker and the band it follows
+(``f_dominant``, the spectral peak of the received pulse):
+
+- receivers (:func:`receiver_speeds`): ``source-centre``, ``source-boundary`` (±e3): d / t per
+  receiver, mean ± std, peak picker (first kinetic-energy peak) — the thesis' method; ``fit``
+  (±e3): least squares of t against d, peak picker; ``fit-onset``: the same with the onset picker
+  (10 % of the receiver's energy peak), the fast leading edge; ``fit-xcorr``: each receiver's
+  delay behind the coherent signal of the slab nearest L/6, by cross-correlation; the same on the
+  force-chain receivers (``force-chains`` prefix, peak picker);
+- coherent slabs (:func:`coherent_speeds`): ``coherent fit-onset``, ``coherent fit-peak``,
+  ``coherent fit-xcorr`` (±e3): the slab means picked by onset, first peak, or cross-correlation
+  with the nearest slab;
+- FFT (:func:`fft_speeds`): ``fourier`` (±e3): periodic space-time FFT of the slab means, ridge,
+  ω/k = v + a k² fitted for k ≤ 2π/(8 d̄);
+- modes (:func:`mode_speeds`): ``fourier-modes``: each mode k_m = 2π m/L_z projected out and
+  fitted in time (:mod:`granwave.signal.modes`), its phase velocity ω_m/k_m, and the k → 0 limit of
+  those with k ≤ 2π/(8 d̄) and at least two periods in the record.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, ReadError
+from ..io.chunks import read_ave_chunk
+from ..io.dump import read_dump
+from ..io.local import read_contact_frames, read_frame, read_local_entries
+from ..lattice import sphere_volume
+from ..results import SpectralResult, Speed, WaveResult
+from ..signal.arrival import PICKERS, first_peak_samples, linear_fit_speed, onset_samples, pulse_band, xcorr_delays
+from ..signal.fourier import Ridge, low_k_speed, pick_ridge, space_time_spectrum
+from ..signal.modes import MIN_PERIODS, fit_mode, mode_amplitudes
+from ..signal.network import force_chain_mask, network_stats
+from .packing_spectral import packing_spectral
+from .wave_plan import MIN_RECEIVERS, receiver_window
+
+__all__ = ["Signals", "analyse_wave", "read_signals", "receiver_speeds", "coherent_speeds", "fft_speeds", "mode_speeds"]
+
+
+@dataclass(frozen=True)
+class Signals:
+    """The wave's response as the analysis reads it: ``dv`` (nf, n) the kicked component's Δv per
+    particle [m/s] at ``t`` (nf,) [s]; ``field`` (nf_long, nb) slab means of Δv at ``t_long``
+    (nf_long,) [s]; the initial frame's ``z0``, ``cn`` (contacts per particle), ``radius`` (n,)
+    [m] and ``box_lo`` along z [m]; ``contacts`` (nc, ≥3) the force network (id1, id2, |f|);
+    ``lz`` [m]; ``slab_dist`` direction → (nb,) slab-centre distances from the bin [m]; ``up``,
+    ``down`` (n,) each particle's distance above and below the bin [m]."""
+
+    dv: np.ndarray
+    t: np.ndarray
+    field: np.ndarray
+    t_long: np.ndarray
+    z0: np.ndarray
+    cn: np.ndarray
+    radius: np.ndarray
+    box_lo: float
+    contacts: np.ndarray
+    lz: float
+    slab_dist: dict
+    up: np.ndarray
+    down: np.ndarray
+
+
+class _Speeds(dict):
+    """method → :class:`Speed`, each against the long-wave reference ``v_ref`` of the plan."""
+
+    def __init__(self, v_ref: float, polarization: str, wall: float):
+        super().__init__()
+        self.v_ref, self.polarization, self.wall = v_ref, polarization, wall
+
+    def put(self, key: str, v: float, err: float, n: int, picker: str, signal: str, f_dom: float, **kw) -> None:
+        self[key] = Speed(key, v, err, self.v_ref, self.polarization, self.wall, picker, f_dom, signal=signal, n=n, **kw)
+
+
+def read_signals(spec, records: dict, lz: float) -> Signals:
+    """The response of the ``reference`` and ``excited`` runs of ``spec`` (a
+    :class:`~granwave.scenes.random_wave.RandomWaveSpec`), checked to be on the same particles,
+    frames and slabs."""
+    dt, vc, nb = spec.timestep, f"v{spec.component}", spec.slabs
+    ref = read_dump(records["reference"].outputs["velocity"], [vc], dt)
+    exc = read_dump(records["excited"].outputs["velocity"], [vc], dt)
+    if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
+        raise ReadError("the reference and excited runs do not hold the same particles and frames")
+    s_ref = read_ave_chunk(records["reference"].outputs["slabs"], dt)
+    s_exc = read_ave_chunk(records["excited"].outputs["slabs"], dt)
+    if not np.array_equal(s_ref.count, s_exc.count):
+        raise ReadError("the reference and excited runs do not average the same particles per slab")
+    if np.any(s_ref.count[0] == 0):
+        raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
+    if not np.array_equal(exc.steps, s_exc.steps[: len(exc.steps)]):
+        raise ReadError("the per-particle and slab outputs are not on the same steps")
+    init, bounds = read_frame(records["reference"].outputs["initial"])
+    box_lo, zc = bounds[2, 0], spec.bin_center
+    z0 = init["z"]
+    z_slab = (np.arange(nb) + 0.5) * lz / nb
+    return Signals(exc[vc] - ref[vc], exc.time, s_exc[vc] - s_ref[vc], s_exc.time, z0, init["c_cn"], init["radius"], box_lo,
+                   read_local_entries(records["reference"].outputs["forces"]), lz,
+                   {"+e3": np.mod(z_slab - zc, lz), "-e3": np.mod(zc - z_slab, lz)},
+                   np.mod(z0 - (box_lo + zc), lz), np.mod((box_lo + zc) - z0, lz))
+
+
+def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int = 5) -> list[dict]:
+    """Arrival time and speed per height bin between ``lo`` and ``hi`` [m] (the thesis' Tables A.4–A.9)."""
+    edges = np.linspace(lo, hi, nbins + 1)
+    rows = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = (d >= a) & (d < b)
+        v = d[m] / ta[m]
+        rows.append({"d_lo": float(a), "d_hi": float(b), "n": int(m.sum()),
+                     "t_mean": float(np.mean(ta[m])) if m.any() else float("nan"),
+                     "t_std": float(np.std(ta[m])) if m.any() else float("nan"),
+                     "v_mean": float(np.mean(v)) if m.any() else float("nan"),
+                     "v_std": float(np.std(v)) if m.any() else float("nan")})
+        if 0 < m.sum() < 3:
+            warnings.warn(f"only {int(m.sum())} receivers between {a:.4g} and {b:.4g} m: that height's mean rests on too little data",
+                          stacklevel=3)
+    return rows
+
+
+def _source_time(wavelet_frequency: float | None) -> float:
+    """Time origin of the source's first kinetic-energy peak [s]: the kick at t = 0; the Ricker force
+    centred at t0 = 1.5/f drives a velocity ∝ (t − t0) exp(−(π f (t − t0))²), first peaking at t0 − 1/(√2 π f)."""
+    return (1.5 - 1.0 / (math.sqrt(2.0) * math.pi)) / wavelet_frequency if wavelet_frequency else 0.0
+
+
+def receiver_sets(packing, sig: Signals) -> dict[str, np.ndarray]:
+    """The receivers (n,) bool: "" particles with more than five contacts, "force-chains " those on
+    force chains (:func:`~granwave.signal.network.force_chain_mask`); rattlers excluded from both."""
+    n = packing.spec.n
+    rattler = network_stats(n, read_contact_frames(Path(packing.path) / "contacts.dump")[-1][1]).rattler
+    fc = force_chain_mask(sig.contacts[:, :2].astype(np.int64), sig.contacts[:, 2], n) & ~rattler
+    return {"": (sig.cn > 5) & ~rattler, "force-chains ": fc}
+
+
+def _direction_picks(out: _Speeds, sig: Signals, idx: np.ndarray, dist: np.ndarray, name: str, set_name: str, ke: np.ndarray,
+                     plan, window: tuple[float, float, float], picks: dict, per_height: dict) -> float:
+    """The peak (and, for the contact receivers, onset) picks of the receivers ``idx`` in direction
+    ``name``: per-receiver d/t from the bin centre and boundary, and the linear fits; returns the
+    pulse's dominant frequency [Hz]."""
+    spec, ts = plan.spec, sig.t[1] - sig.t[0]
+    lo_d, hi_d, _ = window
+    i_pk = np.array([first_peak_samples(ke[:, i], 0.1) for i in idx])
+    i_on = np.array([onset_samples(ke[:, i], plan.onset_level) for i in idx])
+    f_dom = float(np.nanmedian(pulse_band(sig.dv[:, idx], i_on, i_pk, ts)))
+    t_start = _source_time(spec.wavelet_frequency)
+    for picker, samples in (("peak", i_pk), ("onset", i_on)):
+        if set_name and picker == "onset":
+            continue
+        ta = samples * ts - t_start
+        ok = np.isfinite(ta) & (ta > 0)
+        d, ta = dist[idx][ok], ta[ok]
+        fit = linear_fit_speed(d, ta)
+        if picker == "onset":
+            out.put(f"fit-onset {name}", fit.v, fit.v_err, fit.n, "onset", "receivers", f_dom)
+            continue
+        for ref_name, dd in (("centre", d), ("boundary", d - spec.bin_half)):
+            v = dd / ta
+            out.put(f"{set_name}source-{ref_name} {name}", np.mean(v), np.std(v), len(v), "peak", "receivers", f_dom,
+                    error_kind="std")
+        out.put(f"{set_name}fit {name}", fit.v, fit.v_err, fit.n, "peak", "receivers", f_dom)
+        if not set_name:
+            per_height[name] = _per_height(d, ta, lo_d, hi_d)
+            picks[name] = (d, ta, fit)
+    return f_dom
+
+
+def receiver_speeds(out: _Speeds, sig: Signals, sets: dict, plan, mass: np.ndarray) -> tuple[dict, dict]:
+    """Every per-particle speed of each receiver set and direction (see the module's list) into
+    ``out``; returns (per-height rows, the picks {direction: (d, t, fit)} for the arrivals plot)."""
+    window = receiver_window(sig.lz, plan.speed_estimate, plan.spec.wavelet_frequency)
+    lo_d, hi_d, t_cut = window
+    ke = 0.5 * mass[None, :] * sig.dv**2
+    ts, f0 = sig.t[1] - sig.t[0], plan.spec.wavelet_frequency
+    per_height: dict[str, list] = {}
+    picks: dict[str, tuple] = {}
+    for set_name, receivers in sets.items():
+        for name, dist in (("+e3", sig.up), ("-e3", sig.down)):
+            idx = np.flatnonzero(receivers & (dist >= lo_d) & (dist <= hi_d))
+            if len(idx) < MIN_RECEIVERS:
+                raise ReadError(f"only {len(idx)} {set_name or 'contact '}receivers in the {name} window: the sample is "
+                                "too small or rattler-dominated")
+            f_dom = _direction_picks(out, sig, idx, dist, name, set_name, ke, plan, window, picks, per_height)
+            if set_name or (f0 and plan.speed_estimate / f0 > hi_d - lo_d):
+                continue
+            # cross-correlation of each receiver with the coherent signal of the slab nearest to L/6
+            sd = sig.slab_dist[name]
+            ref_slab = int(np.argmin(np.where(sd >= lo_d, sd, np.inf)))
+            win = (sig.t <= t_cut)[:, None]
+            lag = xcorr_delays(sig.dv[:, idx] * win, sig.field[: len(sig.t), ref_slab] * win[:, 0]) * ts
+            fit = linear_fit_speed(dist[idx], lag)
+            out.put(f"fit-xcorr {name}", fit.v, fit.v_err, fit.n, "xcorr", "receivers", f_dom)
+    return per_height, picks
+
+
+def coherent_speeds(out: _Speeds, sig: Signals, plan) -> None:
+    """The slab means of Δv along the same windows, picked by onset, first peak and cross-correlation."""
+    v_est, f0 = plan.speed_estimate, plan.spec.wavelet_frequency
+    lo_d, hi_d, t_cut = receiver_window(sig.lz, v_est, f0)
+    ts, t_start = sig.t[1] - sig.t[0], _source_time(f0)
+    for name, dist in sig.slab_dist.items():
+        idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
+        idx = idx[np.argsort(dist[idx])]
+        d = dist[idx]
+        s = sig.field[:, idx] * (sig.t_long <= t_cut)[:, None]
+        energy = s**2
+        i_pk = np.array([first_peak_samples(energy[:, j], 0.1) for j in range(len(idx))])
+        i_on = np.array([onset_samples(energy[:, j], plan.onset_level) for j in range(len(idx))])
+        f_dom = float(np.nanmedian(pulse_band(s, i_on, i_pk, ts)))
+        for picker in PICKERS:
+            if picker == "xcorr" and f0 and v_est / f0 > hi_d - lo_d:
+                note = (f"coherent fit-xcorr {name}: the wavelet ({v_est / f0 * 1e3:.3g} mm) is longer than the "
+                        f"receiving window ({(hi_d - lo_d) * 1e3:.3g} mm): no waveform delay; raise the wavelet's frequency "
+                        f"above {v_est / (hi_d - lo_d):.3g} Hz")
+                warnings.warn(note, stacklevel=2)
+                out.put(f"coherent fit-xcorr {name}", float("nan"), float("nan"), 0, picker, "coherent", f_dom, note=note)
+                continue
+            if picker == "xcorr":
+                ta = xcorr_delays(s, s[:, 0]) * ts
+            else:
+                ta = (i_pk if picker == "peak" else i_on) * ts - t_start
+            fit = linear_fit_speed(d, ta)
+            out.put(f"coherent fit-{picker} {name}", fit.v, fit.v_err, fit.n, picker, "coherent", f_dom)
+
+
+def fft_speeds(out: _Speeds, sig: Signals, plan, k_fit: float) -> None:
+    """The periodic space-time FFT of the slab means over the whole record, both directions: the
+    ridge's low-k fit ω/k = v + a k² for k ≤ ``k_fit`` [rad/m]."""
+    nb = plan.spec.slabs
+    for name, fld in (("+e3", sig.field), ("-e3", sig.field[:, ::-1])):
+        spec_ = space_time_spectrum(fld, sig.t_long[1] - sig.t_long[0], sig.lz / nb, "periodic")
+        # no acoustic mode below k_fit is slower than half the long-wave speed; modes with fewer than two
+        # periods in the record are dropped
+        ridge = pick_ridge(spec_, min_rel_amplitude=0.05, min_phase_velocity=0.5 * plan.speed_estimate, min_periods=MIN_PERIODS)
+        band = ridge.omega[(ridge.k <= k_fit)] / (2 * math.pi)
+        try:
+            f = low_k_speed(ridge, k_fit, order=1)
+            out.put(f"fourier {name}", f.v, f.v_err, f.n, "ridge", "coherent", float(np.mean(band)),
+                    band_limits=(band.min(), band.max()))
+        except InputError as exc_:
+            note = (f"fourier {name}: no low-k fit ({exc_}); raise the sample's length along z (aspect) so that more "
+                    f"wave numbers fall below k = {k_fit:.4g} rad/m, or the record's length (periods, now {plan.periods:g})")
+            warnings.warn(note, stacklevel=2)
+            out.put(f"fourier {name}", float("nan"), float("nan"), 0, "ridge", "coherent", float("nan"), note=note)
+
+
+def _mode_rows(field, t, z, zc, lz, v_est, k_fit, t_free):
+    """Per-mode phase velocities of the periodic column: the slab field projected on
+    cos(k_m (z − z_bin)), k_m = 2π m / L_z, each fitted in time from ``t_free`` (the end of a
+    wavelet's drive); the long-wave limit from the trusted modes with k ≤ ``k_fit``.
+    Returns (rows, LowKFit or None)."""
+    n_modes = max(8, math.ceil(1.5 * k_fit * lz / (2.0 * math.pi)))  # to 1.5 k_fit: the fit's range and beyond
+    k = 2.0 * math.pi * np.arange(1, n_modes + 1) / lz
+    free = t >= t_free
+    a = mode_amplitudes(field[free], z, k, "cos", zc)
+    rows = []
+    for m in range(n_modes):
+        try:
+            fit = fit_mode(t[free], a[:, m], omega_guess=v_est * k[m])
+        except InputError:
+            continue
+        rows.append({"m": m + 1, "k": float(k[m]), "f": fit.frequency, "omega": fit.omega, "omega_err": fit.omega_err,
+                     "c": fit.omega / k[m], "c_err": fit.omega_err / k[m], "decay": fit.decay, "periods": fit.periods,
+                     "trusted": fit.trusted, "used": bool(fit.trusted and k[m] <= k_fit * (1 + 1e-12))})
+    used = [r for r in rows if r["used"]]
+    if len(used) < 4:
+        return rows, None
+    kk = np.array([r["k"] for r in used])
+    ww = np.array([r["omega"] for r in used])
+    return rows, low_k_speed(Ridge(kk, ww, np.ones_like(kk)), k_fit * (1 + 1e-12), order=1)
+
+
+def mode_speeds(out: _Speeds, sig: Signals, plan, k_fit: float) -> list[dict]:
+    """``fourier-modes``: the long-wave limit of the per-mode fits; returns the per-mode rows."""
+    nb, f0 = plan.spec.slabs, plan.spec.wavelet_frequency
+    z_slab = (np.arange(nb) + 0.5) * sig.lz / nb
+    modes, fit = _mode_rows(sig.field, sig.t_long, z_slab, plan.spec.bin_center, sig.lz, plan.speed_estimate, k_fit,
+                            3.0 / f0 if f0 else 0.0)
+    if fit is not None:
+        used = [m for m in modes if m["used"]]
+        out.put("fourier-modes", fit.v, fit.v_err, fit.n, "mode-fit", "coherent", float(np.mean([m["f"] for m in used])),
+                band_limits=(min(m["f"] for m in used), max(m["f"] for m in used)))
+    else:
+        note = ("fourier-modes: fewer than 4 low-k modes with >= 2 periods in the record; raise periods (now "
+                f"{plan.periods:g}) or the sample's length along z")
+        warnings.warn(note, stacklevel=2)
+        out.put("fourier-modes", float("nan"), float("nan"), 0, "mode-fit", "coherent", float("nan"), note=note)
+    return modes
+
+
+def _spectral(sig: Signals, plan) -> SpectralResult:
+    """The spectral ratio between the slabs (:func:`~granwave.measure.packing_spectral.packing_spectral`)."""
+    nb = plan.spec.slabs
+    lo_d, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, plan.spec.wavelet_frequency)
+    slab_of = np.minimum((np.mod(sig.z0 - sig.box_lo, sig.lz) * nb / sig.lz).astype(int), nb - 1)  # as the deck assigns them
+    return SpectralResult("packing", packing_spectral(sig.dv, sig.t, slab_of, sig.slab_dist, lo_d, hi_d, t_cut,
+                                                      plan.speed_estimate))
+
+
+def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
+    """The :class:`~granwave.results.WaveResult` of a finished pair of wave runs of ``scene`` (a
+    :class:`~granwave.measure.wave_plan.PackingWave`; ``records``: run name → RunRecord): reads
+    through io/, computes with signal/, writes ``wave.json`` (and ``arrivals.png``) into ``out``."""
+    plan, packing = scene.plan, scene.packing
+    spec, lz = plan.spec, packing.length
+    wall = sum(r.wall_s for r in records.values())
+    sig = read_signals(spec, records, lz)
+    speeds = _Speeds(plan.speed_estimate, spec.polarization, wall)
+    mass = packing.spec.density * sphere_volume(sig.radius)
+    per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
+    coherent_speeds(speeds, sig, plan)
+    k_fit = 2.0 * math.pi / (8.0 * 2.0 * packing.spec.mean_radius)
+    fft_speeds(speeds, sig, plan, k_fit)
+    modes = mode_speeds(speeds, sig, plan, k_fit)
+    record = {"speed_estimate": plan.speed_estimate, "speed_estimate_from": plan.speed_from, "steps": plan.steps,
+              "tof_steps": plan.tof_steps, "duration_s": plan.steps * spec.timestep,
+              "lowest_mode_period_s": lz / plan.speed_estimate, "slabs": spec.slabs}
+    sp = _spectral(sig, plan) if scene.spectral else None
+    result = WaveResult(dict(speeds), plan.rho_bulk, spec.velocity, wall, per_height, modes, record, sp, plan.walton, out)
+    if scene.plot:
+        _plot_arrivals(picks, per_height, out / "arrivals.png", spec.wavelet_frequency)
+    result.save({"runs": {k: r.to_dict() for k, r in records.items()}})
+    return result
+
+
+def _plot_arrivals(picks: dict, per_height: dict, path: Path, wavelet_frequency) -> None:
+    """Arrival time against travel distance for both directions, with per-height mean ± std and
+    the linear fit (the thesis' Figs. 5.7 and 5.9)."""
+    from ..plotting import plt, save_figure
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, (name, (d, ta, fit)) in zip(axes, picks.items()):
+        ax.plot(d * 1e3, ta * 1e6, ".", ms=2, color="grey", alpha=0.6, label="receivers (> 5 contacts, no rattlers)")
+        rows = [r for r in per_height[name] if r["n"]]
+        mid = np.array([0.5 * (r["d_lo"] + r["d_hi"]) for r in rows])
+        ax.errorbar(mid * 1e3, [r["t_mean"] * 1e6 for r in rows], yerr=[r["t_std"] * 1e6 for r in rows], fmt="s",
+                    color="tab:blue", capsize=3, label="per-height mean ± std")
+        xx = np.linspace(d.min(), d.max(), 2)
+        c = np.mean(ta - d / fit.v)
+        ax.plot(xx * 1e3, (xx / fit.v + c) * 1e6, "r-", lw=1, label=f"fit: v = {fit.v:.4g} ± {fit.v_err:.2g} m/s")
+        ax.set_xlabel("distance from the bin centre [mm]")
+        ax.set_title(f"{name} ({'Ricker %.3g kHz' % (wavelet_frequency / 1e3) if wavelet_frequency else 'velocity kick'})")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("first kinetic-energy peak [µs]")
+    save_figure(fig, path)

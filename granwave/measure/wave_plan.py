@@ -1,0 +1,233 @@
+"""The plan of a packing's linear-response wave: every input checked, the record sized, the decks.
+
+The wave is excited − reference (see :mod:`granwave.scenes.random_wave`): two runs from the
+packing's restart, one kicked (or driven by a Ricker wavelet), one not, so the packing's residual
+motion cancels. :func:`plan_wave` checks every input and every precondition of the analysis
+(column length, kick against round-off, the wavelet's band) before any run, and sizes the record
+to ``periods`` periods of the column's lowest mode at the long-wave speed. :class:`PackingWave` is
+the scene :func:`granwave.run` runs; its analysis is :mod:`granwave.measure.wave_analysis`.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from .. import _checks
+from ..defaults import WAVE_KICK
+from ..errors import InputError
+from ..lammps.runners import BinaryRunner
+from ..scenes.base import SceneBase
+from ..scenes.random_wave import RUNS, RandomWaveSpec
+from ..signal.modes import MIN_PERIODS
+from ..signal.spectral import ricker_band
+from ..theory.effective_medium import walton_moduli
+
+__all__ = ["WavePlan", "PackingWave", "plan_wave", "check_column_length", "receiver_window", "RESOLUTION_DIGITS",
+           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings"]
+
+RESOLUTION_DIGITS = 1e3
+"""The kicked bin must move by at least this many times the position round-off (measured:
+1e-8 m/s, ~3e3 ×, gives the same speeds as 1e-4 m/s; 3.16e-11 m/s, ~10 ×, does not)."""
+
+MIN_WINDOW_DIAMETERS = 2.5
+"""Fewest mean bead diameters the receiving window (L/6 to 5L/12 from the bin, a quarter of the column)
+must span: five per-height bins of half a diameter each, so that every bin holds its own receivers."""
+
+MIN_RECEIVERS = 3
+"""Fewest receivers each direction's window must hold for the per-particle pickers."""
+
+
+def check_column_length(lz: float, d_mean: float, n: int | None = None) -> None:
+    """Refuse a column ``lz`` [m] too short for the receivers' per-height bins (``d_mean`` [m] the
+    mean bead diameter), naming the minimum length and, given the beads ``n``, the size that reaches it."""
+    lz_min = 4.0 * MIN_WINDOW_DIAMETERS * d_mean
+    if lz < lz_min:
+        more = f" (about {math.ceil(n * lz_min / lz)} beads at this cross-section)" if n else ""
+        raise InputError(
+            f"the column is {lz * 1e3:.3g} mm long: its receiving window (L/6 to 5L/12 from the bin) spans "
+            f"{lz / 4 / d_mean:.2g} mean diameters, fewer than {MIN_WINDOW_DIAMETERS:g}; the wave needs a column of at least "
+            f"{lz_min * 1e3:.3g} mm (10 mean diameters): raise the aspect along z{more}")
+
+
+def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) -> tuple[float, float, float]:
+    """(lo, hi [m], t_cut [s]): receivers between ``lo`` = L/6 and ``hi`` = 5L/12 from the bin
+    centre (column length ``lz`` [m]), and signals used until ``t_cut``, before the pulse sent the
+    other way round the period reaches the farthest receiver (at L − 5L/12, its leading edge at up
+    to 1.25 × the long-wave speed ``v_est`` [m/s]), after the wavelet's 3/f0 of drive."""
+    t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
+    hi = 5.0 * lz / 12.0
+    return lz / 6.0, hi, t_extra + (lz - hi) / (1.25 * v_est)
+
+
+def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None) -> list[str]:
+    """Why the slab pairs of a column ``lz`` [m] long (pairs within L/6 … 5L/12 of the bin: at most
+    L/4 apart) cannot cover the band a Ricker source of centre ``wavelet_frequency`` [Hz] asks for
+    (the 1 % power band of its force, 0.2–2.2 f0) at the long-wave speed ``v_est`` [m/s], each with
+    the number to change; empty for the kick (its band is what the packing transmits) or when they can."""
+    if not wavelet_frequency:
+        return []
+    f0 = wavelet_frequency
+    lo, hi, t_cut = receiver_window(lz, v_est, f0)
+    f_lo = ricker_band(f0)[0]
+    d = hi - lo
+    out = []
+    if v_est / f_lo > d:
+        out.append(f"the farthest slab pair is {d * 1e3:.3g} mm apart, less than one wavelength ({v_est / f_lo * 1e3:.3g} mm) "
+                   f"at the low end of the Ricker band ({f_lo / 1e3:.4g} kHz, 0.2 f0): c(f) starts above "
+                   f"{v_est / d / 1e3:.4g} kHz; raise f0 to at least {v_est / d / (f_lo / f0):.4g} Hz or use a column at least "
+                   f"{4.0 * v_est / f_lo * 1e3:.3g} mm long (aspect)")
+    if 3.0 / f_lo > t_cut:
+        out.append(f"the record before the pulse returns round the period holds {t_cut * f_lo:.3g} periods at the low end of "
+                   f"the Ricker band ({f_lo / 1e3:.4g} kHz), fewer than 3: c(f) starts at {3.0 / t_cut / 1e3:.4g} kHz; raise "
+                   f"f0 to at least {3.0 / t_cut / (f_lo / f0):.4g} Hz or use a longer column")
+    return out
+
+
+@dataclass(frozen=True)
+class WavePlan:
+    """A planned packing wave: ``spec`` (the two decks); ``speed_estimate`` [m/s] that sized the
+    record and ``speed_from``; ``tof_steps`` of per-particle output and ``steps`` in all;
+    ``rho_bulk`` [kg/m³]; ``walton`` moduli [Pa]; ``periods`` of k₁ asked for; ``onset_level``."""
+
+    spec: RandomWaveSpec
+    speed_estimate: float
+    speed_from: str
+    tof_steps: int
+    steps: int
+    rho_bulk: float
+    walton: dict
+    periods: float
+    onset_level: float
+
+
+def _check_wavelet(f0: float, v_est: float, d_mean: float, lz: float) -> None:
+    """Refuse a Ricker centre ``f0`` [Hz] above the bead chain's cut-off or with a wavelength over half the column."""
+    f_chain = v_est / (math.pi * d_mean)
+    if f0 >= f_chain:
+        raise InputError(
+            f"wavelet_frequency {f0:g} Hz is above the packing's cut-off: even a chain of beads "
+            f"{d_mean * 1e3:.3g} mm apart at the long-wave speed {v_est:.4g} m/s carries nothing above v/(pi d) = "
+            f"{f_chain:.4g} Hz, and a random packing filters lower; use a centre frequency below {f_chain / 2.21:.4g} Hz "
+            "(the Ricker's band reaches 2.21 f0 at 1 % of its peak power)")
+    f_min = 2.0 * v_est / lz
+    if f0 < f_min:
+        raise InputError(
+            f"wavelet_frequency {f0:g} Hz: its wavelength {v_est / f0 * 1e3:.3g} mm exceeds half "
+            f"the column ({lz * 1e3:.3g} mm), so the pulse overlaps its own periodic images; use at least {f_min:.3g} Hz "
+            "or a longer sample")
+
+
+def _check_resolution(velocity: float, packing) -> None:
+    """Refuse a kick whose displacement, v0 t_c / 2, drowns in the round-off of absolute positions."""
+    ps = packing.spec
+    t_c = math.pi * math.sqrt(ps.mass_mean / ps.hertz_at(ps.contact_force(), ps.mean_radius)[1])
+    resolution = 2.2e-16 * max(packing.state.box) * RESOLUTION_DIGITS
+    if velocity * t_c / 2.0 < resolution:
+        raise InputError(
+            f"velocity {velocity!r} m/s moves the kicked particles by about {velocity * t_c / 2:.3g} m, below "
+            f"{resolution:.3g} m ({RESOLUTION_DIGITS:g} x the round-off of positions in this box): the wave would drown in "
+            f"round-off (the thesis' 3.16e-11 m/s does, measured: validation/random/linear_regime.md); use at least "
+            f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s")
+
+
+def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3,
+              wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
+              periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1, polarization: str = "P") -> WavePlan:
+    """Plan the linear-response wave of ``packing`` (a :class:`~granwave.measure.sample.Packing`),
+    every input checked here, before any run: with ``wavelet_frequency`` [Hz] the
+    bin is driven by a Ricker wavelet whose peak force gives the bin particles a velocity of the
+    order of ``velocity`` [m/s]. The record holds ``periods`` periods of the column's lowest mode at
+    the long-wave speed ``speed`` [m/s] (``speed_from`` says where it came from; default: the
+    packing's probe, else Walton's smooth estimate, below the measured speeds of 2 bar glass).
+    ``onset_level``: the onset picker's threshold, a fraction of each trace's energy peak.
+    ``polarization``: "P" (the kick along z) or "S" (along x; the speeds are then v_S). A kick too
+    small for the position round-off is refused unless ``check_resolution`` is False."""
+    ps, st = packing.spec, packing.state
+    packing.restart  # noqa: B018 (refuses a directory without one)
+    _checks.positive("periods", periods)
+    _checks.in_open_interval("onset_level", onset_level, 0.0, 1.0)
+    _checks.choice("polarization", polarization, ("P", "S"))
+    if periods < MIN_PERIODS:
+        raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
+    lz, d_mean = packing.length, 2.0 * ps.mean_radius
+    check_column_length(lz, d_mean, ps.n)
+    rho = packing.rho_bulk
+    w = walton_moduli(st.Z_mech, st.volume_fraction, st.pressure, ps.material.shear_modulus, ps.material.poisson_ratio)
+    if speed is None:
+        found = packing.reference_speed(polarization)
+        speed, speed_from = found if found else (math.sqrt(w["M_smooth" if polarization == "P" else "G_smooth"] / rho),
+                                                 "walton-smooth")
+    v_est = _checks.positive("speed", speed, "m/s")
+    if check_resolution:
+        _check_resolution(velocity, packing)
+    if wavelet_frequency is not None:
+        _check_wavelet(_checks.positive("wavelet_frequency", wavelet_frequency, "Hz"), v_est, d_mean, lz)
+    dt = ps.timestep
+    t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
+    # time of flight: the first arrival at 5L/12 from the bin, with margin, at 0.8 of the long-wave speed
+    tof_steps = math.ceil((duration_factor * 0.5 * lz / (0.8 * v_est) + t_extra) / dt)
+    # modes: `periods` periods of k1 = 2π/L_z at 0.9 of the long-wave speed (the packing is dispersive:
+    # its k1 phase velocity is within a few % of the long-wave limit)
+    steps = max(tof_steps, math.ceil((periods * lz / (0.9 * v_est) + t_extra) / dt))
+    nb = max(16, int(round(lz / (0.5 * d_mean))))
+    amp = 2.0 * math.pi * wavelet_frequency * ps.mass_mean * velocity if wavelet_frequency else None
+    spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, 5, dt, 0.2 * ps.r_min,
+                          *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization)
+    return WavePlan(spec, v_est, speed_from, tof_steps, steps, rho, w, periods, onset_level)
+
+
+@dataclass(frozen=True, eq=False)
+class PackingWave(SceneBase):
+    """A packing's wave as a scene: ``packing`` (a :class:`~granwave.measure.sample.Packing`), the
+    kick ``velocity`` [m/s] or a Ricker ``wavelet_frequency`` [Hz], ``polarization`` "P" or "S",
+    ``spectral`` (add c(f), α(f), Q(f) between slabs), the record sized by ``speed`` [m/s] (default:
+    the packing's probe, else Walton); the rest as :func:`plan_wave`. Planned, and so checked, when
+    made; the two runs (``reference``, ``excited``) start from the packing's restart; the analysis
+    (:func:`granwave.measure.wave_analysis.analyse_wave`) writes ``wave.json`` and ``arrivals.png``."""
+
+    packing: object
+    velocity: float = WAVE_KICK
+    wavelet_frequency: float | None = None
+    polarization: str = "P"
+    spectral: bool = False
+    speed: float | None = None
+    speed_from: str = "given"
+    periods: float = 4.0
+    onset_level: float = 0.1
+    duration_factor: float = 1.3
+    check_resolution: bool = True
+    plot: bool = True
+
+    def __post_init__(self) -> None:
+        plan = plan_wave(self.packing, self.velocity, self.duration_factor, self.wavelet_frequency, self.check_resolution,
+                         self.speed, self.periods, self.speed_from, self.onset_level, self.polarization)
+        object.__setattr__(self, "plan", plan)
+        if self.spectral:
+            for note in spectral_warnings(self.packing.length, plan.speed_estimate, self.wavelet_frequency):
+                warnings.warn(note, stacklevel=3)
+
+    def default_runner(self):
+        return BinaryRunner(progress=False)  # fresh processes: see LibraryRunner and read_restart
+
+    def default_out(self) -> Path:
+        tag = "" if self.polarization == "P" else f"_{self.polarization}"
+        tag += f"_ricker{self.wavelet_frequency:g}" if self.wavelet_frequency else ""
+        return Path(self.packing.path) / f"wave{tag}_{self.velocity:g}"
+
+    def for_engine(self, engine) -> "PackingWave":
+        self.packing.check_engine(engine)
+        return self
+
+    def decks(self, dialect: str = "lammps") -> dict:
+        return {run: self.plan.spec.deck(run, dialect) for run in RUNS}
+
+    def inputs(self) -> dict:
+        return self.packing.restart_files()
+
+    def analyse(self, records, out=None):
+        from .wave_analysis import analyse_wave
+
+        return analyse_wave(self, records, Path(out or next(iter(records.values())).run_dir.parent))

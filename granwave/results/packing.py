@@ -1,0 +1,146 @@
+"""The results of a packing's preparation (its state) and of its strain probe."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .base import ResultFile, nan_if_none
+from .speed import Speed
+
+__all__ = ["PackingResult", "ProbeResult"]
+
+
+@dataclass(frozen=True)
+class PackingResult(ResultFile):
+    """Final state of a prepared packing (SI) and its preparation history.
+
+    ``n`` beads; ``pressure`` [Pa]; ``volume_fraction`` ψ; ``Z`` (all contacts) and ``Z_mech``
+    (rattlers removed) per bead; ``rattler_fraction``; ``kinetic`` [J]; ``box`` (3,) [m];
+    ``steps``; ``relaxed`` (pressure and kinetic energy within the spec's tolerances); ``wall_s``;
+    ``seed``; ``history`` maps step (nf,), psi, pressure [Pa], kinetic [J], Z, Z_mech and
+    rattler_fraction, each (nf,); ``path`` the packing directory (``packing.json`` there). A packing
+    measures no speed: ``speeds`` is empty.
+    """
+
+    n: int
+    pressure: float
+    volume_fraction: float
+    Z: float
+    Z_mech: float
+    rattler_fraction: float
+    kinetic: float
+    box: tuple[float, float, float]
+    steps: int
+    relaxed: bool
+    wall_s: float
+    seed: int
+    history: dict = field(repr=False, compare=False)
+    path: Path | None = None
+
+    FILE = "packing.json"
+    KIND = "packing"
+
+    @property
+    def speeds(self) -> dict[str, Speed]:
+        return {}
+
+    def summary(self) -> dict:
+        """The JSON keys of ``granwave pack --json``."""
+        return {"n": self.n, "pressure": self.pressure, "volume_fraction": self.volume_fraction, "Z": self.Z,
+                "Z_mech": self.Z_mech, "rattler_fraction": self.rattler_fraction, "wall_s": self.wall_s,
+                "kinetic": self.kinetic, "box": list(self.box), "steps": self.steps, "relaxed": self.relaxed,
+                "seed": self.seed}
+
+    def rows(self) -> list[dict]:
+        """One row: the state (:meth:`summary`)."""
+        return [self.summary()]
+
+    def to_json(self) -> dict:
+        return {"result": self.summary(),
+                "history": {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in self.history.items()}}
+
+    @classmethod
+    def from_json(cls, data: dict, path: Path | None = None) -> "PackingResult":
+        r = data["result"]
+        hist = {k: np.array([np.nan if x is None else x for x in v], dtype=np.int64 if k == "step" else float)
+                for k, v in data.get("history", {}).items()}
+        return cls(int(r["n"]), float(r["pressure"]), float(r["volume_fraction"]), float(r["Z"]), float(r["Z_mech"]),
+                   float(r["rattler_fraction"]), float(r["kinetic"]), tuple(r["box"]), int(r["steps"]), bool(r["relaxed"]),
+                   nan_if_none(r["wall_s"]), int(r["seed"]), hist, path)
+
+
+@dataclass(frozen=True, eq=False)
+class ProbeResult(ResultFile):
+    """Moduli [Pa] and speeds [m/s] from a strain probe.
+
+    ``C_voigt`` (6, 6): relaxed stiffness matrix (Voigt 11 22 33 23 13 12, engineering
+    shears); ``C_affine`` (6, 6): the same right after the affine ramp, before relaxation;
+    ``M`` (3,) = C11, C22, C33; ``G`` (3,) for the xy, xz, yz planes (C66, C55, C44);
+    ``v_P`` = √(mean M / ρ_bulk); ``v_S`` = √(mean G / ρ_bulk); ``anisotropy`` =
+    std(M)/mean(M) (0 for an isotropic sample); ``rho_bulk`` [kg/m³];
+    ``strain``; ``steps`` per case; ``wall_s``; ``concurrency`` cases run at a time; ``path`` the
+    probe's directory (``probe.json`` there).
+    """
+
+    C_voigt: np.ndarray
+    C_affine: np.ndarray
+    M: tuple[float, float, float]
+    G: tuple[float, float, float]
+    v_P: float
+    v_S: float
+    anisotropy: float
+    rho_bulk: float
+    strain: float
+    steps: dict
+    wall_s: float
+    concurrency: int
+    path: Path | None = None
+
+    FILE = "probe.json"
+    KIND = "probe"
+
+    @property
+    def speeds(self) -> dict[str, Speed]:
+        """The probe's quasi-static speeds along z [m/s] as :class:`Speed`: ``probe``
+        √(C33/ρ), ``probe-mean`` √(mean M/ρ), ``probe-affine`` √(C33 affine/ρ) (an upper bound: no
+        relaxation), ``probe-shear`` √(C55/ρ) (S along z polarized along x, the S wave's kick)."""
+        rho, C, A = self.rho_bulk, self.C_voigt, self.C_affine
+        how = f"strain probe, central differences at {self.strain:g}"
+        return {
+            "probe": Speed("probe", math.sqrt(C[2, 2] / rho), wall_s=self.wall_s, how=how + ", relaxed C33"),
+            "probe-mean": Speed("probe-mean", math.sqrt(np.mean(self.M) / rho), wall_s=self.wall_s, how=how + ", mean of C11 C22 C33"),
+            "probe-affine": Speed("probe-affine", math.sqrt(A[2, 2] / rho), wall_s=self.wall_s, how=how + ", affine C33"),
+            "probe-shear": Speed("probe-shear", math.sqrt(C[4, 4] / rho), polarization="S", wall_s=self.wall_s,
+                                 how=how + ", relaxed C55"),
+        }
+
+    def rows(self) -> list[dict]:
+        """One JSON-ready dict per speed, with its modulus (M or G) [Pa]."""
+        return [v.row(self.rho_bulk) for v in self.speeds.values()]
+
+    def summary(self) -> dict:
+        return {
+            "rows": self.rows(),
+            "M11": self.M[0], "M22": self.M[1], "M33": self.M[2], "G": float(np.mean(self.G)),
+            "G_planes": list(self.G), "v_P": self.v_P, "v_S": self.v_S, "anisotropy": self.anisotropy,
+            "C_voigt": self.C_voigt.tolist(), "C_affine": self.C_affine.tolist(),
+            "rho_bulk": self.rho_bulk, "strain": self.strain, "wall_s": self.wall_s, "concurrency": self.concurrency,
+            "steps": self.steps,
+        }
+
+    def to_json(self) -> dict:
+        return {"result": self.summary()}
+
+    @classmethod
+    def from_json(cls, data: dict, path: Path | None = None) -> "ProbeResult":
+        r = data["result"]
+        C = np.array([[np.nan if x is None else x for x in row] for row in r["C_voigt"]], dtype=float)
+        A = np.array([[np.nan if x is None else x for x in row] for row in r["C_affine"]], dtype=float)
+        steps = r.get("steps") or {c: v["relaxed"]["step"] for c, v in data.get("cases", {}).items()}
+        return cls(C, A, (r["M11"], r["M22"], r["M33"]), tuple(r["G_planes"]), nan_if_none(r["v_P"]), nan_if_none(r["v_S"]),
+                   nan_if_none(r["anisotropy"]), float(r["rho_bulk"]), float(r["strain"]), steps, nan_if_none(r["wall_s"]),
+                   int(r["concurrency"]), path)
