@@ -90,17 +90,14 @@ def test_dispersion_table(capsys):
         (["theory", "sc", "--radius", "nan"], "--radius must be finite"),
         (["dispersion", "all"], "unknown lattice 'all'"),
         (["dispersion", "sc", "--layers", "1"], "--layers must be an integer >= 2"),
-        # issues 11 and 13: study options, refused before any run
-        (["study", "size"], "--n is required for the size study"),
+        # issues 11 and 13: study values, refused before any run (another study's option: argparse, below)
         (["study", "size", "--n", "2000", "500"], "does not exceed the one before"),
-        (["study", "size", "--n", "500", "2000", "--aspect", "1", "1", "3"], "--aspect does not apply to the size study"),
         (["study", "size", "--n", "500", "2000", "--shape", "sphere"], "unknown shape 'sphere'"),
         (["study", "size", "--n", "200", "500", "--shape", "cube"], "the wave needs a column of at least 9 mm"),
-        (["study", "random", "--n", "500", "2000"], "--n takes one size for the random study"),
-        (["study", "random", "--shape", "cube"], "--shape applies to the size study"),
         (["study", "random", "--source", "ricker:1e5"], "add --spectral"),
         (["study", "random", "--spectral", "--source", "ricker:x"], "is not a number"),
-        (["study", "pressure", "--spectral", "--pressures", "1e5", "2e5"], "--spectral applies to the random study"),
+        (["study", "calibration", "--nu", "0.7"], "nu[0] = 0.7: must be a number in [0, 0.5)"),
+        (["validate", "lattices", "--size", "huge"], "unknown size 'huge'"),
         (["simulate", "wave", "sc", "--source", "ricker:1e9"], "at or above the top of the P branch"),
         (["simulate", "hooke", "sc", "--source", "ricker:1e3"], "applies to the wave scene"),
     ],
@@ -282,9 +279,129 @@ def test_text_output_has_no_python_reprs(capsys):
     """Issue 14, finding 1: results print as numbers, lists and matrices, not as Python reprs."""
     import numpy as np
 
-    from granwave.cli import _emit
+    from granwave.cli._common import emit
 
-    _emit({"M": np.float64(4.9e8), "C_voigt": [[1.0, 2.0], [3.0, 4.0]], "band": (1.0, 2.0), "ok": True}, False)
+    emit({"M": np.float64(4.9e8), "C_voigt": [[1.0, 2.0], [3.0, 4.0]], "band": (1.0, 2.0), "ok": True}, False)
     out = capsys.readouterr().out
     assert "np.float64" not in out and "(" not in out and "[[" not in out
     assert "M        4.9e+08" in out and "[1 2]\n         [3 4]" in out and "ok       true" in out
+
+
+# --- issue 19: the command line as a package; real sub-commands for study and validate; one JSON writer
+
+_PRESSURES = ["--pressures", "1e5", "2e5"]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["study", "random", "--shape", "cube"],
+        ["study", "random", "--pressures", "1e5", "2e5"],
+        ["study", "random", "--nu", "0.2"],
+        ["study", "random", "--plots", "figs"],
+        ["study", "random", "--n", "500", "2000"],  # one size: several are `study size`
+        ["study", "pressure", *_PRESSURES, "--source", "kick"],
+        ["study", "pressure", *_PRESSURES, "--spectral"],
+        ["study", "pressure", *_PRESSURES, "--shape", "cube"],
+        ["study", "pressure", *_PRESSURES, "--prep-friction", "0"],
+        ["study", "size", "--n", "500", "2000", "--aspect", "1", "1", "3"],
+        ["study", "size", "--n", "500", "2000", "--protocol", "fresh"],
+        ["study", "size", "--n", "500", "2000", "--lab-frequency", "5e4", "2e5"],
+        ["study", "calibration", "--aspect", "1", "1", "3"],
+        ["study", "calibration", "--pressures", "1e5", "2e5"],
+        ["study", "calibration", "--shape", "cube"],
+        ["study", "calibration", "--spectral"],
+    ],
+)
+def test_study_refuses_another_studys_option(args, capsys):
+    """Each study is a sub-command with only its own options: argparse refuses another study's
+    option (exit 2) while parsing, so nothing runs (a run never raises SystemExit)."""
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "unrecognized arguments" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("args,needle", [(["study", "size"], "required: --n"),
+                                         (["study", "pressure"], "required: --pressures"),
+                                         (["study"], "required: STUDY"),
+                                         (["study", "shape"], "invalid choice: 'shape'"),
+                                         (["validate"], "required: STUDY"),
+                                         (["validate", "lattice"], "invalid choice: 'lattice'")])
+def test_missing_or_unknown_sub_command_is_an_argparse_error(args, needle, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    assert exc.value.code == 2 and needle in capsys.readouterr().err
+
+
+def test_study_help_lists_the_four_studies(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["study", "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    for name in ("random", "pressure", "size", "calibration"):
+        assert f"\n    {name}" in out, name
+
+
+def test_validate_lattices_is_a_sub_command(capsys):
+    with pytest.raises(SystemExit):
+        main(["validate", "--help"])
+    assert "lattices" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["validate", "lattices", "--help"])
+    out = capsys.readouterr().out
+    assert "--size" in out and "--workdir" in out and "--runner" in out
+
+
+def test_study_sub_commands_parse_their_options():
+    """The values each study's run receives (defaults and the options given)."""
+    from granwave.cli import build_parser
+
+    p = build_parser()
+    a = p.parse_args(["study", "random"])
+    assert (a.seeds, a.n, a.spectral, a.json, a.ranks) == ([1, 2, 3, 4, 5], 2000, False, None, 2)
+    a = p.parse_args(["study", "pressure", "--pressures", "1e5", "2e5", "--json", "--np", "1"])
+    assert (a.pressures, a.seeds, a.protocol, a.json, a.ranks) == ([1e5, 2e5], [1], None, "-", 1)
+    a = p.parse_args(["study", "size", "--n", "500", "2000", "--json", "s.json"])
+    assert (a.n, a.shape, a.json, a.plots) == ([500, 2000], "column", "s.json", None)
+    a = p.parse_args(["study", "calibration", "--debug"])
+    assert (a.nu, a.prep_friction, a.seeds, a.debug) == ([0.2, 0.3], [0.0, 0.03, 0.1], [1], True)
+
+
+def test_the_json_writer_writes_a_file_and_says_where(tmp_path, capsys):
+    import numpy as np
+
+    from granwave.cli._common import write_json
+
+    data = {"v": np.float64(1.5), "k": np.arange(3), "n": np.int64(7), "rows": [{"a": None}]}
+    target = tmp_path / "out" / "s.json"
+    write_json(data, str(target), "rows")
+    assert json.loads(target.read_text()) == {"v": 1.5, "k": [0, 1, 2], "n": 7, "rows": [{"a": None}]}
+    assert capsys.readouterr().out == f"rows written to {target}\n"
+    assert not [p for p in target.parent.iterdir() if p != target]  # no temporary file left
+
+
+@pytest.mark.parametrize("to", ["-", True])
+def test_the_json_writer_prints_to_stdout(to, capsys):
+    import numpy as np
+
+    from granwave.cli._common import write_json
+
+    write_json({"v": np.float64(1.5), "k": np.arange(2)}, to)
+    assert json.loads(capsys.readouterr().out) == {"v": 1.5, "k": [0, 1]}
+
+
+def test_cli_functions_are_short():
+    """Issue 19: no function of the command line over 60 lines (the old `_parser` had 142)."""
+    import ast
+    from pathlib import Path
+
+    import granwave.cli
+
+    long = []
+    for f in Path(granwave.cli.__file__).parent.glob("*.py"):
+        for node in ast.walk(ast.parse(f.read_text(encoding="utf-8"))):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and node.end_lineno - node.lineno + 1 > 60:
+                long.append(f"{f.name}:{node.name} ({node.end_lineno - node.lineno + 1} lines)")
+    assert not long, long

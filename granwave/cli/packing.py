@@ -1,0 +1,202 @@
+"""``granwave pack``, ``probe`` and ``wave``: one random glass-bead packing, prepared under pressure,
+then measured by a strain probe and by a wave (thesis ch. 5.3-5.6).
+
+Each command's work is one function (:func:`run_pack`, :func:`run_probe`, :func:`run_wave`) and its
+``_show_*`` printer, which ``granwave run`` shares.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from .. import defaults
+from ..errors import InputError
+from ._common import add_runner_options, default_out, emit, runner_from, write_json
+
+HELP = {
+    "pack": "prepare a random glass-bead packing under isotropic pressure (thesis ch. 5.3)",
+    "probe": "strain probe of a prepared packing: M11, M22, M33, G, v_P (thesis ch. 5.4)",
+    "wave": "wave speed of a prepared packing: time of flight and space-time FFT (thesis ch. 5.5-5.6)",
+}
+
+
+def add_pack(p: argparse.ArgumentParser) -> None:
+    """The packing's size, radii, pressure, material, box and seed; its preparation; the runner; ``--resume``."""
+    p.add_argument("--n", type=int, default=defaults.PACK_N, help=f"number of particles (default {defaults.PACK_N})")
+    p.add_argument("--radii", type=float, nargs="+", default=None, help="radius classes [m] (default 0.40e-3 0.45e-3 0.50e-3, equal thirds)")
+    p.add_argument("--uniform", action="store_true", help="radii uniformly distributed between the two --radii values")
+    p.add_argument("--pressure", type=float, default=defaults.PACK_PRESSURE, help=f"target isotropic pressure [Pa] (default {defaults.PACK_PRESSURE:g})")
+    p.add_argument("--friction", type=float, default=0.3, help="friction coefficient after preparation (default 0.3)")
+    p.add_argument("--prep-friction", type=float, default=0.0, help="friction while compressing (default 0: frictionless)")
+    p.add_argument("--E", dest="youngs", type=float, default=59e9, help="Young's modulus [Pa] (default 59e9)")
+    p.add_argument("--nu", type=float, default=0.2, help="Poisson's ratio (default 0.2)")
+    p.add_argument("--density", type=float, default=2500.0, help="particle density [kg/m^3] (default 2500)")
+    p.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default 1 1 5.2, the thesis box)")
+    p.add_argument("--seed", type=int, default=12345, help="random seed (default 12345)")
+    p.add_argument("--insertion", default="engine", help="engine (create_atoms ... overlap, default) or granwave (the same rule "
+                   "in Python, loaded with read_data: one initial state on every engine; LAMMPS 2021 always uses it)")
+    p.add_argument("--servo", dest="pressure_control", default="deform/pressure", help="deform/pressure (default) or "
+                   "press/berendsen (the fallback an engine without deform/pressure gets automatically)")
+    p.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
+    add_runner_options(p)
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--resume", metavar="DIR", default=None, help="continue the interrupted preparation in DIR from its latest checkpoint")
+
+
+def run_pack(args: argparse.Namespace) -> int:
+    """Prepare the packing the options describe (or continue ``--resume DIR``) and print its state."""
+    from ..contact import HertzMindlin
+    from ..scenes.packing import PackingSpec
+
+    if args.resume:
+        return _resume_pack(args)
+    kw: dict[str, Any] = {}
+    if args.radii is not None:
+        kw["radii"] = tuple(args.radii)
+    if args.aspect is not None:
+        kw["aspect"] = tuple(args.aspect)
+    if args.uniform:
+        if args.radii is None or len(args.radii) != 2:
+            raise InputError("--uniform needs --radii R_MIN R_MAX [m]")
+        kw["distribution"] = "uniform"
+    spec = PackingSpec(n=args.n, pressure=args.pressure, friction=args.friction, prep_friction=args.prep_friction,
+                       material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed,
+                       insertion=args.insertion, pressure_control=args.pressure_control, **kw)
+    # the input is checked above, before the engine is probed: prepare_packing renders the spec for the engine
+    # that runs it (press/berendsen where deform/pressure is missing, granwave's insertion on LAMMPS 2021)
+    out = Path(args.out) if args.out else default_out("pack", str(args.seed))
+    return _show_pack(spec, out, runner_from(args), args.json)
+
+
+def _resume_pack(args: argparse.Namespace) -> int:
+    """``pack --resume DIR``: continue DIR's preparation from its latest checkpoint, in a fresh process."""
+    from ..lammps.runners import make_runner
+    from ..measure.packing import interrupted_scratch, load_spec_file, prepare_packing
+
+    out = Path(args.resume)
+    spec = load_spec_file(out / "spec.json")
+    interrupted_scratch(out)
+    kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
+    result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher), resume=True)
+    emit({**result.summary(), "run_dir": str(out), "resumed": True}, args.json)
+    return 0
+
+
+def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool) -> int:
+    """Prepare a packing and print its state beside the thesis' Table 5.5 (``pack``, ``run``)."""
+    from ..measure.packing import THESIS_TABLE_5_5, prepare_packing
+
+    try:
+        result = prepare_packing(spec, out, runner)
+    except KeyboardInterrupt:
+        print(f"granwave: interrupted; what ran is kept in {out}; continue with: granwave pack --resume {out}", file=sys.stderr)
+        return 130
+    emit({**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}, as_json)
+    return 0
+
+
+def add_probe(p: argparse.ArgumentParser) -> None:
+    """The packing's directory, the strain, ``--out`` and the runner options (binary by default)."""
+    p.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
+    p.add_argument("--strain", type=float, default=defaults.PROBE_STRAIN, help=f"strain magnitude (default {defaults.PROBE_STRAIN:g}; the loaded probe is linear to ~3e-6, microslip shows at 1e-5)")
+    p.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
+    add_runner_options(p, "binary")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def run_probe(args: argparse.Namespace) -> int:
+    """Probe the packing in DIR and print its moduli."""
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
+    return _show_probe(args.pack_dir, out, args.strain, lambda: runner_from(args), args.json)
+
+
+def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], Any], as_json: bool) -> int:
+    """Probe a packing and print its moduli (``probe``, ``run``); ``runner`` is made only once the
+    directory is known to hold a packing."""
+    from ..measure.packing import load_spec
+    from ..measure.probe import probe_packing
+
+    load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
+    summary = {**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}
+    if as_json:
+        emit(summary, True)
+        return 0
+    from ..results import format_packing_speeds
+
+    print(format_packing_speeds(summary.pop("rows")))
+    emit(summary, False)
+    return 0
+
+
+def add_wave(p: argparse.ArgumentParser) -> None:
+    """The packing's directory, the source and polarization, ``--spectral``, ``--out``, the runner options."""
+    p.add_argument("pack_dir", metavar="DIR", help="a run directory written by `granwave pack`")
+    p.add_argument("--velocity", type=float, default=defaults.WAVE_KICK, help=f"kick velocity of the source bin [m/s] (default {defaults.WAVE_KICK:g})")
+    p.add_argument("--source", default=None, help="kick (the bin's velocity, broadband; default) or ricker:F0 (a Ricker wavelet "
+                   "force of centre frequency F0 [Hz] on the bin)")
+    p.add_argument("--wavelet", type=float, default=None, metavar="HZ", help="the same as --source ricker:HZ")
+    p.add_argument("--polarization", default="P", help="P (the bin kicked along z, default) or S (along x: a shear wave, "
+                   "held against the probe's sqrt(C55/rho))")
+    p.add_argument("--spectral", action="store_true", help="also c(f), attenuation and Q(f) between slabs and the cut-off "
+                   "frequency (phase_velocity, attenuation, cutoff_frequency in --json)")
+    p.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
+    add_runner_options(p, "binary")
+    p.add_argument("--json", action="store_true", help="print JSON")
+
+
+def run_wave(args: argparse.Namespace) -> int:
+    """Run the wave the options describe through the packing in DIR and print its speeds."""
+    from .. import _checks
+
+    wavelet = args.wavelet
+    if args.source is not None:
+        if wavelet is not None:
+            raise InputError("give --source or --wavelet, not both (--wavelet HZ is --source ricker:HZ)")
+        wavelet = _checks.source("--source", args.source)
+    tag = "" if args.polarization == "P" else f"_{args.polarization}"
+    tag += f"_ricker{wavelet:g}" if wavelet else ""
+    out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave{tag}_{args.velocity:g}"
+    return _show_wave(args.pack_dir, out, args.velocity, wavelet, lambda: runner_from(args), args.json, args.polarization,
+                      args.spectral)
+
+
+def _show_wave(pack_dir: Any, out: Path, velocity: float, wavelet: float | None, runner: Callable[[], Any], as_json: bool,
+               polarization: str = "P", spectral: bool = False) -> int:
+    """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
+    from .._checks import choice
+    from ..measure.packing import load_spec
+    from ..measure.wave import wave_packing
+    from ..results import format_packing_speeds
+
+    load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
+    choice("polarization", polarization, ("P", "S"))
+    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet, polarization=polarization,
+                          spectral=spectral)
+    if as_json:
+        write_json({**result.summary(), "run_dir": str(out)}, True)
+        return 0
+    rec = result.record
+    print(f"long-wave reference: {rec['speed_estimate']:.5g} m/s from {rec['speed_estimate_from']}; "
+          f"record {rec['duration_s'] * 1e6:.4g} us = {rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of k1")
+    print(format_packing_speeds(result.rows()))
+    for m in result.modes:
+        print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
+              f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
+    _print_wave_spectral(result.spectral)
+    print(f"run directory {out}")
+    return 0
+
+
+def _print_wave_spectral(sp: dict | None) -> None:
+    """One line on the spectral ratio between slabs (its band, c(f) range and cut-off), or why there is none."""
+    if sp and sp.get("note"):
+        print(f"spectral ratio: {sp['note']}")
+    elif sp:
+        pv = sp["phase_velocity"]
+        print(f"spectral ratio between slabs: c(f) over {sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz, "
+              f"{min(pv['c']):.4g}-{max(pv['c']):.4g} m/s; cut-off {sp['cutoff_frequency'] / 1e3:.4g} kHz at "
+              f"{sp['cutoff_height'] * 1e3:.3g} mm from the bin")

@@ -1,0 +1,159 @@
+"""``granwave simulate`` (one lattice DEM scene: wave or hooke) and ``granwave validate lattices``
+(every method on every lattice sample against the theory): lattice runs held against the theory."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from .. import __version__
+from ..errors import InputError
+from ..lattice import LATTICES
+from ._common import (add_lattice_options, add_runner_options, debug_parent, default_out, finite_or_none,
+                      lattice_names, law_from, runner_from, write_json)
+
+HELP = {
+    "simulate": "run a lattice DEM scene in LAMMPS (wave: thesis 3.4, hooke: thesis 3.3)",
+    "validate": "validate all five methods on the lattices against the theory",
+}
+
+
+def add_simulate(p: argparse.ArgumentParser) -> None:
+    """The scene, the lattice and its options, ``--out`` and the runner options."""
+    p.add_argument("scene", metavar="SCENE", help="wave or hooke")
+    add_lattice_options(p, allow_all=False, dem=True)
+    p.add_argument("--out", default=None, help="run directory (default runs/<scene>_<lattice>_<time>)")
+    add_runner_options(p)
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    """Build the scene from the options, run its deck and print the measured speeds (``simulate``)."""
+    scene = _scene(args)
+    runner = runner_from(args)
+    out = Path(args.out) if args.out else default_out(args.scene, args.lattice)
+    if args.spectral and args.scene != "wave":
+        raise InputError("--spectral applies to the wave scene")
+    if args.spectral:
+        import warnings
+
+        from ..measure.lattice_spectral import spectral_warnings
+
+        for w in spectral_warnings(scene):
+            warnings.warn(w, stacklevel=2)
+    deck = scene.deck(f"{args.scene}_{args.lattice}", dialect=runner.engine.dialect)
+    return _show_lattice_run(deck, scene, args.lattice, args.scene, runner, out, args.json, args.spectral)
+
+
+def _shape(args: argparse.Namespace, name: str) -> tuple[int, ...] | None:
+    """The sample shape of ``--shape`` and ``--layers`` (None: the thesis shape); a contradiction is refused."""
+    from ..scenes.lattice import THESIS_SHAPE
+
+    shape = None if args.shape is None else tuple(args.shape)
+    if args.layers is not None:
+        if shape is not None and shape[-1] != args.layers:
+            raise InputError(f"--layers {args.layers} contradicts --shape {' '.join(map(str, shape))} (its last entry)")
+        shape = (shape or THESIS_SHAPE[LATTICES[name].dim])[:-1] + (args.layers,)
+    return shape
+
+
+def _scene(args: argparse.Namespace) -> Any:
+    """The LatticeWave or LatticeHooke scene the options describe; an option of the other scene is refused."""
+    from .. import _checks
+    from ..scenes import LatticeHooke, LatticeSystem, LatticeWave
+
+    kind = _checks.choice("scene", args.scene, ("wave", "hooke"))
+    (name,) = lattice_names(args.lattice, allow_all=False)
+    law = law_from(args)
+    for opt in ("force", "overlap"):
+        if getattr(args, opt) is not None:
+            raise InputError(f"--{opt}: DEM lattice scenes are confined by --pressure [Pa]")
+    system = LatticeSystem(name, shape=_shape(args, name), radius=args.radius, density=args.density, contact=law,
+                           pressure=args.pressure, friction=args.friction, timestep=args.timestep)
+    if kind == "wave":
+        if args.strain is not None:
+            raise InputError("--strain applies to the hooke scene")
+        kw = {} if args.velocity is None else {"velocity": args.velocity}
+        f0 = _checks.source("--source", args.source)
+        return LatticeWave(system, duration_factor=args.duration_factor, polarization=args.polarization, wavelet_frequency=f0, **kw)
+    if args.polarization != "P":
+        raise InputError(f"--polarization {args.polarization} applies to the wave scene; hooke is a P (compression) test")
+    if args.velocity is not None:
+        raise InputError("--velocity applies to the wave scene")
+    if args.source != "kick":
+        raise InputError(f"--source {args.source} applies to the wave scene")
+    return LatticeHooke(system, strain=args.strain)
+
+
+def _show_lattice_run(deck: Any, scene: Any, label: str, kind: str, runner: Any, out: Path, as_json: bool,
+                      spectral: bool = False) -> int:
+    """Run a lattice scene's ``deck``, write ``result.json`` and print its measured speeds (``simulate``, ``run``);
+    ``spectral``: also c(f), α(f), Q(f) and the cut-off frequency against the exact dispersion."""
+    from .._atomic import atomic_write_json
+    from ..results import format_speeds
+
+    record = runner.run(deck, out)
+    result = scene.analyse(record, label)
+    rows = result.rows()
+    sp = None
+    if spectral:
+        from ..measure.lattice_spectral import lattice_spectral
+
+        sp = lattice_spectral(scene, result.details)
+    atomic_write_json(out / "result.json", {"scene": kind, "rows": rows, "record": record.to_dict(), **({"spectral": sp} if sp else {})})
+    if as_json:
+        write_json({"rows": rows, **sp} if sp else rows, True)
+        return 0
+    pol = getattr(scene, "polarization", "P")
+    print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave "
+          f"{'v_P' if pol == 'P' else f'{pol} speed (v_S polarized along ' + 'xyz'[scene.component] + ')'}")
+    print(format_speeds(rows))
+    if sp:
+        _print_lattice_spectral(sp)
+    print(f"run directory {out} ({record.runner}, {record.ranks} rank{'s' if record.ranks > 1 else ''}, {record.steps} steps, "
+          f"dt = {deck.timestep:.4g} s, LAMMPS loop {record.loop_s or float('nan'):.3g} s)")
+    return 0
+
+
+def _print_lattice_spectral(sp: dict) -> None:
+    """One line: c(f) against the exact ω/k, the cut-off against its reference, the attenuation's noise."""
+    lo, hi = sp["band_fraction_of_f_max"]
+    print(f"spectral ratio between layer pairs: c(f) within {sp['max_rel_error']:.2e} of the exact omega/k over "
+          f"{sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz ({lo:.2f}-{hi:.2f} f_max); cut-off "
+          f"{sp['cutoff_frequency'] / 1e3:.4g} kHz vs the {sp['cutoff_reference_kind']} {sp['cutoff_reference'] / 1e3:.4g} kHz "
+          f"({sp['cutoff_rel_error']:+.2%}); attenuation within its noise at {sp['alpha_within_noise']:.0%} of the band")
+
+
+def add_validate(p: argparse.ArgumentParser) -> None:
+    """The study as a sub-command (today only ``lattices``) with its options."""
+    sub = p.add_subparsers(dest="study", metavar="STUDY", required=True)
+    about = "every method on the lattice samples against the analytical long-wave speed"
+    lat = sub.add_parser("lattices", help=about, description=about, parents=[debug_parent()])
+    lat.add_argument("--size", default="small", help="small (CI: 2D 3x40, 3D 3x3x40) or thesis (2D 3x200, 3D 4x4x200)")
+    lat.add_argument("--lattice", action="append", default=None, help="only this sample (repeatable; default all): square, hexagonal, sc, bcc, fcc, fcc-hertz, fcc-hertz-frictionless")
+    lat.add_argument("--json", metavar="FILE", default=None, help="write the rows as a JSON list")
+    lat.add_argument("--plots", metavar="DIR", default=None, help="write k-omega, kinetic-energy and arrival plots")
+    lat.add_argument("--workdir", default="runs/validate", help="where the runs go (default runs/validate)")
+    add_runner_options(lat)
+
+
+def run_validate(args: argparse.Namespace) -> int:
+    """``validate lattices``: check the size and the samples, then validate them."""
+    from .._checks import choice
+    from ..studies.lattice_validation import SAMPLES, SIZES
+
+    choice("size", args.size, SIZES)
+    names = None if args.lattice is None else tuple(choice("lattice", n, SAMPLES) for n in args.lattice)
+    return _show_validate(args.size, names, args.workdir, runner_from(args), args.plots, args.json)
+
+
+def _show_validate(size: str, names: tuple[str, ...] | None, workdir: Any, runner: Any, plots: Any, json_file: Any) -> int:
+    """Validate the lattices, print the table, write the rows to ``json_file`` (``validate``, ``run``)."""
+    from ..studies.lattice_validation import format_table, validate_lattices
+
+    rows = validate_lattices(size, workdir, runner, plots, names)
+    print(f"granwave {__version__}: lattice validation, size {size}; rel_error against the analytical long-wave v_P")
+    print(format_table(rows))
+    if json_file:
+        write_json([{k: finite_or_none(v) for k, v in r.to_dict().items()} for r in rows], json_file, "rows")
+    return 0

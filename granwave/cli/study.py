@@ -1,0 +1,251 @@
+"""``granwave study random|pressure|size|calibration``: ensemble studies of random packings.
+
+Each study is a sub-command with only its own options, so argparse refuses an option of another
+study (``study random --shape cube``: "unrecognized arguments") before anything runs. What is left
+to check here are values (distinct seeds, increasing sizes and pressures, ranges), checked by the
+``_show_*`` printer before its study starts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from .. import __version__, defaults
+from ..errors import InputError
+from ._common import debug_parent, write_json
+
+HELP = {"study": "ensemble studies of random packings: random (pack, probe, P and S waves per seed), pressure (v_P, "
+                 "v_S against the confining pressure), size (the same against the number of beads, with cost and the "
+                 "large-N limit) or calibration (grain parameters against the laboratory's band)"}
+
+
+# --------------------------------------------------------------------------- options
+def _add_seeds(p: argparse.ArgumentParser, default: list[int]) -> None:
+    """``--seeds``: one packing per seed."""
+    p.add_argument("--seeds", type=int, nargs="+", default=default,
+                   help=f"seeds, one packing each (default {' '.join(map(str, default))})")
+
+
+def _add_n(p: argparse.ArgumentParser) -> None:
+    """``--n``: one sample size (the size study takes several)."""
+    p.add_argument("--n", type=int, default=defaults.PACK_N, help=f"particles per sample (default {defaults.PACK_N}; "
+                   "several sizes: granwave study size)")
+
+
+def _add_aspect(p: argparse.ArgumentParser) -> None:
+    """``--aspect``: the box's x:y:z."""
+    p.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default the thesis box, 1 1 5.2)")
+
+
+def _add_shared(p: argparse.ArgumentParser, name: str, plot: str | None) -> None:
+    """``--out``, ``--np``, ``--json`` and (``plot``: the figure the study draws) ``--plots``."""
+    p.add_argument("--out", default=None, help=f"output directory (default runs/study_{name})")
+    p.add_argument("--np", dest="ranks", type=int, default=2, help="MPI ranks (default 2; 1 = binary runner)")
+    p.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                   help="print the summary as JSON (or write it to FILE)")
+    if plot:
+        p.add_argument("--plots", metavar="DIR", default=None, help=f"write {plot} into DIR")
+
+
+def _add_random(p: argparse.ArgumentParser) -> None:
+    """random: the seeds, one size, the box; the spectral analysis and its source and laboratory band."""
+    _add_seeds(p, [1, 2, 3, 4, 5])
+    _add_n(p)
+    _add_aspect(p)
+    p.add_argument("--spectral", action="store_true", help="also c(f), attenuation and Q(f) of each P wave, their "
+                   "ensemble, the frequency each method measures at, and the laboratory against c(f) (spectral.png)")
+    p.add_argument("--source", default=None, help="with --spectral: kick (default: the P wave's own) or ricker:F0 (an "
+                   "extra P wave driven by a Ricker wavelet of centre F0 [Hz])")
+    p.add_argument("--lab-frequency", type=float, nargs=2, default=None, metavar=("F_LO", "F_HI"),
+                   help="with --spectral: the laboratory measurement's frequency band [Hz] (default 5e4 2e5: see "
+                   "granwave.studies.spectral_ensemble.LAB_FREQUENCY)")
+    _add_shared(p, "random", None)
+
+
+def _add_pressure(p: argparse.ArgumentParser) -> None:
+    """pressure: the pressures (required), the protocols, the seeds, one size, the box."""
+    p.add_argument("--pressures", type=float, nargs="+", required=True, metavar="PA",
+                   help="confining pressures [Pa], increasing (e.g. 2e4 5e4 1e5 2e5 4e5 8e5)")
+    p.add_argument("--protocol", nargs="+", default=None, help="fresh (a new preparation per pressure), loaded "
+                   "(one packing loaded step by step) or both (default fresh loaded)")
+    _add_seeds(p, [1])
+    _add_n(p)
+    _add_aspect(p)
+    _add_shared(p, "pressure", "pressure.png")
+
+
+def _add_size(p: argparse.ArgumentParser) -> None:
+    """size: the sizes (required), the sample shape, the seeds."""
+    p.add_argument("--n", type=int, nargs="+", required=True, help="the sizes [particles], increasing (e.g. 500 2000 8000)")
+    p.add_argument("--shape", default="column", help="column (the thesis aspect 1:1:5.2, default) or cube")
+    _add_seeds(p, [1])
+    _add_shared(p, "size", "size.png")
+
+
+def _add_calibration(p: argparse.ArgumentParser) -> None:
+    """calibration: the Poisson ratios and preparation frictions to scan, the seeds, one size."""
+    p.add_argument("--nu", type=float, nargs="+", default=[0.2, 0.3], help="Poisson ratios to scan (default 0.2 0.3)")
+    p.add_argument("--prep-friction", type=float, nargs="+", default=[0.0, 0.03, 0.1],
+                   help="preparation friction coefficients to scan (default 0 0.03 0.1)")
+    _add_seeds(p, [1])
+    _add_n(p)
+    _add_shared(p, "calibration", "calibration.png")
+
+
+# --------------------------------------------------------------------------- the command
+def add_study(p: argparse.ArgumentParser) -> None:
+    """One sub-command per study, each with only its own options."""
+    sub = p.add_subparsers(dest="study", metavar="STUDY", required=True)
+    debug = debug_parent()
+    for name, (help_, add, _) in _STUDIES.items():
+        add(sub.add_parser(name, help=help_, description=help_, parents=[debug]))
+
+
+def run_study(args: argparse.Namespace) -> int:
+    """Run the study the sub-command names."""
+    return _STUDIES[args.study][2](args)
+
+
+def _out(args: argparse.Namespace) -> str:
+    """The study's output directory: ``--out``, else runs/study_<STUDY>."""
+    return args.out or f"runs/study_{args.study}"
+
+
+def run_random(args: argparse.Namespace) -> int:
+    """``study random``: the source is parsed, and it and the band need ``--spectral``, before anything runs."""
+    from .. import _checks
+
+    source = _checks.source("--source", args.source) if args.source is not None else None
+    if (args.source is not None or args.lab_frequency is not None) and not args.spectral:
+        raise InputError("--source and --lab-frequency apply to the spectral analysis: add --spectral")
+    return _show_study(args.seeds, _out(args), args.n, args.ranks, args.aspect, args.json,
+                       spectral=args.spectral, source=source, lab_frequency=args.lab_frequency)
+
+
+def run_pressure(args: argparse.Namespace) -> int:
+    """``study pressure``."""
+    return _show_pressure_study(args.pressures, _out(args), args.n, args.seeds, args.protocol, args.ranks, args.aspect,
+                                args.json, args.plots)
+
+
+def run_size(args: argparse.Namespace) -> int:
+    """``study size``."""
+    return _show_size_study(args.n, _out(args), args.shape, args.seeds, args.ranks, args.json, args.plots)
+
+
+def run_calibration(args: argparse.Namespace) -> int:
+    """``study calibration``."""
+    return _show_calibration(_out(args), args.nu, args.prep_friction, args.seeds, args.n, args.ranks, args.json, args.plots)
+
+
+_STUDIES: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {
+    "random": ("pack, probe, P and S waves per seed: v_P, v_S, G and the Poisson ratio by every method, one summary",
+               _add_random, run_random),
+    "pressure": ("v_P and v_S against the confining pressure (fresh and loaded packings) and their exponents",
+                 _add_pressure, run_pressure),
+    "size": ("the same against the number of beads: the large-N limit and the cost", _add_size, run_size),
+    "calibration": ("the Poisson ratio and the preparation friction against the laboratory's psi and v_P",
+                    _add_calibration, run_calibration),
+}
+"""Each study's help line, its options and its run, in ``granwave study --help`` order."""
+
+
+# --------------------------------------------------------------------------- the studies and their printers
+def _show_pressure_study(pressures: Sequence[float], out: Any, n: int, seeds: Sequence[int], protocols: Sequence[str] | None,
+                         ranks: int, aspect: Sequence[float] | None, json_to: str | None, plots: str | None) -> int:
+    """Run the pressure study, print its exponents and write the rows (``study pressure``)."""
+    from ..studies.pressure_study import PROTOCOLS, check_pressures, pressure_study
+
+    check_pressures(pressures)  # before anything runs
+    protocols = tuple(protocols or PROTOCOLS)
+    s = pressure_study(pressures, out, n=n, seeds=tuple(seeds), protocols=protocols, ranks=ranks, aspect=aspect, plots_dir=plots)
+    if json_to == "-":
+        write_json(s, "-")
+        return 0
+    print(f"granwave {__version__}: pressure study, {n} beads, seeds {' '.join(map(str, seeds))}; v ∝ p^n fitted over "
+          f"{len(s['pressures'])} pressures")
+    print(f"{'protocol':>8} {'method':>16} {'pol':>3} {'n':>8} {'± s.e.':>8}")
+    for e in s["exponents_by_method"]:
+        print(f"{e['protocol']:>8} {e['method']:>16} {e['polarization']:>3} {e['n']:8.4f} {e['err']:8.4f}")
+    lat = s["lattice_fcc_hertz"]
+    print(f"Hertz FCC lattice: n_P = {lat['n_P']:.4f}, n_S = {lat['n_S']:.4f} (exact 1/6 = {1 / 6:.4f})")
+    print("stage wall times [s]: " + ", ".join(f"{k} {v:.0f}" for k, v in s["stage_wall_s"].items()) + f"; total {s['wall_s']:.0f}")
+    if json_to:
+        write_json(s, json_to, "rows")
+    return 0
+
+
+def _show_calibration(out: Any, nus: Sequence[float], prep_frictions: Sequence[float], seeds: Sequence[int], n: int,
+                      ranks: int, json_to: str | None, plots: str | None) -> int:
+    """Run the calibration scan and print its points and the stated answer (``study calibration``)."""
+    from ..studies.calibration import _check, calibration_study
+
+    _check("nu", nus, 0.0, 0.5)
+    _check("prep_friction", prep_frictions, 0.0, 2.0)
+    s = calibration_study(out, tuple(nus), tuple(prep_frictions), tuple(seeds), n, ranks, plots_dir=plots)
+    if json_to == "-":
+        write_json(s, "-")
+        return 0
+    lab = s["lab"]
+    print(f"granwave {__version__}: calibration at {s['pressure'] / 1e5:.4g} bar, {n} beads; laboratory psi "
+          f"{lab['psi'][0]:g}-{lab['psi'][1]:g}, v_P {lab['v_P'][0]:g}-{lab['v_P'][1]:g} m/s")
+    for p in s["points"]:
+        print(f"  nu {p['nu']:g}  prep friction {p['prep_friction']:g}  seed {p['seed']}: psi {p['psi']:.4f}  Z {p['Z']:.3f}  "
+              + "  ".join(f"{m} {v:.1f}" for m, v in p["v_P"].items()))
+    for m, a in s["answers"].items():
+        if a.get("inside"):
+            print(f"  {m}: inside the laboratory box at " + ", ".join(f"nu {x['nu']:g}/mu0 {x['prep_friction']:g}" for x in a["inside"]))
+        elif "closest" in a:
+            c = a["closest"]
+            print(f"  {m}: no scanned point inside; closest nu {c['nu']:g}, mu0 {c['prep_friction']:g}: {c['v']:.1f} m/s at psi "
+                  f"{c['psi']:.4f}, {c['gap']:.0f} m/s {c['side']} the band; dv/dnu {s['sensitivity'][m]['dv_dnu']:.3g}, "
+                  f"dv/dpsi {s['sensitivity'][m]['dv_dpsi']:.3g} m/s")
+    if json_to:
+        write_json(s, json_to)
+    return 0
+
+
+def _show_size_study(sizes: Sequence[int], out: Any, shape: str, seeds: Sequence[int], ranks: int, json_to: str | None,
+                     plots: str | None) -> int:
+    """Run the size study, print per method its speeds against N, the extrapolation and the cost (``study size``)."""
+    from .._checks import choice
+    from ..studies.size_study import SHAPES, check_sizes, size_study
+
+    check_sizes(sizes)
+    choice("shape", shape, SHAPES)
+    s = size_study(sizes, out, shape, tuple(seeds), ranks, plots_dir=plots)
+    if json_to == "-":
+        write_json({k: v for k, v in s.items() if k != "samples"}, "-")
+        return 0
+    print(f"granwave {__version__}: size study, {shape} samples of {' '.join(map(str, s['sizes']))} beads, seeds "
+          f"{' '.join(map(str, seeds))}; mean ± std over seeds [m/s], large-N value by the better of v_inf + a/L and v_inf + a/N")
+    for k, e in s["extrapolated"].items():
+        vals = "  ".join(f"{r['v']:.1f}±{r['spread']:.1f}" if math.isfinite(r["spread"]) else f"{r['v']:.1f}"
+                         for r in s["rows"] if f"{r['method']} {r['polarization']}" == k)
+        print(f"  {k:22s} {vals}   -> {e['value']:.1f} ± {e['err']:.2g} ({e['form']})")
+    for st, c in s["cost"].items():
+        print(f"  cost {st:8s}: steps ∝ N^{c['steps_exponent']:.2f}, wall ∝ N^{c['wall_exponent']:.2f}; bead-steps/s "
+              f"{min(c['bead_steps_per_s']):.3g}-{max(c['bead_steps_per_s']):.3g}")
+    print(f"rows in {Path(out) / 'size.json'}" + (f"; size.png in {plots}" if plots else ""))
+    if json_to:
+        write_json(s, json_to)  # the file keeps the samples
+    return 0
+
+
+def _show_study(seeds: Sequence[int], out: Any, n: int, ranks: int, aspect: Sequence[float] | None, as_json: str | None,
+                spectral: bool = False, source: float | None = None, lab_frequency: Sequence[float] | None = None) -> int:
+    """Run the random ensemble study and print its summary (``study random``, ``run``)."""
+    from ..studies.random_study import random_study
+
+    if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
+        raise InputError(f"seeds must be distinct integers, got {seeds!r}")
+    s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect, spectral=spectral, source=source, lab_frequency=lab_frequency)
+    if as_json:
+        write_json({k: v for k, v in s.items() if k != "samples"}, as_json)
+    else:
+        print((Path(out) / "summary.md").read_text())
+    return 0

@@ -1,0 +1,150 @@
+"""``granwave theory`` and ``granwave dispersion``: a lattice's analytical moduli, wave speeds and
+dispersion branches; no engine, so they answer in a fraction of a second."""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING, Any
+
+from .. import __version__
+from ..errors import InputError
+from ._common import add_lattice_options, finite_or_none, lattice_names, law_from, load_from, write_json
+
+if TYPE_CHECKING:
+    from ..theory.report import TheoryReport
+
+HELP = {
+    "theory": "analytical moduli and wave speeds of a lattice (or 'all')",
+    "dispersion": "dispersion branches ω(k) of a lattice",
+}
+
+
+def add_theory(p: argparse.ArgumentParser) -> None:
+    """A lattice (or ``all``) with its particle, contact and wave options."""
+    add_lattice_options(p, allow_all=True)
+
+
+def add_dispersion(p: argparse.ArgumentParser) -> None:
+    """One lattice with its particle, contact and wave options, and ``--plot``."""
+    add_lattice_options(p, allow_all=False)
+    p.add_argument("--plot", metavar="FILE", default=None, help="write a k-ω plot (png, pdf, svg)")
+
+
+def _report(args: argparse.Namespace, name: str) -> tuple[Any, Any]:
+    """The theory report and the dispersion of the lattice ``name`` under the options' contact and load."""
+    from ..lattice import Lattice
+    from ..theory.report import lattice_report
+
+    lattice = Lattice(name, args.radius, args.density)
+    law = law_from(args)
+    direction = args.direction
+    if direction is not None and len(direction) != lattice.dim:
+        raise InputError(
+            f"--direction needs {lattice.dim} components for the {lattice.dim}D {name} lattice, got {direction}"
+        )
+    return lattice_report(lattice, law, direction=direction, n_layers=args.layers, **load_from(args, law))
+
+
+def run_theory(args: argparse.Namespace) -> int:
+    """Print the lattice's (or every lattice's) report as a table or JSON."""
+    reports = [_report(args, n)[0] for n in lattice_names(args.lattice, allow_all=True)]
+    if args.json:
+        out = [r.to_dict() for r in reports]
+        write_json(out if args.lattice == "all" else out[0], True)
+    else:
+        print(_theory_table(reports))
+    return 0
+
+
+def _fmt(x: float | None, unit: str = "") -> str:
+    """A number to 6 digits with its unit, or "-"."""
+    if x is None:
+        return "-"
+    return f"{x:.6g}{(' ' + unit) if unit else ''}"
+
+
+def _theory_table(reports: list[TheoryReport]) -> str:
+    """The reports as one aligned table under a header naming the particles and the contact."""
+    cols = [
+        ("lattice", lambda r: r.lattice),
+        ("contact", lambda r: r.contact),
+        ("Z", lambda r: str(r.Z)),
+        ("psi", lambda r: f"{r.volume_fraction:.6f}"),
+        ("rho_bulk[kg/m3]", lambda r: f"{r.rho_bulk:.2f}"),
+        ("M[Pa]", lambda r: _fmt(r.M)),
+        ("G[Pa]", lambda r: _fmt(r.G)),
+        ("v_P[m/s]", lambda r: _fmt(r.v_P)),
+        ("v_S[m/s]", lambda r: _fmt(r.v_S)),
+        ("omega_max[rad/s]", lambda r: _fmt(r.omega_max)),
+        ("2pi/t_c[rad/s]", lambda r: _fmt(r.omega_max_chain)),
+    ]
+    rows = [[h for h, _ in cols]] + [[f(r) for _, f in cols] for r in reports]
+    width = [max(len(row[i]) for row in rows) for i in range(len(cols))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(row, width)) for row in rows]
+    lines.insert(1, "  ".join("-" * w for w in width))
+    r0 = reports[0]
+    head = (
+        f"granwave {__version__} analytical lattice theory (SI; 2D per metre of thickness)\n"
+        f"r = {r0.radius:g} m, rho = {r0.density:g} kg/m^3, contact {r0.contact}, "
+        f"direction = last axis unless given; M, G, v from the Christoffel matrix of the "
+        f"virtual-displacement stiffness tensor"
+    )
+    return head + "\n" + "\n".join(lines)
+
+
+def run_dispersion(args: argparse.Namespace) -> int:
+    """Print the branches ω(k) (a table of 12 k values, or JSON) and write ``--plot``."""
+    from .._checks import figure_path, output_folder
+
+    (name,) = lattice_names(args.lattice, allow_all=False)
+    if args.plot:
+        figure_path("--plot", args.plot)  # an unknown format is refused before the work
+    report, disp = _report(args, name)
+    if args.plot:
+        from ..plotting import plot_dispersion
+
+        output_folder("--plot", args.plot)
+        plot_dispersion(disp, args.plot)
+    if args.json:
+        write_json(_dispersion_json(report, disp), True)
+        return 0
+    _print_dispersion(report, disp, args.layers)
+    if args.plot:
+        print(f"plot written to {args.plot}")
+    return 0
+
+
+def _dispersion_json(report: Any, disp: Any) -> dict:
+    """The branches with their units, speeds and k range (non-finite group velocities as null)."""
+    return {
+        "lattice": disp.lattice,
+        "direction": disp.direction.tolist(),
+        "units": {"k": "rad/m", "omega": "rad/s", "v": "m/s"},
+        "k": disp.k.tolist(),
+        "omega": disp.omega.tolist(),
+        "polarization": list(disp.polarization),
+        "group_velocity": [[finite_or_none(float(x)) for x in row] for row in disp.group_velocity],
+        "v_P": disp.v_P,
+        "v_S": float(disp.v_S[0]),
+        "v_S_all": disp.v_S.tolist(),
+        "k_min": disp.k_min,
+        "k_max": disp.k_max,
+        "omega_max": disp.omega_max_P,
+        "omega_max_chain": report.omega_max_chain,
+    }
+
+
+def _print_dispersion(report: Any, disp: Any, layers: int) -> None:
+    """The speeds, the k range and ω of every branch at up to 12 k values."""
+    import numpy as np
+
+    dirs = ", ".join(f"{x:.6g}" for x in disp.direction)
+    print(f"{report.title} ({report.contact} contact), direction ({dirs})")
+    print(f"branches: {', '.join(disp.polarization)}   v_P = {disp.v_P:.6g} m/s   v_S = {', '.join(f'{v:.6g}' for v in disp.v_S)} m/s")
+    print(f"k range for {layers} layers: {_fmt(disp.k_min)} .. {_fmt(disp.k_max)} rad/m;  "
+          f"omega_max(P) = {disp.omega_max_P:.6g} rad/s" + (f";  2pi/t_c = {report.omega_max_chain:.6g} rad/s" if report.omega_max_chain else ""))
+    idx = np.unique(np.linspace(0, len(disp.k) - 1, min(12, len(disp.k))).astype(int))
+    head = "k[rad/m]".rjust(12) + "".join(f"{f'omega_{p}{b}[rad/s]':>18}" for b, p in enumerate(disp.polarization))
+    print(head)
+    for i in idx:
+        print(f"{disp.k[i]:12.5g}" + "".join(f"{disp.omega[b, i]:18.6g}" for b in range(len(disp.polarization))))
