@@ -320,7 +320,9 @@ def test_study_refuses_another_studys_option(args, capsys):
         main(args)
     assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert "unrecognized arguments" in err and "Traceback" not in err
+    # refused by that study's own parser: its usage, with only its options, above the error
+    assert f"granwave study {args[1]}: error: unrecognized arguments: " in err and "Traceback" not in err
+    assert err.startswith(f"usage: granwave study {args[1]} ")
 
 
 @pytest.mark.parametrize("args,needle", [(["study", "size"], "required: --n"),

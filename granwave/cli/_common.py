@@ -29,6 +29,15 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*a, **kw)
         self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> tuple[argparse.Namespace, list[str]]:
+        """Refuse unknown arguments here, in the (sub-)command that got them: the error then shows that
+        command's usage (``granwave study random: error: unrecognized arguments: --shape cube``), not the
+        top level's. Nothing after a sub-command is parsed by its parent, so an extra is always an error."""
+        namespace, extras = super().parse_known_args(args, namespace)
+        if extras:
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return namespace, extras
+
 
 def debug_parent() -> argparse.ArgumentParser:
     """A parent parser with ``--debug``, so it is accepted after a (sub-)command too, where the
