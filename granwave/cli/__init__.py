@@ -39,6 +39,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("analyse", "scenes"),
     ("examples", "scenes"),
     ("decks", "scenes"),
+    ("show", "show"),
 )
 """The commands in ``granwave --help`` order, each with the module (in this package) that holds it."""
 

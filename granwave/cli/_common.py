@@ -172,13 +172,20 @@ def default_out(*parts: str) -> Path:
 
 # --------------------------------------------------------------------------- output
 def json_default(o: Any) -> Any:
-    """NumPy arrays and scalars as JSON lists and numbers (``json.dumps(default=...)``)."""
+    """NumPy arrays and scalars as JSON lists and numbers, a granwave result as its file's content
+    (``to_json``), any other mapping as a dict (``json.dumps(default=...)``)."""
+    from collections.abc import Mapping
+
     import numpy as np
 
     if isinstance(o, np.ndarray):
         return o.tolist()
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
+    if hasattr(o, "to_json"):
+        return o.to_json()
+    if isinstance(o, Mapping):
+        return dict(o)
     raise TypeError(type(o))
 
 

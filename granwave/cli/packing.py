@@ -15,7 +15,8 @@ from typing import Any
 
 from .. import defaults
 from ..errors import InputError
-from ._common import add_runner_options, default_out, emit, runner_from, write_json
+from ._common import add_runner_options, default_out, runner_from
+from .show import print_result
 
 HELP = {
     "pack": "prepare a random glass-bead packing under isotropic pressure (thesis ch. 5.3)",
@@ -82,20 +83,20 @@ def _resume_pack(args: argparse.Namespace) -> int:
     interrupted_scratch(out)
     kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
     result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher), resume=True)
-    emit({**result.summary(), "run_dir": str(out), "resumed": True}, args.json)
+    print_result(result, args.json, resumed=True)
     return 0
 
 
 def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool) -> int:
     """Prepare a packing and print its state beside the thesis' Table 5.5 (``pack``, ``run``)."""
-    from ..measure.packing import THESIS_TABLE_5_5, prepare_packing
+    from ..measure.packing import prepare_packing
 
     try:
         result = prepare_packing(spec, out, runner)
     except KeyboardInterrupt:
         print(f"granwave: interrupted; what ran is kept in {out}; continue with: granwave pack --resume {out}", file=sys.stderr)
         return 130
-    emit({**result.summary(), "run_dir": str(out), "thesis_table_5_5": THESIS_TABLE_5_5}, as_json)
+    print_result(result, as_json)
     return 0
 
 
@@ -117,18 +118,10 @@ def run_probe(args: argparse.Namespace) -> int:
 def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], Any], as_json: bool) -> int:
     """Probe a packing and print its moduli (``probe``, ``run``); ``runner`` is made only once the
     directory is known to hold a packing."""
-    from ..measure.packing import load_spec
-    from ..measure.sample import probe_packing
+    from ..measure.sample import Packing
 
-    load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
-    summary = {**probe_packing(pack_dir, out, strain, runner()).summary(), "run_dir": str(out)}
-    if as_json:
-        emit(summary, True)
-        return 0
-    from ..results import format_packing_speeds
-
-    print(format_packing_speeds(summary.pop("rows")))
-    emit(summary, False)
+    packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
+    print_result(packing.probe(strain, out, runner()), as_json)
     return 0
 
 
@@ -168,35 +161,9 @@ def _show_wave(pack_dir: Any, out: Path, velocity: float, wavelet: float | None,
                polarization: str = "P", spectral: bool = False) -> int:
     """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
     from .._checks import choice
-    from ..measure.packing import load_spec
-    from ..measure.sample import wave_packing
-    from ..results import format_packing_speeds
+    from ..measure.sample import Packing
 
-    load_spec(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
+    packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     choice("polarization", polarization, ("P", "S"))
-    result = wave_packing(pack_dir, out, velocity, runner(), wavelet_frequency=wavelet, polarization=polarization,
-                          spectral=spectral)
-    if as_json:
-        write_json({**result.summary(), "run_dir": str(out)}, True)
-        return 0
-    rec = result.record
-    print(f"long-wave reference: {rec['speed_estimate']:.5g} m/s from {rec['speed_estimate_from']}; "
-          f"record {rec['duration_s'] * 1e6:.4g} us = {rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of k1")
-    print(format_packing_speeds(result.rows()))
-    for m in result.modes:
-        print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
-              f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
-    _print_wave_spectral(result.spectral)
-    print(f"run directory {out}")
+    print_result(packing.wave(polarization, wavelet, spectral, out, runner(), velocity), as_json)
     return 0
-
-
-def _print_wave_spectral(sp: dict | None) -> None:
-    """One line on the spectral ratio between slabs (its band, c(f) range and cut-off), or why there is none."""
-    if sp and sp.get("note"):
-        print(f"spectral ratio: {sp['note']}")
-    elif sp:
-        pv = sp["phase_velocity"]
-        print(f"spectral ratio between slabs: c(f) over {sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz, "
-              f"{min(pv['c']):.4g}-{max(pv['c']):.4g} m/s; cut-off {sp['cutoff_frequency'] / 1e3:.4g} kHz at "
-              f"{sp['cutoff_height'] * 1e3:.3g} mm from the bin")

@@ -59,24 +59,14 @@ def _single_deck(sf: Any, dialect: str = "lammps") -> Any:
 
 def _run_scene(sf: Any, out: Path, make: Callable[[], Any], as_json: bool, ranks: int = 2) -> int:
     """The path of a parsed scene file's command into ``out``, with the runner ``make()`` builds
-    (``run``; ``analyse`` with the runner that adopts a batch job's runs)."""
-    from .packing import _show_pack, _show_probe, _show_wave
-    from .simulate import _show_lattice_run, _show_validate
+    (``run``; ``analyse`` with the runner that adopts a batch job's runs): a one-sample scene
+    (:func:`granwave.measure.jobs.scene_of`, checked before the runner is made) through
+    :func:`granwave.run`, printed as its command prints it; the validation and the ensemble study
+    through their commands."""
+    from .simulate import _show_validate
     from .study import _show_study
 
     st = sf.objects.get("settings", {})
-    if sf.scene in ("lattice-wave", "lattice-hooke"):
-        from ..measure.jobs import scene_of
-
-        scene = scene_of(sf)
-        return _show_lattice_run(scene, scene.name, sf.scene.removeprefix("lattice-"), make(), out, as_json)
-    if sf.scene == "pack":
-        return _show_pack(sf.objects["scene"], out, make(), as_json)
-    if sf.scene == "probe":
-        return _show_probe(st["pack_dir"], out, st.get("strain", defaults.PROBE_STRAIN), make, as_json)
-    if sf.scene == "wave":
-        return _show_wave(st["pack_dir"], out, st.get("velocity", defaults.WAVE_KICK), st.get("wavelet_frequency"),
-                          make, as_json, st.get("polarization", "P"))
     if sf.scene == "validate-lattices":
         from .._checks import choice
         from ..studies.lattice_validation import SAMPLES, SIZES
@@ -84,8 +74,16 @@ def _run_scene(sf: Any, out: Path, make: Callable[[], Any], as_json: bool, ranks
         size = choice("size", st.get("size", "small"), SIZES)
         names = tuple(choice("lattice", n, SAMPLES) for n in st.get("lattices", list(SAMPLES)))
         return _show_validate(size, names, out, make(), None, out / "rows.json" if as_json else None)
-    # study-random
-    return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"), "-" if as_json else None)
+    if sf.scene == "study-random":
+        return _show_study(st.get("seeds", [1, 2, 3, 4, 5]), out, st.get("n", defaults.PACK_N), ranks, st.get("aspect"),
+                           "-" if as_json else None)
+    from ..api import run
+    from ..measure.jobs import scene_of
+    from .show import print_result
+
+    scene = scene_of(sf)
+    print_result(run(scene, make(), out), as_json)
+    return 0
 
 
 def add_deck(p: argparse.ArgumentParser) -> None:

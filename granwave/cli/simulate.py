@@ -41,7 +41,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         scene = replace(scene, spectral=True)
         for w in scene.spectral_warnings():
             warnings.warn(w, stacklevel=2)
-    return _show_lattice_run(scene, args.lattice, args.scene, runner, out, args.json)
+    return _show_lattice_run(scene, runner, out, args.json)
 
 
 def _shape(args: argparse.Namespace, name: str) -> tuple[int, ...] | None:
@@ -84,37 +84,14 @@ def _scene(args: argparse.Namespace) -> Any:
     return LatticeHooke(system, strain=args.strain)
 
 
-def _show_lattice_run(scene: Any, label: str, kind: str, runner: Any, out: Path, as_json: bool) -> int:
+def _show_lattice_run(scene: Any, runner: Any, out: Path, as_json: bool) -> int:
     """Run a lattice scene (:func:`granwave.run`: the library writes ``result.json``) and print its
-    measured speeds (``simulate``, ``run``); a wave scene with ``spectral`` also c(f), α(f), Q(f) and
-    the cut-off frequency against the exact dispersion."""
+    result (``simulate``, ``run``)."""
     from ..api import run
-    from ..results import format_speeds
+    from .show import print_result
 
-    result = run(scene, runner, out)
-    rows, sp, record = result.rows(), result.spectral, result.record
-    if as_json:
-        write_json({"rows": rows, **sp.to_json()} if sp else rows, True)
-        return 0
-    pol = getattr(scene, "polarization", "P")
-    print(f"granwave {__version__}: {kind} scene, {label}; rel_error against the analytical long-wave "
-          f"{'v_P' if pol == 'P' else f'{pol} speed (v_S polarized along ' + 'xyz'[scene.component] + ')'}")
-    print(format_speeds(rows))
-    if sp:
-        _print_lattice_spectral(sp)
-    ranks = record["ranks"]
-    print(f"run directory {out} ({record['runner']}, {ranks} rank{'s' if ranks > 1 else ''}, {record['steps']} steps, "
-          f"dt = {scene.system.time_step.dt:.4g} s, LAMMPS loop {record['loop_s'] or float('nan'):.3g} s)")
+    print_result(run(scene, runner, out), as_json)
     return 0
-
-
-def _print_lattice_spectral(sp: dict) -> None:
-    """One line: c(f) against the exact ω/k, the cut-off against its reference, the attenuation's noise."""
-    lo, hi = sp["band_fraction_of_f_max"]
-    print(f"spectral ratio between layer pairs: c(f) within {sp['max_rel_error']:.2e} of the exact omega/k over "
-          f"{sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz ({lo:.2f}-{hi:.2f} f_max); cut-off "
-          f"{sp['cutoff_frequency'] / 1e3:.4g} kHz vs the {sp['cutoff_reference_kind']} {sp['cutoff_reference'] / 1e3:.4g} kHz "
-          f"({sp['cutoff_rel_error']:+.2%}); attenuation within its noise at {sp['alpha_within_noise']:.0%} of the band")
 
 
 def add_validate(p: argparse.ArgumentParser) -> None:

@@ -208,6 +208,11 @@ class Preparation(SceneBase):
     def default_out(self) -> Path:
         return default_out("pack", str(self.spec.seed))
 
+    def finished(self, out: Path) -> PackingResult | None:
+        """A finished packing of this spec in ``out`` (another spec there is refused); a resumed or
+        reloaded preparation is never finished before it runs."""
+        return finished_packing(out, self.spec) if self.resume_from is None else None
+
     def begin(self, out: Path) -> None:
         """A new preparation writes its spec.json; a directory prepared with another spec is refused."""
         out = Path(out)
@@ -279,9 +284,6 @@ def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: b
     if resume:
         point, inputs = _resume_inputs(out_dir, getattr(runner, "lmp", None))
         return run(replace(scene, resume_from=point, start_files=inputs), runner, out_dir)
-    done = finished_packing(out_dir, for_engine(spec, runner.engine))
-    if done is not None:
-        return done
     return run(scene, runner, out_dir)
 
 
@@ -295,7 +297,7 @@ def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, r
     runner = runner or BinaryRunner()  # a restart needs a fresh process
     check_restart_engine(rec, runner.engine, prev_dir)
     spec = for_engine(replace(prev, pressure=pressure), runner.engine)
-    done = finished_packing(out_dir, spec)
+    done = finished_packing(out_dir, spec)  # a reload's resume point is its source, not an interruption
     if done is not None:
         return done
     scene = Preparation(spec, plot, ("packing.restart", 5), {"packing.restart": (prev_dir / "packing.restart").read_bytes()},

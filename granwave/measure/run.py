@@ -8,7 +8,8 @@ them in that order, so the Python call, a scene file, the command line and a bat
 
 A run directory that already holds the finished run of the same deck is reused, not run again:
 an interrupted measurement continues where it stopped, and re-analysing finished runs costs no
-engine time. A finished run of another deck there is refused.
+engine time. A finished run of another deck there is refused. A scene whose whole result is
+already there (a finished preparation of the same spec) returns it.
 """
 
 from __future__ import annotations
@@ -69,6 +70,9 @@ def run(scene, runner=None, out: str | Path | None = None):
     out = Path(out) if out is not None else scene.default_out()
     runner = runner or scene.default_runner()
     scene = scene.for_engine(runner.engine)
+    done = scene.finished(out)
+    if done is not None:
+        return done
     scene.begin(out)
     records = run_decks(scene.decks(runner.engine.dialect), out, runner, scene.inputs(), scene.workers(runner))
     return scene.analyse(records, out)

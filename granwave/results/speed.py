@@ -29,7 +29,7 @@ class Speed:
     produced it [s]; ``how``: the picker or estimator in words; ``band`` [Hz]: the frequency
     the method follows, when it has one, and ``band_limits`` [Hz, Hz] the range it spans;
     ``n``: how many receivers, modes or wave numbers the value rests on; ``error_kind``: what
-    ``error`` is ("standard error" of a fit or mean, or "std" over receivers); ``signal``: what was
+    ``error`` is ("standard error" of a fit or mean, or "std" over receivers or samples); ``signal``: what was
     analysed ("receivers": particles one by one, "coherent": slab means, "layers": lattice layers,
     "" where it does not apply); ``note``: why the value is NaN, when it is.
     """

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,12 +16,12 @@ STUDY_FILES = {"random": "summary.json", "pressure": "pressure.json", "size": "s
 
 
 @dataclass(frozen=True, eq=False)
-class StudyResult(ResultFile):
+class StudyResult(ResultFile, Mapping):
     """A study's outcome: ``study`` (random, pressure, size, calibration); ``summary`` the JSON the
     study wrote (its tables: per-method means and spreads over samples, fits, the laboratory's
     band); ``speeds`` method → :class:`Speed`, the study's headline per method where it has one
     (the ensemble mean ± std over seeds of v_P, and of v_S as ``<method> S``); ``path`` the
-    study's directory. ``study["key"]`` reads the summary."""
+    study's directory. The result reads as its summary (``study["methods"]``)."""
 
     study: str
     summary: dict = field(repr=False)
@@ -44,8 +45,11 @@ class StudyResult(ResultFile):
     def __getitem__(self, key):
         return self.summary[key]
 
-    def get(self, key, default=None):
-        return self.summary.get(key, default)
+    def __iter__(self):
+        return iter(self.summary)
+
+    def __len__(self) -> int:
+        return len(self.summary)
 
     def rows(self) -> list[dict]:
         """The study's table rows as it wrote them (``rows``, else ``points``), or one row per speed."""
@@ -56,6 +60,10 @@ class StudyResult(ResultFile):
 
     def to_json(self) -> dict:
         return {**self.summary, "speeds": {m: s.to_dict() for m, s in self.speeds.items()}}
+
+    def save(self, extra: dict | None = None):
+        """Write the summary file with ``kind``, the version and ``speeds`` beside the study's own keys."""
+        return super().save(extra)
 
     @classmethod
     def from_json(cls, data: dict, path: Path | None = None) -> "StudyResult":

@@ -24,6 +24,9 @@ class Scene(Protocol):
     def for_engine(self, engine) -> "Scene":
         """The scene as ``engine`` can run it (its fallbacks), or an error naming what it lacks."""
 
+    def finished(self, out: Path):
+        """The result already finished in ``out`` (a measurement not to repeat), or None."""
+
     def begin(self, out: Path) -> None:
         """Checks and files the run directory ``out`` needs before any engine runs."""
 
@@ -53,6 +56,9 @@ class SceneBase:
 
     def for_engine(self, engine):
         return self
+
+    def finished(self, out: Path):
+        return None  # finished runs are reused one by one (granwave.measure.run.run_decks), and re-analysed
 
     def begin(self, out: Path) -> None:
         return None

@@ -23,6 +23,7 @@ import numpy as np
 from .._atomic import atomic_write_json
 from ..contact import HertzMindlin
 from ..defaults import PACK_N, WAVE_KICK
+from ..results import StudyResult
 from ..errors import GranwaveError, InputError
 from ..lammps.runners import BinaryRunner
 from ..measure.packing import prepare_packing
@@ -131,10 +132,11 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
                "friction": base.friction, "youngs_modulus": base.material.youngs_modulus, "points": points,
                "answers": answers, "sensitivity": sens, "lab": {"psi": list(LAB_PSI), "v_P": list(LAB_BAND), "pressure": [1.95e5, 2.0e5]},
                "wall_s": time.perf_counter() - t_all}
-    atomic_write_json(out / "calibration.json", summary)
+    result = StudyResult("calibration", summary, {}, out)
+    result.save()
     if plots_dir is not None:
         plot_calibration(summary, Path(plots_dir))
-    return summary
+    return result
 
 
 def plot_calibration(s: dict, plots_dir: Path) -> None:

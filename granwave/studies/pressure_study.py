@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._atomic import atomic_write_json
 from ..defaults import PACK_N, WAVE_KICK
+from ..results import StudyResult
 from ..errors import InputError
 from ..theory.effective_medium import walton_moduli
 from ..measure.packing import prepare_packing, reload_packing
@@ -175,10 +175,11 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
                               "n_P": lat_n["P"][0], "n_S": lat_n["S"][0]},
         "stage_wall_s": walls, "wall_s": time.perf_counter() - t_all,
     }
-    atomic_write_json(out / "pressure.json", summary)
+    result = StudyResult("pressure", summary, {}, out)
+    result.save()
     if plots_dir is not None:
         plot_pressure(summary, Path(plots_dir))
-    return summary
+    return result
 
 
 def plot_pressure(s: dict, plots_dir: Path) -> None:

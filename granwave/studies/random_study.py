@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from ..defaults import PACK_N, PROBE_STRAIN, WAVE_KICK
-from .._atomic import atomic_write_json, atomic_write_text
+from .._atomic import atomic_write_text
+from ..results import Speed, StudyResult
 from ..errors import InputError
 from ..lammps.runners import BinaryRunner, MpiRunner
 from ..scenes.packing import PackingSpec
@@ -147,12 +148,13 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
                "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
     if spectral:
         summary["spectral"] = _spectral_summary(samples, stats, lab_frequency, notes)
-    atomic_write_json(out / "summary.json", summary)
+    result = StudyResult("random", summary, _headline(stats, stats_S, len(samples)), out)
+    result.save()
     atomic_write_text(out / "summary.md", _markdown(summary))
     _plot(summary, out / "summary.png")
     if spectral:
         _plot_spectral(summary, out / "spectral.png")
-    return summary
+    return result
 
 
 def _spectral_summary(samples: list[dict], stats: dict, lab_frequency, notes: list[str]) -> dict:
@@ -173,6 +175,19 @@ def _spectral_summary(samples: list[dict], stats: dict, lab_frequency, notes: li
                  "equivalent_frequency": equivalent_frequency(curves["f"], curves["c"], st["v_P"])}
     return {"source": spectra[0].get("source", "kick") if spectra else "kick", "curves": curves, "methods": at,
             "lab": lab_comparison(curves, LAB_BAND, lab_frequency)}
+
+
+def _headline(stats: dict, stats_S: dict, n: int) -> dict:
+    """method → :class:`~granwave.results.Speed`: the ensemble's mean ± std over samples, of v_P (and
+    of v_S as ``<method> S``), with the band it follows."""
+    out = {}
+    for pol, table in (("P", stats), ("S", stats_S)):
+        for k, st in table.items():
+            band = st.get("f_band")
+            key = k if pol == "P" else f"{k} S"
+            out[key] = Speed(key, st[f"v_{pol}"], st["v_std"], polarization=pol, how=st["what"], n=n, error_kind="std",
+                             band=band if band is not None and math.isfinite(band) and band > 0 else None, signal="samples")
+    return out
 
 
 def _method_stats(samples: list[dict], keys, vkey: str, bkey: str, notes: list[str]) -> dict:

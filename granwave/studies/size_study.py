@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._atomic import atomic_write_json
 from ..defaults import WAVE_KICK
+from ..results import StudyResult
 from ..errors import InputError
 from ..measure.packing import prepare_packing
 from .pipeline import probe_and_waves, study_runner
@@ -134,10 +134,11 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
                   + ", ".join(f"{k} {w:.0f} s" for k, w in walls.items()), flush=True)
     summary = _summarise(samples, sizes, shape, list(seeds))
     summary["wall_s"] = time.perf_counter() - t_all
-    atomic_write_json(out / "size.json", summary)
+    result = StudyResult("size", summary, {}, out)
+    result.save()
     if plots_dir is not None:
         plot_size(summary, Path(plots_dir))
-    return summary
+    return result
 
 
 def _stages_of(method: str) -> tuple[str, ...]:
