@@ -57,7 +57,7 @@ _LAZY = {
     "PackingSpec": "scenes.packing",
     "Packing": "measure.sample",
     "PackingProbe": "measure.probe",
-    "PackingWave": "measure.wave_plan",
+    "PackingWave": "measure.wave",
     "run": "api",
     "load": "api",
     "Speed": "results",

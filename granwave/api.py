@@ -11,7 +11,7 @@ True
 
 ``run`` takes any scene — a lattice wave, Hooke run or periodic probe, a
 :class:`~granwave.scenes.packing.PackingSpec` (its preparation), a packing's probe or wave
-(:class:`~granwave.measure.probe.PackingProbe`, :class:`~granwave.measure.wave_plan.PackingWave`,
+(:class:`~granwave.measure.probe.PackingProbe`, :class:`~granwave.measure.wave.PackingWave`,
 most easily through :class:`~granwave.measure.sample.Packing`) — builds its decks, runs them
 (in-process for lattices and preparations, fresh processes for what reads a restart; any runner of
 :mod:`granwave.lammps.runners`), and returns the scene's typed result, whose ``speeds`` map each

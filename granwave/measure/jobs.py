@@ -19,7 +19,7 @@ from ..lammps.jobs import Stage
 from .packing import Preparation
 from .probe import PackingProbe
 from .sample import Packing
-from .wave_plan import PackingWave
+from .wave import PackingWave
 
 __all__ = ["job_stages", "JOB_SCENES", "scene_of"]
 

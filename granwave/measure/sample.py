@@ -23,7 +23,7 @@ from ..signal.probe import VOIGT_CASES
 from .packing import check_restart_engine, load_spec, prepare_packing, reload_packing
 from .probe import PackingProbe
 from .run import run
-from .wave_plan import PackingWave
+from .wave import PackingWave
 
 __all__ = ["Packing", "probe_packing", "wave_packing"]
 
@@ -117,7 +117,7 @@ class Packing:
     def wave(self, polarization: str = "P", source: str | float | None = "kick", spectral: bool = False,
              out: str | Path | None = None, runner=None, velocity: float = WAVE_KICK, speed: float | None = None,
              plot: bool = True, **plan) -> WaveResult:
-        """Its linear-response wave (:class:`~granwave.measure.wave_plan.PackingWave`) into ``out``
+        """Its linear-response wave (:class:`~granwave.measure.wave.PackingWave`) into ``out``
         (default ``<packing>/wave[_S][_rickerF0]_<velocity>``): ``polarization`` "P" or "S";
         ``source`` "kick" or "ricker:F0" (or F0 [Hz]); ``spectral`` adds c(f), α(f), Q(f); the
         record is sized by ``speed`` [m/s] if given, else by this packing's probe when it has one,
@@ -130,6 +130,31 @@ class Packing:
             f0 = _checks.source("source", source)
         scene = PackingWave(self, velocity, f0, polarization, spectral, speed, plot=plot, **plan)
         return run(scene, runner, out if out is not None else scene.default_out())
+
+    def probe_and_waves(self, out: str | Path, runner=None, polarizations=("P", "S"), velocity: float = WAVE_KICK,
+                        walls: dict | None = None) -> tuple[ProbeResult, dict[str, WaveResult]]:
+        """The probe of C33 and C55 (5 one-rank cases side by side) into ``out``/probe, then the wave of
+        each polarization into ``out``/wave (P) and ``out``/wave_S, each record sized by the probe's
+        speed of that polarization (what the pressure, size and calibration studies measure per
+        sample). Returns (probe, {polarization: wave}); ``walls`` (if given) gets each stage's wall
+        time [s] under "probe" and "wave P", "wave S"."""
+        import time
+
+        from ..lammps.runners import BinaryRunner
+
+        out = Path(out)
+        walls = {} if walls is None else walls
+        t0 = time.perf_counter()
+        probe = self.probe(out=out / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
+        walls["probe"] = walls.get("probe", 0.0) + time.perf_counter() - t0
+        ref = {"P": probe.speeds["probe"].value, "S": probe.speeds["probe-shear"].value}
+        waves = {}
+        for pol in polarizations:
+            t0 = time.perf_counter()
+            waves[pol] = self.wave(pol, out=out / ("wave" if pol == "P" else f"wave_{pol}"), runner=runner, velocity=velocity,
+                                   speed=ref[pol], plot=False, speed_from="probe")
+            walls[f"wave {pol}"] = walls.get(f"wave {pol}", 0.0) + time.perf_counter() - t0
+        return probe, waves
 
     def reload(self, pressure: float, out: str | Path, runner=None, plot: bool = False) -> "Packing":
         """This packing brought to another confining ``pressure`` [Pa] in ``out``, friction on (a

@@ -312,7 +312,7 @@ def _spectral(sig: Signals, plan) -> SpectralResult:
 
 def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     """The :class:`~granwave.results.WaveResult` of a finished pair of wave runs of ``scene`` (a
-    :class:`~granwave.measure.wave_plan.PackingWave`; ``records``: run name → RunRecord): reads
+    :class:`~granwave.measure.wave.PackingWave`; ``records``: run name → RunRecord): reads
     through io/, computes with signal/, writes ``wave.json`` (and ``arrivals.png``) into ``out``."""
     plan, packing = scene.plan, scene.packing
     spec, lz = plan.spec, packing.length

@@ -4,28 +4,25 @@ The wave is excited − reference (see :mod:`granwave.scenes.random_wave`): two 
 packing's restart, one kicked (or driven by a Ricker wavelet), one not, so the packing's residual
 motion cancels. :func:`plan_wave` checks every input and every precondition of the analysis
 (column length, kick against round-off, the wavelet's band) before any run, and sizes the record
-to ``periods`` periods of the column's lowest mode at the long-wave speed. :class:`PackingWave` is
-the scene :func:`granwave.run` runs; its analysis is :mod:`granwave.measure.wave_analysis`.
+to ``periods`` periods of the column's lowest mode at the long-wave speed. The scene
+:func:`granwave.run` runs is :class:`granwave.measure.wave.PackingWave`; its analysis is
+:mod:`granwave.measure.wave_analysis`.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
 from .. import _checks
 from ..defaults import WAVE_KICK
 from ..errors import InputError
-from ..lammps.runners import BinaryRunner
-from ..scenes.base import SceneBase
-from ..scenes.random_wave import RUNS, RandomWaveSpec
+from ..scenes.random_wave import RandomWaveSpec
 from ..signal.modes import MIN_PERIODS
 from ..signal.spectral import ricker_band
 from ..theory.effective_medium import walton_moduli
 
-__all__ = ["WavePlan", "PackingWave", "plan_wave", "check_column_length", "receiver_window", "RESOLUTION_DIGITS",
+__all__ = ["WavePlan", "plan_wave", "check_column_length", "receiver_window", "RESOLUTION_DIGITS",
            "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings"]
 
 RESOLUTION_DIGITS = 1e3
@@ -177,57 +174,3 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, 5, dt, 0.2 * ps.r_min,
                           *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization)
     return WavePlan(spec, v_est, speed_from, tof_steps, steps, rho, w, periods, onset_level)
-
-
-@dataclass(frozen=True, eq=False)
-class PackingWave(SceneBase):
-    """A packing's wave as a scene: ``packing`` (a :class:`~granwave.measure.sample.Packing`), the
-    kick ``velocity`` [m/s] or a Ricker ``wavelet_frequency`` [Hz], ``polarization`` "P" or "S",
-    ``spectral`` (add c(f), α(f), Q(f) between slabs), the record sized by ``speed`` [m/s] (default:
-    the packing's probe, else Walton); the rest as :func:`plan_wave`. Planned, and so checked, when
-    made; the two runs (``reference``, ``excited``) start from the packing's restart; the analysis
-    (:func:`granwave.measure.wave_analysis.analyse_wave`) writes ``wave.json`` and ``arrivals.png``."""
-
-    packing: object
-    velocity: float = WAVE_KICK
-    wavelet_frequency: float | None = None
-    polarization: str = "P"
-    spectral: bool = False
-    speed: float | None = None
-    speed_from: str = "given"
-    periods: float = 4.0
-    onset_level: float = 0.1
-    duration_factor: float = 1.3
-    check_resolution: bool = True
-    plot: bool = True
-
-    def __post_init__(self) -> None:
-        plan = plan_wave(self.packing, self.velocity, self.duration_factor, self.wavelet_frequency, self.check_resolution,
-                         self.speed, self.periods, self.speed_from, self.onset_level, self.polarization)
-        object.__setattr__(self, "plan", plan)
-        if self.spectral:
-            for note in spectral_warnings(self.packing.length, plan.speed_estimate, self.wavelet_frequency):
-                warnings.warn(note, stacklevel=3)
-
-    def default_runner(self):
-        return BinaryRunner(progress=False)  # fresh processes: see LibraryRunner and read_restart
-
-    def default_out(self) -> Path:
-        tag = "" if self.polarization == "P" else f"_{self.polarization}"
-        tag += f"_ricker{self.wavelet_frequency:g}" if self.wavelet_frequency else ""
-        return Path(self.packing.path) / f"wave{tag}_{self.velocity:g}"
-
-    def for_engine(self, engine) -> "PackingWave":
-        self.packing.check_engine(engine)
-        return self
-
-    def decks(self, dialect: str = "lammps") -> dict:
-        return {run: self.plan.spec.deck(run, dialect) for run in RUNS}
-
-    def inputs(self) -> dict:
-        return self.packing.restart_files()
-
-    def analyse(self, records, out=None):
-        from .wave_analysis import analyse_wave
-
-        return analyse_wave(self, records, Path(out or next(iter(records.values())).run_dir.parent))

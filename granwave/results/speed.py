@@ -74,8 +74,10 @@ class Speed:
         return rho_bulk * self.value**2
 
     def row(self, rho_bulk: float) -> dict:
-        """:meth:`to_dict` with the modulus under its name: ``M`` [Pa] for a P speed, ``G`` for an S speed."""
-        return {**self.to_dict(), ("M" if self.polarization == "P" else "G"): self.modulus(rho_bulk)}
+        """:meth:`to_dict` with the modulus under its name: ``M`` [Pa] for a P speed, ``G`` for an S speed
+        (None where the speed is NaN, as in JSON)."""
+        m = self.modulus(rho_bulk)
+        return {**self.to_dict(), ("M" if self.polarization == "P" else "G"): m if math.isfinite(m) else None}
 
     def to_dict(self) -> dict:
         """JSON-ready: the fields, ``v`` (and ``v_P`` for P speeds), ``v_ref``, ``v_err``, ``rel_error``."""
@@ -113,7 +115,9 @@ def format_speeds(rows: list[dict]) -> str:
         ref = r["v_ref"] if r["v_ref"] is not None else nan
         rel = r["rel_error"] if r["rel_error"] is not None else nan
         wall = r["wall_s"] if r["wall_s"] is not None else nan
-        out.append(f"{r['lattice']:>22} {r['method']:>21} {r['polarization']:>3} {r['v']:14.7g} {ref:14.7g} {r.get('M', r.get('G')):13.6g} "
+        mod = r.get("M", r.get("G"))
+        v = r["v"] if r["v"] is not None else nan
+        out.append(f"{r['lattice']:>22} {r['method']:>21} {r['polarization']:>3} {v:14.7g} {ref:14.7g} {nan if mod is None else mod:13.6g} "
                    f"{rel:+11.2e} {wall:8.3f}")
     return "\n".join(out)
 

@@ -26,10 +26,10 @@ from ..defaults import PACK_N, WAVE_KICK
 from ..results import StudyResult
 from ..errors import GranwaveError, InputError
 from ..lammps.runners import BinaryRunner
+from ..measure.sample import Packing
 from ..measure.packing import prepare_packing
-from .pipeline import probe_and_waves, study_runner
 from ..measure.sample import probe_packing
-from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value
+from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value, study_runner
 
 __all__ = ["calibration_study", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]
 
@@ -102,7 +102,7 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
         names = WAVE_METHODS + ("coherent-onset", "wave-fit-onset")
         note = ""
         try:
-            probe, waves = probe_and_waves(d / "pack", d, runner, ("P",), velocity)
+            probe, waves = Packing.load(d / "pack").probe_and_waves(d, runner, ("P",), velocity)
             v = {"probe": probe.speeds["probe"].value, **{m: method_value(waves["P"], METHODS[m][0]) for m in names}}
         except GranwaveError as exc:  # a packing the wave cannot be read on (e.g. no receivers): a point without wave speeds
             note = f"wave: {exc}"

@@ -1,4 +1,5 @@
-"""The one table of methods the studies report, and the laboratory's band they are held against.
+"""What the packing studies share: the one table of methods they report, the laboratory's band they
+are held against, and the runner of their preparations and waves.
 
 Each study (ensemble, pressure, size, calibration) reports a packing's speeds by these names;
 :func:`method_value` reads one from a wave result (the mean of the up and down directions).
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["LAB_BAND", "METHODS", "WAVE_METHODS", "method_value"]
+__all__ = ["LAB_BAND", "METHODS", "WAVE_METHODS", "method_value", "study_runner"]
 
 LAB_BAND = (672.0, 746.0)
 """Measured v_P of the glass beads in the triaxial cell, 1.95–2.00 bar [m/s] (thesis ch. 5.1)."""
@@ -40,3 +41,10 @@ def method_value(wave, key: str, field: str = "value") -> float:
 
 WAVE_METHODS = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-peak", "wave-fit")
 """The wave methods reported per pressure (keys of :data:`METHODS`)."""
+
+
+def study_runner(ranks: int):
+    """The runner of a study's preparations and waves: ``ranks`` MPI ranks, or one binary process."""
+    from ..lammps.runners import BinaryRunner, MpiRunner
+
+    return MpiRunner(ranks) if ranks > 1 else BinaryRunner()

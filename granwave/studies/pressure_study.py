@@ -27,9 +27,9 @@ from ..defaults import PACK_N, WAVE_KICK
 from ..results import StudyResult
 from ..errors import InputError
 from ..theory.effective_medium import walton_moduli
+from ..measure.sample import Packing
 from ..measure.packing import prepare_packing, reload_packing
-from .pipeline import probe_and_waves, study_runner
-from .methods import METHODS, WAVE_METHODS, method_value
+from .methods import METHODS, WAVE_METHODS, method_value, study_runner
 
 __all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
 
@@ -130,7 +130,7 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
                     pack = reload_packing(prev, p, d / "pack", runner)
                     walls["reload"] += time.perf_counter() - t0
                 prev = d / "pack"
-                probe, waves = probe_and_waves(d / "pack", d, runner, ("P", "S"), velocity, walls)
+                probe, waves = Packing.load(d / "pack").probe_and_waves(d, runner, ("P", "S"), velocity, walls)
                 vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
                 wp, ws = waves["P"], waves["S"]
                 rho = probe.rho_bulk

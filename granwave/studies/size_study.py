@@ -22,9 +22,9 @@ import numpy as np
 from ..defaults import WAVE_KICK
 from ..results import StudyResult
 from ..errors import InputError
+from ..measure.sample import Packing
 from ..measure.packing import prepare_packing
-from .pipeline import probe_and_waves, study_runner
-from .methods import METHODS, WAVE_METHODS, method_value
+from .methods import METHODS, WAVE_METHODS, method_value, study_runner
 from .pressure_study import fit_exponent
 
 __all__ = ["SHAPES", "size_study", "extrapolate", "check_sizes"]
@@ -120,7 +120,7 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
             t0 = time.perf_counter()
             pack = prepare_packing(replace(base, n=n, seed=int(seed)), d / "pack", runner, plot=False)
             walls["pack"] = time.perf_counter() - t0
-            probe, by_pol = probe_and_waves(d / "pack", d, runner, ("P", "S") if shear else ("P",), velocity, walls)
+            probe, by_pol = Packing.load(d / "pack").probe_and_waves(d, runner, ("P", "S") if shear else ("P",), velocity, walls)
             vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
             waves = {f"wave {pol}": w for pol, w in by_pol.items()}
             values = {("probe", "P"): vp, ("probe", "S"): vs}

@@ -1,0 +1,72 @@
+"""A packing's wave as a scene: planned (every check before any run), two runs from the packing's
+restart, analysed in stages.
+
+>>> from granwave.measure.wave import PackingWave   # with a Packing: PackingWave(Packing.load(DIR), polarization="S")
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..defaults import WAVE_KICK
+from ..lammps.runners import BinaryRunner
+from ..scenes.base import SceneBase
+from ..scenes.random_wave import RUNS
+from .wave_analysis import analyse_wave
+from .wave_plan import plan_wave, spectral_warnings
+
+__all__ = ["PackingWave"]
+
+
+@dataclass(frozen=True, eq=False)
+class PackingWave(SceneBase):
+    """A packing's wave as a scene: ``packing`` (a :class:`~granwave.measure.sample.Packing`), the
+    kick ``velocity`` [m/s] or a Ricker ``wavelet_frequency`` [Hz], ``polarization`` "P" or "S",
+    ``spectral`` (add c(f), α(f), Q(f) between slabs), the record sized by ``speed`` [m/s] (default:
+    the packing's probe, else Walton); the rest as :func:`plan_wave`. Planned, and so checked, when
+    made; the two runs (``reference``, ``excited``) start from the packing's restart; the analysis
+    (:func:`granwave.measure.wave_analysis.analyse_wave`) writes ``wave.json`` and ``arrivals.png``."""
+
+    packing: object
+    velocity: float = WAVE_KICK
+    wavelet_frequency: float | None = None
+    polarization: str = "P"
+    spectral: bool = False
+    speed: float | None = None
+    speed_from: str = "given"
+    periods: float = 4.0
+    onset_level: float = 0.1
+    duration_factor: float = 1.3
+    check_resolution: bool = True
+    plot: bool = True
+
+    def __post_init__(self) -> None:
+        plan = plan_wave(self.packing, self.velocity, self.duration_factor, self.wavelet_frequency, self.check_resolution,
+                         self.speed, self.periods, self.speed_from, self.onset_level, self.polarization)
+        object.__setattr__(self, "plan", plan)
+        if self.spectral:
+            for note in spectral_warnings(self.packing.length, plan.speed_estimate, self.wavelet_frequency):
+                warnings.warn(note, stacklevel=3)
+
+    def default_runner(self):
+        return BinaryRunner(progress=False)  # fresh processes: see LibraryRunner and read_restart
+
+    def default_out(self) -> Path:
+        tag = "" if self.polarization == "P" else f"_{self.polarization}"
+        tag += f"_ricker{self.wavelet_frequency:g}" if self.wavelet_frequency else ""
+        return Path(self.packing.path) / f"wave{tag}_{self.velocity:g}"
+
+    def for_engine(self, engine) -> "PackingWave":
+        self.packing.check_engine(engine)
+        return self
+
+    def decks(self, dialect: str = "lammps") -> dict:
+        return {run: self.plan.spec.deck(run, dialect) for run in RUNS}
+
+    def inputs(self) -> dict:
+        return self.packing.restart_files()
+
+    def analyse(self, records, out=None):
+        return analyse_wave(self, records, Path(out or next(iter(records.values())).run_dir.parent))
