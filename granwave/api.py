@@ -34,7 +34,14 @@ def run(scene, runner=None, out: str | Path | None = None):
     """Run ``scene`` with ``runner`` (default: the scene's own) into ``out`` (default
     ``runs/<scene>_<time>``), write its result file there and return its typed result; a
     :class:`PackingSpec` runs its preparation. Finished runs of the same decks in ``out`` are
-    reused (:func:`granwave.measure.run.run`)."""
+    reused (:func:`granwave.measure.run.run`).
+
+    >>> import tempfile
+    >>> from granwave import LatticeHooke, LatticeSystem
+    >>> r = run(LatticeHooke(LatticeSystem("sc", (3, 3, 20))), out=tempfile.mkdtemp())
+    >>> abs(r.speeds["hooke"].rel_error) < 1e-3                 # M = F l / (A dl) against the theory
+    True
+    """
     if isinstance(scene, PackingSpec):
         scene = Preparation(scene)
     return _run(scene, runner, out)

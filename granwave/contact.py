@@ -40,6 +40,9 @@ class ContactState:
     ``k_n``, ``k_t``: normal and tangential tangent stiffness [N/m];
     ``force``: compressive normal force carried in the reference state [N]
     (0 for an unloaded spring); ``overlap``: δ = 2r - l [m] (0 for springs).
+
+    >>> LinearSpring(1e5).state()
+    ContactState(k_n=100000.0, k_t=0.0, force=0.0, overlap=0.0)
     """
 
     k_n: float
@@ -61,7 +64,11 @@ class ContactState:
 
 @dataclass(frozen=True)
 class LinearSpring:
-    """Tension-capable linear spring, k_n [N/m], optional tangential k_t [N/m]."""
+    """Tension-capable linear spring, k_n [N/m], optional tangential k_t [N/m].
+
+    >>> LinearSpring(1e5, 3e4).tension, LinearSpring(1e5, 3e4).state().k_t
+    (True, 30000.0)
+    """
 
     k_n: float = 1e5
     k_t: float = 0.0
@@ -80,7 +87,11 @@ class LinearSpring:
 
 @dataclass(frozen=True)
 class Hooke:
-    """One-sided linear contact: normal force k_n δ [N/m × m], tangential k_t [N/m]."""
+    """One-sided linear contact: normal force k_n δ [N/m × m], tangential k_t [N/m].
+
+    >>> Hooke(1e5).tension, Hooke(1e5).name
+    (False, 'hooke')
+    """
 
     k_n: float = 1e5
     k_t: float = 0.0
@@ -111,6 +122,10 @@ class HertzMindlin:
     """Hertz–Mindlin contact between identical spheres.
 
     ``youngs_modulus`` E [Pa], ``poisson_ratio`` ν in (-1, 0.5). Defaults: glass.
+
+    >>> glass = HertzMindlin(59e9, 0.2)
+    >>> round(glass.shear_modulus / 1e9, 3)                       # G = E / 2(1 + ν) [GPa]
+    24.583
     """
 
     youngs_modulus: float = 59e9
@@ -207,6 +222,11 @@ def confine(
     cell, p = Z l F(δ) / (2 d V(l)).
 
     Returns the compressed lattice and the contact state.
+
+    >>> from granwave import Lattice
+    >>> fcc, state = confine(Lattice("fcc", radius=1e-3, density=2500.0), HertzMindlin(59e9, 0.2), pressure=2e5)
+    >>> f"{state.force:.4f} N, overlap {state.overlap * 1e9:.1f} nm"
+    '0.2827 N, overlap 456.6 nm'
     """
     given = {k: v for k, v in (("pressure", pressure), ("force", force), ("overlap", overlap)) if v is not None}
     if isinstance(law, LinearSpring):

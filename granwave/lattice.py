@@ -115,6 +115,10 @@ class Lattice:
     ``density`` ρ of the particle material [kg/m³], ``spacing`` l, the
     centre distance of neighbours [m] (default 2r; smaller when contacts are
     compressed, larger only for springs that need no overlap).
+
+    >>> sc = Lattice("sc", radius=1e-3, density=2000.0)
+    >>> sc.coordination, round(sc.volume_fraction, 4), round(sc.rho_bulk, 1)     # Z, ψ = π/6, ψ ρ [kg/m³]
+    (6, 0.5236, 1047.2)
     """
 
     name: str = "sc"
@@ -238,6 +242,10 @@ def sample_positions(lattice: Lattice, shape: tuple[int, ...]) -> Sample:
     ``shape`` gives the particles per sideways row (n1, n2 in 3D) and the
     number of layers (last entry). The hexagonal lattice's odd layers are
     shifted by l/2 along x, BCC's by (a/2, a/2) and FCC's by (l/2, l/2).
+
+    >>> s = sample_positions(Lattice("sc"), (3, 3, 4))
+    >>> s.positions.shape, s.n_layers                            # (n, 3) [m]
+    ((36, 3), 4)
     """
     dim = lattice.dim
     if not isinstance(shape, (tuple, list)) or len(shape) != dim:

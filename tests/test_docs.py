@@ -8,17 +8,28 @@ import pytest
 
 import importlib
 
-import granwave.api
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
 
-ENGINE_FREE = ("granwave.results", "granwave.results.speed", "granwave.scenes.lattice_wave", "granwave.scenes.lattice_hooke",
-               "granwave.scenes.lattice_probe")
+ENGINE_FREE = ("granwave.results", "granwave.results.speed", "granwave.results.lattice", "granwave.results.packing",
+               "granwave.results.wave", "granwave.results.spectral", "granwave.results.study", "granwave.scenes.lattice_wave",
+               "granwave.scenes.lattice_hooke", "granwave.scenes.lattice_probe", "granwave.scenes.lattice",
+               "granwave.scenes.packing", "granwave.contact", "granwave.lattice", "granwave.errors", "granwave.io.runs",
+               "granwave.measure.sample", "granwave.measure.probe", "granwave.measure.wave")
 """Modules whose docstring examples run without LAMMPS."""
+WITH_ENGINE = ("granwave.api", "granwave.lammps.engine")
 
 
-@pytest.mark.parametrize("name", [*ENGINE_FREE, pytest.param("granwave.api", marks=pytest.mark.lammps)])
+def test_every_public_name_has_an_example():
+    """Every class and function ``granwave`` exports documents itself with an example (run by the test below)."""
+    import granwave
+
+    missing = [n for n in granwave.__all__ if callable(getattr(granwave, n)) and ">>>" not in (getattr(granwave, n).__doc__ or "")]
+    assert missing == []
+
+
+@pytest.mark.parametrize("name", [*ENGINE_FREE, *(pytest.param(n, marks=pytest.mark.lammps) for n in WITH_ENGINE)])
 def test_docstring_examples(name):
     module = importlib.import_module(name)
     failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)

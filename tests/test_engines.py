@@ -296,3 +296,15 @@ def test_runner_side_guard_stops_a_liggghts_run(tmp_path):
     with pytest.raises(RunError, match="went unstable at step .*reduce the time step"):
         BinaryRunner(progress=False, lmp=LIGGGHTS).run(tight, tmp_path / "r")
     assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["failed"]
+
+
+@needs_liggghts
+@pytest.mark.lammps
+def test_engine_probe_leaves_no_log_in_the_callers_directory(tmp_path, monkeypatch):
+    """Regression (issue 19): `liggghts -h` writes log.liggghts where it starts; the probe runs it in a
+    scratch directory, so `granwave info --lmp liggghts` in a folder leaves nothing there."""
+    from granwave.lammps.engines import _probe_help
+
+    monkeypatch.chdir(tmp_path)
+    assert _probe_help(LIGGGHTS, "--lmp").dialect == "liggghts"
+    assert list(tmp_path.iterdir()) == []

@@ -49,7 +49,14 @@ def load(path: str | os.PathLike):
     :class:`~granwave.results.SceneResult`, :class:`~granwave.results.PackingResult`,
     :class:`~granwave.results.ProbeResult`, :class:`~granwave.results.WaveResult` or
     :class:`~granwave.results.StudyResult`, with ``.path`` the directory. An unfinished or foreign
-    directory is an :class:`InputError` saying what it holds and what to run."""
+    directory is an :class:`InputError` saying what it holds and what to run.
+
+    >>> import tempfile
+    >>> load(tempfile.mkdtemp())
+    Traceback (most recent call last):
+    ...
+    granwave.errors.InputError: ... holds no finished granwave result (...): no granwave run: ...
+    """
     p = Path(path)
     if p.is_file():
         d, names = p.parent, (p.name,)

@@ -57,7 +57,11 @@ def _mpich_library() -> Path | None:
 
 @lru_cache(maxsize=1)
 def preload_mpi() -> str | None:
-    """Load the mpich wheel's libmpi globally (idempotent); return its path or None."""
+    """Load the mpich wheel's libmpi globally (idempotent); return its path or None.
+
+    >>> preload_mpi() == preload_mpi()                  # once loaded, the same library
+    True
+    """
     path = _mpich_library()
     if path is None:
         return None
@@ -85,6 +89,11 @@ def start_lammps(args: list[str] | None = None, comm=None):
     """A new ``lammps.lammps`` instance, quiet by default (``-log none -screen none``).
 
     Raises :class:`EngineError` when the library cannot be loaded, naming why.
+
+    >>> lmp = start_lammps()
+    >>> lmp.has_package("GRANULAR")
+    True
+    >>> lmp.close()
     """
     lammps = import_lammps()
     cmdargs = ["-log", "none", "-screen", "none", "-nocite"] if args is None else list(args)

@@ -193,9 +193,15 @@ def _probe(path: str, mtime: int, size: int, option: str) -> Engine:
 
 
 def _probe_help(path: str, option: str) -> Engine:
+    """Ask the binary ``path`` what it is (``-h``), in a scratch directory: LIGGGHTS writes a
+    log.liggghts wherever it starts, and the caller's directory is not ours to litter."""
+    import tempfile
+
     env = dict(os.environ, OMP_NUM_THREADS="1")
     try:
-        p = subprocess.run([path, "-h"], capture_output=True, text=True, timeout=60, env=env, stdin=subprocess.DEVNULL)
+        with tempfile.TemporaryDirectory(prefix="granwave-probe-") as scratch:
+            p = subprocess.run([path, "-h"], capture_output=True, text=True, timeout=60, env=env, stdin=subprocess.DEVNULL,
+                               cwd=scratch)
     except subprocess.TimeoutExpired:
         raise InputError(f"{option} {path}: did not answer '-h' within 60 s; is it a LAMMPS or LIGGGHTS binary?") from None
     except OSError as exc:

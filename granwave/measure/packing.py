@@ -32,7 +32,8 @@ from ..scenes.packing import PackingSpec, for_engine
 from ..signal.network import network_stats
 from .run import run
 
-__all__ = ["PackingResult", "Preparation", "prepare_packing", "reload_packing", "finished_packing", "read_packing", "read_contact_frames", "load_spec", "load_spec_file", "THESIS_TABLE_5_5"]
+__all__ = ["Preparation", "prepare_packing", "reload_packing", "finished_packing", "read_packing", "load_spec", "load_spec_file",
+           "THESIS_TABLE_5_5"]
 
 RATTLER_WARNING = 0.2
 """Rattler fraction above which a packing is reported as rattler-dominated."""

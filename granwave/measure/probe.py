@@ -26,6 +26,7 @@ from ..scenes.probe import ProbeSpec
 from ..scenes.strain import result_line
 from ..signal.probe import VOIGT_CASES, stiffness_column, stiffness_from_cases
 from .run import run_decks
+from .wave_plan import require_packing
 
 __all__ = ["PackingProbe", "run_cases", "parse_results"]
 
@@ -84,7 +85,14 @@ class PackingProbe(SceneBase):
     a ± ``strain`` case per Voigt column in ``columns`` (default all six, 13 cases; ("z", "xz") gives
     C33 and C55, v_P and v_S along z, in 5), each in its own sub-directory; ``workers`` cases at a
     time (default: as many as the cores allow). Its result: a :class:`~granwave.results.ProbeResult`
-    in ``probe.json``. Every input is checked here, before any run."""
+    in ``probe.json``. Every input is checked here, before any run (``Packing.probe`` makes and runs it).
+
+    >>> from granwave.measure.probe import PackingProbe
+    >>> PackingProbe(None, columns=("zz",))
+    Traceback (most recent call last):
+    ...
+    granwave.errors.InputError: columns: unknown Voigt column 'zz'; valid: x, y, z, yz, xz, xy
+    """
 
     packing: object
     strain: float = PROBE_STRAIN
@@ -96,6 +104,7 @@ class PackingProbe(SceneBase):
             if c not in VOIGT_CASES:
                 raise InputError(f"columns: unknown Voigt column {c!r}; valid: {', '.join(VOIGT_CASES)}")
         object.__setattr__(self, "columns", tuple(self.columns))
+        require_packing(self.packing)
         object.__setattr__(self, "spec", _probe_spec(self.packing, self.strain))  # checks the strain
         self.packing.restart  # noqa: B018 (refuses a directory without one)
 

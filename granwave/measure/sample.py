@@ -34,7 +34,14 @@ class Packing:
     from (as the engine ran it), ``state`` its :class:`~granwave.results.PackingResult` (ψ, p, Z,
     Z_mech, rattlers, box [m]), ``run`` the preparation's run record (the engine that wrote its
     restart), ``loaded_from`` the packing it was reloaded from, if any. Read once from
-    ``packing.json`` (:meth:`load`); its probes and waves run from its restart file."""
+    ``packing.json`` (:meth:`load`); its probes and waves run from its restart file. The README's
+    "Scripting" section runs prepare → probe → waves → load in the tests.
+
+    >>> Packing.load("no/such/packing")
+    Traceback (most recent call last):
+    ...
+    granwave.errors.InputError: no/such/packing holds no prepared packing (packing.json is missing); run `granwave pack` first
+    """
 
     path: Path
     spec: PackingSpec

@@ -27,7 +27,14 @@ class PackingWave(SceneBase):
     ``spectral`` (add c(f), α(f), Q(f) between slabs), the record sized by ``speed`` [m/s] (default:
     the packing's probe, else Walton); the rest as :func:`plan_wave`. Planned, and so checked, when
     made; the two runs (``reference``, ``excited``) start from the packing's restart; the analysis
-    (:func:`granwave.measure.wave_analysis.analyse_wave`) writes ``wave.json`` and ``arrivals.png``."""
+    (:func:`granwave.measure.wave_analysis.analyse_wave`) writes ``wave.json`` and ``arrivals.png``
+    (``Packing.wave`` makes and runs it).
+
+    >>> PackingWave(None, polarization="Q")
+    Traceback (most recent call last):
+    ...
+    granwave.errors.InputError: unknown polarization 'Q'; valid choices: P, S
+    """
 
     packing: object
     velocity: float = WAVE_KICK

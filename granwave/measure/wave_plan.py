@@ -130,6 +130,12 @@ def _check_resolution(velocity: float, packing) -> None:
             f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s")
 
 
+def require_packing(packing) -> None:
+    """Refuse anything but a :class:`~granwave.measure.sample.Packing` where a probe or wave needs one."""
+    if not all(hasattr(packing, a) for a in ("spec", "state", "restart_files", "check_engine")):
+        raise InputError(f"packing must be a granwave.Packing (granwave.Packing.load(DIR)), got {type(packing).__name__}")
+
+
 def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3,
               wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
               periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1, polarization: str = "P") -> WavePlan:
@@ -142,13 +148,14 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
     ``onset_level``: the onset picker's threshold, a fraction of each trace's energy peak.
     ``polarization``: "P" (the kick along z) or "S" (along x; the speeds are then v_S). A kick too
     small for the position round-off is refused unless ``check_resolution`` is False."""
-    ps, st = packing.spec, packing.state
-    packing.restart  # noqa: B018 (refuses a directory without one)
     _checks.positive("periods", periods)
     _checks.in_open_interval("onset_level", onset_level, 0.0, 1.0)
     _checks.choice("polarization", polarization, ("P", "S"))
     if periods < MIN_PERIODS:
         raise InputError(f"periods = {periods!r}: the lowest mode needs at least {MIN_PERIODS:g} periods in the record")
+    require_packing(packing)
+    ps, st = packing.spec, packing.state
+    packing.restart  # noqa: B018 (refuses a directory without one)
     lz, d_mean = packing.length, 2.0 * ps.mean_radius
     check_column_length(lz, d_mean, ps.n)
     rho = packing.rho_bulk

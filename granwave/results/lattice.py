@@ -19,7 +19,12 @@ class SceneResult(ResultFile):
     ``rho_bulk`` [kg/m³]; ``path`` the run directory (``result.json`` there); ``wall_s`` of the
     run and analysis [s]; ``spectral`` the spectral ratio (a wave run with ``spectral=True``);
     ``record`` the run's record (runner, ranks, engine, steps); ``details`` the analysis' arrays
-    (:class:`granwave.scenes.lattice_wave.WaveAnalysis` or the Hooke result) for plots, not saved."""
+    (:class:`granwave.scenes.lattice_wave.WaveAnalysis` or the Hooke result) for plots, not saved.
+
+    >>> r = SceneResult("sc", "lattice-wave", {"wave": Speed("wave", 218.44, 0.02, reference=218.51)}, 1047.2)
+    >>> r.rows()[0]["lattice"], round(r.rows()[0]["M"] / 1e6, 2)     # M = ρ_bulk v² [MPa]
+    ('sc', 49.97)
+    """
 
     sample: str
     scene: str

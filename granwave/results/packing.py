@@ -24,6 +24,10 @@ class PackingResult(ResultFile):
     ``seed``; ``history`` maps step (nf,), psi, pressure [Pa], kinetic [J], Z, Z_mech and
     rattler_fraction, each (nf,); ``path`` the packing directory (``packing.json`` there). A packing
     measures no speed: ``speeds`` is empty.
+
+    >>> r = PackingResult(300, 2e5, 0.62, 5.9, 5.8, 0.03, 1e-12, (3.3e-3, 3.3e-3, 17e-3), 120000, True, 20.0, 3, {})
+    >>> PackingResult.from_json(r.to_json()).summary() == r.summary()
+    True
     """
 
     n: int
@@ -84,6 +88,11 @@ class ProbeResult(ResultFile):
     std(M)/mean(M) (0 for an isotropic sample); ``rho_bulk`` [kg/m³];
     ``strain``; ``steps`` per case; ``wall_s``; ``concurrency`` cases run at a time; ``path`` the
     probe's directory (``probe.json`` there).
+
+    >>> C = np.diag([5e8, 5e8, 5e8, 2e8, 2e8, 2e8])
+    >>> p = ProbeResult(C, C, (5e8,) * 3, (2e8,) * 3, 568.0, 359.0, 0.0, 1550.0, 1e-6, {}, 30.0, 2)
+    >>> round(p.speeds["probe"].value, 1), round(p.speeds["probe-shear"].value, 1)   # √(C33/ρ), √(C55/ρ) [m/s]
+    (568.0, 359.2)
     """
 
     C_voigt: np.ndarray

@@ -20,6 +20,10 @@ class SpectralResult(Mapping):
     (``sp["phase_velocity"]["c"]``) and through the typed views below. Arrays are (nf,) over the
     reported frequencies: ``f`` [Hz], ``c``, ``c_err`` [m/s], ``alpha``, ``alpha_err`` [1/m], ``Q``;
     ``band`` (f_lo, f_hi) [Hz]; ``cutoff_frequency`` [Hz]; ``note`` why nothing was reported, or "".
+
+    >>> sp = SpectralResult("packing", {"phase_velocity": {"f": [6e4, 7e4], "c": [576.0, 560.0]}, "band": [6e4, 7e4]})
+    >>> sp.c.tolist(), sp["band"], sp.note
+    ([576.0, 560.0], [60000.0, 70000.0], '')
     """
 
     sample: str

@@ -32,6 +32,10 @@ class Speed:
     ``error`` is ("standard error" of a fit or mean, or "std" over receivers or samples); ``signal``: what was
     analysed ("receivers": particles one by one, "coherent": slab means, "layers": lattice layers,
     "" where it does not apply); ``note``: why the value is NaN, when it is.
+
+    >>> s = Speed("probe", 568.0, reference=580.0, how="strain probe")
+    >>> f"{s.rel_error:+.2%}", round(s.modulus(1550.0) / 1e6, 1)     # against the reference; ρ v² [MPa]
+    ('-2.07%', 500.1)
     """
 
     method: str

@@ -21,7 +21,12 @@ class StudyResult(ResultFile, Mapping):
     study wrote (its tables: per-method means and spreads over samples, fits, the laboratory's
     band); ``speeds`` method → :class:`Speed`, the study's headline per method where it has one
     (the ensemble mean ± std over seeds of v_P, and of v_S as ``<method> S``); ``path`` the
-    study's directory. The result reads as its summary (``study["methods"]``)."""
+    study's directory. The result reads as its summary (``study["methods"]``).
+
+    >>> s = StudyResult("random", {"seeds": [1, 2]}, {"probe": Speed("probe", 568.0, 4.0, error_kind="std", n=2)})
+    >>> s["seeds"], s.kind, s.speeds["probe"].value
+    ([1, 2], 'study-random', 568.0)
+    """
 
     study: str
     summary: dict = field(repr=False)

@@ -24,7 +24,12 @@ class WaveResult(ResultFile):
     omega, omega_err [rad/s], c, c_err [m/s], decay [1/s], periods, trusted, used}; ``record``: how
     the record was sized (speed estimate and its source, steps, duration); ``spectral``: the
     :class:`SpectralResult` of a wave run with ``spectral=True``; ``walton`` the effective-medium
-    moduli of the packing's state [Pa]; ``path`` the wave's directory (``wave.json`` there)."""
+    moduli of the packing's state [Pa]; ``path`` the wave's directory (``wave.json`` there).
+
+    >>> w = WaveResult({"fourier-modes": Speed("fourier-modes", 566.0, 3.0, reference=568.0)}, 1550.0, 1e-6, 12.0, {}, [], {})
+    >>> WaveResult.from_json(w.to_json()).rows() == w.rows()
+    True
+    """
 
     speeds: dict[str, Speed]
     rho_bulk: float

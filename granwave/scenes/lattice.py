@@ -64,6 +64,10 @@ class LatticeSystem:
     hooke needs it; springs refuse it); ``friction`` μ for contacts with
     tangential stiffness (hertz with ``friction=0`` is frictionless Hertz);
     ``timestep`` [s] overrides ``timestep_fraction`` × t_c.
+
+    >>> s = LatticeSystem("sc", (3, 3, 40))                      # thesis springs: r 1 mm, ρ 2000, k 1e5 N/m
+    >>> s.n_layers, round(s.theory.v_P, 2)                         # layers, the analytical v_P [m/s]
+    (40, 218.51)
     """
 
     lattice: str = "sc"

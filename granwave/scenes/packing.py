@@ -96,6 +96,14 @@ class PackingSpec:
     (``create_atoms ... random ... overlap``) or "granwave" (:mod:`granwave.scenes.insertion`,
     the same rule, loaded with ``read_data``: the only way on LAMMPS 2021, and one initial state
     for every engine).
+
+    >>> spec = PackingSpec(n=300, seed=3)                        # glass beads, thesis radii, 2 bar
+    >>> [round(x * 1e3, 2) for x in spec.box_at(0.62)]           # its box at ψ = 0.62 [mm]
+    [3.31, 3.31, 17.23]
+    >>> PackingSpec(n=300, friction=-1)
+    Traceback (most recent call last):
+    ...
+    granwave.errors.InputError: friction ...
     """
 
     n: int = PACK_N
