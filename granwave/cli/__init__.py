@@ -12,6 +12,7 @@ as well.
 from __future__ import annotations
 
 import argparse
+import errno
 import sys
 import traceback
 from importlib import import_module
@@ -67,8 +68,10 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``granwave`` command; returns the exit status."""
     import warnings
 
+    from .._signals import terminate_as_interrupt
+
     args = build_parser().parse_args(argv)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), terminate_as_interrupt():
         warnings.simplefilter("always")
         warnings.showwarning = _warning_printer()
         return _dispatch(args)
@@ -122,14 +125,21 @@ def _dispatch(args: argparse.Namespace) -> int:
         return _fail(args, _in_user_terms(str(exc), args.command), 2)
     except GranwaveError as exc:
         return _fail(args, str(exc), 1)
-    except KeyboardInterrupt:
-        print("granwave: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        from .._signals import Terminated, exit_status
+
+        print(f"granwave: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}; what finished is kept: rerun the "
+              "same command to continue (finished runs are reused)", file=sys.stderr)
+        return exit_status(exc)
     except BrokenPipeError:  # output piped into e.g. `head`
         sys.stderr.close()
         return 0
     except OSError as exc:  # a file that cannot be written or read
-        return _fail(args, f"{exc.strerror or exc}{f': {exc.filename}' if exc.filename else ''}", 1)
+        hint = ""
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+            hint = ("; nothing half-written was kept (results are written whole or not at all): free space on that disk and "
+                    "rerun the same command, which reuses every finished run")
+        return _fail(args, f"{exc.strerror or exc}{f': {exc.filename}' if exc.filename else ''}{hint}", 1)
     except Exception as exc:  # a bug: say so, without a traceback unless asked
         if args.debug:
             traceback.print_exc()

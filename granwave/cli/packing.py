@@ -80,11 +80,24 @@ def _resume_pack(args: argparse.Namespace) -> int:
 
     out = Path(args.resume)
     spec = load_spec_file(out / "spec.json")
-    interrupted_scratch(out)
+    if (out / "record.json").exists():  # the run finished, its analysis did not: the same deck, reused
+        result = prepare_packing(spec, out, runner_from(args))
+        print_result(result, args.json, resumed="analysis of the finished run")
+        return 0
+    scratch = interrupted_scratch(out)
     kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
     result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher), resume=True)
-    print_result(result, args.json, resumed=True)
+    print_result(result, args.json, resumed=f"from {_resumed_from(out)} ({scratch.name}/)")
     return 0
+
+
+def _resumed_from(out: Path) -> str:
+    """The checkpoint and stage the finished preparation in ``out`` resumed from, as its deck states them."""
+    import re
+
+    m = re.search(r"^read_restart (\S+)", (out / "pack.in").read_text(encoding="utf-8"), flags=re.M)
+    stage = re.search(r"resumed from \S+, stage (\d)", (out / "pack.in").read_text(encoding="utf-8"))
+    return f"checkpoint {m.group(1) if m else '?'}" + (f", stage {stage.group(1)}" if stage else "")
 
 
 def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool) -> int:
@@ -93,9 +106,12 @@ def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool) -> int:
 
     try:
         result = prepare_packing(spec, out, runner)
-    except KeyboardInterrupt:
-        print(f"granwave: interrupted; what ran is kept in {out}; continue with: granwave pack --resume {out}", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        from .._signals import Terminated, exit_status
+
+        print(f"granwave: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}; what ran is kept in {out}; "
+              f"continue with: granwave pack --resume {out}", file=sys.stderr)
+        return exit_status(exc)
     print_result(result, as_json)
     return 0
 

@@ -19,24 +19,38 @@ def _lines(path: str | Path, what: str) -> list[str]:
         raise ReadError(f"cannot read {what} {path}: {exc}") from exc
 
 
-def read_contact_frames(path: str | Path) -> list[tuple[int, np.ndarray]]:
-    """(step, pairs (nc, 2) of atom IDs) for every frame of a granwave contact dump."""
+def read_contact_frames(path: str | Path, partial_last: bool = False) -> list[tuple[int, np.ndarray]]:
+    """(step, pairs (nc, 2) of atom IDs) for every frame of a granwave contact dump. ``partial_last``:
+    a last frame cut short (a run killed or out of disk space while writing it) is dropped instead
+    of refused, for resuming from the frames before it; a damaged frame elsewhere is a ReadError."""
     lines = _lines(path, "contact dump")
     frames, i = [], 0
     while i < len(lines):
         if lines[i].startswith("ITEM: TIMESTEP"):
-            step = int(lines[i + 1])
-            n = int(lines[i + 3])
-            start = i + 9  # TIMESTEP, value, NUMBER OF ENTRIES, value, BOX BOUNDS + 3, ENTRIES header
-            body = " ".join(lines[start : start + n])
-            pairs = np.array(body.split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
+            try:
+                step, n, pairs, i = _contact_frame(lines, i)
+            except (IndexError, ValueError):
+                if partial_last and not any(ln.startswith("ITEM: TIMESTEP") for ln in lines[i + 1:]):
+                    break
+                raise ReadError(f"{path}: the contact frame at line {i + 1} is damaged or cut short") from None
             frames.append((step, pairs))
-            i = start + n
         else:
             i += 1
     if not frames:
         raise ReadError(f"{path} holds no contact frames")
     return frames
+
+
+def _contact_frame(lines: list[str], i: int) -> tuple[int, int, np.ndarray, int]:
+    """(step, entries, pairs (n, 2), index after the frame) of the frame starting at line ``i``."""
+    step = int(lines[i + 1])
+    n = int(lines[i + 3])
+    start = i + 9  # TIMESTEP, value, NUMBER OF ENTRIES, value, BOX BOUNDS + 3, ENTRIES header
+    if start + n > len(lines):
+        raise IndexError("frame cut short")
+    body = " ".join(lines[start : start + n])
+    pairs = np.array(body.split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
+    return step, n, pairs, start + n
 
 
 def read_local_entries(path: str | Path) -> np.ndarray:

@@ -35,7 +35,7 @@ from pathlib import Path
 
 from .._atomic import atomic_write_json
 from .._version import __version__
-from ..errors import EngineError, InputError, RunError
+from ..errors import EngineError, InputError, ReadError, RunError
 from .deck import Deck, filename
 from .engine import start_lammps
 from .engines import Engine, default_binary, module_engine, mpi_launcher, probe_binary
@@ -88,6 +88,66 @@ class RunRecord:
                    outputs={k: Path(v) for k, v in d["outputs"].items()}, engine=d.get("engine", {}), **kw)
 
 
+def file_digest(path: Path) -> str:
+    """The SHA-256 of a file's bytes (hex)."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _keep_failed(work: Path, run_dir: Path) -> Path:
+    """Move the working directory of a run that did not finish to ``run_dir/failed`` (replacing an older one)."""
+    failed = run_dir / "failed"
+    if failed.exists():
+        shutil.rmtree(failed)
+    work.rename(failed)
+    return failed
+
+
+def _incomplete(log: str, dialect: str, work: Path, deck: Deck) -> str | None:
+    """Why a run whose engine exited 0 did not finish writing (a full disk: the engine carries on over
+    failed writes), or None: the log must close as the engine closes it and every output must exist
+    and hold something."""
+    if not log.strip():
+        return "its log is empty"
+    if dialect != "liggghts" and "Total wall time" not in log:
+        return "its log lacks LAMMPS's closing 'Total wall time' line"
+    if dialect == "liggghts" and "Loop time of" not in log:
+        return "its log holds no completed run"
+    for f in deck.outputs.values():
+        p = work / f
+        if not p.exists():
+            return f"it did not write {f}"
+        if p.stat().st_size == 0:
+            return f"{f} is empty"
+    return None
+
+
+def _space_note(path: Path) -> str:
+    """A sentence on the free space where ``path`` lies, when it is short (under 100 MB)."""
+    try:
+        free = shutil.disk_usage(path).free
+    except OSError:
+        return ""
+    return (f"The disk of {path} has {free / 1e6:.3g} MB free: free space there (a run writes its outputs and a copy of its "
+            "inputs) before rerunning. ") if free < 100e6 else ""
+
+
+def _verify_outputs(held: dict, run_dir: Path) -> str | None:
+    """Why the finished run in ``run_dir`` no longer holds what its record describes, or None."""
+    for f, digest in held.get("outputs_sha256", {}).items():
+        p = run_dir / f
+        if not p.exists():
+            return f"{f} is missing"
+        if file_digest(p) != digest:
+            return f"{f} changed since the run wrote it (its SHA-256 differs from record.json's)"
+    return None
+
+
 def finished_run(deck: Deck, run_dir: str | os.PathLike) -> RunRecord | None:
     """The record of the finished run of ``deck`` in ``run_dir``, or None where it has not run there.
     A finished run of another deck is refused: its results describe something else."""
@@ -97,7 +157,16 @@ def finished_run(deck: Deck, run_dir: str | os.PathLike) -> RunRecord | None:
         return None
     from ..io.records import read_record
 
-    held = read_record(run_dir)
+    try:
+        held = read_record(run_dir)
+    except ReadError:
+        held = None
+    why = "record.json cannot be read" if held is None else _verify_outputs(held, run_dir)
+    if why:
+        (run_dir / "failed").mkdir(exist_ok=True)
+        os.replace(rec, run_dir / "failed" / "record.json")
+        warnings.warn(f"the finished run in {run_dir} does not verify ({why}): running it again", stacklevel=3)
+        return None
     ran = run_dir / f"{deck.name}.in"
     if not ran.exists() or ran.read_text(encoding="utf-8") != deck.text:
         meta = held.get("meta", {})
@@ -251,10 +320,7 @@ class _RunnerBase:
         try:
             self._execute(deck, work, deck_path, log_path)
         except BaseException as exc:
-            failed = run_dir / "failed"
-            if failed.exists():
-                shutil.rmtree(failed)
-            work.rename(failed)
+            failed = _keep_failed(work, run_dir)
             if isinstance(exc, RunError):
                 raise RunError(str(exc).replace(str(work), str(failed))) from None
             raise
@@ -269,17 +335,19 @@ class _RunnerBase:
                 halts = [("unstable", bad[0], bad[deck.guard.column])]
         halted_by = halts[-1][0] if halts else None
         if halted_by == "unstable":
-            failed = run_dir / "failed"
-            if failed.exists():
-                shutil.rmtree(failed)
-            work.rename(failed)
+            failed = _keep_failed(work, run_dir)
             raise RunError(_explain_halt(*halts[-1][:2], deck) + f"\n--- log tail ({failed / 'log.lammps'}):\n" + _tail(failed / "log.lammps"))
+        why = _incomplete(log, eng.dialect, work, deck)
+        if why:
+            failed = _keep_failed(work, run_dir)
+            raise RunError(f"{deck.name}: the engine exited without error but the run is incomplete: {why} (kept in {failed}). "
+                           f"{_space_note(run_dir)}Rerun the same command: it starts this run again and reuses every finished one.")
         steps = _steps_run(log)
+        digests = {}
         for f in [deck_path.name, log_path.name, *deck.outputs.values()]:
-            src = work / f
-            if not src.exists():
-                raise RunError(f"LAMMPS finished but did not write {f}\n--- log tail:\n{_tail(log_path)}")
-            os.replace(src, run_dir / f)
+            if f in deck.outputs.values():
+                digests[f] = file_digest(work / f)
+            os.replace(work / f, run_dir / f)
         shutil.rmtree(work, ignore_errors=True)
         record = RunRecord(
             run_dir=run_dir,
@@ -298,6 +366,7 @@ class _RunnerBase:
         )
         atomic_write_json(run_dir / "record.json", {
             "granwave": __version__,
+            "outputs_sha256": digests,
             "python": sys.version.split()[0],
             "deck": deck.name,
             "meta": deck.meta,
@@ -425,6 +494,7 @@ class LibraryRunner(_RunnerBase):
             )
         lmp = start_lammps(["-log", str(log_path), "-screen", "none", "-nocite"])
         error: list[BaseException] = []
+        done = threading.Event()
 
         def target():
             try:
@@ -436,19 +506,22 @@ class LibraryRunner(_RunnerBase):
                     os.chdir(cwd)
             except BaseException as exc:  # the LAMMPS exception, re-raised below
                 error.append(exc)
+            finally:
+                done.set()
 
         bar = _Progress(deck.steps, deck.name, self.progress, deck.steps_are_limit, deck.watch)
-        thread = threading.Thread(target=target, daemon=True)
-        thread.start()
+        threading.Thread(target=target, daemon=True).start()
         try:
-            while thread.is_alive():
-                thread.join(0.25)
+            # an Event, not Thread.join: a join interrupted by Ctrl-C can mark the thread finished while LAMMPS
+            # still runs in it (then closing the instance under it crashed the process, exit 139)
+            while not done.wait(0.25):
                 row = _last_row(log_path) if deck.watch else None
                 bar.update(int(lmp.extract_global("ntimestep") or 0), row)
         except KeyboardInterrupt:
-            lmp.force_timeout()
-            thread.join()
-            lmp.close()
+            step = _stop_in_process(lmp, done)
+            # the engine skips every later run but executes the deck's other commands (prints, write_restart):
+            # what it wrote from this step on describes no state reached; say where that starts
+            (work / INTERRUPTED).write_text(f"step {step}\n", encoding="utf-8")
             raise
         finally:
             bar.close()
@@ -456,6 +529,26 @@ class LibraryRunner(_RunnerBase):
         if error:
             msg = str(error[0]).strip() or _lammps_error(_tail(log_path, 200)) or type(error[0]).__name__
             raise RunError(f"LAMMPS failed: {msg}\n--- log tail ({log_path}):\n{_tail(log_path)}")
+
+
+INTERRUPTED = "interrupted.txt"
+"""Left in an interrupted in-process run's ``failed/``: ``step N``, the step at which it was stopped."""
+
+
+def _stop_in_process(lmp, done: threading.Event) -> int:
+    """Stop the in-process LAMMPS at its next timeout check (every later ``run`` is skipped), wait for
+    its thread to leave the engine (a second Ctrl-C does not cut that wait short), and close it;
+    returns the step it was stopped at."""
+    step = int(lmp.extract_global("ntimestep") or 0)
+    lmp.force_timeout()
+    while True:
+        try:
+            if done.wait(0.1):
+                break
+        except KeyboardInterrupt:
+            lmp.force_timeout()
+    lmp.close()
+    return step
 
 
 class BinaryRunner(_RunnerBase):

@@ -27,6 +27,7 @@ from ..errors import EngineError, InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner, LibraryRunner
 from ..contact import HertzMindlin
 from ..results import PackingResult
+from ..results.base import read_result_json
 from ..scenes.base import SceneBase, default_out, single_record
 from ..scenes.packing import PackingSpec, for_engine
 from ..signal.network import network_stats
@@ -122,12 +123,13 @@ def _resume_inputs(out_dir: Path, lmp: str | None = None) -> tuple[tuple[str, in
     """(restart file, stage, steps done in that stage) to resume from, and the interrupted
     run's outputs cut at that step."""
     scratch = interrupted_scratch(out_dir)
+    stopped = _stopped_at(scratch)
     marks = [ln.split() for ln in (scratch / "stages.txt").read_text().splitlines() if ln.startswith("stage ")]
-    starts = {int(m[1]): int(m[2]) for m in marks}
+    starts = {int(m[1]): int(m[2]) for m in marks if len(m) == 3 and m[2].isdigit() and int(m[2]) < stopped}
     cands = [(int(p.name.split(".")[1]), p) for p in scratch.glob("ckpt.*") if p.name.split(".")[1].isdigit()]
     if (scratch / "stage5.restart").exists() and 5 in starts:
         cands.append((starts[5], scratch / "stage5.restart"))
-    cands = [(st, p) for st, p in cands if st > 0 and starts]
+    cands = [(st, p) for st, p in cands if 0 < st < stopped and starts]
     if not cands:
         raise InputError(
             f"the preparation in {out_dir} stopped before its first checkpoint: start it again without --resume"
@@ -142,13 +144,34 @@ def _resume_inputs(out_dir: Path, lmp: str | None = None) -> tuple[tuple[str, in
         stage = 5
     inputs = {path.name: path.read_bytes()}
     mon = (scratch / "monitor.txt").read_text().splitlines(keepends=True)
-    inputs["monitor.txt"] = "".join(ln for ln in mon if ln.startswith("#") or int(ln.split()[0]) <= step).encode()
-    frames = [(st, pairs) for st, pairs in read_contact_frames(scratch / "contacts.dump") if st <= step]
+    inputs["monitor.txt"] = "".join(ln for ln in mon if ln.startswith("#") or _step_of(ln, 0, 5) <= step).encode()
+    frames = [(st, pairs) for st, pairs in read_contact_frames(scratch / "contacts.dump", partial_last=True) if st <= step]
     inputs["contacts.dump"] = (scratch / "contacts.dump").read_bytes()[: _dump_prefix_length(scratch / "contacts.dump", frames[-1][0])]
     res = (scratch / "pack_result.txt").read_text() if (scratch / "pack_result.txt").exists() else ""
-    inputs["pack_result.txt"] = "".join(ln + "\n" for ln in res.splitlines() if int(ln.split()[2]) <= step).encode()
+    inputs["pack_result.txt"] = "".join(ln + "\n" for ln in res.splitlines() if _step_of(ln, 2, 6) <= step).encode()
     inputs["stages.txt"] = "".join(f"stage {k} {v}\n" for k, v in sorted(starts.items()) if v <= step).encode()
     return (path.name, stage, step - starts[stage]), inputs
+
+
+def _stopped_at(scratch: Path) -> float:
+    """The step an in-process run was stopped at (its ``interrupted.txt``): an engine told to stop skips
+    its later runs but still executes the deck's other commands, so marks, lines and restart files it
+    wrote from that step on describe no state it reached; no limit for a killed process."""
+    from ..lammps.runners import INTERRUPTED
+
+    p = scratch / INTERRUPTED
+    parts = p.read_text(encoding="utf-8").split() if p.exists() else []
+    return int(parts[1]) if len(parts) == 2 and parts[1].isdigit() else float("inf")
+
+
+def _step_of(line: str, column: int, fields: int) -> float:
+    """The step in ``column`` of an output line with ``fields`` fields; a line cut short (a kill or a full
+    disk while it was written) counts as after every checkpoint, so the resume drops it."""
+    parts = line.split()
+    try:
+        return int(parts[column]) if len(parts) >= fields else float("inf")
+    except ValueError:
+        return float("inf")
 
 
 def _restart_readable(path: Path, lmp: str | None = None) -> bool:
@@ -241,7 +264,10 @@ class Preparation(SceneBase):
         if self.resume_from is not None and (out / "failed").exists():
             shutil.rmtree(out / "failed")
         result = read_packing(out, self.spec, record.wall_s)
-        extra = {"spec": _spec_dict(self.spec), "run": record.to_dict()}
+        from ..lammps.runners import file_digest
+
+        extra = {"spec": _spec_dict(self.spec), "run": record.to_dict(),
+                 "files": {f: file_digest(out / f) for f in PACKING_FILES if (out / f).exists()}}
         if self.loaded_from:
             extra["loaded_from"] = self.loaded_from
         result.save(extra)
@@ -326,9 +352,75 @@ def load_spec(pack_dir: Path) -> tuple[PackingSpec, dict]:
     """The PackingSpec and result record of a prepared packing."""
     rec_path = Path(pack_dir) / "packing.json"
     if not rec_path.exists():
-        raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); run `granwave pack` first")
-    rec = json.loads(rec_path.read_text())
-    return spec_from_dict(rec["spec"]), rec
+        done = (Path(pack_dir) / "record.json").exists() and (Path(pack_dir) / "spec.json").exists()
+        raise InputError(f"{pack_dir} holds no prepared packing (packing.json is missing); " + (
+            f"its preparation ran but was not analysed: finish it with `granwave pack --resume {pack_dir}`" if done
+            else "run `granwave pack` first"))
+    rec = read_result_json(rec_path, InputError)
+    try:
+        return spec_from_dict(rec["spec"]), rec
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{rec_path} holds no packing spec granwave can read ({type(exc).__name__}: {exc}); prepare the "
+                         "packing again") from None
+
+
+PACKING_FILES = ("packing.restart", "packing.data", "contacts.dump")
+"""The files a packing's record describes, each with its SHA-256 in packing.json's ``files``."""
+
+
+def check_packing_files(pack_dir: Path, rec: dict, names: tuple[str, ...] = PACKING_FILES) -> None:
+    """Refuse a packing whose files are not the ones its packing.json describes (a file replaced,
+    edited or cut short), naming the file; a record written before files were recorded is not checked."""
+    from ..lammps.runners import file_digest
+
+    for name in names:
+        want = rec.get("files", {}).get(name)
+        p = Path(pack_dir) / name
+        if want is None:
+            continue
+        if not p.exists():
+            raise InputError(f"{p} is missing: the packing in {pack_dir} is incomplete; prepare it again")
+        if file_digest(p) != want:
+            raise InputError(f"{p} is not the file {pack_dir}/packing.json describes (its SHA-256 differs): it was replaced "
+                             "or changed after the preparation; restore it or prepare the packing again")
+
+
+def check_packing_state(pack_dir: Path, spec: PackingSpec, result: PackingResult) -> None:
+    """Recompute what packing.json states of the packing from its own files and refuse a mismatch,
+    naming the quantity: ψ from the data file (Σ πd³/6 over the box), Z from the last contact frame,
+    p from the preparation's final line."""
+    d = Path(pack_dir)
+    checks = []
+    if (d / "packing.data").exists():
+        checks.append(("volume_fraction", result.volume_fraction, _data_volume_fraction(d / "packing.data"), 1e-9))
+    if (d / "contacts.dump").exists():
+        checks.append(("Z", result.Z, network_stats(spec.n, read_contact_frames(d / "contacts.dump")[-1][1]).Z, 1e-12))
+    if (d / "pack_result.txt").exists():
+        m = re.search(r"stage5 step \d+ p (\S+)", (d / "pack_result.txt").read_text(encoding="utf-8"))
+        if m:
+            checks.append(("pressure", result.pressure, float(m.group(1)), 1e-12))
+    for name, stated, found, tol in checks:
+        if not abs(stated - found) <= tol * max(abs(found), 1e-300):
+            raise InputError(f"{d / 'packing.json'} states {name} = {stated!r}, but the packing's own files give {found!r}: "
+                             "the record was edited or belongs to another packing; prepare the packing again")
+
+
+def _data_volume_fraction(path: Path) -> float:
+    """ψ of a ``write_data`` file of spheres (``Atoms # sphere``: id type diameter density x y z)."""
+    lines = path.read_text(encoding="utf-8").splitlines()
+    box = {}
+    for ln in lines[:20]:
+        parts = ln.split()
+        if len(parts) == 4 and parts[2].endswith("lo"):
+            box[parts[2][0]] = float(parts[1]) - float(parts[0])
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("Atoms")) + 2
+    diam = []
+    for ln in lines[start:]:
+        if not ln.strip():
+            break
+        diam.append(float(ln.split()[2]))
+    d = np.array(diam)
+    return float(np.sum(np.pi / 6.0 * d**3) / (box["x"] * box["y"] * box["z"]))
 
 
 def check_restart_engine(rec: dict, engine, pack_dir: Path) -> None:

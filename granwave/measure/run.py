@@ -18,6 +18,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from .._lock import directory_lock
 from ..errors import InputError
 from ..lammps.deck import Deck
 from ..lammps.runners import RunRecord, finished_run
@@ -70,9 +71,10 @@ def run(scene, runner=None, out: str | Path | None = None):
     out = Path(out) if out is not None else scene.default_out()
     runner = runner or scene.default_runner()
     scene = scene.for_engine(runner.engine)
-    done = scene.finished(out)
-    if done is not None:
-        return done
-    scene.begin(out)
-    records = run_decks(scene.decks(runner.engine.dialect), out, runner, scene.inputs(), scene.workers(runner))
-    return scene.analyse(records, out)
+    with directory_lock(out):  # one writer per directory: a second command on it is refused at once
+        done = scene.finished(out)
+        if done is not None:
+            return done
+        scene.begin(out)
+        records = run_decks(scene.decks(runner.engine.dialect), out, runner, scene.inputs(), scene.workers(runner))
+        return scene.analyse(records, out)

@@ -20,7 +20,7 @@ from ..errors import InputError
 from ..results import PackingResult, ProbeResult, WaveResult
 from ..scenes.packing import PackingSpec
 from ..signal.probe import VOIGT_CASES
-from .packing import check_restart_engine, load_spec, prepare_packing, reload_packing
+from .packing import check_packing_files, check_packing_state, check_restart_engine, load_spec, prepare_packing, reload_packing
 from .probe import PackingProbe
 from .run import run
 from .wave import PackingWave
@@ -32,8 +32,8 @@ __all__ = ["Packing", "probe_packing", "wave_packing"]
 class Packing:
     """A prepared packing: ``path`` its directory, ``spec`` the :class:`PackingSpec` it was prepared
     from (as the engine ran it), ``state`` its :class:`~granwave.results.PackingResult` (ψ, p, Z,
-    Z_mech, rattlers, box [m]), ``run`` the preparation's run record (the engine that wrote its
-    restart), ``loaded_from`` the packing it was reloaded from, if any. Read once from
+    Z_mech, rattlers, box [m]), ``record`` its packing.json (``run``: the preparation's run record,
+    the engine that wrote its restart), ``loaded_from`` the packing it was reloaded from, if any. Read once from
     ``packing.json`` (:meth:`load`); its probes and waves run from its restart file. The README's
     "Scripting" section runs prepare → probe → waves → load in the tests.
 
@@ -46,7 +46,7 @@ class Packing:
     path: Path
     spec: PackingSpec
     state: PackingResult
-    run: dict
+    record: dict
     loaded_from: str | None = None
 
     @classmethod
@@ -60,7 +60,9 @@ class Packing:
 
     @classmethod
     def load(cls, path: str | Path) -> "Packing":
-        """The packing prepared in ``path`` (its ``packing.json``, read once)."""
+        """The packing prepared in ``path`` (its ``packing.json``, read once), checked against what it
+        describes: its own digest (an edited number is refused), the data and contact files it names,
+        and ψ, Z and p recomputed from them."""
         path = Path(path)
         spec, rec = load_spec(path)
         try:
@@ -68,7 +70,9 @@ class Packing:
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"{path / 'packing.json'} is not a packing record granwave can read ({type(exc).__name__}: {exc}); "
                              "prepare the packing again") from None
-        return cls(path, spec, state, rec.get("run", {}), rec.get("loaded_from"))
+        check_packing_files(path, rec, ("packing.data", "contacts.dump"))
+        check_packing_state(path, spec, state)
+        return cls(path, spec, state, rec, rec.get("loaded_from"))
 
     # ------------------------------------------------------------------ what its runs read
     @property
@@ -80,12 +84,19 @@ class Packing:
         return p
 
     def restart_files(self) -> dict[str, bytes]:
-        """``{"packing.restart": bytes}``: what a probe or wave deck reads."""
+        """``{"packing.restart": bytes}``: what a probe or wave deck reads, checked to be the file the
+        packing's record describes."""
+        check_packing_files(self.path, self.record, ("packing.restart",))
         return {"packing.restart": self.restart.read_bytes()}
+
+    @property
+    def run(self) -> dict:
+        """The preparation's run record (runner, engine, wall time)."""
+        return self.record.get("run", {})
 
     def check_engine(self, engine) -> None:
         """Refuse an engine other than the one that wrote the restart (see :func:`check_restart_engine`)."""
-        check_restart_engine({"run": self.run}, engine, self.path)
+        check_restart_engine(self.record, engine, self.path)
 
     @property
     def rho_bulk(self) -> float:

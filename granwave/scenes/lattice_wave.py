@@ -67,6 +67,11 @@ def ricker_chain_energy(A: float, f0: float, k: float, w_max: float) -> float:
     return float(np.trapezoid(F**2 * w * sin_q / k, w)) / math.pi
 
 
+MIN_LAYERS = 9
+"""Fewest layers of a wave column: the front fit reads layers 3 … N − 3 (beyond the source, short of the
+free top's doubling) and needs four of them."""
+
+
 @dataclass(frozen=True)
 class LatticeWave(SceneBase):
     """A lattice wave run.
@@ -121,6 +126,10 @@ class LatticeWave(SceneBase):
         if not isinstance(self.spectral, bool):
             raise InputError(f"spectral must be true or false, got {self.spectral!r}")
         _checks.choice("polarization", self.polarization, POLARIZATIONS[: self.system.dim])
+        if self.system.n_layers < MIN_LAYERS:
+            raise InputError(f"n_layers = {self.system.n_layers}: the wave's front fit needs at least 4 receiver layers "
+                             "beyond the source and short of the free top's reflection (layers 3 to N - 3); use at least "
+                             f"{MIN_LAYERS} layers")
         self._check_shear()
         if self.velocity is None:
             s = self.system
@@ -525,7 +534,7 @@ def analyse_layers(system: LatticeSystem, layers_file, dt: float, component: int
     timing: dict[str, float] = {}
     t0 = time.perf_counter()
     t_u = arrival_times(u, t)
-    interior = slice(2, nl - 3)  # beyond the source, short of the free top's doubling
+    interior = slice(2, nl - 3)  # beyond the source, short of the free top's doubling (MIN_LAYERS - 5 = 4 of them)
     front = front_fit_speed(x[interior], t_u[interior], x_source=x[1])
     timing["wave"] = time.perf_counter() - t0
     t0 = time.perf_counter()

@@ -24,12 +24,13 @@ from .._atomic import atomic_write_json
 from ..contact import HertzMindlin
 from ..defaults import PACK_N, WAVE_KICK
 from ..results import StudyResult
+from .._lock import locked
 from ..errors import GranwaveError, InputError
 from ..lammps.runners import BinaryRunner
 from ..measure.sample import Packing
 from ..measure.packing import prepare_packing
 from ..measure.sample import probe_packing
-from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value, study_runner
+from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value, study_runner, report_reuse
 
 __all__ = ["calibration_study", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]
 
@@ -76,6 +77,7 @@ def calibration_answer(points: list[dict], method: str, lab_psi=LAB_PSI, lab_v=L
             "trend_psi": trend}
 
 
+@locked("out_dir")
 def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 0.03, 0.1), seeds=(1,), n: int = PACK_N,
                       ranks: int = 2, pressure: float = LAB_PRESSURE, velocity: float = WAVE_KICK,
                       plots_dir: str | Path | None = None) -> dict:
@@ -97,6 +99,7 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
     for nu, mu0, seed in itertools.product(nus, prep_frictions, seeds):
         spec = replace(base, seed=int(seed), prep_friction=mu0, material=HertzMindlin(base.material.youngs_modulus, nu))
         d = out / f"nu_{nu:g}_mu0_{mu0:g}" / f"seed_{seed}"
+        report_reuse("calibration", d)
         t0 = time.perf_counter()
         pack = prepare_packing(spec, d / "pack", runner, plot=False)
         names = WAVE_METHODS + ("coherent-onset", "wave-fit-onset")

@@ -7,9 +7,12 @@ Each study (ensemble, pressure, size, calibration) reports a packing's speeds by
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 
-__all__ = ["LAB_BAND", "METHODS", "WAVE_METHODS", "method_value", "study_runner"]
+__all__ = ["LAB_BAND", "METHODS", "WAVE_METHODS", "method_value", "study_runner", "report_reuse"]
 
 LAB_BAND = (672.0, 746.0)
 """Measured v_P of the glass beads in the triaxial cell, 1.95–2.00 bar [m/s] (thesis ch. 5.1)."""
@@ -48,3 +51,13 @@ def study_runner(ranks: int):
     from ..lammps.runners import BinaryRunner, MpiRunner
 
     return MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+
+
+def report_reuse(what: str, sample_dir: Path) -> list[str]:
+    """Say (on stderr) which finished steps of one sample a rerun study reuses: the packing, probe and
+    waves whose result files are there (each is verified again when it is read); returns their names."""
+    found = sorted(p.parent.relative_to(sample_dir).as_posix() for p in Path(sample_dir).glob("*/*.json")
+                   if p.name in ("packing.json", "probe.json", "wave.json"))
+    if found:
+        print(f"{what}: reusing the finished {', '.join(found)} in {sample_dir}", file=sys.stderr, flush=True)
+    return found

@@ -25,11 +25,12 @@ import numpy as np
 
 from ..defaults import PACK_N, WAVE_KICK
 from ..results import StudyResult
+from .._lock import locked
 from ..errors import InputError
 from ..theory.effective_medium import walton_moduli
 from ..measure.sample import Packing
 from ..measure.packing import prepare_packing, reload_packing
-from .methods import METHODS, WAVE_METHODS, method_value, study_runner
+from .methods import METHODS, WAVE_METHODS, method_value, study_runner, report_reuse
 
 __all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
 
@@ -92,6 +93,7 @@ def lattice_reference(pressure: float, radius: float = 0.45e-3) -> tuple[float, 
     return s.theory.v_P, LatticeWave(s, polarization="S").reference_speed
 
 
+@locked("out_dir")
 def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), protocols=PROTOCOLS, ranks: int = 2,
                    aspect: tuple[float, float, float] | None = None, velocity: float = WAVE_KICK,
                    plots_dir: str | Path | None = None) -> dict:
@@ -122,6 +124,7 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
             prev = None
             for p in pressures:
                 d = out / protocol / f"seed_{seed}" / f"p_{p:g}"
+                report_reuse("pressure study", d)
                 t0 = time.perf_counter()
                 if protocol == "fresh" or prev is None:
                     pack = prepare_packing(replace(base, seed=int(seed), pressure=p), d / "pack", runner, plot=False)

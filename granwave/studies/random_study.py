@@ -20,6 +20,7 @@ import numpy as np
 from ..defaults import PACK_N, PROBE_STRAIN, WAVE_KICK
 from .._atomic import atomic_write_text
 from ..results import Speed, StudyResult
+from .._lock import locked
 from ..errors import InputError
 from ..lammps.runners import BinaryRunner, MpiRunner
 from ..scenes.packing import PackingSpec
@@ -27,7 +28,7 @@ from ..theory.effective_medium import walton_moduli
 from ..measure.packing import THESIS_TABLE_5_5, prepare_packing
 from ..measure.sample import probe_packing
 from ..measure.sample import wave_packing
-from .methods import LAB_BAND, METHODS, method_value
+from .methods import LAB_BAND, METHODS, method_value, report_reuse
 
 __all__ = ["random_study", "THESIS_RANDOM"]
 
@@ -82,6 +83,7 @@ def _per_sample(pack, probe, wave, spec: PackingSpec, swave=None) -> dict:
     }
 
 
+@locked("out_dir")
 def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
                  aspect: tuple[float, float, float] | None = None, shear: bool = True, spectral: bool = False,
                  source: float | None = None, lab_frequency: tuple[float, float] | None = None) -> dict:
@@ -118,6 +120,7 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
     for seed in seeds:
         spec = replace(base, seed=int(seed))
         d = out / f"seed_{seed}"
+        report_reuse(f"random study, seed {seed}", d)
         pack = prepare_packing(spec, d / "pack", runner)
         # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
         probe = probe_packing(d / "pack", d / "probe", strain, BinaryRunner(progress=False))

@@ -21,10 +21,11 @@ import numpy as np
 
 from ..defaults import WAVE_KICK
 from ..results import StudyResult
+from .._lock import locked
 from ..errors import InputError
 from ..measure.sample import Packing
 from ..measure.packing import prepare_packing
-from .methods import METHODS, WAVE_METHODS, method_value, study_runner
+from .methods import METHODS, WAVE_METHODS, method_value, study_runner, report_reuse
 from .pressure_study import fit_exponent
 
 __all__ = ["SHAPES", "size_study", "extrapolate", "check_sizes"]
@@ -88,6 +89,7 @@ def _steps(pack, probe, waves) -> dict:
             **{k: int(2 * w.record["steps"]) for k, w in waves.items()}}
 
 
+@locked("out_dir")
 def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ranks: int = 2, velocity: float = WAVE_KICK,
                shear: bool = True, plots_dir: str | Path | None = None) -> dict:
     """Run the study (module docstring) into ``out_dir``; return and write ``size.json``: ``rows``
@@ -116,6 +118,7 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
     for n in sizes:
         for seed in seeds:
             d = out / f"n_{n}" / f"seed_{seed}"
+            report_reuse("size study", d)
             walls = {}
             t0 = time.perf_counter()
             pack = prepare_packing(replace(base, n=n, seed=int(seed)), d / "pack", runner, plot=False)
