@@ -3,6 +3,7 @@ so an interruption never leaves a half-written result."""
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import tempfile
@@ -26,9 +27,11 @@ def atomic_write(path: str | os.PathLike, writer: Callable[[str], None], suffix:
         writer(tmp)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; results are meant to be shared
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and exc.errno in (errno.ENOSPC, errno.EDQUOT) and not exc.filename:
+            raise OSError(exc.errno, exc.strerror, str(target)) from None  # name the file that could not be written
         raise
     return target
 

@@ -116,6 +116,19 @@ def _fail(args: argparse.Namespace, message: str, status: int) -> int:
     return status
 
 
+def _free_space(path: str | None) -> str:
+    """`` (N kB free there)`` for the disk of ``path``, or nothing where it cannot be told."""
+    import shutil
+    from pathlib import Path
+
+    for p in ([Path(path), *Path(path).parents] if path else []):
+        try:
+            return f" ({shutil.disk_usage(p).free / 1e3:.4g} kB free there)"
+        except OSError:
+            continue
+    return ""
+
+
 def _dispatch(args: argparse.Namespace) -> int:
     """Run the command; its failures become one line and an exit status: 2 for bad input, 1 for a
     failed run, a missing engine or a file that cannot be written, 130 when interrupted."""
@@ -137,8 +150,8 @@ def _dispatch(args: argparse.Namespace) -> int:
     except OSError as exc:  # a file that cannot be written or read
         hint = ""
         if exc.errno in (errno.ENOSPC, errno.EDQUOT):
-            hint = ("; nothing half-written was kept (results are written whole or not at all): free space on that disk and "
-                    "rerun the same command, which reuses every finished run")
+            hint = (f"{_free_space(exc.filename)}; nothing half-written was kept (results are written whole or not at all): free "
+                    "space on that disk and rerun the same command, which reuses every finished run")
         return _fail(args, f"{exc.strerror or exc}{f': {exc.filename}' if exc.filename else ''}{hint}", 1)
     except Exception as exc:  # a bug: say so, without a traceback unless asked
         if args.debug:

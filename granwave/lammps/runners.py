@@ -21,6 +21,7 @@ engine is probed for every style the deck needs.
 
 from __future__ import annotations
 
+import errno
 import os
 import re
 import shutil
@@ -133,7 +134,7 @@ def _space_note(path: Path) -> str:
         free = shutil.disk_usage(path).free
     except OSError:
         return ""
-    return (f"The disk of {path} has {free / 1e6:.3g} MB free: free space there (a run writes its outputs and a copy of its "
+    return (f"The disk of {path} has {free / 1e3:.4g} kB free: free space there (a run writes its outputs and a copy of its "
             "inputs) before rerunning. ") if free < 100e6 else ""
 
 
@@ -396,9 +397,16 @@ def stage_deck(deck: Deck, work: Path, inputs: dict[str, bytes] | None = None) -
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
-    (work / f"{deck.name}.in").write_text(deck.text, encoding="utf-8")
-    for fname, content in {**deck.inputs, **(inputs or {})}.items():
-        (work / filename(fname)).write_bytes(content)
+    files = {f"{deck.name}.in": deck.text.encode(), **deck.inputs, **(inputs or {})}
+    for fname, content in files.items():
+        target = work / filename(fname)
+        try:
+            target.write_bytes(content)
+        except OSError as exc:
+            if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+                raise OSError(exc.errno, f"{exc.strerror} (the run's inputs need {sum(map(len, files.values())) / 1e3:.4g} kB)",
+                              str(target)) from None
+            raise
 
 
 def _steps_run(log: str) -> int:
