@@ -16,6 +16,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import shutil
 import signal
@@ -242,4 +243,5 @@ def test_killed_study_resumes_without_redoing_finished_samples(tmp_path, capsys)
     for kind in ("methods", "methods_S"):
         for m, row in ref[kind].items():
             a, b = row.get("v_P", row.get("v_S")), again[kind][m].get("v_P", again[kind][m].get("v_S"))
-            assert (a is None and b is None) or abs(a - b) <= 1e-9 * abs(a), (kind, m, a, b)
+            same_nan = a is None and b is None or a is not None and b is not None and math.isnan(a) and math.isnan(b)
+            assert same_nan or abs(a - b) <= 1e-9 * abs(a), (kind, m, a, b)

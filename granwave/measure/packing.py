@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from .._atomic import atomic_write_json
+from ..io.data import read_sphere_data
 from ..io.local import read_contact_frames
 from ..errors import EngineError, InputError, ReadError, RunError
 from ..lammps.runners import BinaryRunner, LibraryRunner
@@ -392,7 +393,7 @@ def check_packing_state(pack_dir: Path, spec: PackingSpec, result: PackingResult
     d = Path(pack_dir)
     checks = []
     if (d / "packing.data").exists():
-        checks.append(("volume_fraction", result.volume_fraction, _data_volume_fraction(d / "packing.data"), 1e-9))
+        checks.append(("volume_fraction", result.volume_fraction, read_sphere_data(d / "packing.data").volume_fraction, 1e-9))
     if (d / "contacts.dump").exists():
         checks.append(("Z", result.Z, network_stats(spec.n, read_contact_frames(d / "contacts.dump")[-1][1]).Z, 1e-12))
     if (d / "pack_result.txt").exists():
@@ -404,23 +405,6 @@ def check_packing_state(pack_dir: Path, spec: PackingSpec, result: PackingResult
             raise InputError(f"{d / 'packing.json'} states {name} = {stated!r}, but the packing's own files give {found!r}: "
                              "the record was edited or belongs to another packing; prepare the packing again")
 
-
-def _data_volume_fraction(path: Path) -> float:
-    """ψ of a ``write_data`` file of spheres (``Atoms # sphere``: id type diameter density x y z)."""
-    lines = path.read_text(encoding="utf-8").splitlines()
-    box = {}
-    for ln in lines[:20]:
-        parts = ln.split()
-        if len(parts) == 4 and parts[2].endswith("lo"):
-            box[parts[2][0]] = float(parts[1]) - float(parts[0])
-    start = next(i for i, ln in enumerate(lines) if ln.startswith("Atoms")) + 2
-    diam = []
-    for ln in lines[start:]:
-        if not ln.strip():
-            break
-        diam.append(float(ln.split()[2]))
-    d = np.array(diam)
-    return float(np.sum(np.pi / 6.0 * d**3) / (box["x"] * box["y"] * box["z"]))
 
 
 def check_restart_engine(rec: dict, engine, pack_dir: Path) -> None:

@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .. import _checks
 from ..defaults import WAVE_KICK
 from ..errors import InputError
@@ -130,6 +132,38 @@ def _check_resolution(velocity: float, packing) -> None:
             f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s")
 
 
+def check_receivers(packing, lz: float, v_est: float, wavelet_frequency: float | None) -> None:
+    """Refuse, before any run, a packing whose receiving windows (L/6 … 5L/12 above and below the bin
+    at mid-height) hold fewer than :data:`MIN_RECEIVERS` receivers with more than five contacts that are
+    not rattlers: what the analysis would find after the runs, read here from the packing's data file
+    and its last contact frame."""
+    from pathlib import Path
+
+    from ..io.data import read_sphere_data
+    from ..io.local import read_contact_frames
+    from ..signal.network import network_stats
+
+    d = Path(packing.path)
+    if not (d / "packing.data").exists() or not (d / "contacts.dump").exists():
+        return  # an older packing: the analysis counts them
+    data = read_sphere_data(d / "packing.data")
+    pairs = read_contact_frames(d / "contacts.dump")[-1][1]
+    n = packing.spec.n
+    stats = network_stats(n, pairs)
+    p = np.unique(np.sort(pairs, axis=1), axis=0)
+    deg = np.bincount(p.ravel() - 1, minlength=n)
+    ok = (deg > 5) & ~stats.rattler
+    z = data.position[:, 2] - data.box[2, 0]
+    zc = 0.5 * lz
+    lo, hi, _ = receiver_window(lz, v_est, wavelet_frequency)
+    for name, dist in (("up (+e3)", np.mod(z - zc, lz)), ("down (-e3)", np.mod(zc - z, lz))):
+        count = int(np.sum(ok[data.ids - 1] & (dist >= lo) & (dist <= hi)))
+        if count < MIN_RECEIVERS:
+            raise InputError(f"the packing in {d} has {count} receivers (beads with more than five contacts, no rattlers) in "
+                             f"its {name} window {lo * 1e3:.3g}-{hi * 1e3:.3g} mm from the bin, fewer than {MIN_RECEIVERS}: "
+                             "the wave's pickers need more; prepare a longer or denser packing (--n, --aspect)")
+
+
 def require_packing(packing) -> None:
     """Refuse anything but a :class:`~granwave.measure.sample.Packing` where a probe or wave needs one."""
     if not all(hasattr(packing, a) for a in ("spec", "state", "restart_files", "check_engine")):
@@ -165,6 +199,7 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
         speed, speed_from = found if found else (math.sqrt(w["M_smooth" if polarization == "P" else "G_smooth"] / rho),
                                                  "walton-smooth")
     v_est = _checks.positive("speed", speed, "m/s")
+    check_receivers(packing, lz, v_est, wavelet_frequency)
     if check_resolution:
         _check_resolution(velocity, packing)
     if wavelet_frequency is not None:
