@@ -3,7 +3,7 @@
     python validation/reliability/faults.py            # about 5 minutes on 2 cores; root for the tmpfs cases
 
 Writes faults.md beside this file. Every case runs the real command line in a subprocess, as a user
-would, on small samples (150-200 beads, a 10-layer lattice). The rules: a directory holds a
+would, on small samples (150-300 beads, a 10-layer lattice). The rules: a directory holds a
 finished marker only over verified outputs; an edited record is refused naming the file; one
 writer per directory; SIGINT/SIGTERM stop cleanly (exit 130/143) and a rerun (or --resume)
 continues to the uninterrupted result; a killed study reruns without redoing finished samples.
@@ -151,7 +151,7 @@ def wave_kill(pack: Path) -> None:
 
 
 def study_kill(tmp: Path) -> None:
-    args = ["study", "random", "--seeds", "1", "2", "--n", "200", "--aspect", "1", "1", "3", "--json", "-"]
+    args = ["study", "random", "--seeds", "1", "2", "--n", "300", "--json", "-"]
     t0 = time.perf_counter()
     ref = gw(*args, "--out", str(tmp / "study_ref"))
     t_ref = time.perf_counter() - t0
@@ -172,7 +172,7 @@ def study_kill(tmp: Path) -> None:
     if any((x is None or x != x) != (y is None or y != y) for x, y in pairs):
         worst = float("inf")  # a speed measured in one study and not in the other
     reused = [ln for ln in r.stderr.splitlines() if "reusing the finished" in ln]
-    row("SIGKILL in seed 2 of study random --seeds 1 2 --n 200, rerun", f"'{reused[0] if reused else 'no reuse said'}'; rerun "
+    row("SIGKILL in seed 2 of study random --seeds 1 2 --n 300, rerun", f"'{reused[0] if reused else 'no reuse said'}'; rerun "
         f"{t_rerun:.0f} s against {t_ref:.0f} s uninterrupted; largest relative difference of a speed {worst:.1e}",
         bool(reused) and worst <= 1e-9)
 
