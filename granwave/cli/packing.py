@@ -16,6 +16,7 @@ from typing import Any
 from .. import defaults
 from ..errors import InputError
 from ._common import add_runner_options, default_out, runner_from
+from .._lock import directory_lock
 from .show import print_result
 
 HELP = {
@@ -70,7 +71,9 @@ def run_pack(args: argparse.Namespace) -> int:
     # the input is checked above, before the engine is probed: prepare_packing renders the spec for the engine
     # that runs it (press/berendsen where deform/pressure is missing, granwave's insertion on LAMMPS 2021)
     out = Path(args.out) if args.out else default_out("pack", str(args.seed))
-    return _show_pack(spec, out, runner_from(args), args.json)
+    runner = runner_from(args)  # its options checked (the engine itself is probed when first used)
+    with directory_lock(out):  # before the engine is probed: a second command on it is refused at once
+        return _show_pack(spec, out, runner, args.json)
 
 
 def _resume_pack(args: argparse.Namespace) -> int:
@@ -137,7 +140,8 @@ def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], An
     from ..measure.sample import Packing
 
     packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
-    print_result(packing.probe(strain, out, runner()), as_json)
+    with directory_lock(out):  # and a busy one before the engine is probed
+        print_result(packing.probe(strain, out, runner()), as_json)
     return 0
 
 
@@ -181,5 +185,6 @@ def _show_wave(pack_dir: Any, out: Path, velocity: float, wavelet: float | None,
 
     packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     choice("polarization", polarization, ("P", "S"))
-    print_result(packing.wave(polarization, wavelet, spectral, out, runner(), velocity), as_json)
+    with directory_lock(out):
+        print_result(packing.wave(polarization, wavelet, spectral, out, runner(), velocity), as_json)
     return 0

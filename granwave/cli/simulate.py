@@ -29,8 +29,10 @@ def add_simulate(p: argparse.ArgumentParser) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Build the scene from the options, run its deck and print the measured speeds (``simulate``)."""
+    from .._lock import directory_lock
+
     scene = _scene(args)
-    runner = runner_from(args)
+    runner = runner_from(args)  # its options checked (the engine itself is probed when first used)
     out = Path(args.out) if args.out else default_out(args.scene, args.lattice)
     if args.spectral and args.scene != "wave":
         raise InputError("--spectral applies to the wave scene")
@@ -41,7 +43,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         scene = replace(scene, spectral=True)
         for w in scene.spectral_warnings():
             warnings.warn(w, stacklevel=2)
-    return _show_lattice_run(scene, runner, out, args.json)
+    with directory_lock(out):  # before the engine is probed: a second command on it is refused at once
+        return _show_lattice_run(scene, runner, out, args.json)
 
 
 def _shape(args: argparse.Namespace, name: str) -> tuple[int, ...] | None:
