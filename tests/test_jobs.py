@@ -70,9 +70,10 @@ def test_slurm_job_runs_locally_and_analyses_like_run(tmp_path, capsys):
     # the script as Slurm reads it
     sbatch = dict(re.findall(r"^#SBATCH --([a-z-]+)=(\S+)$", text, re.M))
     assert sbatch == {"job-name": "granwave-job_sc", "nodes": "2", "ntasks-per-node": "4", "time": "1-02:00:00",
-                      "partition": "short", "output": "granwave-%j.out"}
+                      "partition": "short", "output": "granwave-%j.out", "chdir": str(job.resolve())}
     assert re.search(r"^stage run wave_job_sc\.in$", text, re.M)
-    assert "LAUNCH=(srun)" in text and '"${GW[@]}" analyse "$JOB_DIR"' in text
+    # issue 23: srun with the plugin of the wheel's MPICH (pmi2), overridable when the job runs
+    assert 'LAUNCH=(srun "--mpi=${GRANWAVE_SRUN_MPI:-pmi2}" -n "$NP")' in text and '"${GW[@]}" analyse "$JOB_DIR"' in text
     assert text.index("stage run wave_job_sc.in") < text.index('analyse "$JOB_DIR"')
     meta = json.loads((job / "job.json").read_text())
     assert meta["stages"] == [{"run_dir": "run", "deck": "wave_job_sc.in"}] and meta["slurm"]["nodes"] == 2
@@ -112,13 +113,20 @@ def test_adopt_refuses_a_deck_that_changed(tmp_path, capsys):
     assert "differs from the one granwave builds" in capsys.readouterr().err
 
 
-@pytest.mark.skipif(shutil.which("srun") is not None, reason="srun is installed here")
-def test_srun_launcher_outside_slurm_is_refused():
+def test_srun_launcher_outside_slurm_is_refused(monkeypatch):
+    """Without srun on PATH (here: hidden, whether or not Slurm is installed) the srun launcher is refused."""
+    import granwave.lammps.engines as engines
+    import granwave.lammps.runners as runners
     from granwave.lammps.runners import make_runner
 
+    real = shutil.which
+    monkeypatch.setattr(runners.shutil, "which", lambda name, *a, **k: None if name == "srun" else real(name, *a, **k))
+    assert engines.shutil is runners.shutil
     with pytest.raises(EngineError, match="no srun on PATH"):
         make_runner("mpi", 2, launcher="srun")
     with pytest.raises(InputError, match="applies to the mpi runners"):
         make_runner("binary", launcher="srun")
     with pytest.raises(InputError, match="launcher must be one of"):
         make_runner("mpi", 2, launcher="aprun")
+    with pytest.raises(InputError, match="--srun-mpi pmi2 applies to --launcher srun"):
+        make_runner("mpi", 2, srun_mpi="pmi2")

@@ -98,6 +98,18 @@ def add_deck(p: argparse.ArgumentParser) -> None:
     p.add_argument("--account", default=None, help="--job: Slurm account (optional)")
     p.add_argument("--lmp", default=None, metavar="PATH", help="--job: the engine the decks are rendered for and the job runs "
                    "(default the wheel's lmp; GRANWAVE_LMP overrides it when the job runs)")
+    add_job_extras(p)
+
+
+def add_job_extras(p: argparse.ArgumentParser) -> None:
+    """``--prologue``, ``--srun-mpi`` and ``--omp``: what every batch job may need (issue 23)."""
+    p.add_argument("--prologue", default=None, metavar="FILE", help="--job: shell lines run before the first stage (module "
+                   "load, activating a venv)")
+    p.add_argument("--srun-mpi", default=None, metavar="TYPE", help="--job: srun's MPI plugin (default: pmi2 for an MPICH "
+                   "engine such as the wheel, pmix for OpenMPI such as Debian's lmp; GRANWAVE_SRUN_MPI overrides it when the "
+                   "job runs)")
+    p.add_argument("--omp", type=int, default=None, metavar="N", help="--job: OpenMP threads per rank (-sf omp -pk omp N, "
+                   "--cpus-per-task N; the wheel has the OPENMP package)")
 
 
 def run_deck(args: argparse.Namespace) -> int:
@@ -108,7 +120,8 @@ def run_deck(args: argparse.Namespace) -> int:
 
     if args.job is not None:
         return _write_job(args)
-    given = [o for o in ("nodes", "ntasks_per_node", "time", "partition", "account") if getattr(args, o) is not None]
+    given = [o for o in ("nodes", "ntasks_per_node", "time", "partition", "account", "prologue", "srun_mpi", "omp")
+             if getattr(args, o) is not None]
     if given:
         raise InputError(f"--{given[0].replace('_', '-')} applies to a batch job: add --job slurm")
     deck = _single_deck(load_scene(args.scene_file))
@@ -124,7 +137,7 @@ def _write_job(args: argparse.Namespace) -> int:
 
     from .._checks import choice
     from ..lammps.engines import default_binary, probe_binary
-    from ..lammps.jobs import SCHEDULERS, SlurmOptions, write_job
+    from ..lammps.jobs import SCHEDULERS, SlurmOptions, read_prologue, write_job
     from ..measure.jobs import JOB_SCENES, job_stages
     from ..scenefile import load_scene
 
@@ -133,7 +146,9 @@ def _write_job(args: argparse.Namespace) -> int:
     if missing:
         raise InputError(f"--job {args.job} needs {', '.join('--' + m.replace('_', '-') for m in missing)} "
                          "(e.g. --nodes 2 --ntasks-per-node 64 --time 12:00:00)")
-    opts = SlurmOptions(args.nodes, args.ntasks_per_node, args.time, args.partition, args.account)
+    opts = SlurmOptions(args.nodes, args.ntasks_per_node, args.time, args.partition, args.account,
+                        read_prologue(args.prologue) if args.prologue else None, args.srun_mpi,
+                        1 if args.omp is None else args.omp)
     sf = load_scene(args.scene_file)
     if sf.scene not in JOB_SCENES:
         raise InputError(f"scene {sf.scene!r} has no batch job: --job applies to {', '.join(JOB_SCENES)} (a study runs "
@@ -147,10 +162,10 @@ def _write_job(args: argparse.Namespace) -> int:
     meta = {"scene": sf.scene, "scene_file": str(Path(args.scene_file).resolve())}
     if "pack_dir" in sf.objects.get("settings", {}):
         meta["pack_dir"] = str(Path(sf.objects["settings"]["pack_dir"]).resolve())
-    script = write_job(stages, job, opts, name, engine, meta)
+    script = write_job(stages, job, opts, name, engine, meta, args.prologue)
     shutil.copyfile(args.scene_file, job / "scene.toml")
     print(f"job written to {job}: {len(stages)} stage{'s' if len(stages) != 1 else ''}, {opts.ntasks} ranks on {opts.nodes} "
-          f"node{'s' if opts.nodes > 1 else ''}; submit with `cd {job} && sbatch job.sh` (or run it here: bash {script})")
+          f"node{'s' if opts.nodes > 1 else ''}; submit with `sbatch {script}` from anywhere (or run it here: bash {script})")
     return 0
 
 

@@ -24,7 +24,8 @@ from pathlib import Path
 
 from ..errors import EngineError, InputError
 
-__all__ = ["Engine", "DIALECTS", "probe_binary", "module_engine", "default_binary", "mpi_launcher", "dialect_of_date"]
+__all__ = ["Engine", "DIALECTS", "probe_binary", "module_engine", "default_binary", "mpi_launcher", "dialect_of_date",
+           "SRUN_MPI", "srun_mpi_type", "srun_launcher"]
 
 DIALECTS = ("lammps", "lammps-2021", "liggghts")
 """Deck dialects: modern LAMMPS (the wheel, 22 Jul 2025), LAMMPS 2021 (Debian's 29 Sep 2021) and
@@ -288,6 +289,56 @@ def mpi_launcher(engine: Engine, mpirun: str | None = None) -> tuple[list[str], 
     if _launcher_flavour(path) == "openmpi" and hasattr(os, "geteuid") and os.geteuid() == 0:
         env = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"}
     return [path], env
+
+
+SRUN_MPI = {"mpich": "pmi2", "openmpi": "pmix"}
+"""``srun --mpi=TYPE`` for each engine MPI (measured under Slurm 22.05): MPICH (the wheel) starts as
+one run only through PMI-2, OpenMPI (Debian's builds) only through PMIx. With Slurm's default plugin
+(``MpiDefault=none`` on many clusters) ``srun -n N`` of the wheel's ``lmp`` starts N independent
+one-rank copies that all exit 0, and Debian's OpenMPI ``lmp`` stops in MPI_Init."""
+
+_SRUN_TYPE = re.compile(r"^[A-Za-z0-9_]{1,40}$")
+
+
+@lru_cache(maxsize=4)
+def _srun_mpi_list(srun: str) -> tuple[str, ...]:
+    """The ``--mpi`` plugins this Slurm offers (``srun --mpi=list``), () when it cannot say."""
+    try:
+        p = subprocess.run([srun, "--mpi=list"], capture_output=True, text=True, timeout=20, stdin=subprocess.DEVNULL)
+    except (OSError, subprocess.SubprocessError):
+        return ()
+    text = p.stdout + p.stderr
+    names = re.findall(r"^\s+([A-Za-z0-9_]+)\s*$", text, flags=re.M)
+    names += [v for line in re.findall(r"plugin versions available:([^\n]*)", text) for v in re.findall(r"[A-Za-z0-9_]+", line)]
+    return tuple(dict.fromkeys(names))
+
+
+def srun_mpi_type(engine: Engine, override: str | None = None, option: str = "--srun-mpi") -> str:
+    """The ``srun --mpi`` plugin for ``engine``: ``override`` when given (checked against ``srun
+    --mpi=list`` where srun is installed), else :data:`SRUN_MPI` of its MPI; an engine whose MPI is
+    unknown needs ``override``. Bad values are an :class:`InputError` naming ``option``."""
+    if override is not None:
+        if not isinstance(override, str) or not _SRUN_TYPE.match(override):
+            raise InputError(f"{option} {override!r}: a Slurm MPI plugin name (letters, digits, '_'; e.g. pmi2, pmix)")
+        srun = shutil.which("srun")
+        known = _srun_mpi_list(srun) if srun else ()
+        if known and override not in known:
+            raise InputError(f"{option} {override!r}: this Slurm offers {', '.join(known)} (srun --mpi=list)")
+        return override
+    if engine.mpi not in SRUN_MPI:
+        raise InputError(f"{engine.label}: its MPI library is {engine.mpi}, so srun's --mpi plugin cannot be chosen for it; "
+                         f"name it with {option} (pmi2 for MPICH, pmix for OpenMPI)")
+    return SRUN_MPI[engine.mpi]
+
+
+def srun_launcher(engine: Engine, mpi: str | None = None) -> list[str]:
+    """``[srun, --mpi=TYPE]``: Slurm's launcher with the plugin that starts ``engine``'s MPI as one run
+    (:func:`srun_mpi_type`); an :class:`EngineError` where no srun is on PATH."""
+    srun = shutil.which("srun")
+    if srun is None:
+        raise EngineError("--launcher srun: no srun on PATH; it runs inside a Slurm allocation (sbatch, salloc). "
+                          "Here use --launcher mpirun, or write a batch job with `granwave deck SCENE.toml -o DIR --job slurm`")
+    return [srun, f"--mpi={srun_mpi_type(engine, mpi)}"]
 
 
 NEEDED_STYLES: dict[str, dict[str, tuple[str, ...]]] = {

@@ -22,15 +22,15 @@ from pathlib import Path
 from .._version import __version__
 from ..errors import InputError
 from .deck import Deck
-from .engines import Engine, default_binary, mpi_launcher, probe_binary
+from .engines import Engine, default_binary, mpi_launcher, probe_binary, srun_mpi_type
 from .runners import _RunnerBase, stage_deck
 
-__all__ = ["AdoptRunner", "Stage", "SlurmOptions", "slurm_script", "write_job", "SCHEDULERS"]
+__all__ = ["AdoptRunner", "Stage", "SlurmOptions", "slurm_script", "write_job", "SCHEDULERS", "read_prologue", "sbatch_header",
+           "check_omp"]
 
 SCHEDULERS = ("slurm",)
 _TIME = re.compile(r"^(?:(\d+)-)?(\d{1,3}):([0-5]\d):([0-5]\d)$")
 _WALL = re.compile(r"Total wall time: (\d+):(\d\d):(\d\d)")
-_PROCS = re.compile(r"Loop time of [0-9.eE+-]+ on (\d+) procs")
 
 
 @dataclass(frozen=True)
@@ -45,16 +45,22 @@ class Stage:
 @dataclass(frozen=True)
 class SlurmOptions:
     """``nodes`` and ``ntasks_per_node`` (MPI ranks per node), the wall-clock limit ``time``
-    ([D-]HH:MM:SS), optional ``partition`` and ``account``; checked here, named in every error."""
+    ([D-]HH:MM:SS), optional ``partition`` and ``account``; ``prologue``: shell lines run before the
+    first stage (``module load``, a venv's activation; :func:`read_prologue`), ``srun_mpi``: srun's
+    ``--mpi`` plugin (None: the one of the engine's MPI), ``omp``: OpenMP threads per rank (``-sf omp
+    -pk omp N``, ``--cpus-per-task``). Checked here, named in every error."""
 
     nodes: int
     ntasks_per_node: int
     time: str
     partition: str | None = None
     account: str | None = None
+    prologue: str | None = None
+    srun_mpi: str | None = None
+    omp: int = 1
 
     def __post_init__(self) -> None:
-        for name in ("nodes", "ntasks_per_node"):
+        for name in ("nodes", "ntasks_per_node", "omp"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise InputError(f"--{name.replace('_', '-')} must be an integer >= 1, got {v!r}")
@@ -64,50 +70,125 @@ class SlurmOptions:
             v = getattr(self, name)
             if v is not None and not re.fullmatch(r"[A-Za-z0-9_.-]+", v):
                 raise InputError(f"--{name} {v!r}: letters, digits, '_', '.' and '-' only")
+        if self.srun_mpi is not None and not re.fullmatch(r"[A-Za-z0-9_]{1,40}", self.srun_mpi):
+            raise InputError(f"--srun-mpi {self.srun_mpi!r}: a Slurm MPI plugin name (letters, digits, '_'; e.g. pmi2, pmix)")
 
     @property
     def ntasks(self) -> int:
         return self.nodes * self.ntasks_per_node
 
 
-def slurm_script(stages: list[Stage], job_dir: Path, opts: SlurmOptions, name: str, lmp: str, local_mpirun: list[str],
-                 local_env: dict, python: str = sys.executable) -> str:
-    """The batch script's text: ``#SBATCH`` options, every stage in order (``srun`` under Slurm,
-    ``local_mpirun -np ${GRANWAVE_NP:-2}`` otherwise), then ``granwave analyse``. Paths are
-    relative to the job directory; the engine (``GRANWAVE_LMP``), granwave (``GRANWAVE``) and the
-    local ranks (``GRANWAVE_NP``) can be overridden from the environment."""
-    job_dir = Path(job_dir).resolve()
-    q = shlex.quote
-    lines = [
+def read_prologue(path: str | Path) -> str:
+    """The text of ``--prologue FILE``: shell lines the job runs before its first stage (``module load
+    ...``, ``source venv/bin/activate``). Refused: a missing or unreadable file, one that is not UTF-8
+    text, and ``#SBATCH`` lines (sbatch ignores them after the first command: put them on the command
+    line, --partition, --account, or into the script by hand)."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as exc:
+        raise InputError(f"--prologue {path}: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"--prologue {path}: not UTF-8 text") from None
+    if "\0" in text:
+        raise InputError(f"--prologue {path}: not a text file (it holds NUL bytes)")
+    for i, line in enumerate(text.splitlines(), 1):
+        if line.lstrip().upper().startswith("#SBATCH"):
+            raise InputError(f"--prologue {path}, line {i}: {line.strip()!r}: sbatch ignores #SBATCH lines after the first "
+                             "command; give Slurm options on the command line (--partition, --account) or edit job.sh")
+    return text if text.endswith("\n") or not text else text + "\n"
+
+
+def sbatch_header(name: str, job_dir: Path, opts: SlurmOptions, output: str, extra: tuple[str, ...] = (),
+                  ntasks: tuple[str, ...] | None = None) -> list[str]:
+    """The ``#SBATCH`` lines of a granwave job: its name, the tasks (``ntasks``: the lines for them,
+    default nodes × ntasks-per-node), threads, time, partition, account, ``--chdir`` (the job
+    directory: ``sbatch DIR/job.sh`` works from anywhere; the script Slurm runs is a spooled copy) and
+    the ``output`` file (relative to the job directory); ``extra`` lines after them."""
+    tasks = ntasks if ntasks is not None else (f"#SBATCH --nodes={opts.nodes}", f"#SBATCH --ntasks-per-node={opts.ntasks_per_node}")
+    return [
         "#!/bin/bash",
         f"#SBATCH --job-name={name}",
-        f"#SBATCH --nodes={opts.nodes}",
-        f"#SBATCH --ntasks-per-node={opts.ntasks_per_node}",
+        *tasks,
+        *([f"#SBATCH --cpus-per-task={opts.omp}"] if opts.omp > 1 else []),
         f"#SBATCH --time={opts.time}",
         *([f"#SBATCH --partition={opts.partition}"] if opts.partition else []),
         *([f"#SBATCH --account={opts.account}"] if opts.account else []),
-        "#SBATCH --output=granwave-%j.out",
+        f"#SBATCH --chdir={Path(job_dir).resolve()}",
+        f"#SBATCH --output={output}",
+        *extra,
+    ]
+
+
+def prologue_lines(opts: SlurmOptions, source: str | None = None) -> list[str]:
+    """The prologue's lines, marked, placed before ``set -euo pipefail`` (module scripts often read
+    unset variables)."""
+    if not opts.prologue:
+        return []
+    return [f"# --- prologue{f' (from {source})' if source else ''}: run before anything else",
+            *opts.prologue.rstrip("\n").split("\n"), "# --- end of the prologue"]
+
+
+PATHS_NOTE = ("# Paths here are absolute paths of the machine that wrote the job: on a cluster the job directory, the engine "
+              "and\n# granwave must be seen at the same paths by the compute nodes (a shared file system), else write the job "
+              "there.")
+
+
+def slurm_script(stages: list[Stage], job_dir: Path, opts: SlurmOptions, name: str, lmp: str, local_mpirun: list[str],
+                 local_env: dict, python: str = sys.executable, srun_mpi: str = "pmi2", prologue_from: str | None = None) -> str:
+    """The batch script's text: ``#SBATCH`` options, the prologue, every stage in order (``srun
+    --mpi=srun_mpi -n NTASKS`` under Slurm, ``local_mpirun -np ${GRANWAVE_NP:-2}`` otherwise), then
+    ``granwave analyse``. Each stage records the ranks it started (``.running/granwave-ranks``) and
+    fails when the engine's log reports another count. The engine (``GRANWAVE_LMP``), granwave
+    (``GRANWAVE``), srun's MPI plugin (``GRANWAVE_SRUN_MPI``) and the local ranks (``GRANWAVE_NP``) can
+    be overridden from the environment."""
+    job_dir = Path(job_dir).resolve()
+    q = shlex.quote
+    omp = opts.omp > 1
+    lines = [
+        *sbatch_header(name, job_dir, opts, "granwave-%j.out"),
         f"# written by granwave {__version__}: {len(stages)} LAMMPS stage{'s' if len(stages) != 1 else ''}, then the granwave "
         "analysis of their results.",
-        "# Submit from this directory (sbatch job.sh). Without Slurm (bash job.sh) the same stages run through",
-        "# the engine's mpirun with ${GRANWAVE_NP:-2} ranks. Override the engine with GRANWAVE_LMP, granwave with GRANWAVE.",
+        "# Submit from anywhere (sbatch job.sh; --chdir pins the job directory). Without Slurm (bash job.sh) the same stages",
+        "# run through the engine's mpirun with ${GRANWAVE_NP:-2} ranks. Override the engine with GRANWAVE_LMP, granwave with",
+        f"# GRANWAVE, srun's MPI plugin ({srun_mpi}: the engine's MPI) with GRANWAVE_SRUN_MPI.",
+        PATHS_NOTE,
+        *prologue_lines(opts, prologue_from),
         "set -euo pipefail",
-        'JOB_DIR="${SLURM_SUBMIT_DIR:-$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)}"',
+        f'if [ -n "${{SLURM_JOB_ID:-}}" ]; then JOB_DIR={q(str(job_dir))}; else JOB_DIR="$(cd "$(dirname "${{BASH_SOURCE[0]}}")" && pwd)"; fi',
         'cd "$JOB_DIR"',
         f'LMP="${{GRANWAVE_LMP:-{lmp}}}"',
         f'read -r -a GW <<< "${{GRANWAVE:-{q(python)} -m granwave}}"',
+        *([f"EXTRA=(-sf omp -pk omp {opts.omp})  # OpenMP threads per rank", f"export OMP_NUM_THREADS={opts.omp}"] if omp
+          else ["EXTRA=()"]),
         'if [ -n "${SLURM_JOB_ID:-}" ]; then',
-        "  LAUNCH=(srun)  # the allocation's nodes x tasks",
+        f'  NP="${{SLURM_NTASKS:-{opts.ntasks}}}"  # the allocation\'s nodes x tasks',
+        f'  LAUNCH=(srun "--mpi=${{GRANWAVE_SRUN_MPI:-{srun_mpi}}}" -n "$NP"' + (f' -c {opts.omp}' if omp else "") + ")",
         "else",
         *[f"  export {k}={q(v)}" for k, v in sorted(local_env.items())],
-        f'  LAUNCH=({" ".join(q(x) for x in local_mpirun)} -np "${{GRANWAVE_NP:-2}}")',
+        '  NP="${GRANWAVE_NP:-2}"',
+        f'  LAUNCH=({" ".join(q(x) for x in local_mpirun)} -np "$NP")',
         "fi",
+        'ranks_of() { sed -n "s/^Loop time of [^ ]* on \\([0-9]*\\) procs.*/\\1/p" "$1" 2>/dev/null | tail -n 1; }  # as the log says',
         "stage() {  # stage RUN_DIR DECK: one deck in its working directory; a finished stage is not run again",
-        '  if [ -f "$1/record.json" ] || { [ -f "$1/.running/log.lammps" ] && grep -q "^Total wall time" "$1/.running/log.lammps"; }; then',
-        '    echo "granwave job: $1 already ran"; return 0',
+        '  local work="$1/.running" got',
+        '  if [ -f "$1/record.json" ]; then echo "granwave job: $1 already ran (and was analysed)"; return 0; fi',
+        '  if [ -f "$work/log.lammps" ] && grep -q "^Total wall time" "$work/log.lammps" \\',
+        '     && [ "$(ranks_of "$work/log.lammps")" = "$NP" ] && [ "$(cat "$work/granwave-ranks" 2>/dev/null)" = "$NP" ]; then',
+        '    echo "granwave job: $1 already ran on $NP ranks"; return 0',
         "  fi",
-        '  echo "granwave job: $1"',
-        '  ( cd "$1/.running" && "${LAUNCH[@]}" "$LMP" -in "$2" -log log.lammps -screen none -nocite )',
+        '  echo "granwave job: $1 on $NP ranks"',
+        '  echo "$NP" > "$work/granwave-ranks"',
+        '  ( cd "$work" && "${LAUNCH[@]}" "$LMP" -in "$2" -log log.lammps -screen none -nocite "${EXTRA[@]}" )',
+        '  got="$(ranks_of "$work/log.lammps")"',
+        '  if [ "$got" != "$NP" ]; then',
+        '    echo "granwave job: error: $1: rank mismatch: $NP MPI ranks asked, but its log.lammps reports ${got:-no rank count}:" \\',
+        '         "the launcher started separate one-rank copies (srun needs --mpi=pmi2 for MPICH, --mpi=pmix for OpenMPI;" \\',
+        '         "GRANWAVE_SRUN_MPI sets it)" >&2',
+        "    return 1",
+        "  fi",
         "}",
     ]
     for st in stages:
@@ -118,12 +199,17 @@ def slurm_script(stages: list[Stage], job_dir: Path, opts: SlurmOptions, name: s
 
 
 def write_job(stages: list[Stage], job_dir: str | Path, opts: SlurmOptions, name: str, engine: Engine,
-              meta: dict) -> Path:
+              meta: dict, prologue_from: str | None = None) -> Path:
     """Stage every deck under ``job_dir`` (which must be new or empty), write ``job.json`` (``meta``:
-    what ``granwave analyse`` needs, plus the engine and the stages) and ``job.sh``; return the script."""
+    what ``granwave analyse`` needs, plus the engine and the stages) and ``job.sh``; return the script.
+    srun's ``--mpi`` plugin is ``opts.srun_mpi`` or the one of the engine's MPI; ``opts.omp`` > 1
+    needs an engine with the OPENMP package."""
     from .._atomic import atomic_write_json, atomic_write_text
 
     job_dir = Path(job_dir).resolve()
+    srun_mpi = srun_mpi_type(engine, opts.srun_mpi)
+    if opts.omp > 1:
+        check_omp(engine, opts.omp)
     if job_dir.exists() and any(job_dir.iterdir()):
         raise InputError(f"-o {job_dir}: the job directory must be new or empty")
     for st in stages:
@@ -133,17 +219,27 @@ def write_job(stages: list[Stage], job_dir: str | Path, opts: SlurmOptions, name
     for st in stages:
         stage_deck(st.deck, Path(st.run_dir) / ".running", st.inputs)
     local, env = mpi_launcher(engine)
-    text = slurm_script(stages, job_dir, opts, name, engine.path, local, env)
+    text = slurm_script(stages, job_dir, opts, name, engine.path, local, env, srun_mpi=srun_mpi, prologue_from=prologue_from)
     atomic_write_json(job_dir / "job.json", {
         **meta, "granwave": __version__, "scheduler": "slurm", "lmp": engine.path, "dialect": engine.dialect,
         "slurm": {"nodes": opts.nodes, "ntasks_per_node": opts.ntasks_per_node, "time": opts.time,
-                  "partition": opts.partition, "account": opts.account},
+                  "partition": opts.partition, "account": opts.account, "srun_mpi": srun_mpi, "omp": opts.omp,
+                  "prologue": opts.prologue},
         "stages": [{"run_dir": str(Path(st.run_dir).resolve().relative_to(job_dir)), "deck": st.deck.name + ".in"} for st in stages],
     })
     script = job_dir / "job.sh"
     atomic_write_text(script, text)
     script.chmod(0o755)
     return script
+
+
+def check_omp(engine: Engine, threads: int) -> None:
+    """Refuse ``threads`` > 1 OpenMP threads for an engine without the OPENMP package (Debian's 2021
+    LAMMPS, LIGGGHTS) or a thread count that is not a positive integer."""
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise InputError(f"--omp must be an integer >= 1 (OpenMP threads per rank), got {threads!r}")
+    if threads > 1 and "OPENMP" not in engine.packages:
+        raise InputError(f"--omp {threads}: {engine.label} has no OPENMP package (-sf omp); use MPI ranks instead, or the wheel")
 
 
 class AdoptRunner(_RunnerBase):
@@ -187,6 +283,15 @@ class AdoptRunner(_RunnerBase):
         times += [t for t in (_loop_time(log),) if t is not None]
         return max(times) if times else float("nan")
 
-    def _ranks(self, log: str) -> int:
-        m = _PROCS.findall(log)
-        return int(m[-1]) if m else 1
+    def _asked_ranks(self, work: Path) -> int:
+        """The ranks the job started this stage on, as its script recorded them (``granwave-ranks``)."""
+        f = Path(work) / "granwave-ranks"
+        try:
+            return int(f.read_text(encoding="utf-8").strip())
+        except (OSError, ValueError):
+            raise InputError(f"{Path(work).parent}: the job did not record the ranks it started this stage on ({f} is missing "
+                             "or unreadable): write the job again with this granwave and run it") from None
+
+    def _refused(self, work: Path, run_dir: Path) -> Path:
+        """A refused stage stays where the job ran it: run the job again (it reruns that stage) and analyse."""
+        return work

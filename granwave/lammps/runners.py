@@ -38,9 +38,10 @@ from .._version import __version__
 from ..errors import EngineError, InputError, RunError
 from .deck import Deck, filename
 from .engine import start_lammps
-from .engines import Engine, default_binary, module_engine, mpi_launcher, probe_binary
+from .engines import Engine, default_binary, module_engine, mpi_launcher, probe_binary, srun_launcher
 
-__all__ = ["RunRecord", "finished_run", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "LAUNCHERS", "make_runner", "stage_deck"]
+__all__ = ["RunRecord", "finished_run", "LibraryRunner", "BinaryRunner", "MpiRunner", "RUNNERS", "LAUNCHERS", "make_runner", "stage_deck",
+           "log_ranks"]
 
 _STEP_LINE = re.compile(r"^\s*(\d+)\s+[-+0-9.eE]")
 _HALT = re.compile(r"Fix halt condition for fix-id (\w+) met on step (\d+) with value (\S+)")
@@ -274,6 +275,11 @@ class _RunnerBase:
                 shutil.rmtree(failed)
             work.rename(failed)
             raise RunError(_explain_halt(*halts[-1][:2], deck) + f"\n--- log tail ({failed / 'log.lammps'}):\n" + _tail(failed / "log.lammps"))
+        ranks = log_ranks(log)
+        asked = self._asked_ranks(work)
+        if ranks != asked:  # issue 23: never a record of a run on fewer (or more) ranks than asked
+            where = self._refused(work, run_dir)
+            raise RunError(rank_mismatch(deck.name, asked, ranks, where / log_path.name))
         steps = _steps_run(log)
         for f in [deck_path.name, log_path.name, *deck.outputs.values()]:
             src = work / f
@@ -287,7 +293,7 @@ class _RunnerBase:
             log=run_dir / log_path.name,
             outputs={k: run_dir / v for k, v in deck.outputs.items()},
             runner=self.name,
-            ranks=self._ranks(log),
+            ranks=ranks,
             wall_s=wall,
             loop_s=_loop_time(log),
             steps=steps,
@@ -315,9 +321,41 @@ class _RunnerBase:
         """The run's wall time [s]: the one measured around :meth:`_execute`."""
         return measured
 
-    def _ranks(self, log: str) -> int:
-        """The ranks the run used."""
+    def _asked_ranks(self, work: Path) -> int:
+        """The MPI ranks this run was started on."""
         return self.ranks
+
+    def _refused(self, work: Path, run_dir: Path) -> Path:
+        """Set a finished but refused run aside (in ``run_dir``/failed); return where its files are."""
+        failed = run_dir / "failed"
+        if failed.exists():
+            shutil.rmtree(failed)
+        work.rename(failed)
+        return failed
+
+
+_PROCS = re.compile(r"^Loop time of \S+ on (\d+) procs", re.M)
+
+
+def log_ranks(log: str) -> int | None:
+    """The MPI ranks an engine's log reports: N of its last "Loop time of T on N procs" line (LAMMPS
+    and LIGGGHTS print one per run), None when it has none.
+
+    >>> log_ranks("Loop time of 0.25 on 2 procs for 100 steps with 864 atoms")
+    2
+    """
+    m = _PROCS.findall(log)
+    return int(m[-1]) if m else None
+
+
+def rank_mismatch(deck: str, asked: int, ranks: int | None, log: Path) -> str:
+    """The refusal of a run whose log reports ``ranks`` where ``asked`` were asked."""
+    said = f"{ranks} rank{'s' if ranks != 1 else ''}" if ranks is not None else "no rank count (no 'Loop time of ... on N procs')"
+    why = (f"the launcher started separate one-rank copies instead of one run on {asked}: it does not match the engine's MPI "
+           "(an mpirun of another MPI, or srun without --mpi=pmi2 for MPICH / --mpi=pmix for OpenMPI)"
+           if ranks is not None and ranks < asked else "the launcher did not start the ranks asked")
+    return (f"deck {deck}: rank mismatch: {asked} MPI rank{'s' if asked != 1 else ''} asked, but the engine's log reports {said} "
+            f"({log}); {why}. The run is not adopted.")
 
 
 def stage_deck(deck: Deck, work: Path, inputs: dict[str, bytes] | None = None) -> None:
@@ -506,14 +544,15 @@ class MpiRunner(BinaryRunner):
     the wheel, OpenMPI's for Debian's builds, or ``mpirun`` when named (checked)."""
 
     def __init__(self, ranks: int = 2, inner: str = "binary", progress: bool = True, mpirun: str | None = None,
-                 lmp: str | None = None, launcher: str = "mpirun"):
+                 lmp: str | None = None, launcher: str = "mpirun", srun_mpi: str | None = None):
         if launcher not in LAUNCHERS:
             raise InputError(f"launcher must be one of {', '.join(LAUNCHERS)}, got {launcher!r}")
         if launcher == "srun" and mpirun is not None:
             raise InputError(f"--mpirun {mpirun} names an mpirun; --launcher srun starts the ranks through Slurm instead")
+        if srun_mpi is not None and launcher != "srun":
+            raise InputError(f"--srun-mpi {srun_mpi} applies to --launcher srun")
         if launcher == "srun" and shutil.which("srun") is None:
-            raise EngineError("--launcher srun: no srun on PATH; it runs inside a Slurm allocation (sbatch, salloc). "
-                              "Here use --launcher mpirun, or write a batch job with `granwave deck SCENE.toml -o DIR --job slurm`")
+            srun_launcher(None)  # the EngineError saying where srun runs
         if inner not in ("binary", "library"):
             raise InputError(f"inner runner must be 'binary' or 'library', got {inner!r}")
         if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
@@ -534,8 +573,9 @@ class MpiRunner(BinaryRunner):
         self.inner = inner
         self.name = "mpi" if inner == "binary" else "mpi-library"  # the names make_runner takes
         self.launcher = launcher
-        if launcher == "srun":
-            self.mpirun, self._launch_env = shutil.which("srun"), {}
+        self._launch_args: list[str] = []
+        if launcher == "srun":  # srun with the --mpi plugin of the engine's MPI (issue 23)
+            (self.mpirun, *self._launch_args), self._launch_env = srun_launcher(self._engine, srun_mpi), {}
         else:
             cmd, self._launch_env = mpi_launcher(self._engine, mpirun)
             self.mpirun = cmd[0]
@@ -544,7 +584,7 @@ class MpiRunner(BinaryRunner):
         return self._launch_env
 
     def _command(self, deck_path, log_path):
-        base = [self.mpirun, "-n" if self.launcher == "srun" else "-np", str(self.ranks)]
+        base = [self.mpirun, *self._launch_args, "-n" if self.launcher == "srun" else "-np", str(self.ranks)]
         if self.inner == "binary":
             return base + super()._command(deck_path, log_path)
         return base + [sys.executable, "-m", _WORKER, deck_path.name, log_path.name]
@@ -556,12 +596,15 @@ LAUNCHERS = ("mpirun", "srun")
 
 
 def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | None = None, mpirun: str | None = None,
-                launcher: str = "mpirun"):
+                launcher: str = "mpirun", srun_mpi: str | None = None):
     """A runner by name: 'library', 'binary', 'mpi' (binary under mpirun with ``ranks``) or
     'mpi-library'; ``lmp`` an engine binary for binary and mpi, ``mpirun`` the launcher for mpi,
-    ``launcher`` "mpirun" or "srun" (:data:`LAUNCHERS`) for mpi."""
+    ``launcher`` "mpirun" or "srun" (:data:`LAUNCHERS`) for mpi, ``srun_mpi`` srun's ``--mpi`` plugin
+    (default: the one of the engine's MPI, :func:`granwave.lammps.engines.srun_mpi_type`)."""
     if mpirun is not None and kind not in ("mpi", "mpi-library"):
         raise InputError(f"--mpirun applies to the mpi runners (--runner mpi or mpi-library), not to {kind}")
+    if srun_mpi is not None and launcher != "srun":
+        raise InputError(f"--srun-mpi {srun_mpi} applies to --launcher srun (with --runner mpi or mpi-library)")
     if launcher != "mpirun" and kind not in ("mpi", "mpi-library"):
         raise InputError(f"--launcher {launcher} applies to the mpi runners (--runner mpi or mpi-library), not to {kind}")
     if kind == "library":
@@ -571,7 +614,7 @@ def make_runner(kind: str, ranks: int = 2, progress: bool = True, lmp: str | Non
     if kind == "binary":
         return BinaryRunner(progress, lmp)
     if kind == "mpi":
-        return MpiRunner(ranks, "binary", progress, mpirun, lmp, launcher)
+        return MpiRunner(ranks, "binary", progress, mpirun, lmp, launcher, srun_mpi)
     if kind == "mpi-library":
-        return MpiRunner(ranks, "library", progress, mpirun, lmp, launcher)
+        return MpiRunner(ranks, "library", progress, mpirun, lmp, launcher, srun_mpi)
     raise InputError(f"unknown runner {kind!r}; valid choices: library, binary, mpi, mpi-library")
