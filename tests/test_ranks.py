@@ -26,6 +26,8 @@ def test_log_ranks_reads_the_last_loop_line():
     # LIGGGHTS 3.8 prints the same line
     assert log_ranks("LIGGGHTS (Version LIGGGHTS-PUBLIC 3.8.0)\nLoop time of 1.2 on 4 procs for 10 steps with 10 atoms\n") == 4
     assert log_ranks("LAMMPS (22 Jul 2025)\nERROR: something\n") is None
+    # OpenMP: "procs" counts ranks x threads; the CPU line gives the ranks
+    assert log_ranks("Loop time of 1.1 on 2 procs for 467 steps with 640 atoms\n\n67.3% CPU use with 1 MPI tasks x 2 OpenMP threads\n") == 1
     # a line quoted inside another (an echo of the log) is not a count
     assert log_ranks("print 'x Loop time of 1 on 8 procs'\n") is None
 

@@ -95,7 +95,7 @@ def _add_dem_wave_options(w: argparse._ArgumentGroup) -> None:
 
 
 def add_runner_options(p: argparse.ArgumentParser, default: str = "library") -> None:
-    """``--runner --np --lmp --mpirun --launcher``; ``default``: the runner the command uses unless told."""
+    """``--runner --np --lmp --mpirun --launcher --srun-mpi --omp``; ``default``: the runner the command uses unless told."""
     restart = " (restart-reading decks need a fresh process)" if default == "binary" else ""
     choices = "library, binary, mpi or mpi-library" if default == "library" else "binary, mpi or mpi-library"
     p.set_defaults(default_runner=default)
@@ -107,16 +107,26 @@ def add_runner_options(p: argparse.ArgumentParser, default: str = "library") -> 
                    "matching the engine's MPI)")
     p.add_argument("--launcher", default="mpirun", help="how --runner mpi starts its ranks: mpirun (default) or srun "
                    "(inside a Slurm allocation)")
+    p.add_argument("--srun-mpi", default=None, metavar="TYPE", help="--launcher srun: Slurm's MPI plugin (default: pmi2 for "
+                   "an MPICH engine such as the wheel, pmix for OpenMPI such as Debian's lmp)")
+    p.add_argument("--omp", type=int, default=None, metavar="N", help="OpenMP threads per rank for the binary and mpi runners "
+                   "(-sf omp -pk omp N; default 1: validation/scale/omp.md)")
 
 
 # --------------------------------------------------------------------------- inputs from the options
 def runner_from(args: argparse.Namespace, kind: str | None = None) -> Any:
     """The runner the options name: ``--runner`` (else ``kind``, else the command's default, or
-    binary when ``--lmp`` names an engine), with ``--np``, ``--lmp``, ``--mpirun``."""
+    binary when ``--lmp`` names an engine or ``--omp`` threads), with ``--np``, ``--lmp``, ``--mpirun``, ``--launcher``,
+    ``--srun-mpi`` and ``--omp`` threads per rank."""
     from ..lammps.runners import make_runner
 
+    from ..lammps.omp import omp_runner
+
     kind = args.runner or kind or ("binary" if args.lmp and args.default_runner == "library" else args.default_runner)
-    return make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher)
+    if args.omp is not None and args.omp > 1 and args.runner is None and kind == "library":
+        kind = "binary"  # threads need an engine binary; the library's thread count is fixed when it starts
+    runner = make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher, srun_mpi=args.srun_mpi)
+    return omp_runner(runner, args.omp)
 
 
 def law_from(args: argparse.Namespace) -> Any:

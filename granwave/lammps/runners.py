@@ -335,16 +335,20 @@ class _RunnerBase:
 
 
 _PROCS = re.compile(r"^Loop time of \S+ on (\d+) procs", re.M)
+_TASKS = re.compile(r"^\s*[0-9.]+% CPU use with (\d+) MPI tasks x \d+ OpenMP threads", re.M)
 
 
 def log_ranks(log: str) -> int | None:
-    """The MPI ranks an engine's log reports: N of its last "Loop time of T on N procs" line (LAMMPS
-    and LIGGGHTS print one per run), None when it has none.
+    """The MPI ranks an engine's log reports, None when it reports none: R of its last "CPU use with R
+    MPI tasks x T OpenMP threads" line (LAMMPS), else N of its last "Loop time of S on N procs" (which
+    counts ranks x threads; LIGGGHTS prints only this one, and has no threads).
 
     >>> log_ranks("Loop time of 0.25 on 2 procs for 100 steps with 864 atoms")
     2
+    >>> log_ranks("99.1% CPU use with 2 MPI tasks x 2 OpenMP threads")
+    2
     """
-    m = _PROCS.findall(log)
+    m = _TASKS.findall(log) or _PROCS.findall(log)
     return int(m[-1]) if m else None
 
 
