@@ -22,7 +22,8 @@ HELP = {
     "run": "run a TOML scene file (see `granwave examples`)",
     "deck": "write the LAMMPS deck of a TOML scene file without running it, or (--job slurm) a batch job: every deck "
             "of the scene, its data files and a script that runs them and the analysis",
-    "analyse": "analyse a batch job's finished runs (written by `granwave deck ... --job slurm`)",
+    "analyse": "analyse a batch job's finished runs (written by `granwave deck ... --job slurm`), or a study's job array "
+               "(`granwave study ... --job slurm`)",
     "examples": "list the built-in example scene files, or print one",
     "decks": "regenerate the reference decks in lammps_inputs/ (or --check them)",
 }
@@ -186,6 +187,10 @@ def run_analyse(args: argparse.Namespace) -> int:
     if not meta_path.exists():
         raise InputError(f"{job} holds no job.json: write a job with `granwave deck SCENE.toml -o DIR --job slurm`")
     meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    if meta.get("study"):  # a study's job array (issue 23): the summary of its samples
+        from .study import analyse_study_job
+
+        return analyse_study_job(job, meta, args.json)
     sf = load_scene(job / "scene.toml")
     if meta.get("pack_dir"):  # the packing the job's decks were written from, wherever the job runs from
         sf.objects["settings"] = {**sf.objects["settings"], "pack_dir": meta["pack_dir"]}

@@ -49,6 +49,23 @@ def _add_shared(p: argparse.ArgumentParser, name: str, plot: str | None) -> None
                    help="print the summary as JSON (or write it to FILE)")
     if plot:
         p.add_argument("--plots", metavar="DIR", default=None, help=f"write {plot} into DIR")
+    p.add_argument("--jobs", type=int, default=None, metavar="N", help="samples side by side, each in its own process "
+                   "(default: as many as fit the cores, --np ranks each)")
+    _add_job(p)
+
+
+def _add_job(p: argparse.ArgumentParser) -> None:
+    """``--job slurm`` and its options: the study as a job array (one task per sample) and its analysis."""
+    g = p.add_argument_group("batch job (a Slurm job array, one task per sample, then the analysis)")
+    g.add_argument("--job", default=None, help="slurm: write the study as a job array into --out (array.sh, analysis.sh, "
+                   "submit.sh) instead of running it")
+    g.add_argument("--time", default=None, help="--job: each task's wall-clock limit HH:MM:SS or D-HH:MM:SS")
+    g.add_argument("--partition", default=None, help="--job: Slurm partition (optional)")
+    g.add_argument("--account", default=None, help="--job: Slurm account (optional)")
+    g.add_argument("--prologue", default=None, metavar="FILE", help="--job: shell lines run before each task (module load, "
+                   "activating a venv)")
+    g.add_argument("--srun-mpi", default=None, metavar="TYPE", help="--job: srun's MPI plugin (default pmi2, the wheel's "
+                   "MPICH; GRANWAVE_SRUN_MPI overrides it when the job runs)")
 
 
 def _add_random(p: argparse.ArgumentParser) -> None:
@@ -106,8 +123,41 @@ def add_study(p: argparse.ArgumentParser) -> None:
 
 
 def run_study(args: argparse.Namespace) -> int:
-    """Run the study the sub-command names."""
+    """Run the study the sub-command names (``--job slurm``: write it as a job array instead)."""
+    from ..studies.parallel import check_jobs
+
+    given = [o for o in ("time", "partition", "account", "prologue", "srun_mpi") if getattr(args, o) is not None]
+    if args.job is None and given:
+        raise InputError(f"--{given[0].replace('_', '-')} applies to a batch job: add --job slurm")
+    if args.job is not None and args.jobs is not None:
+        raise InputError("--jobs runs samples side by side on this machine; a job array (--job) runs one task per sample")
+    check_jobs(args.jobs)
     return _STUDIES[args.study][2](args)
+
+
+def _job_or_run(args: argparse.Namespace, plan: Callable[[], Any], run: Callable[[], int], present: dict) -> int:
+    """``--job slurm``: write the study ``plan()`` as a job array into --out (the analysis keeps ``present``
+    and --json); else ``run()``."""
+    if args.job is None:
+        return run()
+    from .._checks import choice
+    from ..lammps.engines import default_binary, probe_binary, srun_mpi_type
+    from ..lammps.jobs import SCHEDULERS, SlurmOptions, read_prologue
+    from ..studies.parallel import write_study_job
+
+    choice("--job", args.job, SCHEDULERS)
+    if args.time is None:
+        raise InputError(f"--job {args.job} needs --time (each task's wall-clock limit, e.g. --time 02:00:00)")
+    opts = SlurmOptions(1, args.ranks, args.time, args.partition, args.account,  # checked before the plan probes the engine
+                        read_prologue(args.prologue) if args.prologue else None, args.srun_mpi)
+    pl = plan()
+    srun_mpi = srun_mpi_type(probe_binary(default_binary()), args.srun_mpi)
+    out = Path(_out(args)).resolve()
+    submit = write_study_job(pl, out, opts, {"summarise": present, "json": args.json}, srun_mpi, args.prologue)
+    print(f"study job written to {out}: {len(pl.samples)} array tasks ({pl.ranks} rank{'s' if pl.ranks > 1 else ''} each, "
+          f"srun --mpi={srun_mpi}), then the analysis; submit with `bash {submit}` (sbatch array.sh, then sbatch "
+          f"--dependency=afterok:ARRAY analysis.sh)")
+    return 0
 
 
 def _out(args: argparse.Namespace) -> str:
@@ -122,24 +172,42 @@ def run_random(args: argparse.Namespace) -> int:
     source = _checks.source("--source", args.source) if args.source is not None else None
     if (args.source is not None or args.lab_frequency is not None) and not args.spectral:
         raise InputError("--source and --lab-frequency apply to the spectral analysis: add --spectral")
-    return _show_study(args.seeds, _out(args), args.n, args.ranks, args.aspect, args.json,
-                       spectral=args.spectral, source=source, lab_frequency=args.lab_frequency)
+    from ..studies.random_study import random_plan
+
+    return _job_or_run(args, lambda: random_plan(args.seeds, args.n, args.ranks, aspect=args.aspect, spectral=args.spectral,
+                                                 source=source, lab_frequency=args.lab_frequency),
+                       lambda: _show_study(args.seeds, _out(args), args.n, args.ranks, args.aspect, args.json,
+                                           spectral=args.spectral, source=source, lab_frequency=args.lab_frequency,
+                                           jobs=args.jobs), {})
 
 
 def run_pressure(args: argparse.Namespace) -> int:
     """``study pressure``."""
-    return _show_pressure_study(args.pressures, _out(args), args.n, args.seeds, args.protocol, args.ranks, args.aspect,
-                                args.json, args.plots)
+    from ..studies.pressure_study import PROTOCOLS, pressure_plan
+
+    return _job_or_run(args, lambda: pressure_plan(args.pressures, args.n, tuple(args.seeds), tuple(args.protocol or PROTOCOLS),
+                                                   args.ranks, args.aspect),
+                       lambda: _show_pressure_study(args.pressures, _out(args), args.n, args.seeds, args.protocol, args.ranks,
+                                                    args.aspect, args.json, args.plots, args.jobs), {"plots_dir": args.plots})
 
 
 def run_size(args: argparse.Namespace) -> int:
     """``study size``."""
-    return _show_size_study(args.n, _out(args), args.shape, args.seeds, args.ranks, args.json, args.plots)
+    from ..studies.size_study import size_plan
+
+    return _job_or_run(args, lambda: size_plan(args.n, args.shape, tuple(args.seeds), args.ranks),
+                       lambda: _show_size_study(args.n, _out(args), args.shape, args.seeds, args.ranks, args.json, args.plots,
+                                                args.jobs), {"plots_dir": args.plots})
 
 
 def run_calibration(args: argparse.Namespace) -> int:
     """``study calibration``."""
-    return _show_calibration(_out(args), args.nu, args.prep_friction, args.seeds, args.n, args.ranks, args.json, args.plots)
+    from ..studies.calibration import calibration_plan
+
+    return _job_or_run(args, lambda: calibration_plan(tuple(args.nu), tuple(args.prep_friction), tuple(args.seeds), args.n,
+                                                      args.ranks),
+                       lambda: _show_calibration(_out(args), args.nu, args.prep_friction, args.seeds, args.n, args.ranks,
+                                                 args.json, args.plots, args.jobs), {"plots_dir": args.plots})
 
 
 _STUDIES: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {
@@ -156,17 +224,24 @@ _STUDIES: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callab
 
 # --------------------------------------------------------------------------- the studies and their printers
 def _show_pressure_study(pressures: Sequence[float], out: Any, n: int, seeds: Sequence[int], protocols: Sequence[str] | None,
-                         ranks: int, aspect: Sequence[float] | None, json_to: str | None, plots: str | None) -> int:
+                         ranks: int, aspect: Sequence[float] | None, json_to: str | None, plots: str | None,
+                         jobs: int | None = None) -> int:
     """Run the pressure study, print its exponents and write the rows (``study pressure``)."""
     from ..studies.pressure_study import PROTOCOLS, check_pressures, pressure_study
 
     check_pressures(pressures)  # before anything runs
     protocols = tuple(protocols or PROTOCOLS)
-    s = pressure_study(pressures, out, n=n, seeds=tuple(seeds), protocols=protocols, ranks=ranks, aspect=aspect, plots_dir=plots)
+    s = pressure_study(pressures, out, n=n, seeds=tuple(seeds), protocols=protocols, ranks=ranks, aspect=aspect, plots_dir=plots,
+                       jobs=jobs)
+    return _print_pressure(s, json_to)
+
+
+def _print_pressure(s: Any, json_to: str | None) -> int:
+    """The pressure study's exponents (or its JSON), and the rows written to ``json_to``."""
     if json_to == "-":
         write_json(s, "-")
         return 0
-    print(f"granwave {__version__}: pressure study, {n} beads, seeds {' '.join(map(str, seeds))}; v ∝ p^n fitted over "
+    print(f"granwave {__version__}: pressure study, {s['n']} beads, seeds {' '.join(map(str, s['seeds']))}; v ∝ p^n fitted over "
           f"{len(s['pressures'])} pressures")
     print(f"{'protocol':>8} {'method':>16} {'pol':>3} {'n':>8} {'± s.e.':>8}")
     for e in s["exponents_by_method"]:
@@ -180,18 +255,23 @@ def _show_pressure_study(pressures: Sequence[float], out: Any, n: int, seeds: Se
 
 
 def _show_calibration(out: Any, nus: Sequence[float], prep_frictions: Sequence[float], seeds: Sequence[int], n: int,
-                      ranks: int, json_to: str | None, plots: str | None) -> int:
+                      ranks: int, json_to: str | None, plots: str | None, jobs: int | None = None) -> int:
     """Run the calibration scan and print its points and the stated answer (``study calibration``)."""
     from ..studies.calibration import _check, calibration_study
 
     _check("nu", nus, 0.0, 0.5)
     _check("prep_friction", prep_frictions, 0.0, 2.0)
-    s = calibration_study(out, tuple(nus), tuple(prep_frictions), tuple(seeds), n, ranks, plots_dir=plots)
+    s = calibration_study(out, tuple(nus), tuple(prep_frictions), tuple(seeds), n, ranks, plots_dir=plots, jobs=jobs)
+    return _print_calibration(s, json_to)
+
+
+def _print_calibration(s: Any, json_to: str | None) -> int:
+    """The calibration's points and its stated answer (or its JSON)."""
     if json_to == "-":
         write_json(s, "-")
         return 0
     lab = s["lab"]
-    print(f"granwave {__version__}: calibration at {s['pressure'] / 1e5:.4g} bar, {n} beads; laboratory psi "
+    print(f"granwave {__version__}: calibration at {s['pressure'] / 1e5:.4g} bar, {s['n']} beads; laboratory psi "
           f"{lab['psi'][0]:g}-{lab['psi'][1]:g}, v_P {lab['v_P'][0]:g}-{lab['v_P'][1]:g} m/s")
     for p in s["points"]:
         print(f"  nu {p['nu']:g}  prep friction {p['prep_friction']:g}  seed {p['seed']}: psi {p['psi']:.4f}  Z {p['Z']:.3f}  "
@@ -210,19 +290,25 @@ def _show_calibration(out: Any, nus: Sequence[float], prep_frictions: Sequence[f
 
 
 def _show_size_study(sizes: Sequence[int], out: Any, shape: str, seeds: Sequence[int], ranks: int, json_to: str | None,
-                     plots: str | None) -> int:
+                     plots: str | None, jobs: int | None = None) -> int:
     """Run the size study, print per method its speeds against N, the extrapolation and the cost (``study size``)."""
     from .._checks import choice
     from ..studies.size_study import SHAPES, check_sizes, size_study
 
     check_sizes(sizes)
     choice("shape", shape, SHAPES)
-    s = size_study(sizes, out, shape, tuple(seeds), ranks, plots_dir=plots)
+    s = size_study(sizes, out, shape, tuple(seeds), ranks, plots_dir=plots, jobs=jobs)
+    return _print_size(s, json_to, plots)
+
+
+def _print_size(s: Any, json_to: str | None, plots: str | None) -> int:
+    """The size study's speeds against N, extrapolation and cost (or its JSON without the samples)."""
+    out = s.path
     if json_to == "-":
         write_json({k: v for k, v in s.items() if k != "samples"}, "-")
         return 0
-    print(f"granwave {__version__}: size study, {shape} samples of {' '.join(map(str, s['sizes']))} beads, seeds "
-          f"{' '.join(map(str, seeds))}; mean ± std over seeds [m/s], large-N value by the better of v_inf + a/L and v_inf + a/N")
+    print(f"granwave {__version__}: size study, {s['shape']} samples of {' '.join(map(str, s['sizes']))} beads, seeds "
+          f"{' '.join(map(str, s['seeds']))}; mean ± std over seeds [m/s], large-N value by the better of v_inf + a/L and v_inf + a/N")
     for k, e in s["extrapolated"].items():
         vals = "  ".join(f"{r['v']:.1f}±{r['spread']:.1f}" if math.isfinite(r["spread"]) else f"{r['v']:.1f}"
                          for r in s["rows"] if f"{r['method']} {r['polarization']}" == k)
@@ -237,15 +323,40 @@ def _show_size_study(sizes: Sequence[int], out: Any, shape: str, seeds: Sequence
 
 
 def _show_study(seeds: Sequence[int], out: Any, n: int, ranks: int, aspect: Sequence[float] | None, as_json: str | None,
-                spectral: bool = False, source: float | None = None, lab_frequency: Sequence[float] | None = None) -> int:
+                spectral: bool = False, source: float | None = None, lab_frequency: Sequence[float] | None = None,
+                jobs: int | None = None) -> int:
     """Run the random ensemble study and print its summary (``study random``, ``run``)."""
     from ..studies.random_study import random_study
 
     if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
         raise InputError(f"seeds must be distinct integers, got {seeds!r}")
-    s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect, spectral=spectral, source=source, lab_frequency=lab_frequency)
+    s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect, spectral=spectral, source=source, lab_frequency=lab_frequency,
+                     jobs=jobs)
+    return _print_random(s, as_json)
+
+
+def _print_random(s: Any, as_json: str | None) -> int:
+    """The ensemble's summary.md (or its JSON without the samples)."""
     if as_json:
         write_json({k: v for k, v in s.items() if k != "samples"}, as_json)
     else:
-        print((Path(out) / "summary.md").read_text())
+        print((Path(s.path) / "summary.md").read_text())
     return 0
+
+
+def analyse_study_job(job_dir: Path, meta: dict, as_json: bool) -> int:
+    """``granwave analyse DIR`` of a study's job array: the summary of its finished samples, written and
+    printed as the local study does (a sample that did not finish is named, with its log)."""
+    from ..studies.parallel import analyse_study
+
+    analysis = meta.get("analysis", {})
+    s = analyse_study(job_dir, **analysis.get("summarise", {}))
+    json_to = "-" if as_json else analysis.get("json")
+    kind = meta["study"]
+    if kind == "random":
+        return _print_random(s, json_to)
+    if kind == "pressure":
+        return _print_pressure(s, json_to)
+    if kind == "size":
+        return _print_size(s, json_to, analysis.get("summarise", {}).get("plots_dir"))
+    return _print_calibration(s, json_to)

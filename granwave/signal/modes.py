@@ -80,6 +80,29 @@ def _damped(t, A, w, g, p):
     return A * np.exp(-g * t) * np.cos(w * t + p)
 
 
+def _polish(t: np.ndarray, y: np.ndarray, p: np.ndarray, steps: int = 12) -> np.ndarray:
+    """Gauss–Newton steps from the Levenberg–Marquardt solution ``p`` of A e^{−γt} cos(ωt + φ) to the
+    least-squares minimum itself. LM stops when the sum of squares no longer falls by 1.5e-8 of itself,
+    which leaves ω where round-off moves it (1e-8 of ω between two BLAS thread counts, measured: issue
+    23); the steps solve the normal equations to round-off (then 1e-12). A step that raises the sum
+    of squares is not taken."""
+    p = np.asarray(p, dtype=float)
+    best = float(np.sum((y - _damped(t, *p)) ** 2))
+    for _ in range(steps):
+        A, w, g, ph = p
+        e, c, s = np.exp(-g * t), np.cos(w * t + ph), np.sin(w * t + ph)
+        J = np.column_stack([e * c, -A * e * t * s, -A * t * e * c, -A * e * s])
+        step = np.linalg.lstsq(J, y - A * e * c, rcond=None)[0]
+        q = p + step
+        ss = float(np.sum((y - _damped(t, *q)) ** 2))
+        if not (np.all(np.isfinite(q)) and ss <= best * (1.0 + 1e-12)):
+            break
+        p, best = q, ss
+        if abs(step[1]) <= 1e-15 * abs(p[1]):
+            break
+    return p
+
+
 def fit_mode(time: np.ndarray, signal: np.ndarray, omega_guess: float | None = None) -> ModeFit:
     """Fit ``signal`` (nt,) at uniform ``time`` (nt,) [s] as A e^{−γt} cos(ωt + φ). The start
     value of ω is ``omega_guess`` [rad/s] or the peak of the signal's zero-padded spectrum."""
@@ -106,6 +129,7 @@ def fit_mode(time: np.ndarray, signal: np.ndarray, omega_guess: float | None = N
         popt, pcov = curve_fit(_damped, t, y / scale, p0=[a0, omega_guess, 0.0, 0.0], maxfev=20000)
     except RuntimeError as exc:
         raise InputError(f"the damped-cosine fit did not converge ({exc}); the mode holds no clean oscillation") from None
+    popt = _polish(t, y / scale, popt)
     A, w, g, p = popt
     if A < 0:
         A, p = -A, p + math.pi

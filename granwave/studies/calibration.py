@@ -30,8 +30,9 @@ from ..measure.sample import Packing
 from ..measure.packing import prepare_packing
 from ..measure.sample import probe_packing
 from .methods import LAB_BAND, METHODS, WAVE_METHODS, method_value, study_runner
+from .parallel import Sample, StudyPlan, plain, run_study
 
-__all__ = ["calibration_study", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]
+__all__ = ["calibration_study", "calibration_plan", "run_sample", "summarise", "LAB_PSI", "LAB_PRESSURE", "calibration_answer"]
 
 LAB_PSI = (0.627, 0.638)
 """Volume fractions of the laboratory's samples (thesis ch. 5.1)."""
@@ -78,11 +79,20 @@ def calibration_answer(points: list[dict], method: str, lab_psi=LAB_PSI, lab_v=L
 
 def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 0.03, 0.1), seeds=(1,), n: int = PACK_N,
                       ranks: int = 2, pressure: float = LAB_PRESSURE, velocity: float = WAVE_KICK,
-                      plots_dir: str | Path | None = None) -> dict:
+                      plots_dir: str | Path | None = None, jobs: int | None = None) -> dict:
     """Run the scan (module docstring) over every (ν, μ_prep) in ``nus`` × ``prep_frictions`` and
     seed; write and return ``calibration.json``: ``points`` (nu, prep_friction, seed, psi, Z, Z_mech,
     v_P by method [m/s], wall_s), ``answers`` per method (:func:`calibration_answer`),
-    ``sensitivity`` (∂v/∂ν at fixed μ_prep and ∂v/∂ψ over the scan, per method), the laboratory box."""
+    ``sensitivity`` (∂v/∂ν at fixed μ_prep and ∂v/∂ψ over the scan, per method), the laboratory box.
+    The points run ``jobs`` side by side (:mod:`granwave.studies.parallel`); each point's
+    ``sample.json`` keeps what is measured when a later one fails."""
+    plan = calibration_plan(nus, prep_frictions, seeds, n, ranks, pressure, velocity)
+    return run_study(plan, out_dir, jobs, plots_dir=plots_dir)
+
+
+def calibration_plan(nus=(0.2, 0.3), prep_frictions=(0.0, 0.03, 0.1), seeds=(1,), n: int = PACK_N, ranks: int = 2,
+                     pressure: float = LAB_PRESSURE, velocity: float = WAVE_KICK) -> StudyPlan:
+    """The scan as a :class:`~granwave.studies.parallel.StudyPlan`: one sample per (ν, μ_prep, seed)."""
     from ..scenes.packing import PackingSpec, available_pressure_control
 
     nus = _check("nu", nus, 0.0, 0.5)
@@ -91,30 +101,52 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
         raise InputError(f"seeds must be distinct and at least one, got {list(seeds)}")
     runner = study_runner(ranks)
     base = PackingSpec(n=n, pressure=pressure, pressure_control=available_pressure_control(runner.engine))
-    out = Path(out_dir)
-    points = []
-    t_all = time.perf_counter()
-    for nu, mu0, seed in itertools.product(nus, prep_frictions, seeds):
-        spec = replace(base, seed=int(seed), prep_friction=mu0, material=HertzMindlin(base.material.youngs_modulus, nu))
-        d = out / f"nu_{nu:g}_mu0_{mu0:g}" / f"seed_{seed}"
-        t0 = time.perf_counter()
-        pack = prepare_packing(spec, d / "pack", runner, plot=False)
-        names = WAVE_METHODS + ("coherent-onset", "wave-fit-onset")
-        note = ""
-        try:
-            probe, waves = Packing.load(d / "pack").probe_and_waves(d, runner, ("P",), velocity)
-            v = {"probe": probe.speeds["probe"].value, **{m: method_value(waves["P"], METHODS[m][0]) for m in names}}
-        except GranwaveError as exc:  # a packing the wave cannot be read on (e.g. no receivers): a point without wave speeds
-            note = f"wave: {exc}"
-            probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
-            v = {"probe": probe.speeds["probe"].value, **dict.fromkeys(names, float("nan"))}
-            print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: {note}", flush=True)
-        points.append({"nu": nu, "prep_friction": mu0, "seed": int(seed), "psi": pack.volume_fraction, "Z": pack.Z,
-                       "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure,
-                       "steps": pack.steps, "v_P": v, "note": note, "wall_s": time.perf_counter() - t0})
-        atomic_write_json(out / "points.json", points)  # what is measured so far survives a later failure
-        print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
-              f"v_P probe {v['probe']:.1f}, coherent-xcorr {v['coherent-xcorr']:.1f}, onset {v['coherent-onset']:.1f} m/s", flush=True)
+    settings = {"nus": list(nus), "prep_frictions": list(prep_frictions), "seeds": [int(x) for x in seeds], "n": n,
+                "ranks": ranks, "pressure": pressure, "velocity": velocity, "pressure_control": base.pressure_control}
+    samples = tuple(Sample(f"nu_{nu:g}_mu0_{mu0:g}/seed_{seed}", f"nu {nu:g}, prep friction {mu0:g}, seed {seed}",
+                           {"nu": nu, "prep_friction": mu0, "seed": int(seed)})
+                    for nu, mu0, seed in itertools.product(nus, prep_frictions, seeds))
+    return StudyPlan("calibration", plain(settings), samples)
+
+
+def run_sample(st: dict, args: dict, d: Path) -> dict:
+    """One point of the scan in ``d``: prepared at (ν, μ_prep), probed, waved P; its v_P by method."""
+    from ..scenes.packing import PackingSpec
+    from .parallel import task_launch
+
+    runner = study_runner(st["ranks"], **task_launch())
+    base = PackingSpec(n=st["n"], pressure=st["pressure"], pressure_control=st["pressure_control"])
+    nu, mu0, seed = args["nu"], args["prep_friction"], args["seed"]
+    spec = replace(base, seed=int(seed), prep_friction=mu0, material=HertzMindlin(base.material.youngs_modulus, nu))
+    t0 = time.perf_counter()
+    pack = prepare_packing(spec, d / "pack", runner, plot=False)
+    names = WAVE_METHODS + ("coherent-onset", "wave-fit-onset")
+    note = ""
+    try:
+        probe, waves = Packing.load(d / "pack").probe_and_waves(d, runner, ("P",), st["velocity"])
+        v = {"probe": probe.speeds["probe"].value, **{m: method_value(waves["P"], METHODS[m][0]) for m in names}}
+    except GranwaveError as exc:  # a packing the wave cannot be read on (e.g. no receivers): a point without wave speeds
+        note = f"wave: {exc}"
+        probe = probe_packing(d / "pack", d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
+        v = {"probe": probe.speeds["probe"].value, **dict.fromkeys(names, float("nan"))}
+        print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: {note}", flush=True)
+    print(f"calibration: nu {nu:g}, prep friction {mu0:g}, seed {seed}: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
+          f"v_P probe {v['probe']:.1f}, coherent-xcorr {v['coherent-xcorr']:.1f}, onset {v['coherent-onset']:.1f} m/s", flush=True)
+    return {"nu": nu, "prep_friction": mu0, "seed": int(seed), "psi": pack.volume_fraction, "Z": pack.Z,
+            "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure,
+            "steps": pack.steps, "v_P": v, "note": note, "wall_s": time.perf_counter() - t0}
+
+
+def summarise(plan: StudyPlan, points: list[dict], out: Path, wall_s: float, plots_dir: str | Path | None = None) -> StudyResult:
+    """The answers and sensitivities of the scan from its points; points.json, calibration.json
+    (calibration.png in ``plots_dir``)."""
+    from ..scenes.packing import PackingSpec
+
+    st = plan.settings
+    out = Path(out)
+    prep_frictions = tuple(st["prep_frictions"])
+    base = PackingSpec(n=st["n"], pressure=st["pressure"])
+    atomic_write_json(out / "points.json", points)
     methods = list(points[0]["v_P"])
     answers = {m: calibration_answer(points, m) for m in methods}
     sens = {}
@@ -128,10 +160,10 @@ def calibration_study(out_dir: str | Path, nus=(0.2, 0.3), prep_frictions=(0.0, 
                 if np.all(np.isfinite(vv)):
                     dnu.append(float(np.polyfit(nu_, vv, 1)[0]))
         sens[m] = {"dv_dnu": float(np.mean(dnu)) if dnu else float("nan"), "dv_dpsi": answers[m].get("trend_psi", {}).get("slope", float("nan"))}
-    summary = {"n": n, "pressure": pressure, "nus": list(nus), "prep_frictions": list(prep_frictions), "seeds": list(seeds),
-               "friction": base.friction, "youngs_modulus": base.material.youngs_modulus, "points": points,
-               "answers": answers, "sensitivity": sens, "lab": {"psi": list(LAB_PSI), "v_P": list(LAB_BAND), "pressure": [1.95e5, 2.0e5]},
-               "wall_s": time.perf_counter() - t_all}
+    summary = {"n": st["n"], "pressure": st["pressure"], "nus": list(st["nus"]), "prep_frictions": list(prep_frictions),
+               "seeds": list(st["seeds"]), "friction": base.friction, "youngs_modulus": base.material.youngs_modulus,
+               "points": points, "answers": answers, "sensitivity": sens,
+               "lab": {"psi": list(LAB_PSI), "v_P": list(LAB_BAND), "pressure": [1.95e5, 2.0e5]}, "wall_s": wall_s}
     result = StudyResult("calibration", summary, {}, out)
     result.save()
     if plots_dir is not None:

@@ -30,8 +30,10 @@ from ..theory.effective_medium import walton_moduli
 from ..measure.sample import Packing
 from ..measure.packing import prepare_packing, reload_packing
 from .methods import METHODS, WAVE_METHODS, method_value, study_runner
+from .parallel import Sample, StudyPlan, plain, run_study
 
-__all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "fit_exponent", "lattice_reference"]
+__all__ = ["PROTOCOLS", "check_pressures", "pressure_study", "pressure_plan", "run_sample", "summarise", "fit_exponent",
+           "lattice_reference"]
 
 PROTOCOLS = ("fresh", "loaded")
 MIN_PRESSURE = 1e3
@@ -94,14 +96,23 @@ def lattice_reference(pressure: float, radius: float = 0.45e-3) -> tuple[float, 
 
 def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), protocols=PROTOCOLS, ranks: int = 2,
                    aspect: tuple[float, float, float] | None = None, velocity: float = WAVE_KICK,
-                   plots_dir: str | Path | None = None) -> dict:
+                   plots_dir: str | Path | None = None, jobs: int | None = None) -> dict:
     """Run the study (see the module docstring) into ``out_dir``; return (and write
     ``pressure.json``) ``rows`` (pressure, protocol, seed, method, polarization, v [m/s], modulus
     [Pa], psi, Z, Z_mech, rattler_fraction), ``exponents`` {"P": ..., "S": ...} of the probe (the
-    fresh protocol; with their standard errors), ``exponents_by_method``, ``stage_wall_s``."""
-    from dataclasses import replace
+    fresh protocol; with their standard errors), ``exponents_by_method``, ``stage_wall_s``.
+    Its samples (a fresh packing per pressure and seed; a loaded chain per seed) run ``jobs`` side
+    by side (:mod:`granwave.studies.parallel`)."""
+    plan = pressure_plan(pressures, n, seeds, protocols, ranks, aspect, velocity)
+    return run_study(plan, out_dir, jobs, plots_dir=plots_dir)
 
-    from ..scenes.packing import PackingSpec, available_pressure_control
+
+def pressure_plan(pressures, n: int = PACK_N, seeds=(1,), protocols=PROTOCOLS, ranks: int = 2,
+                  aspect: tuple[float, float, float] | None = None, velocity: float = WAVE_KICK) -> StudyPlan:
+    """The pressure study as a :class:`~granwave.studies.parallel.StudyPlan`: one sample per fresh
+    (seed, pressure), one per loaded seed (its pressures in turn, each packing reloaded from the one
+    before), in the order of the study's rows."""
+    from ..scenes.packing import available_pressure_control
 
     pressures = check_pressures(pressures)
     for pr in protocols:
@@ -109,50 +120,83 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
             raise InputError(f"protocol {pr!r}: valid choices are {', '.join(PROTOCOLS)}")
     if len(set(seeds)) != len(seeds):
         raise InputError(f"seeds must be distinct, got {list(seeds)}")
-    out = Path(out_dir)
     runner = study_runner(ranks)
-    kw = {"pressure_control": available_pressure_control(runner.engine)}
-    if aspect is not None:
-        kw["aspect"] = tuple(aspect)
-    base = PackingSpec(n=n, **kw)
-    rows, walls = [], {"pack": 0.0, "reload": 0.0, "probe": 0.0, "wave P": 0.0, "wave S": 0.0}
-    t_all = time.perf_counter()
+    settings = {"pressures": list(pressures), "n": n, "seeds": [int(x) for x in seeds], "protocols": list(protocols),
+                "ranks": ranks, "aspect": list(aspect) if aspect is not None else None, "velocity": velocity,
+                "pressure_control": available_pressure_control(runner.engine)}
+    samples = []
     for protocol in protocols:
         for seed in seeds:
-            prev = None
-            for p in pressures:
-                d = out / protocol / f"seed_{seed}" / f"p_{p:g}"
-                t0 = time.perf_counter()
-                if protocol == "fresh" or prev is None:
-                    pack = prepare_packing(replace(base, seed=int(seed), pressure=p), d / "pack", runner, plot=False)
-                    walls["pack"] += time.perf_counter() - t0
-                else:
-                    pack = reload_packing(prev, p, d / "pack", runner)
-                    walls["reload"] += time.perf_counter() - t0
-                prev = d / "pack"
-                probe, waves = Packing.load(d / "pack").probe_and_waves(d, runner, ("P", "S"), velocity, walls)
-                vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
-                wp, ws = waves["P"], waves["S"]
-                rho = probe.rho_bulk
-                mat = base.material
-                w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, mat.shear_modulus, mat.poisson_ratio)
-                values = {("probe", "P"): vp, ("probe", "S"): vs,
-                          ("probe-affine", "P"): math.sqrt(probe.C_affine[2, 2] / rho),
-                          ("probe-affine", "S"): math.sqrt(probe.C_affine[4, 4] / rho),
-                          ("walton-rough", "P"): math.sqrt(w["M_rough"] / rho), ("walton-rough", "S"): math.sqrt(w["G_rough"] / rho),
-                          ("walton-smooth", "P"): math.sqrt(w["M_smooth"] / rho),
-                          ("walton-smooth", "S"): math.sqrt(w["G_smooth"] / rho)}
-                for m in WAVE_METHODS:
-                    key = METHODS[m][0]
-                    values[(m, "P")] = method_value(wp, key)
-                    values[(m, "S")] = method_value(ws, key)
-                state = {"psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction,
-                         "pressure_measured": pack.pressure, "steps": pack.steps}
-                for (m, pol), v in values.items():
-                    rows.append({"pressure": p, "protocol": protocol, "seed": int(seed), "method": m, "polarization": pol,
-                                 "v": v, "modulus": rho * v * v if math.isfinite(v) else float("nan"), **state})
-                print(f"pressure study: {protocol} seed {seed} p = {p:g} Pa: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
-                      f"v_P {vp:.1f}, v_S {vs:.1f} m/s", flush=True)
+            if protocol == "fresh":
+                samples += [Sample(f"fresh/seed_{seed}/p_{p:g}", f"fresh, seed {seed}, {p:g} Pa",
+                                   {"protocol": "fresh", "seed": int(seed), "pressures": [p]}) for p in pressures]
+            else:
+                samples.append(Sample(f"loaded/seed_{seed}", f"loaded, seed {seed}",
+                                      {"protocol": "loaded", "seed": int(seed), "pressures": list(pressures)}))
+    return StudyPlan("pressure", plain(settings), tuple(samples))
+
+
+def run_sample(st: dict, args: dict, d: Path) -> dict:
+    """One sample of the pressure study in ``d``: a fresh packing at one pressure, or (loaded) one
+    packing prepared at the first pressure and reloaded to each next; at every pressure the probe,
+    the P and S waves, and the rows of every method."""
+    from dataclasses import replace
+
+    from ..scenes.packing import PackingSpec
+    from .parallel import task_launch
+
+    runner = study_runner(st["ranks"], **task_launch())
+    base = PackingSpec(n=st["n"], pressure_control=st["pressure_control"],
+                       **({"aspect": tuple(st["aspect"])} if st["aspect"] is not None else {}))
+    protocol, seed = args["protocol"], args["seed"]
+    rows, walls = [], {"pack": 0.0, "reload": 0.0, "probe": 0.0, "wave P": 0.0, "wave S": 0.0}
+    prev = None
+    for p in args["pressures"]:
+        dp = d if protocol == "fresh" else d / f"p_{p:g}"
+        t0 = time.perf_counter()
+        if protocol == "fresh" or prev is None:
+            pack = prepare_packing(replace(base, seed=int(seed), pressure=p), dp / "pack", runner, plot=False)
+            walls["pack"] += time.perf_counter() - t0
+        else:
+            pack = reload_packing(prev, p, dp / "pack", runner)
+            walls["reload"] += time.perf_counter() - t0
+        prev = dp / "pack"
+        probe, waves = Packing.load(dp / "pack").probe_and_waves(dp, runner, ("P", "S"), st["velocity"], walls)
+        rows += _point_rows(p, protocol, seed, pack, probe, waves, base.material)
+        print(f"pressure study: {protocol} seed {seed} p = {p:g} Pa: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, "
+              f"v_P {probe.speeds['probe'].value:.1f}, v_S {probe.speeds['probe-shear'].value:.1f} m/s", flush=True)
+    return {"rows": rows, "walls": walls}
+
+
+def _point_rows(p: float, protocol: str, seed: int, pack, probe, waves: dict, mat) -> list[dict]:
+    """The rows of one pressure point: every method's v and modulus, P and S, with the packing's state."""
+    vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
+    wp, ws = waves["P"], waves["S"]
+    rho = probe.rho_bulk
+    w = walton_moduli(pack.Z_mech, pack.volume_fraction, pack.pressure, mat.shear_modulus, mat.poisson_ratio)
+    values = {("probe", "P"): vp, ("probe", "S"): vs,
+              ("probe-affine", "P"): math.sqrt(probe.C_affine[2, 2] / rho),
+              ("probe-affine", "S"): math.sqrt(probe.C_affine[4, 4] / rho),
+              ("walton-rough", "P"): math.sqrt(w["M_rough"] / rho), ("walton-rough", "S"): math.sqrt(w["G_rough"] / rho),
+              ("walton-smooth", "P"): math.sqrt(w["M_smooth"] / rho),
+              ("walton-smooth", "S"): math.sqrt(w["G_smooth"] / rho)}
+    for m in WAVE_METHODS:
+        key = METHODS[m][0]
+        values[(m, "P")] = method_value(wp, key)
+        values[(m, "S")] = method_value(ws, key)
+    state = {"psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction,
+             "pressure_measured": pack.pressure, "steps": pack.steps}
+    return [{"pressure": p, "protocol": protocol, "seed": int(seed), "method": m, "polarization": pol,
+             "v": v, "modulus": rho * v * v if math.isfinite(v) else float("nan"), **state} for (m, pol), v in values.items()]
+
+
+def summarise(plan: StudyPlan, samples: list[dict], out: Path, wall_s: float, plots_dir: str | Path | None = None) -> StudyResult:
+    """The exponents per protocol, method and polarization from every sample's rows; pressure.json
+    (and pressure.png in ``plots_dir``)."""
+    st = plan.settings
+    pressures, protocols = tuple(st["pressures"]), tuple(st["protocols"])
+    rows = [r for s in samples for r in s["rows"]]
+    walls = {k: sum(s["walls"][k] for s in samples) for k in ("pack", "reload", "probe", "wave P", "wave S")}
     exps = []
     for protocol in protocols:
         for m in sorted({r["method"] for r in rows}):
@@ -167,13 +211,13 @@ def pressure_study(pressures, out_dir: str | Path, n: int = PACK_N, seeds=(1,), 
     head = next(e for e in exps if e["protocol"] == protocols[0] and e["method"] == "probe" and e["polarization"] == "P")
     head_s = next(e for e in exps if e["protocol"] == protocols[0] and e["method"] == "probe" and e["polarization"] == "S")
     summary = {
-        "pressures": list(pressures), "n": n, "seeds": list(seeds), "protocols": list(protocols), "rows": rows,
+        "pressures": list(pressures), "n": st["n"], "seeds": list(st["seeds"]), "protocols": list(protocols), "rows": rows,
         "exponents": {"P": {"n": head["n"], "err": head["err"], "method": "probe", "protocol": protocols[0]},
                       "S": {"n": head_s["n"], "err": head_s["err"], "method": "probe", "protocol": protocols[0]}},
         "exponents_by_method": exps,
         "lattice_fcc_hertz": {"v_P": [x[0] for x in lat], "v_S": [x[1] for x in lat],
                               "n_P": lat_n["P"][0], "n_S": lat_n["S"][0]},
-        "stage_wall_s": walls, "wall_s": time.perf_counter() - t_all,
+        "stage_wall_s": walls, "wall_s": wall_s,
     }
     result = StudyResult("pressure", summary, {}, out)
     result.save()

@@ -11,8 +11,6 @@ Z_mech, ψ and p, and the laboratory band; ``summary.png`` shows them.
 from __future__ import annotations
 
 import math
-import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -21,15 +19,16 @@ from ..defaults import PACK_N, PROBE_STRAIN, WAVE_KICK
 from .._atomic import atomic_write_text
 from ..results import Speed, StudyResult
 from ..errors import InputError
-from ..lammps.runners import BinaryRunner, MpiRunner
+from ..lammps.runners import BinaryRunner
 from ..scenes.packing import PackingSpec
 from ..theory.effective_medium import walton_moduli
 from ..measure.packing import THESIS_TABLE_5_5, prepare_packing
 from ..measure.sample import probe_packing
 from ..measure.sample import wave_packing
-from .methods import LAB_BAND, METHODS, method_value
+from .methods import LAB_BAND, METHODS, method_value, study_runner
+from .parallel import Sample, StudyPlan, plain, run_study
 
-__all__ = ["random_study", "THESIS_RANDOM"]
+__all__ = ["random_study", "random_plan", "run_sample", "summarise", "THESIS_RANDOM"]
 
 THESIS_RANDOM = {"probe": (527.0, None, 432e6), "wave-source-centre": (642.0, 127.0, None), "fourier": (580.0, None, None)}
 """Thesis ch. 5 results: (v_P [m/s], spread [m/s], M [Pa]); its Hooke (TRUBAL probe) row is compared with ours."""
@@ -84,7 +83,8 @@ def _per_sample(pack, probe, wave, spec: PackingSpec, swave=None) -> dict:
 
 def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
                  aspect: tuple[float, float, float] | None = None, shear: bool = True, spectral: bool = False,
-                 source: float | None = None, lab_frequency: tuple[float, float] | None = None) -> dict:
+                 source: float | None = None, lab_frequency: tuple[float, float] | None = None,
+                 jobs: int | None = None) -> dict:
     """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
     ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT.
     ``shear``: also the S wave (polarized along x), for v_S, G, v_P/v_S and the Poisson ratio.
@@ -92,8 +92,20 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
     frequency at which each method measures, and the laboratory's speed against c(f) in its band
     ``lab_frequency`` (f_lo, f_hi) [Hz] (default :data:`~granwave.studies.spectral_ensemble.LAB_FREQUENCY`);
     ``source`` [Hz]: take the spectra from an extra P wave driven by a Ricker wavelet of this centre
-    frequency instead of the kick's. Writes spectral.png."""
+    frequency instead of the kick's. Writes spectral.png. ``jobs``: seeds run side by side in
+    separate processes (default: as many as fit the cores on ``ranks`` ranks each;
+    :mod:`granwave.studies.parallel`)."""
+    plan = random_plan(seeds, n, ranks, velocity, strain, aspect, shear, spectral, source, lab_frequency)
+    return run_study(plan, out_dir, jobs)
+
+
+def random_plan(seeds, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
+                aspect: tuple[float, float, float] | None = None, shear: bool = True, spectral: bool = False,
+                source: float | None = None, lab_frequency: tuple[float, float] | None = None) -> StudyPlan:
+    """The ensemble study as a :class:`~granwave.studies.parallel.StudyPlan` (one sample per seed),
+    its options checked (:func:`random_study`)."""
     from .. import _checks
+    from ..scenes.packing import available_pressure_control
     from .spectral_ensemble import LAB_FREQUENCY
 
     if source is not None:
@@ -105,36 +117,50 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
     lab_frequency = tuple(lab_frequency) if lab_frequency is not None else LAB_FREQUENCY
     if len(lab_frequency) != 2 or not 0 < lab_frequency[0] < lab_frequency[1]:
         raise InputError(f"lab_frequency must be (f_lo, f_hi) with 0 < f_lo < f_hi [Hz], got {lab_frequency!r}")
-    out = Path(out_dir)
-    runner = MpiRunner(ranks) if ranks > 1 else BinaryRunner()
-    from ..scenes.packing import available_pressure_control
+    if isinstance(ranks, bool) or not isinstance(ranks, int) or ranks < 1:
+        raise InputError(f"ranks must be an integer >= 1, got {ranks!r}")
+    PackingSpec(n=n, **({"aspect": tuple(aspect)} if aspect is not None else {}))  # the spec's own checks, before any run
+    settings = {"n": n, "ranks": ranks, "velocity": velocity, "strain": strain,
+                "aspect": list(aspect) if aspect is not None else None, "shear": shear, "spectral": spectral,
+                "source": source, "lab_frequency": list(lab_frequency), "pressure_control": available_pressure_control()}
+    return StudyPlan("random", plain(settings), tuple(Sample(f"seed_{seed}", f"seed {seed}", {"seed": int(seed)}) for seed in seeds))
 
-    kw = {"pressure_control": available_pressure_control()}
-    if aspect is not None:
-        kw["aspect"] = tuple(aspect)
-    base = PackingSpec(n=n, **kw)
-    samples = []
-    t0 = time.perf_counter()
-    for seed in seeds:
-        spec = replace(base, seed=int(seed))
-        d = out / f"seed_{seed}"
-        pack = prepare_packing(spec, d / "pack", runner)
-        # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
-        probe = probe_packing(d / "pack", d / "probe", strain, BinaryRunner(progress=False))
-        v_probe = probe.speeds["probe"].value
-        wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=v_probe, speed_from="probe",
-                            spectral=spectral and source is None)
-        swave = wave_packing(d / "pack", d / "wave_S", velocity, runner, speed=probe.speeds["probe-shear"].value,
-                             speed_from="probe", polarization="S") if shear else None
-        sample = _per_sample(pack, probe, wave, spec, swave)
-        if spectral:
-            sw = wave if source is None else wave_packing(d / "pack", d / f"wave_ricker{source:g}", velocity, runner,
-                                                          wavelet_frequency=source, speed=v_probe, speed_from="probe",
-                                                          spectral=True)
-            sample["spectral"] = {k: v for k, v in (sw.spectral or {}).items() if k != "coherent_fraction"}
-            sample["spectral"]["source"] = "kick" if source is None else f"ricker:{source:g}"
-        samples.append(sample)
-    total = time.perf_counter() - t0
+
+def run_sample(st: dict, args: dict, d: Path) -> dict:
+    """One seed of the ensemble study in ``d``: its packing prepared, probed (C33, C55 ... all six
+    columns), waved P (and S), and its per-sample row (:func:`_per_sample`)."""
+    from .parallel import task_launch
+
+    seed = args["seed"]
+    kw = {"pressure_control": st["pressure_control"], **({"aspect": tuple(st["aspect"])} if st["aspect"] is not None else {})}
+    spec = PackingSpec(n=st["n"], seed=int(seed), **kw)
+    runner = study_runner(st["ranks"], **task_launch())
+    velocity, source, spectral = st["velocity"], st["source"], st["spectral"]
+    pack = prepare_packing(spec, d / "pack", runner)
+    # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
+    probe = probe_packing(d / "pack", d / "probe", st["strain"], BinaryRunner(progress=False))
+    v_probe = probe.speeds["probe"].value
+    wave = wave_packing(d / "pack", d / "wave", velocity, runner, speed=v_probe, speed_from="probe",
+                        spectral=spectral and source is None)
+    swave = wave_packing(d / "pack", d / "wave_S", velocity, runner, speed=probe.speeds["probe-shear"].value,
+                         speed_from="probe", polarization="S") if st["shear"] else None
+    sample = _per_sample(pack, probe, wave, spec, swave)
+    if spectral:
+        sw = wave if source is None else wave_packing(d / "pack", d / f"wave_ricker{source:g}", velocity, runner,
+                                                      wavelet_frequency=source, speed=v_probe, speed_from="probe",
+                                                      spectral=True)
+        sample["spectral"] = {k: v for k, v in (sw.spectral or {}).items() if k != "coherent_fraction"}
+        sample["spectral"]["source"] = "kick" if source is None else f"ricker:{source:g}"
+    return sample
+
+
+def summarise(plan: StudyPlan, samples: list[dict], out: Path, wall_s: float) -> StudyResult:
+    """The ensemble's summary from its samples (``sample.json`` of each seed, in seed order): per method
+    the mean, std and sem of v_P (and v_S), the ratios, the state; summary.json/.md/.png (spectral.png)."""
+    st = plan.settings
+    out = Path(out)
+    seeds = [s.args["seed"] for s in plan.samples]
+    shear, spectral = st["shear"], st["spectral"]
     keys = tuple(METHODS) + ("walton-rough", "walton-smooth")
     notes: list[str] = []
     stats = _method_stats(samples, keys, "v_P", "f_band", notes)
@@ -143,11 +169,11 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
     state = {k: (float(np.mean([s[k] for s in samples])), float(np.std([s[k] for s in samples], ddof=1)) if len(samples) > 1 else float("nan"))
              for k in ("volume_fraction", "pressure", "Z", "Z_mech", "rattler_fraction")}
     iso = [float(np.std([s["M11"], s["M22"], s["M33"]]) / np.mean([s["M11"], s["M22"], s["M33"]])) for s in samples]
-    summary = {"seeds": list(seeds), "n": n, "samples": samples, "methods": stats, "methods_S": stats_S, "ratio": ratio,
+    summary = {"seeds": list(seeds), "n": st["n"], "samples": samples, "methods": stats, "methods_S": stats_S, "ratio": ratio,
                "state": state, "anisotropy": iso, "notes": notes,
-               "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": total}
+               "thesis": THESIS_RANDOM, "thesis_table_5_5": THESIS_TABLE_5_5, "lab_band": LAB_BAND, "wall_s": wall_s}
     if spectral:
-        summary["spectral"] = _spectral_summary(samples, stats, lab_frequency, notes)
+        summary["spectral"] = _spectral_summary(samples, stats, tuple(st["lab_frequency"]), notes)
     result = StudyResult("random", summary, _headline(stats, stats_S, len(samples)), out)
     result.save()
     atomic_write_text(out / "summary.md", _markdown(summary))

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -25,9 +24,10 @@ from ..errors import InputError
 from ..measure.sample import Packing
 from ..measure.packing import prepare_packing
 from .methods import METHODS, WAVE_METHODS, method_value, study_runner
+from .parallel import Sample, StudyPlan, plain, run_study
 from .pressure_study import fit_exponent
 
-__all__ = ["SHAPES", "size_study", "extrapolate", "check_sizes"]
+__all__ = ["SHAPES", "size_study", "size_plan", "run_sample", "summarise", "extrapolate", "check_sizes"]
 
 SHAPES = {"column": (1.0, 1.0, 5.200642054574638), "cube": (1.0, 1.0, 1.0)}
 """Box aspect x:y:z of each shape: the thesis column (6.23 × 6.23 × 32.4 mm at 2000 beads) or a cube."""
@@ -89,12 +89,21 @@ def _steps(pack, probe, waves) -> dict:
 
 
 def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ranks: int = 2, velocity: float = WAVE_KICK,
-               shear: bool = True, plots_dir: str | Path | None = None) -> dict:
+               shear: bool = True, plots_dir: str | Path | None = None, jobs: int | None = None) -> dict:
     """Run the study (module docstring) into ``out_dir``; return and write ``size.json``: ``rows``
     (per size and method: n, method, polarization, v [m/s], spread (std over seeds), n_seeds,
     wall_s and steps of the stages that method needs, bead_steps_per_s of them), ``samples`` (per
     size and seed), ``extrapolated`` per method, ``cost`` (per stage: the exponents of steps and wall
-    against N), ``deviation`` (per method and size: |v/v∞ − 1| against wall_s)."""
+    against N), ``deviation`` (per method and size: |v/v∞ − 1| against wall_s). The samples (size,
+    seed) run ``jobs`` side by side (:mod:`granwave.studies.parallel`); the wall times of samples run
+    side by side share the cores."""
+    plan = size_plan(sizes, shape, seeds, ranks, velocity, shear)
+    return run_study(plan, out_dir, jobs, plots_dir=plots_dir)
+
+
+def size_plan(sizes, shape: str = "column", seeds=(1,), ranks: int = 2, velocity: float = WAVE_KICK,
+              shear: bool = True) -> StudyPlan:
+    """The size study as a :class:`~granwave.studies.parallel.StudyPlan`: one sample per size and seed."""
     from ..scenes.packing import PackingSpec, available_pressure_control
 
     sizes = check_sizes(sizes)
@@ -109,31 +118,43 @@ def size_study(sizes, out_dir: str | Path, shape: str = "column", seeds=(1,), ra
         spec = PackingSpec(n=n, aspect=SHAPES[shape])
         check_column_length(spec.box_at(JAMMED_PSI)[2], 2.0 * spec.mean_radius, n)
     runner = study_runner(ranks)
-    base = PackingSpec(n=sizes[0], aspect=SHAPES[shape], pressure_control=available_pressure_control(runner.engine))
-    out = Path(out_dir)
-    samples = []
-    t_all = time.perf_counter()
-    for n in sizes:
-        for seed in seeds:
-            d = out / f"n_{n}" / f"seed_{seed}"
-            walls = {}
-            t0 = time.perf_counter()
-            pack = prepare_packing(replace(base, n=n, seed=int(seed)), d / "pack", runner, plot=False)
-            walls["pack"] = time.perf_counter() - t0
-            probe, by_pol = Packing.load(d / "pack").probe_and_waves(d, runner, ("P", "S") if shear else ("P",), velocity, walls)
-            vp, vs = probe.speeds["probe"].value, probe.speeds["probe-shear"].value
-            waves = {f"wave {pol}": w for pol, w in by_pol.items()}
-            values = {("probe", "P"): vp, ("probe", "S"): vs}
-            for m in WAVE_METHODS:
-                for pol in ("P", "S") if shear else ("P",):
-                    values[(m, pol)] = method_value(waves[f"wave {pol}"], METHODS[m][0])
-            samples.append({"n": n, "seed": int(seed), "psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech,
-                            "box": list(pack.box), "wall_s": walls, "steps": _steps(pack, probe, waves),
-                            "v": {f"{m} {pol}": v for (m, pol), v in values.items()}})
-            print(f"size study: n {n} seed {seed}: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, v_P {vp:.1f} m/s; "
-                  + ", ".join(f"{k} {w:.0f} s" for k, w in walls.items()), flush=True)
-    summary = _summarise(samples, sizes, shape, list(seeds))
-    summary["wall_s"] = time.perf_counter() - t_all
+    settings = {"sizes": list(sizes), "shape": shape, "seeds": [int(x) for x in seeds], "ranks": ranks, "velocity": velocity,
+                "shear": shear, "pressure_control": available_pressure_control(runner.engine)}
+    samples = tuple(Sample(f"n_{n}/seed_{seed}", f"n {n}, seed {seed}", {"n": n, "seed": int(seed)}) for n in sizes for seed in seeds)
+    return StudyPlan("size", plain(settings), samples)
+
+
+def run_sample(st: dict, args: dict, d: Path) -> dict:
+    """One size and seed in ``d``: prepared, probed (C33, C55), waved P (and S), each stage timed."""
+    from ..scenes.packing import PackingSpec
+    from .parallel import task_launch
+
+    runner = study_runner(st["ranks"], **task_launch())
+    n, seed, shear = args["n"], args["seed"], st["shear"]
+    walls = {}
+    t0 = time.perf_counter()
+    spec = PackingSpec(n=n, seed=int(seed), aspect=SHAPES[st["shape"]], pressure_control=st["pressure_control"])
+    pack = prepare_packing(spec, d / "pack", runner, plot=False)
+    walls["pack"] = time.perf_counter() - t0
+    probe, by_pol = Packing.load(d / "pack").probe_and_waves(d, runner, ("P", "S") if shear else ("P",), st["velocity"], walls)
+    vp = probe.speeds["probe"].value
+    waves = {f"wave {pol}": w for pol, w in by_pol.items()}
+    values = {("probe", "P"): vp, ("probe", "S"): probe.speeds["probe-shear"].value}
+    for m in WAVE_METHODS:
+        for pol in ("P", "S") if shear else ("P",):
+            values[(m, pol)] = method_value(waves[f"wave {pol}"], METHODS[m][0])
+    print(f"size study: n {n} seed {seed}: psi {pack.volume_fraction:.4f}, Z {pack.Z:.3f}, v_P {vp:.1f} m/s; "
+          + ", ".join(f"{k} {w:.0f} s" for k, w in walls.items()), flush=True)
+    return {"n": n, "seed": int(seed), "psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech,
+            "box": list(pack.box), "wall_s": walls, "steps": _steps(pack, probe, waves),
+            "v": {f"{m} {pol}": v for (m, pol), v in values.items()}}
+
+
+def summarise(plan: StudyPlan, samples: list[dict], out: Path, wall_s: float, plots_dir: str | Path | None = None) -> StudyResult:
+    """Per method the speeds against N and their large-N value, the cost; size.json (size.png in ``plots_dir``)."""
+    st = plan.settings
+    summary = _summarise(samples, tuple(st["sizes"]), st["shape"], list(st["seeds"]))
+    summary["wall_s"] = wall_s
     result = StudyResult("size", summary, {}, out)
     result.save()
     if plots_dir is not None:
