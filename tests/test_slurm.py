@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -68,19 +69,17 @@ def _env() -> dict:
 
 
 def sbatch_wait(script: Path, cwd: Path, timeout: float = 300, env: dict | None = None, args: tuple = ()) -> tuple[int, str]:
-    """(exit status, job id) of ``sbatch --wait`` of ``script`` from ``cwd``; the job is cancelled on a timeout."""
-    p = subprocess.Popen(["sbatch", "--parsable", "--wait", *args, str(script)], cwd=cwd, env=env or _env(),
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        out, err = p.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        out, _ = p.communicate()
-        job = out.strip().split(";")[0]
-        if job:
-            subprocess.run(["scancel", job], timeout=30)
-        pytest.fail(f"sbatch {script} did not finish within {timeout} s (job {job or '?'})")
-    return p.returncode, out.strip().split(";")[0]
+    """(exit status, job id) of the job ``sbatch script`` submits from ``cwd``, polled every 0.5 s (``sbatch
+    --wait`` polls every 2-10 s); the job is cancelled on a timeout."""
+    p = subprocess.run(["sbatch", "--parsable", *args, str(script)], cwd=cwd, env=env or _env(), capture_output=True, text=True,
+                       timeout=60)
+    assert p.returncode == 0, p.stderr
+    job = p.stdout.strip().split(";")[0]
+    _wait_for(job, timeout)
+    show = subprocess.run(["scontrol", "show", "job", job], capture_output=True, text=True, timeout=30).stdout
+    codes = re.findall(r"\bExitCode=(\d+):(\d+)", show)  # every task of an array
+    assert codes, show
+    return max(int(a) or int(b) for a, b in codes), job
 
 
 def _job(tmp_path: Path, capsys, lmp: str | None, name: str = "job") -> Path:
@@ -205,6 +204,6 @@ def _wait_for(jid: str, timeout: float) -> None:
         q = subprocess.run(["squeue", "-h", "-j", jid, "-o", "%T"], capture_output=True, text=True, timeout=30)
         if not q.stdout.strip():
             return
-        time.sleep(2)
+        time.sleep(0.5)
     subprocess.run(["scancel", jid], timeout=30)
     pytest.fail(f"job {jid} did not end within {timeout} s")

@@ -9,6 +9,15 @@ with an :class:`AdoptRunner`: each deck the path builds is checked against the s
 text, so nothing changed in between) and its finished run is adopted (outputs moved, record
 written) instead of run again. The analysis, the files and the numbers are then those of
 ``granwave run``.
+
+Under Slurm (issue 23) each stage runs as ``srun --mpi=TYPE -n NTASKS``, TYPE the plugin of the
+engine's MPI (:func:`granwave.lammps.engines.srun_mpi_type`: pmi2 for MPICH, pmix for OpenMPI);
+srun's default plugin starts N separate one-rank copies instead. So a stage records the ranks it
+started (``.running/granwave-ranks``), the script stops when the engine's log reports another count,
+and the adopting runner refuses such a run (:func:`granwave.lammps.runners.log_ranks`): nothing run on
+fewer ranks than asked becomes a record. ``#SBATCH --chdir`` pins the job directory (sbatch runs a
+spooled copy of the script from wherever it was submitted); a prologue (``--prologue FILE``) runs
+before the first stage.
 """
 
 from __future__ import annotations
