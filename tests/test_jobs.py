@@ -130,3 +130,26 @@ def test_srun_launcher_outside_slurm_is_refused(monkeypatch):
         make_runner("mpi", 2, launcher="aprun")
     with pytest.raises(InputError, match="--srun-mpi pmi2 applies to --launcher srun"):
         make_runner("mpi", 2, srun_mpi="pmi2")
+
+
+@pytest.mark.lammps
+def test_a_finished_pack_job_submitted_again_re_reports_its_result(tmp_path, capsys):
+    """Issue 23 (3): a finished job run again skips its stage, and `analyse` of an analysed job gives its
+    result again (not "already holds a finished run")."""
+    scene = tmp_path / "pack.toml"
+    scene.write_text('scene = "pack"\nlabel = "p60"\n[packing]\nn = 60\naspect = [1.0, 1.0, 2.0]\nseed = 5\n')
+    job = tmp_path / "job"
+    assert main(["deck", str(scene), "-o", str(job), "--job", "slurm", "--nodes", "1", "--ntasks-per-node", "2",
+                 "--time", "00:10:00"]) == 0
+    env = {**os.environ, "GRANWAVE_NP": "2", "GRANWAVE": f"{sys.executable} -m granwave"}
+    env = {k: v for k, v in env.items() if not k.startswith("SLURM_")}
+    for _ in range(2):
+        p = subprocess.run(["bash", str(job / "job.sh")], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0, p.stdout + p.stderr
+    assert "already ran (and was analysed)" in p.stdout
+    capsys.readouterr()
+    assert main(["analyse", str(job), "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert main(["analyse", str(job), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == first
+    assert json.loads((job / "run" / "record.json").read_text())["run"]["ranks"] == 2

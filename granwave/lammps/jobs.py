@@ -214,7 +214,8 @@ def slurm_script(stages: list[Stage], job_dir: Path, opts: SlurmOptions, name: s
 
 def write_job(stages: list[Stage], job_dir: str | Path, opts: SlurmOptions, name: str, engine: Engine,
               meta: dict, prologue_from: str | None = None) -> Path:
-    """Stage every deck under ``job_dir`` (which must be new or empty), write ``job.json`` (``meta``:
+    """Stage every deck under ``job_dir`` (new or empty before the stages' scene began there: a preparation
+    writes its spec.json first; a directory holding a job is refused), write ``job.json`` (``meta``:
     what ``granwave analyse`` needs, plus the engine and the stages) and ``job.sh``; return the script.
     srun's ``--mpi`` plugin is ``opts.srun_mpi`` or the one of the engine's MPI; ``opts.omp`` > 1
     needs an engine with the OPENMP package."""
@@ -224,8 +225,8 @@ def write_job(stages: list[Stage], job_dir: str | Path, opts: SlurmOptions, name
     srun_mpi = srun_mpi_type(engine, opts.srun_mpi)
     if opts.omp > 1:
         check_omp(engine, opts.omp)
-    if job_dir.exists() and any(job_dir.iterdir()):
-        raise InputError(f"-o {job_dir}: the job directory must be new or empty")
+    if (job_dir / "job.json").exists() or (job_dir / "job.sh").exists():
+        raise InputError(f"-o {job_dir}: the directory holds a job already; write the job into a new or empty one")
     for st in stages:
         if not Path(st.run_dir).resolve().is_relative_to(job_dir):
             raise InputError(f"stage {st.run_dir} lies outside the job directory {job_dir}")

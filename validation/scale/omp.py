@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import copy
 import json
+import os
 import sys
 import tempfile
 import time
@@ -58,6 +59,7 @@ def main() -> None:
     runners = ways(cores)
     tmp = Path(tempfile.mkdtemp(prefix="granwave-omp-"))
     rows = []
+    load0 = os.getloadavg()
     t_all = time.perf_counter()
     for rep in reps:
         n = ps.n * rep[0] * rep[1] * rep[2]
@@ -76,12 +78,15 @@ def main() -> None:
             rows.append(row)
             print(json.dumps(row), flush=True)
     wall = time.perf_counter() - t_all
+    load1 = os.getloadavg()
     choice = choose(rows, cores)
     atomic_write_json(HERE / "omp.json", {"pack_dir": str(pack), "n_pack": ps.n, "cores": cores, "repeat": args.repeat,
-                                          "bead_steps": args.bead_steps, "rows": rows, "default": choice, "wall_s": wall})
+                                          "bead_steps": args.bead_steps, "rows": rows, "default": choice, "wall_s": wall,
+                                          "load_before": load0, "load_after": load1})
     md = ["# OpenMP threads against MPI ranks (`python validation/scale/omp.py PACK_DIR`)", "",
           f"The {ps.n}-bead packing replicated by LAMMPS; about {args.bead_steps:.3g} bead-steps per run of the wave stage's "
-          f"integration (no output); the shortest loop time of {args.repeat} runs; {cores} cores; {wall:.0f} s in all.", "",
+          f"integration (no output); the shortest loop time of {args.repeat} runs; {cores} cores; {wall:.0f} s in all; load "
+          f"average (1 min) {load0[0]:.2f} before, {load1[0]:.2f} after.", "",
           "| beads | way | cores | steps | loop [s] | bead-steps/s | speed-up | efficiency |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         md.append(f"| {r['n']} | {r['way']} | {r['cores']} | {r['steps']} | {r['loop_s']:.3g} | {r['bead_steps_per_s']:.3g} | "
