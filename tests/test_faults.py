@@ -239,7 +239,7 @@ def test_killed_study_resumes_without_redoing_finished_samples(tmp_path, capsys)
     assert main(args + ["--out", str(dir_)]) == 0
     captured = capsys.readouterr()
     again = json.loads(captured.out)
-    assert f"random study, seed 1: reusing the finished pack, probe, wave, wave_S in {dir_ / 'seed_1'}" in captured.err
+    assert f"granwave study: reusing 1 finished of 2 samples in {dir_.resolve()}" in captured.err
     for kind in ("methods", "methods_S"):
         for m, row in ref[kind].items():
             a, b = row.get("v_P", row.get("v_S")), again[kind][m].get("v_P", again[kind][m].get("v_S"))

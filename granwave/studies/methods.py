@@ -7,12 +7,9 @@ Each study (ensemble, pressure, size, calibration) reports a packing's speeds by
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 
-__all__ = ["LAB_BAND", "METHODS", "WAVE_METHODS", "method_value", "study_runner", "report_reuse"]
+__all__ = ["LAB_BAND", "METHODS", "WAVE_METHODS", "method_value", "study_runner"]
 
 LAB_BAND = (672.0, 746.0)
 """Measured v_P of the glass beads in the triaxial cell, 1.95–2.00 bar [m/s] (thesis ch. 5.1)."""
@@ -46,18 +43,11 @@ WAVE_METHODS = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-p
 """The wave methods reported per pressure (keys of :data:`METHODS`)."""
 
 
-def study_runner(ranks: int):
-    """The runner of a study's preparations and waves: ``ranks`` MPI ranks, or one binary process."""
+def study_runner(ranks: int, launcher: str = "mpirun", srun_mpi: str | None = None):
+    """The runner of a study's preparations and waves: ``ranks`` MPI ranks (started by ``launcher``:
+    the engine's mpirun, or srun with its ``--mpi`` plugin ``srun_mpi`` inside a job array's task), or
+    one binary process."""
     from ..lammps.runners import BinaryRunner, MpiRunner
 
-    return MpiRunner(ranks) if ranks > 1 else BinaryRunner()
+    return MpiRunner(ranks, launcher=launcher, srun_mpi=srun_mpi) if ranks > 1 else BinaryRunner()
 
-
-def report_reuse(what: str, sample_dir: Path) -> list[str]:
-    """Say (on stderr) which finished steps of one sample a rerun study reuses: the packing, probe and
-    waves whose result files are there (each is verified again when it is read); returns their names."""
-    found = sorted(p.parent.relative_to(sample_dir).as_posix() for p in Path(sample_dir).glob("*/*.json")
-                   if p.name in ("packing.json", "probe.json", "wave.json"))
-    if found:
-        print(f"{what}: reusing the finished {', '.join(found)} in {sample_dir}", file=sys.stderr, flush=True)
-    return found

@@ -171,7 +171,7 @@ def study_kill(tmp: Path) -> None:
     worst = max((abs(y / x - 1) for x, y in pairs if x is not None and y is not None and x == x), default=0.0)
     if any((x is None or x != x) != (y is None or y != y) for x, y in pairs):
         worst = float("inf")  # a speed measured in one study and not in the other
-    reused = [ln for ln in r.stderr.splitlines() if "reusing the finished" in ln]
+    reused = [ln for ln in r.stderr.splitlines() if "reusing" in ln and "samples" in ln]
     row("SIGKILL in seed 2 of study random --seeds 1 2 --n 300, rerun", f"'{reused[0] if reused else 'no reuse said'}'; rerun "
         f"{t_rerun:.0f} s against {t_ref:.0f} s uninterrupted; largest relative difference of a speed {worst:.1e}",
         bool(reused) and worst <= 1e-9)
