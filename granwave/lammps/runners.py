@@ -110,16 +110,20 @@ def _keep_failed(work: Path, run_dir: Path) -> Path:
     return failed
 
 
-def _incomplete(log: str, dialect: str, work: Path, deck: Deck) -> str | None:
-    """Why a run whose engine exited 0 did not finish writing (a full disk: the engine carries on over
-    failed writes), or None: the log must close as the engine closes it and every output must exist
-    and hold something."""
+def _log_incomplete(log: str, dialect: str) -> str | None:
+    """Why the log of a run whose engine exited 0 is not the whole log (a full disk: the engine carries
+    on over failed writes), or None: it must close as the engine closes it."""
     if not log.strip():
         return "its log is empty"
     if dialect != "liggghts" and "Total wall time" not in log:
         return "its log lacks LAMMPS's closing 'Total wall time' line"
     if dialect == "liggghts" and "Loop time of" not in log:
         return "its log holds no completed run"
+    return None
+
+
+def _outputs_incomplete(work: Path, deck: Deck) -> str | None:
+    """Why the outputs of a finished run are not all there, or None: every one exists and holds something."""
     for f in deck.outputs.values():
         p = work / f
         if not p.exists():
@@ -339,16 +343,18 @@ class _RunnerBase:
         if halted_by == "unstable":
             failed = _keep_failed(work, run_dir)
             raise RunError(_explain_halt(*halts[-1][:2], deck) + f"\n--- log tail ({failed / 'log.lammps'}):\n" + _tail(failed / "log.lammps"))
-        why = _incomplete(log, eng.dialect, work, deck)
+        why = _log_incomplete(log, eng.dialect)
+        if why is None:
+            ranks = log_ranks(log)
+            asked = self._asked_ranks(work)
+            if ranks != asked:  # issue 23: never a record of a run on fewer (or more) ranks than asked
+                where = self._refused(work, run_dir)
+                raise RunError(rank_mismatch(deck.name, asked, ranks, where / log_path.name))
+            why = _outputs_incomplete(work, deck)
         if why:
-            failed = _keep_failed(work, run_dir)
+            failed = self._refused(work, run_dir)
             raise RunError(f"{deck.name}: the engine exited without error but the run is incomplete: {why} (kept in {failed}). "
                            f"{_space_note(run_dir)}Rerun the same command: it starts this run again and reuses every finished one.")
-        ranks = log_ranks(log)
-        asked = self._asked_ranks(work)
-        if ranks != asked:  # issue 23: never a record of a run on fewer (or more) ranks than asked
-            where = self._refused(work, run_dir)
-            raise RunError(rank_mismatch(deck.name, asked, ranks, where / log_path.name))
         steps = _steps_run(log)
         digests = {}
         for f in [deck_path.name, log_path.name, *deck.outputs.values()]:
