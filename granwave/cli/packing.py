@@ -45,6 +45,7 @@ def add_pack(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
     add_runner_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--no-plots", dest="plots", action="store_false", help="do not write preparation.png")
     p.add_argument("--resume", metavar="DIR", default=None, help="continue the interrupted preparation in DIR from its latest checkpoint")
 
 
@@ -70,7 +71,7 @@ def run_pack(args: argparse.Namespace) -> int:
     # the input is checked above, before the engine is probed: prepare_packing renders the spec for the engine
     # that runs it (press/berendsen where deform/pressure is missing, granwave's insertion on LAMMPS 2021)
     out = Path(args.out) if args.out else default_out("pack", str(args.seed))
-    return _show_pack(spec, out, runner_from(args), args.json)
+    return _show_pack(spec, out, runner_from(args), args.json, args.plots)
 
 
 def _resume_pack(args: argparse.Namespace) -> int:
@@ -80,19 +81,40 @@ def _resume_pack(args: argparse.Namespace) -> int:
 
     out = Path(args.resume)
     spec = load_spec_file(out / "spec.json")
-    interrupted_scratch(out)
+    point = resume_point(interrupted_scratch(out), spec.timestep)
+    print(f"granwave: resuming {out}: {point}", file=sys.stderr, flush=True)
     kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
-    result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher), resume=True)
-    print_result(result, args.json, resumed=True)
+    result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher),
+                             plot=args.plots, resume=True)
+    print_result(result, args.json, resumed=True, resumed_from=point)
     return 0
 
 
-def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool) -> int:
+def resume_point(scratch: Path, timestep: float) -> str:
+    """Where an interrupted preparation continues, in words: its newest checkpoint (the one a resume
+    takes unless the kill left it unreadable), the stage it lies in and the time it stands for."""
+    from ..measure.plots import STAGES, read_stages
+
+    starts = read_stages(scratch)
+    cands = [(int(p.name.split(".")[1]), p.name) for p in scratch.glob("ckpt.*") if p.name.split(".")[1].isdigit()]
+    if (scratch / "stage5.restart").exists() and 5 in starts:
+        cands.append((starts[5], "stage5.restart"))
+    cands = [c for c in cands if c[0] > 0]
+    if not cands or not starts:
+        return "no checkpoint yet (it will say so)"
+    step, name = max(cands)
+    stage = max(k for k, v in starts.items() if v <= step)
+    stage = 5 if name == "stage5.restart" else stage
+    return (f"checkpoint {name} at step {step} ({step * timestep * 1e6:.4g} µs), stage {stage} ({STAGES.get(stage, '?')}), "
+            f"{step - starts[stage]} steps into it")
+
+
+def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool, plots: bool = True) -> int:
     """Prepare a packing and print its state beside the thesis' Table 5.5 (``pack``, ``run``)."""
     from ..measure.packing import prepare_packing
 
     try:
-        result = prepare_packing(spec, out, runner)
+        result = prepare_packing(spec, out, runner, plot=plots)
     except KeyboardInterrupt:
         print(f"granwave: interrupted; what ran is kept in {out}; continue with: granwave pack --resume {out}", file=sys.stderr)
         return 130
@@ -106,22 +128,23 @@ def add_probe(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strain", type=float, default=defaults.PROBE_STRAIN, help=f"strain magnitude (default {defaults.PROBE_STRAIN:g}; the loaded probe is linear to ~3e-6, microslip shows at 1e-5)")
     p.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
     add_runner_options(p, "binary")
+    p.add_argument("--all", dest="full", action="store_true", help="also print the 6 x 6 stiffness, relaxed and affine [MPa]")
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
 def run_probe(args: argparse.Namespace) -> int:
     """Probe the packing in DIR and print its moduli."""
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
-    return _show_probe(args.pack_dir, out, args.strain, lambda: runner_from(args), args.json)
+    return _show_probe(args.pack_dir, out, args.strain, lambda: runner_from(args), args.json, args.full)
 
 
-def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], Any], as_json: bool) -> int:
+def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], Any], as_json: bool, full: bool = False) -> int:
     """Probe a packing and print its moduli (``probe``, ``run``); ``runner`` is made only once the
     directory is known to hold a packing."""
     from ..measure.sample import Packing
 
     packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
-    print_result(packing.probe(strain, out, runner()), as_json)
+    print_result(packing.probe(strain, out, runner()), as_json, full)
     return 0
 
 
@@ -136,9 +159,12 @@ def add_wave(p: argparse.ArgumentParser) -> None:
                    "held against the probe's sqrt(C55/rho))")
     p.add_argument("--spectral", action="store_true", help="also c(f), attenuation and Q(f) between slabs and the cut-off "
                    "frequency (phase_velocity, attenuation, cutoff_frequency in --json)")
-    p.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
+    p.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>); one that holds this wave's "
+                   "finished runs is re-analysed without running the engine")
     add_runner_options(p, "binary")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--all", dest="full", action="store_true", help="every picker, receiver set and direction (the full table)")
+    p.add_argument("--no-plots", dest="plots", action="store_false", help="do not write spacetime.png, arrivals.png, spectral.png")
+    p.add_argument("--json", action="store_true", help="print JSON: every row, and the headline")
 
 
 def run_wave(args: argparse.Namespace) -> int:
@@ -154,16 +180,36 @@ def run_wave(args: argparse.Namespace) -> int:
     tag += f"_ricker{wavelet:g}" if wavelet else ""
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave{tag}_{args.velocity:g}"
     return _show_wave(args.pack_dir, out, args.velocity, wavelet, lambda: runner_from(args), args.json, args.polarization,
-                      args.spectral)
+                      args.spectral, args.full, args.plots)
+
+
+# the speeds' own notes say this, and the summary line under the table says what to change
+_NOTED = r"(fourier|fourier-modes|coherent fit-xcorr)( [+-]e3)?: "
 
 
 def _show_wave(pack_dir: Any, out: Path, velocity: float, wavelet: float | None, runner: Callable[[], Any], as_json: bool,
-               polarization: str = "P", spectral: bool = False) -> int:
-    """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
+               polarization: str = "P", spectral: bool = False, full: bool = False, plots: bool = True) -> int:
+    """Run the packing's wave (or re-analyse its finished runs in ``out``), print its headline and
+    speeds as a table (or JSON) (``wave``, ``run``)."""
+    import time
+    import warnings
+
     from .._checks import choice
     from ..measure.sample import Packing
+    from ..measure.wave import finished_sizing
 
     packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     choice("polarization", polarization, ("P", "S"))
-    print_result(packing.wave(polarization, wavelet, spectral, out, runner(), velocity), as_json)
+    held = finished_sizing(out)
+    if held is not None:
+        print(f"granwave: {out} holds this wave's finished runs: re-analysing them, no engine run (the record sized by "
+              f"{held[0]:.5g} m/s from {held[1]}; --out NEW runs it again)", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    with warnings.catch_warnings():
+        if not full and not as_json:
+            warnings.filterwarnings("ignore", message=_NOTED)
+        result = packing.wave(polarization, wavelet, spectral, out, None if held else runner(), velocity, plot=plots)
+    if held is not None:
+        print(f"granwave: re-analysed in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+    print_result(result, as_json, full)
     return 0

@@ -1,6 +1,10 @@
 """``granwave show DIR``: the result of any finished run directory, as the command that wrote it
 printed it; and the printers every command shares (one per result type).
 
+Every printer of a measurement starts with its headline (:mod:`granwave.results.headline`: one
+recommended value per polarization, its uncertainty and why), then a short table whose every
+number has its unit (``--all``: every row), then the plots the run wrote.
+
 >>> from granwave.cli import main
 >>> import tempfile
 >>> main(["show", tempfile.mkdtemp()])                       # not a run directory: exit 2   # doctest: +SKIP
@@ -10,19 +14,24 @@ printed it; and the printers every command shares (one per result type).
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import re
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ._common import emit, write_json
+from ._common import write_json
+from ._tables import announce_plots, fmt, full_wave_table, not_measured, table, voigt_matrix, wave_rows, wave_table
 
 HELP = {"show": "print the result of a finished run directory (lattice run, packing, probe, wave, study)"}
 
 
 def add_show(p: argparse.ArgumentParser) -> None:
-    """The directory and ``--json``."""
+    """The directory, ``--all`` and ``--json``."""
     p.add_argument("run_dir", metavar="DIR", help="a directory written by simulate, pack, probe, wave, run or study")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--all", dest="full", action="store_true", help="every method's row (a wave: every picker, both directions)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON (every row, and the headline)")
 
 
 def run_show(args: argparse.Namespace) -> int:
@@ -30,21 +39,49 @@ def run_show(args: argparse.Namespace) -> int:
     exit 2) and print it."""
     from ..api import load
 
-    print_result(load(args.run_dir), args.json)
+    print_result(load(args.run_dir), args.json, full=args.full)
     return 0
 
 
-def print_result(result: Any, as_json: bool, **extra: Any) -> None:
-    """Print ``result`` (any :mod:`granwave.results` type) as its command does: a table with units,
-    or (``as_json``) its JSON; ``extra`` keys are added to a packing's or probe's summary."""
+def print_result(result: Any, as_json: bool, full: bool = False, **extra: Any) -> None:
+    """Print ``result`` (any :mod:`granwave.results` type) as its command does: its headline, a table
+    with units (``full``: every row), its plots; or (``as_json``) its JSON with ``headline``; ``extra``
+    keys are added to a packing's summary."""
     from ..results import PackingResult, ProbeResult, SceneResult, StudyResult, WaveResult
 
     printer = {SceneResult: _lattice, PackingResult: _packing, ProbeResult: _probe, WaveResult: _wave,
                StudyResult: _study}[type(result)]
-    printer(result, as_json, **extra)
+    printer(result, as_json, full, **extra)
 
 
-def _lattice(result: Any, as_json: bool) -> None:
+def headlines_json(heads: dict) -> dict:
+    """{polarization: headline as JSON}."""
+    return {pol: h.to_dict() for pol, h in heads.items()}
+
+
+def print_headline(result: Any, probe: Any = None) -> dict:
+    """Print the headline lines of ``result`` (and what stands beside each); returns them."""
+    from ..results.headline import headline
+
+    heads = headline(result, probe)
+    for h in heads.values():
+        print(h.line())
+        if h.beside():
+            print(f"  {h.beside()}")
+    return heads
+
+
+# --------------------------------------------------------------------------- lattices
+def _deck_lines(result: Any) -> list[str]:
+    """The sample's and the contact's header lines of the deck that ran (numbers to 4 digits)."""
+    deck = result.record.get("deck")
+    if not deck or not Path(deck).exists():
+        return []
+    lines = [ln[2:] for ln in Path(deck).read_text(encoding="utf-8").splitlines()[:8] if ln.startswith(("# lattice ", "# contact "))]
+    return [re.sub(r"\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+|\d{6,}", lambda m: f"{float(m.group()):.4g}", ln) for ln in lines]
+
+
+def _lattice(result: Any, as_json: bool, full: bool = False) -> None:
     from ..results import format_speeds
 
     rows, sp, record = result.rows(), result.spectral, result.record
@@ -54,9 +91,12 @@ def _lattice(result: Any, as_json: bool) -> None:
     pols = {s.polarization for s in result.speeds.values()}
     print(f"granwave {__version__}: {result.scene.removeprefix('lattice-')} scene, {result.sample}; rel_error against the "
           f"analytical long-wave {'v_P' if pols == {'P'} else 'v_S of the kick polarization' if pols == {'S'} else 'speeds'}")
-    print(format_speeds(rows))
+    for ln in _deck_lines(result):
+        print(f"  {ln}")
+    print(format_speeds(rows).replace("wall_s", "wall [s]").replace("M|G [Pa]", "M|G [Pa]"))
     if sp:
         _lattice_spectral(sp)
+    announce_plots(result.path)
     if "ranks" in record:
         ranks = record["ranks"]
         print(f"run directory {result.path} ({record['runner']}, {ranks} rank{'s' if ranks > 1 else ''}, {record['steps']} steps, "
@@ -74,55 +114,234 @@ def _lattice_spectral(sp: Any) -> None:
           f"({sp['cutoff_rel_error']:+.2%}); attenuation within its noise at {sp['alpha_within_noise']:.0%} of the band")
 
 
-def _packing(result: Any, as_json: bool, **extra: Any) -> None:
+# --------------------------------------------------------------------------- a packing
+def _spec_of(path: Any) -> Any:
+    """The PackingSpec of the packing in ``path``, or None."""
+    from ..errors import GranwaveError
+    from ..measure.packing import load_spec
+
+    try:
+        return load_spec(Path(path))[0] if path is not None else None
+    except (GranwaveError, OSError, KeyError, TypeError, ValueError):
+        return None
+
+
+def material_line(spec: Any) -> str:
+    """The beads, their material and the load in words."""
+    m = spec.material
+    radii = "/".join(f"{r * 1e3:.3g}" for r in spec.radii)
+    dist = "uniform between" if spec.distribution == "uniform" else "classes"
+    return (f"{spec.n} glass beads, radii {dist} {radii} mm; E {m.youngs_modulus / 1e9:.4g} GPa, ν {m.poisson_ratio:g}, "
+            f"ρ {spec.density:g} kg/m³, μ {spec.friction:g} ({spec.prep_friction:g} while compressing); target p "
+            f"{spec.pressure / 1e5:.4g} bar; seed {spec.seed}")
+
+
+def _packing(result: Any, as_json: bool, full: bool = False, **extra: Any) -> None:
     from ..measure.packing import THESIS_TABLE_5_5
+    from ._common import emit
 
-    emit({**result.summary(), "run_dir": str(result.path), **extra, "thesis_table_5_5": THESIS_TABLE_5_5}, as_json)
+    if as_json:
+        emit({**result.summary(), "run_dir": str(result.path), **extra, "thesis_table_5_5": THESIS_TABLE_5_5}, True)
+        return
+    spec = _spec_of(result.path)
+    th = THESIS_TABLE_5_5
+    print(f"granwave {__version__}: packing prepared at p = {result.pressure / 1e5:.4f} bar, "
+          f"{'relaxed' if result.relaxed else 'NOT relaxed'}")
+    if spec is not None:
+        print(f"  {material_line(spec)}")
+    if extra.get("resumed"):
+        print(f"  resumed: {extra.get('resumed_from') or 'from its latest checkpoint'}")
+    rows = [
+        ("volume fraction ψ", f"{result.volume_fraction:.4f}", f"thesis Table 5.5: {th['volume_fraction'][0]}-{th['volume_fraction'][1]}"),
+        ("pressure p", f"{result.pressure:.6g} Pa", "" if spec is None else f"target {spec.pressure:g} ± {spec.pressure_tol * spec.pressure:g} Pa"),
+        ("Z (contacts per bead)", f"{result.Z:.3f}", f"thesis: {th['Z'][0]}-{th['Z'][1]} (counts every touching pair)"),
+        ("Z_mech (rattlers removed)", f"{result.Z_mech:.3f}", ""),
+        ("rattlers (< 4 contacts)", f"{result.rattler_fraction:.1%}", f"thesis: {th['rattler_fraction'][0]:.0%}-{th['rattler_fraction'][1]:.0%}"),
+        ("box", " x ".join(f"{b * 1e3:.4g}" for b in result.box) + " mm", "periodic"),
+        ("kinetic energy", f"{result.kinetic:.3g} J", "" if spec is None else f"relaxed below {spec.ke_threshold:.3g} J"),
+        ("steps", f"{result.steps}", f"wall {result.wall_s:.1f} s" if math.isfinite(result.wall_s) else ""),
+    ]
+    print(table(rows, [("quantity", lambda r: r[0]), ("value", lambda r: r[1]), ("reference", lambda r: r[2])],
+                left=("quantity", "reference")))
+    announce_plots(result.path)
+    print(f"run directory {result.path}")
 
 
-def _probe(result: Any, as_json: bool) -> None:
-    from ..results import format_packing_speeds
-
+# --------------------------------------------------------------------------- a probe
+def _probe(result: Any, as_json: bool, full: bool = False) -> None:
     summary = {**result.summary(), "run_dir": str(result.path)}
     if as_json:
-        emit(summary, True)
+        from ..results.headline import headline
+
+        write_json({**summary, "headline": headlines_json(headline(result))}, True)
         return
-    print(format_packing_speeds(summary.pop("rows")))
-    emit(summary, False)
+    print_headline(result)
+    rho = result.rho_bulk
+    rows = [dict(r, what=s.how.split(", ")[-1]) for r, s in zip(result.rows(), result.speeds.values())]
+    print(table(rows, [("method", lambda r: r["method"]), ("pol", lambda r: r["polarization"]),
+                       ("v [m/s]", lambda r: fmt(r["v"], ".1f")), ("M|G [MPa]", lambda r: fmt(r.get("M", r.get("G")), ".4g", 1e6)),
+                       ("what", lambda r: r["what"])], left=("method", "what")))
+    print(f"moduli [MPa]: M11 {result.M[0] / 1e6:.1f}, M22 {result.M[1] / 1e6:.1f}, M33 {result.M[2] / 1e6:.1f}; "
+          f"G xy {result.G[0] / 1e6:.1f}, xz {result.G[1] / 1e6:.1f}, yz {result.G[2] / 1e6:.1f}; anisotropy "
+          f"std(M)/mean(M) {result.anisotropy:.3f}")
+    print(f"mean speeds [m/s]: v_P {result.v_P:.1f} = sqrt(mean M / ρ_bulk), v_S {result.v_S:.1f} = sqrt(mean G / ρ_bulk); "
+          f"ρ_bulk {rho:.1f} kg/m³; strain ±{result.strain:g}; {len(result.steps)} cases, "
+          f"{result.concurrency} at a time")
+    if full:
+        print(voigt_matrix(result.C_voigt, "relaxed stiffness C"))
+        print(voigt_matrix(result.C_affine, "affine stiffness C (before relaxation, an upper bound)"))
+    else:
+        print("the 6 x 6 stiffness, relaxed and affine [MPa]: --all (or --json)")
+    print(f"run directory {result.path}")
 
 
-def _wave(result: Any, as_json: bool) -> None:
-    from ..results import format_packing_speeds
+# --------------------------------------------------------------------------- a packing's wave
+def wave_context(result: Any) -> tuple[Any, Any]:
+    """(PackingSpec or None, ProbeResult or None) of the packing a wave ran through: the wave's
+    directory sits inside the packing's (``pack``) or beside it (a study's ``pack`` and ``probe``)."""
+    from ..errors import GranwaveError
+    from ..io.runs import load
 
+    d = Path(result.path) if result.path is not None else None
+    if d is None:
+        return None, None
+    pack_dir = next((p for p in (d.parent, d.parent / "pack") if (p / "packing.json").exists()), None)
+    spec = _spec_of(pack_dir) if pack_dir else None
+    probe = None
+    for f in sorted(d.parent.glob("probe*/probe.json")) + sorted((pack_dir or d.parent).glob("probe*/probe.json")):
+        try:
+            p = load(f.parent)
+        except (GranwaveError, OSError):
+            continue
+        if math.isfinite(p.C_voigt[2, 2]):
+            probe = p
+            break
+    return spec, probe
+
+
+def wave_meta(path: Any) -> dict:
+    """The excited run's deck meta (dt, stride, velocity, wavelet_frequency, bin_center, slabs), or {}."""
+    f = Path(path) / "excited" / "record.json" if path is not None else None
+    if f is None or not f.exists():
+        return {}
+    try:
+        return json.loads(f.read_text(encoding="utf-8")).get("meta", {})
+    except (OSError, ValueError):
+        return {}
+
+
+def _wave_header(result: Any, spec: Any) -> str:
+    rec, meta = result.record, wave_meta(result.path)
+    f0 = meta.get("wavelet_frequency")
+    source = f"a Ricker wavelet of {f0 / 1e3:.4g} kHz" if f0 else f"a velocity kick of {result.velocity:g} m/s"
+    where = f"{spec.n} beads" if spec is not None else "the packing"
+    length = rec["lowest_mode_period_s"] * rec["speed_estimate"]
+    return (f"{result.polarization} wave from the bin at mid-height ({source}, {'along z' if result.polarization == 'P' else 'along x'}), "
+            f"up and down a {length * 1e3:.3g} mm column of {where}; record {rec['duration_s'] * 1e6:.4g} µs = "
+            f"{rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of its lowest mode at {rec['speed_estimate']:.5g} m/s "
+            f"({rec['speed_estimate_from']})")
+
+
+def _wave(result: Any, as_json: bool, full: bool = False) -> None:
+    from ..results.headline import headline
+
+    spec, probe = wave_context(result)
+    heads = headline(result, probe)
     if as_json:
-        write_json({**result.summary(), "run_dir": str(result.path)}, True)
+        write_json({**result.summary(), "run_dir": str(result.path), "headline": headlines_json(heads)}, True)
         return
-    rec = result.record
-    print(f"long-wave reference: {rec['speed_estimate']:.5g} m/s from {rec['speed_estimate_from']}; "
-          f"record {rec['duration_s'] * 1e6:.4g} us = {rec['duration_s'] / rec['lowest_mode_period_s']:.3g} periods of k1")
-    print(format_packing_speeds(result.rows()))
-    for m in result.modes:
-        print(f"mode {m['m']}: f = {m['f'] / 1e3:.4g} kHz, c = {m['c']:.5g} +- {m['c_err']:.2g} m/s, "
-              f"{m['periods']:.3g} periods{'' if m['used'] else ' (not in the low-k fit)'}")
-    sp = result.spectral
+    head = print_headline(result, probe)[result.polarization]
+    print(_wave_header(result, spec))
+    if spec is not None:
+        print(f"  {material_line(spec)}")
+    ref_name = "probe" if head.reference is not None else (result.record.get("speed_estimate_from") or "ref").split(" ")[0]
+    if full:
+        print(full_wave_table(result.rows(), ref_name))
+        _modes(result.modes, every=True)
+    else:
+        rows, missing = wave_rows(result, probe, head)
+        print(wave_table(rows, result.polarization, ref_name))
+        print("  *: the headline; up/down: from the bin toward +z/−z; ±: standard error of the fit, or half the up–down "
+              "difference where larger; every picker and receiver set: --all")
+        column = None
+        if spec is not None:
+            column = {"length": result.record["lowest_mode_period_s"] * result.record["speed_estimate"],
+                      "d_mean": 2.0 * spec.mean_radius, "n": spec.n, "aspect_z": spec.aspect[2]}
+        line = not_measured(result, missing, column)
+        if line:
+            print(line)
+        _modes(result.modes, every=False)
+    _wave_spectral(result.spectral)
+    announce_plots(result.path)
+    print(f"run directory {result.path}")
+
+
+def _modes(modes: list, every: bool) -> None:
+    """The per-mode phase velocities of the slab means (those in the long-wave fit, or ``every`` one)."""
+    shown = [m for m in modes if every or m["used"]]
+    if not shown:
+        return
+    parts = [f"{m['f'] / 1e3:.3g} kHz {m['c']:.1f} ± {m['c_err']:.2g}" + ("" if m["used"] or not every else " (not fitted)")
+             for m in shown]
+    more = "" if every else f"; {len(modes) - len(shown)} higher modes: --all"
+    print(f"modes of the column (slab means), phase velocity [m/s]{' in the long-wave fit' if not every else ''}: "
+          + ", ".join(parts) + more)
+
+
+def _wave_spectral(sp: Any) -> None:
     if sp and sp.get("note"):
         print(f"spectral ratio: {sp['note']}")
     elif sp:
         pv = sp["phase_velocity"]
-        print(f"spectral ratio between slabs: c(f) over {sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz, "
-              f"{min(pv['c']):.4g}-{max(pv['c']):.4g} m/s; cut-off {sp['cutoff_frequency'] / 1e3:.4g} kHz at "
-              f"{sp['cutoff_height'] * 1e3:.3g} mm from the bin")
-    print(f"run directory {result.path}")
+        q = [x for x in sp["attenuation"]["Q"] if x is not None and math.isfinite(x) and x > 0]
+        print(f"spectral ratio between slabs: c(f) {min(pv['c']):.4g}-{max(pv['c']):.4g} m/s over "
+              f"{sp['band'][0] / 1e3:.4g}-{sp['band'][1] / 1e3:.4g} kHz" + (f", Q {min(q):.3g}-{max(q):.3g}" if q else "")
+              + f"; cut-off {sp['cutoff_frequency'] / 1e3:.4g} kHz at {sp['cutoff_height'] * 1e3:.3g} mm from the bin")
 
 
-def _study(result: Any, as_json: bool) -> None:
+# --------------------------------------------------------------------------- studies
+def _study(result: Any, as_json: bool, full: bool = False) -> None:
+    from ..results.headline import headline
+
     md = Path(result.path) / "summary.md" if result.path else None
     if as_json:
-        write_json({k: v for k, v in result.to_json().items() if k != "samples"}, True)
+        write_json({**{k: v for k, v in result.to_json().items() if k != "samples"}, "headline": headlines_json(headline(result))},
+                   True)
+        return
+    print_headline(result)
+    if result.study == "size":
+        print(size_text(result.summary))
     elif md is not None and md.exists():
         print(md.read_text(encoding="utf-8"))
     else:
+        from ._common import emit
+
         emit({k: v for k, v in result.summary.items() if k not in ("samples", "rows", "points")}, False)
         for r in result.rows():
             print("  " + "  ".join(f"{k} {v:.5g}" if isinstance(v, float) else f"{k} {v}" for k, v in r.items()
                                   if not isinstance(v, (dict, list))))
+
+
+def size_text(s: Any) -> str:
+    """The size study per method: mean ± std over seeds at each N [m/s], and the large-N limit only
+    where three sizes or more carry it (from two it is flagged, not printed as a limit)."""
+    sizes = s["sizes"]
+    seeds = s.get("seeds", [])
+    lines = [f"granwave {__version__}: size study, {s['shape']} samples of {' '.join(map(str, sizes))} beads, seeds "
+             f"{' '.join(map(str, seeds))}; v [m/s] at each N (mean ± std over seeds)"]
+    three = len(sizes) >= 3
+    if not three:
+        lines.append(f"  no large-N limit: {len(sizes)} sizes fix a line v∞ + a x but not its error; give at least three sizes "
+                     "(--n N1 N2 N3)")
+    for k, e in s["extrapolated"].items():
+        vals = "  ".join(f"{r['v']:.1f} ± {r['spread']:.1f}" if r["spread"] is not None and math.isfinite(r["spread"])
+                         else fmt(r["v"], ".1f") or "-" for r in s["rows"] if f"{r['method']} {r['polarization']}" == k)
+        limit = ""
+        if three and e.get("value") is not None and math.isfinite(e["value"]):
+            err = e.get("err")
+            limit = f"   -> N → ∞: {e['value']:.1f}" + (f" ± {err:.2g}" if err is not None and math.isfinite(err) else "") + f" ({e['form']})"
+        lines.append(f"  {k:22s} {vals}{limit}")
+    for st, c in s["cost"].items():
+        lines.append(f"  cost {st:8s}: steps ∝ N^{c['steps_exponent']:.2f}, wall ∝ N^{c['wall_exponent']:.2f}; bead-steps/s "
+                     f"{min(c['bead_steps_per_s']):.3g}-{max(c['bead_steps_per_s']):.3g}")
+    return "\n".join(lines)

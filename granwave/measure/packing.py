@@ -85,27 +85,13 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
 
 
 def plot_preparation(result: PackingResult, path: Path) -> None:
-    """ψ, p, Z, Z_mech and rattler fraction over the preparation (thesis Fig. 5.2)."""
-    from ..plotting import plt, save_figure
+    """ψ, p, Z, Z_mech and rattler fraction over the preparation against time, its stages marked
+    (thesis Fig. 5.2; :func:`granwave.measure.plots.plot_preparation`)."""
+    from .plots import plot_preparation as plot, read_stages
 
-    h = result.history
-    fig, axes = plt.subplots(4, 1, figsize=(6.4, 8.0), sharex=True)
-    axes[0].plot(h["step"], h["psi"], lw=1)
-    axes[0].set_ylabel("volume fraction ψ")
-    axes[1].semilogy(h["step"], np.maximum(h["pressure"], 1.0), lw=1)
-    axes[1].axhline(result.pressure, color="grey", ls=":", lw=0.8)
-    axes[1].set_ylabel("pressure p [Pa]")
-    axes[2].plot(h["step"], h["Z"], lw=1, label="Z (all contacts)")
-    axes[2].plot(h["step"], h["Z_mech"], lw=1, label="Z_mech (no rattlers)")
-    axes[2].set_ylabel("coordination")
-    axes[2].legend(fontsize=7)
-    axes[3].plot(h["step"], h["rattler_fraction"], lw=1)
-    axes[3].set_ylabel("rattler fraction")
-    axes[3].set_xlabel("time step")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[0].set_title(f"preparation of {result.n} particles to {result.pressure:.4g} Pa (seed {result.seed})")
-    save_figure(fig, path)
+    d = Path(path).parent
+    spec = load_spec_file(d / "spec.json") if (d / "spec.json").exists() else None
+    plot(result, path, spec.timestep if spec else None, spec.pressure if spec else None, read_stages(d))
 
 
 def interrupted_scratch(out_dir: str | Path) -> Path:

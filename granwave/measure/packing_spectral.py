@@ -100,7 +100,7 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
                 lnH.append(np.where(np.isfinite(c), np.log(np.abs(H)), np.nan))
             heights.append([name, float(dist[ref]), float(dist[j])])
             if far is None or dist[j] > far[1]:
-                far = (j, float(dist[j]))
+                far = (j, float(dist[j]), ref)
     if not cs:
         return {"note": "no receiver pairs: the sample is too short for the spectral ratio"}
     C, L, D = np.array(cs), np.array(lnH), np.array(ds)
@@ -125,10 +125,7 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
     fc = cutoff_frequency(f, M[far[0]], 1e-2)
     note = ""
     if not len(fs):
-        d_max = float(np.max(D))
-        note = (f"no frequency passes: the farthest pair is {d_max * 1e3:.3g} mm apart, one wavelength at f >= "
-                f"{v_ref / d_max / 1e3:.3g} kHz, while the far slab's spectrum ends near {fc / 1e3:.3g} kHz; use a longer "
-                f"sample (aspect) so that the pairs span at least v/f")
+        note = _no_band_note(f, M[far[0]], gamma[far[2]], gamma[far[0]], float(np.max(D)), v_ref, fc, t_cut)
     dists = sorted((float(slab_dist["+e3"][j]), fr[j]) for j in fr if slab_dist["+e3"][j] <= hi)
     return {
         "phase_velocity": {"f": fs.tolist(), "c": c[ok].tolist(), "c_err": c_err[ok].tolist(), "n_pairs": n[ok].tolist(),
@@ -140,3 +137,23 @@ def packing_spectral(dv: np.ndarray, t: np.ndarray, slab_of: np.ndarray, slab_di
         "band": [float(fs.min()), float(fs.max())] if len(fs) else [float("nan")] * 2,
         **({"note": note} if note else {}),
     }
+
+
+def _no_band_note(f, far_spectrum, gamma_near, gamma_far, d_max: float, v_ref: float, fc: float, t_cut: float) -> str:
+    """Why no frequency passed, with the number to change: a frequency needs the pairs one wavelength
+    apart (f ≥ v/d) and three periods in the window (f ≥ 3/t_cut), inside the band where the slab
+    means are still coherent (both ≥ MIN_COHERENCE); the far spectrum's extent does not help above
+    that band. Both lower limits fall as 1/L with the column's length L."""
+    coh = energy_band(f, far_spectrum, 1e-2) & (gamma_near >= MIN_COHERENCE) & (gamma_far >= MIN_COHERENCE)
+    f_coh = float(f[coh].max()) if coh.any() else float("nan")
+    f_wave, f_rec = v_ref / d_max, 3.0 / t_cut
+    f_need = max(f_wave, f_rec)
+    head = (f"no frequency passes: c(f) needs f >= {f_need / 1e3:.3g} kHz (one wavelength across the farthest slab pair, "
+            f"{d_max * 1e3:.3g} mm apart: {f_wave / 1e3:.3g} kHz; three periods before the pulse returns round the periodic "
+            f"box, {t_cut * 1e6:.3g} us: {f_rec / 1e3:.3g} kHz)")
+    if not math.isfinite(f_coh):
+        return head + f", and the slab means carry less than {MIN_COHERENCE:.0%} coherent power at every frequency: use a longer column (aspect)"
+    return (head + f", but the slab means stay coherent (>= {MIN_COHERENCE:.0%} of their particles' power at both heights) "
+            f"only below {f_coh / 1e3:.3g} kHz: above it the pulse has scattered into incoherent coda, so the far slab's "
+            f"spectrum reaching {fc / 1e3:.3g} kHz does not help. Both limits fall as 1/L: use a column at least "
+            f"{f_need / f_coh:.2g} times longer (aspect along z)")

@@ -128,15 +128,23 @@ class Packing:
         (default ``<packing>/wave[_S][_rickerF0]_<velocity>``): ``polarization`` "P" or "S";
         ``source`` "kick" or "ricker:F0" (or F0 [Hz]); ``spectral`` adds c(f), α(f), Q(f); the
         record is sized by ``speed`` [m/s] if given, else by this packing's probe when it has one,
-        else by Walton's estimate. ``plan``: the other options of :func:`~granwave.measure.wave_plan.plan_wave`."""
+        else by Walton's estimate. A directory that holds this wave's finished runs is re-analysed
+        (``spectral`` and the plots included) without running the engine: unless ``speed`` is given,
+        the record is sized as those runs were. ``plan``: the other options of
+        :func:`~granwave.measure.wave_plan.plan_wave`."""
         from .. import _checks
+        from .wave import finished_sizing, wave_dir
 
         if source is None or (isinstance(source, (int, float)) and not isinstance(source, bool)):
             f0 = source
         else:
             f0 = _checks.source("source", source)
+        out = Path(out) if out is not None else wave_dir(self.path, polarization, f0, velocity)
+        held = finished_sizing(out) if speed is None else None
+        if held is not None:
+            speed, plan["speed_from"] = held
         scene = PackingWave(self, velocity, f0, polarization, spectral, speed, plot=plot, **plan)
-        return run(scene, runner, out if out is not None else scene.default_out())
+        return run(scene, runner, out)
 
     def probe_and_waves(self, out: str | Path, runner=None, polarizations=("P", "S"), velocity: float = WAVE_KICK,
                         walls: dict | None = None) -> tuple[ProbeResult, dict[str, WaveResult]]:

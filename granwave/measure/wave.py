@@ -17,7 +17,30 @@ from ..scenes.random_wave import RUNS
 from .wave_analysis import analyse_wave
 from .wave_plan import plan_wave, spectral_warnings
 
-__all__ = ["PackingWave"]
+__all__ = ["PackingWave", "wave_dir", "finished_sizing"]
+
+
+def wave_dir(packing_path, polarization: str = "P", wavelet_frequency: float | None = None, velocity: float = WAVE_KICK) -> Path:
+    """The default directory of a packing's wave: ``<packing>/wave[_S][_rickerF0]_<velocity>``."""
+    tag = "" if polarization == "P" else f"_{polarization}"
+    tag += f"_ricker{wavelet_frequency:g}" if wavelet_frequency else ""
+    return Path(packing_path) / f"wave{tag}_{velocity:g}"
+
+
+def finished_sizing(out) -> tuple[float, str] | None:
+    """(long-wave speed [m/s], where from) that sized the finished runs of the wave in ``out`` (both
+    runs finished and its ``wave.json`` written), or None: re-analysing them needs the same decks,
+    so the same record length, whatever probe has been run since."""
+    import json
+
+    out = Path(out)
+    if not all((out / run / "record.json").exists() for run in RUNS) or not (out / "wave.json").exists():
+        return None
+    try:
+        rec = json.loads((out / "wave.json").read_text(encoding="utf-8"))["record"]
+        return float(rec["speed_estimate"]), str(rec["speed_estimate_from"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,16 +77,15 @@ class PackingWave(SceneBase):
                          self.speed, self.periods, self.speed_from, self.onset_level, self.polarization)
         object.__setattr__(self, "plan", plan)
         if self.spectral:
-            for note in spectral_warnings(self.packing.length, plan.speed_estimate, self.wavelet_frequency):
+            for note in spectral_warnings(self.packing.length, plan.speed_estimate, self.wavelet_frequency,
+                                          2.0 * self.packing.spec.mean_radius):
                 warnings.warn(note, stacklevel=3)
 
     def default_runner(self):
         return BinaryRunner(progress=False)  # fresh processes: see LibraryRunner and read_restart
 
     def default_out(self) -> Path:
-        tag = "" if self.polarization == "P" else f"_{self.polarization}"
-        tag += f"_ricker{self.wavelet_frequency:g}" if self.wavelet_frequency else ""
-        return Path(self.packing.path) / f"wave{tag}_{self.velocity:g}"
+        return wave_dir(self.packing.path, self.polarization, self.wavelet_frequency, self.velocity)
 
     def for_engine(self, engine) -> "PackingWave":
         self.packing.check_engine(engine)

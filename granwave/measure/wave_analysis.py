@@ -206,11 +206,14 @@ def receiver_speeds(out: _Speeds, sig: Signals, sets: dict, plan, mass: np.ndarr
     return per_height, picks
 
 
-def coherent_speeds(out: _Speeds, sig: Signals, plan) -> None:
-    """The slab means of Δv along the same windows, picked by onset, first peak and cross-correlation."""
+def coherent_speeds(out: _Speeds, sig: Signals, plan) -> dict:
+    """The slab means of Δv along the same windows, picked by onset, first peak and cross-correlation;
+    returns the picks {direction: {picker: (d [m], t [s])}} for the space-time plot (the
+    cross-correlation delays placed behind the nearest slab's first peak)."""
     v_est, f0 = plan.speed_estimate, plan.spec.wavelet_frequency
     lo_d, hi_d, t_cut = receiver_window(sig.lz, v_est, f0)
     ts, t_start = sig.t[1] - sig.t[0], _source_time(f0)
+    picks: dict = {}
     for name, dist in sig.slab_dist.items():
         idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
         idx = idx[np.argsort(dist[idx])]
@@ -230,10 +233,13 @@ def coherent_speeds(out: _Speeds, sig: Signals, plan) -> None:
                 continue
             if picker == "xcorr":
                 ta = xcorr_delays(s, s[:, 0]) * ts
+                picks.setdefault(name, {})[picker] = (d, ta + i_pk[0] * ts - t_start)
             else:
                 ta = (i_pk if picker == "peak" else i_on) * ts - t_start
+                picks.setdefault(name, {})[picker] = (d, ta)
             fit = linear_fit_speed(d, ta)
             out.put(f"coherent fit-{picker} {name}", fit.v, fit.v_err, fit.n, picker, "coherent", f_dom)
+    return picks
 
 
 def fft_speeds(out: _Speeds, sig: Signals, plan, k_fit: float) -> None:
@@ -321,7 +327,7 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     speeds = _Speeds(plan.speed_estimate, spec.polarization, wall)
     mass = packing.spec.density * sphere_volume(sig.radius)
     per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
-    coherent_speeds(speeds, sig, plan)
+    slab_picks = coherent_speeds(speeds, sig, plan)
     k_fit = 2.0 * math.pi / (8.0 * 2.0 * packing.spec.mean_radius)
     fft_speeds(speeds, sig, plan, k_fit)
     modes = mode_speeds(speeds, sig, plan, k_fit)
@@ -330,10 +336,36 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
               "lowest_mode_period_s": lz / plan.speed_estimate, "slabs": spec.slabs}
     sp = _spectral(sig, plan) if scene.spectral else None
     result = WaveResult(dict(speeds), plan.rho_bulk, spec.velocity, wall, per_height, modes, record, sp, plan.walton, out)
+    result.save({"runs": {k: r.to_dict() for k, r in records.items()}})
     if scene.plot:
         _plot_arrivals(picks, per_height, out / "arrivals.png", spec.wavelet_frequency)
-    result.save({"runs": {k: r.to_dict() for k, r in records.items()}})
+        ref = packing.reference_speed(spec.polarization) or (plan.speed_estimate, plan.speed_from)
+        _plot_spacetime(result, sig, slab_picks, plan, ref, out / "spacetime.png")
+        if sp is not None:
+            from .plots import plot_spectral
+
+            plot_spectral(sp, out / "spectral.png", ref[0], f"long-wave speed, {ref[1]}",
+                          f"{spec.polarization} wave: spectral ratio between slab means")
     return result
+
+
+def _plot_spacetime(result: WaveResult, sig: Signals, slab_picks: dict, plan, ref: tuple, path: Path) -> None:
+    """Height against time of the slab means, every coherent picker's arrivals, the headline and the
+    long-wave reference ``ref`` (speed [m/s], where from) (:func:`granwave.measure.plots.plot_packing_spacetime`)."""
+    from ..results.headline import DIRECTIONS, wave_headline
+    from .plots import plot_packing_spacetime, signed_height
+
+    spec = plan.spec
+    z_slab = (np.arange(spec.slabs) + 0.5) * sig.lz / spec.slabs
+    head = wave_headline(result)[spec.polarization]
+    lines = [(f"headline ({head.method}): {head.value:.4g} m/s", head.value, "black"),
+             (f"long-wave reference, {ref[1]}: {ref[0]:.4g} m/s", ref[0], "tab:red")]
+    f0 = spec.wavelet_frequency
+    source = f"Ricker {f0 / 1e3:.3g} kHz" if f0 else f"velocity kick {spec.velocity:g} m/s"
+    plot_packing_spacetime(sig.field, sig.t_long, signed_height(z_slab, spec.bin_center, sig.lz),
+                           {DIRECTIONS[k]: v for k, v in slab_picks.items()}, lines, path,
+                           f"{spec.polarization} wave ({source}) from the bin at mid-height: slab means of excited − reference",
+                           _source_time(f0), spec.component, spec.velocity)
 
 
 def _plot_arrivals(picks: dict, per_height: dict, path: Path, wavelet_frequency) -> None:
@@ -352,7 +384,8 @@ def _plot_arrivals(picks: dict, per_height: dict, path: Path, wavelet_frequency)
         c = np.mean(ta - d / fit.v)
         ax.plot(xx * 1e3, (xx / fit.v + c) * 1e6, "r-", lw=1, label=f"fit: v = {fit.v:.4g} ± {fit.v_err:.2g} m/s")
         ax.set_xlabel("distance from the bin centre [mm]")
-        ax.set_title(f"{name} ({'Ricker %.3g kHz' % (wavelet_frequency / 1e3) if wavelet_frequency else 'velocity kick'})")
+        way = {"+e3": "up (+z)", "-e3": "down (−z)"}[name]
+        ax.set_title(f"{way} from the bin ({'Ricker %.3g kHz' % (wavelet_frequency / 1e3) if wavelet_frequency else 'velocity kick'})")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     axes[0].set_ylabel("first kinetic-energy peak [µs]")

@@ -23,7 +23,7 @@ from ..signal.spectral import ricker_band
 from ..theory.effective_medium import walton_moduli
 
 __all__ = ["WavePlan", "plan_wave", "check_column_length", "receiver_window", "RESOLUTION_DIGITS",
-           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings"]
+           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings", "COHERENT_WAVELENGTH"]
 
 RESOLUTION_DIGITS = 1e3
 """The kicked bin must move by at least this many times the position round-off (measured:
@@ -59,13 +59,33 @@ def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) ->
     return lz / 6.0, hi, t_extra + (lz - hi) / (1.25 * v_est)
 
 
-def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None) -> list[str]:
+COHERENT_WAVELENGTH = 5.0
+"""Shortest wavelength, in mean bead diameters, at which the slab means of a 2-bar glass packing were
+still coherent (≥ half their particles' power): 118 kHz at 526 m/s on 0.9 mm beads (500 beads, 20 mm),
+85 kHz at 548 m/s (62 mm columns, validation/frequency/README.md): λ ≈ 5–7 d̄. A kick's c(f) needs
+its lowest usable frequency below v / (this × d̄)."""
+
+
+def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None, d_mean: float | None = None) -> list[str]:
     """Why the slab pairs of a column ``lz`` [m] long (pairs within L/6 … 5L/12 of the bin: at most
     L/4 apart) cannot cover the band a Ricker source of centre ``wavelet_frequency`` [Hz] asks for
     (the 1 % power band of its force, 0.2–2.2 f0) at the long-wave speed ``v_est`` [m/s], each with
-    the number to change; empty for the kick (its band is what the packing transmits) or when they can."""
+    the number to change; for the kick (``wavelet_frequency`` None, ``d_mean`` [m] the mean bead
+    diameter) when the lowest frequency the pairs and the record allow lies above the band where the
+    slab means stay coherent (:data:`COHERENT_WAVELENGTH`); empty when they can."""
     if not wavelet_frequency:
-        return []
+        if not d_mean:
+            return []
+        lo, hi, t_cut = receiver_window(lz, v_est, None)
+        f_need = max(v_est / (hi - lo), 3.0 / t_cut)
+        f_coh = v_est / (COHERENT_WAVELENGTH * d_mean)
+        if f_need <= f_coh:
+            return []
+        return [f"spectral: c(f) needs f >= {f_need / 1e3:.3g} kHz on this {lz * 1e3:.3g} mm column (one wavelength across "
+                f"the farthest slab pair, {(hi - lo) * 1e3:.3g} mm: {v_est / (hi - lo) / 1e3:.3g} kHz; three periods before the "
+                f"pulse returns round the periodic box: {3.0 / t_cut / 1e3:.3g} kHz), but the slab means of these packings stay "
+                f"coherent only up to about {f_coh / 1e3:.3g} kHz (a wavelength of {COHERENT_WAVELENGTH:g} bead diameters): "
+                f"expect no frequency to pass; use a column at least {lz * f_need / f_coh * 1e3:.3g} mm long (aspect along z)"]
     f0 = wavelet_frequency
     lo, hi, t_cut = receiver_window(lz, v_est, f0)
     f_lo = ricker_band(f0)[0]

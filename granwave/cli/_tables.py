@@ -1,0 +1,168 @@
+"""The text the printers share: tables whose every number has its unit and whose empty columns are
+dropped, the short and the full table of a packing's wave, a probe's moduli, the plots a run wrote.
+
+>>> print(table([{"a": 1.0, "b": None}], [("a [m/s]", lambda r: f"{r['a']:.1f}"), ("b [Pa]", lambda r: fmt(r["b"]))]))
+a [m/s]
+-------
+    1.0
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+Column = tuple[str, Callable[[Any], str]]
+
+
+def fmt(x: Any, spec: str = ".5g", scale: float = 1.0) -> str:
+    """A number to ``spec`` after dividing by ``scale``; "" for None or NaN (an empty cell)."""
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return ""
+    return format(x / scale, spec)
+
+
+def table(rows: Sequence[Any], cols: Sequence[Column], left: Sequence[str] = ()) -> str:
+    """``rows`` under ``cols`` (header with its unit, cell function); a column empty in every row is
+    dropped; the columns whose headers are in ``left`` are left-aligned."""
+    cells = [[f(r) for _, f in cols] for r in rows]
+    keep = [i for i in range(len(cols)) if any(c[i].strip() not in ("", "nan", "-") for c in cells)]
+    heads = [cols[i][0] for i in keep]
+    width = [max([len(heads[j])] + [len(c[i]) for c in cells]) for j, i in enumerate(keep)]
+
+    def line(values: Sequence[str]) -> str:
+        return "  ".join(v.ljust(w) if h in left else v.rjust(w) for v, w, h in zip(values, width, heads)).rstrip()
+
+    out = [line(heads), "-" * len(line(heads))]
+    out += [line([c[i] for i in keep]) for c in cells]
+    return "\n".join(out)
+
+
+# --------------------------------------------------------------------------- a packing's wave
+SHORT = (
+    # (wave.json key without direction, name, signal, what it follows)
+    ("fourier-modes", "mode fit", "slab means", "long-wave limit of the per-mode phase velocities"),
+    ("fourier", "FFT ridge", "slab means", "low-k slope of the space-time FFT ridge"),
+    ("coherent fit-xcorr", "coherent xcorr", "slab means", "waveform delay: the long-wave speed"),
+    ("fit-xcorr", "receiver xcorr", "receivers", "waveform delay behind the slab mean"),
+    ("coherent fit-peak", "coherent peak", "slab means", "first energy peak: the pulse's dominant band, slower"),
+    ("fit", "receiver peak", "receivers", "first energy peak, linear fit (the thesis' picker)"),
+    ("coherent fit-onset", "coherent onset", "slab means", "onset at 10 %: the leading edge, toward the affine speed"),
+)
+"""The methods of the default table, in order (at most 8 rows with the probe's)."""
+
+
+def _dir_value(speeds: dict, key: str) -> float:
+    s = speeds.get(key)
+    return s.value if s is not None else float("nan")
+
+
+def wave_rows(result: Any, probe: Any, head: Any) -> tuple[list[dict], list[str]]:
+    """The short table's rows (one per method, up and down side by side) and the names of the
+    methods that measured nothing."""
+    from ..results.headline import combine
+
+    speeds, rho = result.speeds, result.rho_bulk
+    pol = result.polarization
+    ref = head.reference if head is not None and head.reference is not None else None
+    rows, missing = [], []
+    for base, name, signal, what in SHORT:
+        v, e, keys, _ = combine(speeds, base)
+        if not keys and (base in speeds or f"{base} +e3" in speeds):
+            missing.append(name)
+            continue
+        if not keys:
+            continue
+        bands = [speeds[k].band for k in keys if speeds[k].band is not None and math.isfinite(speeds[k].band)]
+        r_ref = ref if ref is not None else speeds[keys[0]].reference
+        rows.append({"name": name + (" *" if head is not None and head.keys == keys else ""), "signal": signal, "what": what,
+                     "up": _dir_value(speeds, f"{base} +e3"), "down": _dir_value(speeds, f"{base} -e3"), "v": v, "err": e,
+                     "band": sum(bands) / len(bands) if bands else float("nan"), "mod": rho * v * v,
+                     "rel": v / r_ref - 1.0 if r_ref else float("nan")})
+    if probe is not None:
+        key = "probe" if pol == "P" else "probe-shear"
+        v = probe.speeds[key].value
+        rows.append({"name": "probe", "signal": "whole sample", "what": f"static strain probe, relaxed {'C33' if pol == 'P' else 'C55'}",
+                     "up": float("nan"), "down": float("nan"), "v": v, "err": float("nan"), "band": 0.0,
+                     "mod": probe.rho_bulk * v * v, "rel": float("nan")})
+    return rows, missing
+
+
+def wave_table(rows: list[dict], pol: str, ref_name: str) -> str:
+    """The short table of :func:`wave_rows`."""
+    mod = "M" if pol == "P" else "G"
+    cols: list[Column] = [
+        ("method", lambda r: r["name"]), ("signal", lambda r: r["signal"]),
+        ("up [m/s]", lambda r: fmt(r["up"], ".1f")), ("down [m/s]", lambda r: fmt(r["down"], ".1f")),
+        (f"v_{pol} [m/s]", lambda r: fmt(r["v"], ".1f")), ("± [m/s]", lambda r: fmt(r["err"], ".2g")),
+        ("band [kHz]", lambda r: "static" if r["band"] == 0 else fmt(r["band"], ".3g", 1e3)), (f"{mod} [MPa]", lambda r: fmt(r["mod"], ".4g", 1e6)),
+        (f"vs {ref_name} [%]", lambda r: fmt(r["rel"], "+.1f", 0.01)), ("what it follows", lambda r: r["what"]),
+    ]
+    return table(rows, cols, left=("method", "signal", "what it follows"))
+
+
+def full_wave_table(rows: list[dict], ref_name: str) -> str:
+    """Every row of a wave (``--all``): its direction in words, the kind of its ±, what it rests on."""
+    from ..results.headline import display_name
+
+    cols: list[Column] = [
+        ("method", lambda r: display_name(r["method"])), ("pol", lambda r: r["polarization"]),
+        ("v [m/s]", lambda r: fmt(r["v"], ".5g")), ("± [m/s]", lambda r: fmt(r["v_err"], ".3g")),
+        ("±: kind", lambda r: "std" if r["error_kind"] == "std" else "s.e."),
+        ("n", lambda r: str(r["n"]) if r["n"] else ""),
+        ("band [kHz]", lambda r: fmt(r["band"], ".4g", 1e3)), ("M|G [MPa]", lambda r: fmt(r.get("M", r.get("G")), ".5g", 1e6)),
+        (f"vs {ref_name} [%]", lambda r: fmt(r["rel_error"], "+.2f", 0.01)), ("picker", lambda r: r["how"]),
+        ("signal", lambda r: r.get("signal") or ""),
+    ]
+    return table(rows, cols, left=("method", "picker", "signal"))
+
+
+def not_measured(result: Any, missing: list[str], column: dict | None) -> str:
+    """One line: which methods measured nothing and what to change. ``column``: {"length", "d_mean" [m],
+    "n", "aspect_z"} of the packing, for the FFT methods' minimum length (four wave numbers below
+    2π/(8 d̄): a column of 32 mean diameters)."""
+    if not missing:
+        return ""
+    fft = [m for m in missing if m in ("mode fit", "FFT ridge")]
+    if fft and column:
+        L, d = column["length"], column["d_mean"]
+        need = 32.0 * d
+        grow = need / L
+        what = (f"the column is {L * 1e3:.3g} mm = {L / d:.3g} mean diameters long, and the FFT methods need four wave numbers "
+                f"below 2π/(8 d̄): a column of 32 d̄ = {need * 1e3:.3g} mm")
+        if grow > 1:
+            what += f" (--aspect 1 1 {column['aspect_z'] * grow:.3g}, about {math.ceil(column['n'] * grow)} beads at this cross-section)"
+        else:
+            what += "; raise the record's periods"
+        rest = [m for m in missing if m not in fft]
+        return f"not measured: {', '.join(missing)}: {what}" + (f"; {', '.join(rest)}: see --all" if rest else "")
+    notes = sorted({s.note.split(": ", 1)[-1] for s in result.speeds.values() if s.note})
+    return f"not measured: {', '.join(missing)}" + (f" ({notes[0]})" if notes else "")
+
+
+# --------------------------------------------------------------------------- moduli
+VOIGT = ("11", "22", "33", "23", "13", "12")
+
+
+def voigt_matrix(C: Any, title: str) -> str:
+    """A 6 × 6 Voigt matrix [Pa] in MPa under its labels."""
+    lines = [f"{title} [MPa] (Voigt 11 22 33 23 13 12, engineering shears):", "        " + "".join(f"{v:>9}" for v in VOIGT)]
+    for lab, row in zip(VOIGT, C):
+        lines.append(f"    {lab:>4}" + "".join(f"{x / 1e6:9.1f}" if math.isfinite(x) else f"{'':>9}" for x in row))
+    return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------- plots
+def announce_plots(directory: Any, names: Sequence[str] | None = None) -> None:
+    """Print the plots a run wrote in ``directory`` (those of :data:`granwave.measure.plots.PLOTS` that
+    are there, or ``names``), one line each with what it shows."""
+    from ..measure.plots import PLOTS
+
+    if directory is None:
+        return
+    d = Path(directory)
+    found = [n for n in (names or PLOTS) if (d / n).exists()]
+    for i, n in enumerate(found):
+        print(f"{'plots:' if i == 0 else '      '} {d / n}  ({PLOTS.get(n, 'plot')})")
