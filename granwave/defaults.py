@@ -17,3 +17,21 @@ PACK_PRESSURE = 2e5
 
 PACK_N = 2000
 """Beads in a packing: the thesis' sample."""
+
+GLASS_DENSITY = 2500.0
+"""Density [kg/m³] of the thesis' glass beads: the default of every Hertz–Mindlin sample (a packing, and a
+Hertz lattice unless told: the lattice validation's glass FCC and ``theory``/``simulate --contact hertz``
+agree on it). Spring and Hooke lattices keep the thesis' Table 4.3 value, 2000 kg/m³."""
+
+GLASS_YOUNGS = 59e9
+"""Young's modulus [Pa] of the glass beads (Hertz–Mindlin default)."""
+
+GLASS_POISSON = 0.2
+"""Poisson's ratio of the glass beads (Hertz–Mindlin default)."""
+
+GLASS_FRICTION = 0.3
+"""Friction coefficient of the glass beads after preparation (a packing's, and a Hertz lattice's unless told)."""
+
+HERTZ_PRESSURE = 2e5
+"""Confining pressure [Pa] of a Hertz lattice unless told: the packings' and the laboratory's 2 bar
+(``granwave.contact.DEFAULT_HERTZ_PRESSURE``)."""

@@ -40,6 +40,7 @@ COMMANDS: tuple[tuple[str, str], ...] = (
     ("examples", "scenes"),
     ("decks", "scenes"),
     ("show", "show"),
+    ("movie", "movie"),
 )
 """The commands in ``granwave --help`` order, each with the module (in this package) that holds it."""
 

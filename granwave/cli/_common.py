@@ -54,7 +54,8 @@ def add_lattice_options(p: argparse.ArgumentParser, allow_all: bool, dem: bool =
     p.add_argument("lattice", metavar="LATTICE", help=f"one of: {', '.join(names)}")
     g = p.add_argument_group("particles (SI)")
     g.add_argument("--radius", type=float, default=THESIS_PARAMETERS["radius"], help="particle radius r [m] (default 1e-3)")
-    g.add_argument("--density", type=float, default=THESIS_PARAMETERS["density"], help="particle density ρ [kg/m^3] (default 2000)")
+    g.add_argument("--density", type=float, default=None, help="particle density ρ [kg/m^3] (default 2000, the thesis' springs; "
+                   "2500 for hertz, the glass beads)")
     _add_contact_options(p.add_argument_group("contacts (SI)"))
     w = p.add_argument_group("wave")
     if dem:
@@ -81,7 +82,8 @@ def _add_dem_wave_options(w: argparse._ArgumentGroup) -> None:
     """The options of a lattice DEM scene (``simulate``): sample, time step, source."""
     w.add_argument("--shape", type=int, nargs="+", default=None, help="particles per sideways row, then layers (default thesis: 3 200 in 2D, 4 4 200 in 3D)")
     w.add_argument("--layers", type=int, default=None, help="layers along the propagation axis (the last --shape entry; default 200)")
-    w.add_argument("--friction", type=float, default=0.5, help="friction coefficient for contacts with k_t > 0 (hertz: 0 = frictionless)")
+    w.add_argument("--friction", type=float, default=None, help="friction coefficient for contacts with k_t > 0 (default 0.5; "
+                   "hertz: 0.3, the glass beads', and 0 = frictionless)")
     w.add_argument("--timestep", type=float, default=None, help="time step [s] (default t_c/50, checked for stability)")
     w.add_argument("--velocity", type=float, default=None, help="wave: source-layer velocity [m/s] (default 0.01)")
     w.add_argument("--duration-factor", type=float, default=1.5, help="wave: run time in units of the travel time to the top (default 1.5)")
@@ -132,9 +134,11 @@ def law_from(args: argparse.Namespace) -> Any:
         for opt, val in (("--kn", args.kn), ("--kt", args.kt)):
             if val is not None:
                 raise InputError(f"{opt} does not apply to the hertz contact: its stiffness follows from --E, --nu and the load")
+        from ..defaults import GLASS_POISSON, GLASS_YOUNGS
+
         return HertzMindlin(
-            59e9 if args.youngs is None else args.youngs,
-            0.2 if args.nu is None else args.nu,
+            GLASS_YOUNGS if args.youngs is None else args.youngs,
+            GLASS_POISSON if args.nu is None else args.nu,
         )
     for opt, val in (("--E", args.youngs), ("--nu", args.nu)):
         if val is not None:
@@ -142,6 +146,34 @@ def law_from(args: argparse.Namespace) -> Any:
     kn = THESIS_PARAMETERS["k_n"] if args.kn is None else args.kn
     kt = 0.0 if args.kt is None else args.kt
     return LinearSpring(kn, kt) if name == "spring" else Hooke(kn, kt)
+
+
+def density_from(args: argparse.Namespace, law: Any) -> float:
+    """``--density``, else the glass beads' 2500 kg/m³ for a Hertz–Mindlin law and the thesis' 2000 otherwise."""
+    from ..contact import HertzMindlin
+    from ..defaults import GLASS_DENSITY
+
+    if args.density is not None:
+        return args.density
+    return GLASS_DENSITY if isinstance(law, HertzMindlin) else THESIS_PARAMETERS["density"]
+
+
+def material_words(law: Any, density: float, radius: float, load: dict | None = None, friction: float | None = None) -> str:
+    """The particles, the contact law and its load in words, every number with its unit."""
+    from ..contact import HertzMindlin
+
+    if isinstance(law, HertzMindlin):
+        what = f"Hertz–Mindlin, E {law.youngs_modulus / 1e9:.4g} GPa, ν {law.poisson_ratio:g}"
+        if friction is not None:
+            what += f", μ {friction:g}" if friction > 0 else ", frictionless"
+    else:
+        what = f"{law.name}, k_n {law.k_n:.4g} N/m, k_t {law.k_t:.4g} N/m"
+    parts = [f"r {radius * 1e3:.4g} mm, ρ {density:g} kg/m³", what]
+    for k, unit in (("pressure", "Pa"), ("force", "N"), ("overlap", "m")):
+        if load and load.get(k) is not None:
+            v = load[k]
+            parts.append(f"confined by p = {v:.4g} Pa ({v / 1e5:.3g} bar)" if k == "pressure" else f"{k} {v:.4g} {unit}")
+    return "; ".join(parts)
 
 
 def load_from(args: argparse.Namespace, law: Any) -> dict:

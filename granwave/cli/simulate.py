@@ -10,7 +10,7 @@ from typing import Any
 from .. import __version__
 from ..errors import InputError
 from ..lattice import LATTICES
-from ._common import (add_lattice_options, add_runner_options, debug_parent, default_out, finite_or_none,
+from ._common import (add_lattice_options, add_runner_options, debug_parent, default_out, density_from, finite_or_none,
                       lattice_names, law_from, runner_from, write_json)
 
 HELP = {
@@ -24,6 +24,7 @@ def add_simulate(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", metavar="SCENE", help="wave or hooke")
     add_lattice_options(p, allow_all=False, dem=True)
     p.add_argument("--out", default=None, help="run directory (default runs/<scene>_<lattice>_<time>)")
+    p.add_argument("--no-plots", dest="plots", action="store_false", help="wave: do not write spacetime.png (and spectral.png)")
     add_runner_options(p)
 
 
@@ -41,7 +42,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         scene = replace(scene, spectral=True)
         for w in scene.spectral_warnings():
             warnings.warn(w, stacklevel=2)
-    return _show_lattice_run(scene, runner, out, args.json)
+    return _show_lattice_run(scene, runner, out, args.json, args.plots)
 
 
 def _shape(args: argparse.Namespace, name: str) -> tuple[int, ...] | None:
@@ -67,7 +68,7 @@ def _scene(args: argparse.Namespace) -> Any:
     for opt in ("force", "overlap"):
         if getattr(args, opt) is not None:
             raise InputError(f"--{opt}: DEM lattice scenes are confined by --pressure [Pa]")
-    system = LatticeSystem(name, shape=_shape(args, name), radius=args.radius, density=args.density, contact=law,
+    system = LatticeSystem(name, shape=_shape(args, name), radius=args.radius, density=density_from(args, law), contact=law,
                            pressure=args.pressure, friction=args.friction, timestep=args.timestep)
     if kind == "wave":
         if args.strain is not None:
@@ -84,14 +85,37 @@ def _scene(args: argparse.Namespace) -> Any:
     return LatticeHooke(system, strain=args.strain)
 
 
-def _show_lattice_run(scene: Any, runner: Any, out: Path, as_json: bool) -> int:
-    """Run a lattice scene (:func:`granwave.run`: the library writes ``result.json``) and print its
+def _show_lattice_run(scene: Any, runner: Any, out: Path, as_json: bool, plots: bool = True) -> int:
+    """Run a lattice scene (:func:`granwave.run`: the library writes ``result.json``), write its
+    pictures (a wave: ``spacetime.png``, and ``spectral.png`` with the spectral ratio) and print its
     result (``simulate``, ``run``)."""
     from ..api import run
     from .show import print_result
 
-    print_result(run(scene, runner, out), as_json)
+    result = run(scene, runner, out)
+    if plots and not as_json:
+        lattice_plots(scene, result)
+    print_result(result, as_json)
     return 0
+
+
+def lattice_plots(scene: Any, result: Any) -> None:
+    """A lattice wave's space-time picture (layer velocity, first-peak picks, the fitted front, the
+    theory's speed) and, with the spectral ratio, its c(f) against the exact branch."""
+    from ..measure.plots import plot_lattice_spacetime, plot_spectral
+    from ..scenes import LatticeWave
+
+    if not isinstance(scene, LatticeWave) or result.details is None:
+        return
+    wave = result.speeds["wave"]
+    comp = "axial" if wave.polarization == "P" else "xyz"[scene.component] + " (transverse)"
+    source = f"Ricker {scene.wavelet_frequency / 1e3:.3g} kHz" if scene.wavelet_frequency else "kick"
+    plot_lattice_spacetime(result.details, Path(result.path) / "spacetime.png", wave.value, wave.reference,
+                           f"{result.sample}: {wave.polarization} wave ({source}) from the second layer, bottom fixed",
+                           component=comp)
+    if result.spectral is not None:
+        plot_spectral(result.spectral, Path(result.path) / "spectral.png",
+                      title=f"{result.sample}: spectral ratio between layer pairs against the exact branch")
 
 
 def add_validate(p: argparse.ArgumentParser) -> None:

@@ -166,6 +166,9 @@ def _show_pressure_study(pressures: Sequence[float], out: Any, n: int, seeds: Se
     if json_to == "-":
         write_json(s, "-")
         return 0
+    from .show import print_headline
+
+    print_headline(s)
     print(f"granwave {__version__}: pressure study, {n} beads, seeds {' '.join(map(str, seeds))}; v ∝ p^n fitted over "
           f"{len(s['pressures'])} pressures")
     print(f"{'protocol':>8} {'method':>16} {'pol':>3} {'n':>8} {'± s.e.':>8}")
@@ -221,15 +224,10 @@ def _show_size_study(sizes: Sequence[int], out: Any, shape: str, seeds: Sequence
     if json_to == "-":
         write_json({k: v for k, v in s.items() if k != "samples"}, "-")
         return 0
-    print(f"granwave {__version__}: size study, {shape} samples of {' '.join(map(str, s['sizes']))} beads, seeds "
-          f"{' '.join(map(str, seeds))}; mean ± std over seeds [m/s], large-N value by the better of v_inf + a/L and v_inf + a/N")
-    for k, e in s["extrapolated"].items():
-        vals = "  ".join(f"{r['v']:.1f}±{r['spread']:.1f}" if math.isfinite(r["spread"]) else f"{r['v']:.1f}"
-                         for r in s["rows"] if f"{r['method']} {r['polarization']}" == k)
-        print(f"  {k:22s} {vals}   -> {e['value']:.1f} ± {e['err']:.2g} ({e['form']})")
-    for st, c in s["cost"].items():
-        print(f"  cost {st:8s}: steps ∝ N^{c['steps_exponent']:.2f}, wall ∝ N^{c['wall_exponent']:.2f}; bead-steps/s "
-              f"{min(c['bead_steps_per_s']):.3g}-{max(c['bead_steps_per_s']):.3g}")
+    from .show import print_headline, size_text
+
+    print_headline(s)  # the large-N limit only from three sizes; from two, the largest size's value, flagged
+    print(size_text(s.summary))
     print(f"rows in {Path(out) / 'size.json'}" + (f"; size.png in {plots}" if plots else ""))
     if json_to:
         write_json(s, json_to)  # the file keeps the samples
@@ -247,5 +245,8 @@ def _show_study(seeds: Sequence[int], out: Any, n: int, ranks: int, aspect: Sequ
     if as_json:
         write_json({k: v for k, v in s.items() if k != "samples"}, as_json)
     else:
+        from .show import print_headline
+
+        print_headline(s)
         print((Path(out) / "summary.md").read_text())
     return 0

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 from .. import __version__
 from ..errors import InputError
-from ._common import add_lattice_options, finite_or_none, lattice_names, law_from, load_from, write_json
+from ._common import add_lattice_options, density_from, finite_or_none, lattice_names, law_from, load_from, material_words, write_json
 
 if TYPE_CHECKING:
     from ..theory.report import TheoryReport
@@ -35,8 +35,8 @@ def _report(args: argparse.Namespace, name: str) -> tuple[Any, Any]:
     from ..lattice import Lattice
     from ..theory.report import lattice_report
 
-    lattice = Lattice(name, args.radius, args.density)
     law = law_from(args)
+    lattice = Lattice(name, args.radius, density_from(args, law))
     direction = args.direction
     if direction is not None and len(direction) != lattice.dim:
         raise InputError(
@@ -52,7 +52,8 @@ def run_theory(args: argparse.Namespace) -> int:
         out = [r.to_dict() for r in reports]
         write_json(out if args.lattice == "all" else out[0], True)
     else:
-        print(_theory_table(reports))
+        law = law_from(args)
+        print(_theory_table(reports, material_words(law, density_from(args, law), args.radius, load_from(args, law))))
     return 0
 
 
@@ -63,7 +64,7 @@ def _fmt(x: float | None, unit: str = "") -> str:
     return f"{x:.6g}{(' ' + unit) if unit else ''}"
 
 
-def _theory_table(reports: list[TheoryReport]) -> str:
+def _theory_table(reports: list[TheoryReport], material: str = "") -> str:
     """The reports as one aligned table under a header naming the particles and the contact."""
     cols = [
         ("lattice", lambda r: r.lattice),
@@ -85,7 +86,7 @@ def _theory_table(reports: list[TheoryReport]) -> str:
     r0 = reports[0]
     head = (
         f"granwave {__version__} analytical lattice theory (SI; 2D per metre of thickness)\n"
-        f"r = {r0.radius:g} m, rho = {r0.density:g} kg/m^3, contact {r0.contact}, "
+        f"{material or f'r = {r0.radius:g} m, rho = {r0.density:g} kg/m^3, contact {r0.contact}'}\n"
         f"direction = last axis unless given; M, G, v from the Christoffel matrix of the "
         f"virtual-displacement stiffness tensor"
     )

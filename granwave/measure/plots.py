@@ -108,10 +108,18 @@ def plot_lattice_spacetime(wa, path: Path, v_fit: float, v_ref: float, title: st
     fig, ax = plt.subplots(figsize=(7.0, 4.6))
     img = ax.pcolormesh(t, x * 1e3, np.asarray(wa.v).T, shading="auto", cmap="RdBu_r", vmin=-lim, vmax=lim, rasterized=True)
     fig.colorbar(img, ax=ax, label=f"layer velocity, {component} [m/s]")
-    ax.plot(np.asarray(wa.t_u) * 1e3, x * 1e3, ".", ms=2, color="k", label="first displacement peak per layer")
+    t_u = np.asarray(wa.t_u)
+    ax.plot(t_u * 1e3, x * 1e3, ".", ms=2, color="k", label="first displacement peak per layer")
+    inner = slice(2, len(x) - 3)  # the layers the front fit uses: beyond the source, short of the free top
+    d = x[inner] - xs
+    A = np.column_stack([d, np.cbrt(d), np.ones_like(d)])
+    ok = np.isfinite(t_u[inner])
+    if ok.sum() >= 3:
+        coef, *_ = np.linalg.lstsq(A[ok], t_u[inner][ok], rcond=None)
+        ax.plot((A @ coef) * 1e3, x[inner] * 1e3, "-", color="gold", lw=1.4,
+                label=f"fitted front t = d/v + b d^(1/3) + c: v = {v_fit:.5g} m/s")
     tt = np.array([0.0, t[-1] * 1e-3])
-    ax.plot((tt) * 1e3, (xs + v_fit * tt) * 1e3, "-", color="gold", lw=1.2, label=f"fitted front: {v_fit:.5g} m/s")
-    ax.plot((tt) * 1e3, (xs + v_ref * tt) * 1e3, "--", color="lime", lw=0.9, label=f"theory, long-wave: {v_ref:.5g} m/s")
+    ax.plot(tt * 1e3, (xs + v_ref * tt) * 1e3, "--", color="lime", lw=0.9, label=f"theory, long-wave: {v_ref:.5g} m/s")
     ax.set_xlim(t[0], t[-1])
     ax.set_ylim(x[0] * 1e3, x[-1] * 1e3)
     ax.set_xlabel("time [ms]")

@@ -58,11 +58,13 @@ class LatticeSystem:
     """A finite lattice sample with its contacts (SI).
 
     ``lattice`` name; ``shape`` particles per sideways row and layers (default
-    the thesis size); ``radius`` [m]; ``density`` [kg/m³]; ``contact`` a
+    the thesis size); ``radius`` [m]; ``density`` [kg/m³] (default 2000, the thesis' springs; 2500, the
+    glass beads, for Hertz–Mindlin); ``contact`` a
     :class:`LinearSpring`, :class:`Hooke` or :class:`HertzMindlin`;
     ``pressure`` [Pa] confines the one-sided laws (hertz default 2 bar;
     hooke needs it; springs refuse it); ``friction`` μ for contacts with
-    tangential stiffness (hertz with ``friction=0`` is frictionless Hertz);
+    tangential stiffness (default 0.5; 0.3, the glass beads', for hertz; hertz with
+    ``friction=0`` is frictionless Hertz);
     ``timestep`` [s] overrides ``timestep_fraction`` × t_c.
 
     >>> s = LatticeSystem("sc", (3, 3, 40))                      # thesis springs: r 1 mm, ρ 2000, k 1e5 N/m
@@ -73,10 +75,10 @@ class LatticeSystem:
     lattice: str = "sc"
     shape: tuple[int, ...] | None = None
     radius: float = 1e-3
-    density: float = 2000.0
+    density: float | None = None
     contact: ContactLaw = field(default_factory=LinearSpring)
     pressure: float | None = None
-    friction: float = 0.5
+    friction: float | None = None
     timestep: float | None = None
     timestep_fraction: float = DEFAULT_FRACTION
 
@@ -102,6 +104,14 @@ class LatticeSystem:
         if not isinstance(self.contact, tuple(CONTACT_LAWS.values())):
             raise InputError(f"contact must be one of {', '.join(CONTACT_LAWS)} (a granwave contact law), got {self.contact!r}")
         _checks.positive("radius", self.radius, "m")
+        if self.density is None:  # the glass beads' for Hertz-Mindlin, the thesis' Table 4.3 value otherwise
+            from ..defaults import GLASS_DENSITY
+
+            object.__setattr__(self, "density", GLASS_DENSITY if isinstance(self.contact, HertzMindlin) else 2000.0)
+        if self.friction is None:  # the glass beads' mu for Hertz-Mindlin
+            from ..defaults import GLASS_FRICTION
+
+            object.__setattr__(self, "friction", GLASS_FRICTION if isinstance(self.contact, HertzMindlin) else 0.5)
         _checks.positive("density", self.density, "kg/m^3")
         _checks.non_negative("friction", self.friction)
         if isinstance(self.contact, LinearSpring):

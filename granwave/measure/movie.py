@@ -1,0 +1,143 @@
+"""An animation of a packing wave's front through the beads, for talks (``granwave movie DIR -o wave.gif``).
+
+Left: every bead at its place in the x–z plane (the box's y depth projected), coloured by its
+velocity response Δv (excited − reference run, the kicked component) in units of the kick; right:
+the slab means of Δv against height, with the front at the headline speed. Read from a finished
+wave's two runs; written with matplotlib's animation writers: GIF through pillow (no ffmpeg
+needed), MP4 through ffmpeg where it is installed.
+
+>>> movie_writer("wave.webm")
+Traceback (most recent call last):
+...
+granwave.errors.InputError: -o wave.webm: the animation is written as .gif (pillow) or .mp4 (ffmpeg)
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["wave_movie", "movie_writer", "MAX_FRAMES"]
+
+MAX_FRAMES = 60
+"""Frames of an animation at most (the record's frames are thinned evenly to this many)."""
+
+
+def movie_writer(path: str | Path, fps: int = 12):
+    """The matplotlib writer for ``path``: PillowWriter for .gif, FFMpegWriter for .mp4 (refused,
+    naming the GIF, where ffmpeg is missing); another suffix is refused."""
+    from ..plotting import matplotlib  # noqa: F401 (the Agg backend first)
+    from matplotlib import animation
+
+    suffix = Path(path).suffix.lower()
+    if suffix == ".gif":
+        return animation.PillowWriter(fps=fps)
+    if suffix == ".mp4":
+        if not animation.FFMpegWriter.isAvailable():
+            raise InputError(f"-o {path}: an MP4 needs ffmpeg, which is not installed; write a GIF (-o wave.gif: pillow, "
+                             "always available) or install ffmpeg")
+        return animation.FFMpegWriter(fps=fps, bitrate=2400)
+    raise InputError(f"-o {path}: the animation is written as .gif (pillow) or .mp4 (ffmpeg)")
+
+
+def _read(wave_dir: Path) -> dict:
+    """The wave's per-bead Δv (nf, n), its times (nf,) [s], the beads' x, z [m] and radii, the box,
+    the bin's height, and the slab means (nf_long, nb) with their times."""
+    from ..io.chunks import read_ave_chunk
+    from ..io.dump import read_dump
+    from ..io.local import read_frame
+
+    meta = {}
+    for run in ("excited", "reference"):
+        f = wave_dir / run / "record.json"
+        if not f.exists():
+            raise InputError(f"{wave_dir} holds no finished wave (no {run}/record.json): run `granwave wave PACKING` first")
+        meta[run] = json.loads(f.read_text(encoding="utf-8"))
+    m = meta["excited"]["meta"]
+    outs = {run: meta[run]["run"]["outputs"] for run in meta}
+
+    def local(run: str, key: str) -> Path:
+        return wave_dir / run / Path(outs[run][key]).name
+
+    comp = "vz"
+    head = (wave_dir / "excited" / Path(outs["excited"]["velocity"]).name).open(encoding="utf-8")
+    for ln in head:
+        if ln.startswith("ITEM: ATOMS"):
+            comp = "vx" if "vx" in ln.split() else "vz"
+            break
+    head.close()
+    dt = float(m["dt"])
+    exc, ref = read_dump(local("excited", "velocity"), [comp], dt), read_dump(local("reference", "velocity"), [comp], dt)
+    init, bounds = read_frame(local("reference", "initial"))
+    s_exc, s_ref = read_ave_chunk(local("excited", "slabs"), dt), read_ave_chunk(local("reference", "slabs"), dt)
+    return {"dv": exc[comp] - ref[comp], "t": exc.time, "x": init["x"], "z": init["z"], "r": init["radius"], "bounds": bounds,
+            "z_bin": bounds[2, 0] + float(m["bin_center"]), "field": s_exc[comp] - s_ref[comp], "t_long": s_exc.time,
+            "v0": float(m["velocity"]), "component": comp[1], "polarization": "S" if comp == "vx" else "P",
+            "f0": m.get("wavelet_frequency")}
+
+
+def wave_movie(wave_dir: str | Path, path: str | Path, fps: int = 12, frames: int = MAX_FRAMES) -> Path:
+    """Write the animation of the finished wave in ``wave_dir`` to ``path`` (.gif or .mp4); returns it."""
+    from ..plotting import plt
+    from matplotlib import animation
+
+    from ..io.runs import load
+    from ..results.headline import wave_headline
+    from .plots import _symmetric_limit, signed_height
+
+    wave_dir, path = Path(wave_dir), Path(path)
+    writer = movie_writer(path, fps)
+    d = _read(wave_dir)
+    result = load(wave_dir)
+    head = wave_headline(result)[result.polarization]
+    lz = d["bounds"][2, 1] - d["bounds"][2, 0]
+    h = signed_height(d["z"], d["z_bin"], lz) * 1e3
+    nb = d["field"].shape[1]
+    hs = signed_height(d["bounds"][2, 0] + (np.arange(nb) + 0.5) * lz / nb, d["z_bin"], lz) * 1e3
+    order = np.argsort(hs)
+    nf = len(d["t"])
+    pick = np.unique(np.linspace(0, nf - 1, min(frames, nf)).astype(int))
+    dv = d["dv"] / d["v0"]
+    lim = _symmetric_limit(dv[:, np.abs(h) > 0.1 * np.max(np.abs(h))])
+    fld = d["field"][:, order] / d["v0"]
+    flim = 1.3 * _symmetric_limit(fld[: len(d["t"])][:, np.abs(hs[order]) > 0.1 * np.max(np.abs(hs))])
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(7.2, 5.4), gridspec_kw={"width_ratios": [1.0, 1.4]}, sharey=True,
+                                  layout="constrained")
+    size = 6.0 * (d["r"] / d["r"].max()) ** 2
+    sc = ax.scatter((d["x"] - d["bounds"][0, 0]) * 1e3, h, c=dv[0], s=size, cmap="RdBu_r", vmin=-lim, vmax=lim)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("height above the kicked bin [mm]")
+    ax.set_aspect("equal")
+    fig.colorbar(sc, ax=ax, location="bottom", shrink=0.9, label=f"Δv_{d['component']} / v0 per bead")
+    (prof,) = ax2.plot(fld[0], hs[order], "-", color="tab:blue", lw=1.2)
+    front = [ax2.axhline(0.0, color="k", ls="--", lw=0.8, label=f"front at the headline {head.value:.4g} m/s ({head.method})"),
+             ax2.axhline(0.0, color="k", ls="--", lw=0.8)]
+    ax2.set_xlim(-flim, flim)
+    ax2.set_xlabel(f"slab-mean Δv_{d['component']} / v0")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=7, loc="lower right")
+    title = fig.suptitle("", fontsize=9)
+    source = f"Ricker {d['f0'] / 1e3:.3g} kHz" if d["f0"] else f"kick v0 = {d['v0']:g} m/s"
+
+    def draw(i: int):
+        k = pick[i]
+        t = d["t"][k]
+        sc.set_array(dv[k])
+        prof.set_xdata(fld[k])  # the slab file is written on the same steps (checked by the analysis)
+        y = head.value * t * 1e3 if np.isfinite(head.value) else 0.0
+        for ln, sign in zip(front, (1.0, -1.0)):
+            ln.set_ydata([sign * y, sign * y])
+        title.set_text(f"{d['polarization']} wave ({source}) through {len(h)} beads: t = {t * 1e6:6.1f} µs")
+        return sc, prof, *front, title
+
+    anim = animation.FuncAnimation(fig, draw, frames=len(pick), blit=False)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    anim.save(str(tmp), writer=writer, dpi=80)
+    plt.close(fig)
+    tmp.replace(path)
+    return path
