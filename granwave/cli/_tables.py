@@ -96,7 +96,7 @@ def wave_table(rows: list[dict], pol: str, ref_name: str) -> str:
     cols: list[Column] = [
         ("method", lambda r: r["name"]), ("signal", lambda r: r["signal"]),
         ("up [m/s]", lambda r: fmt(r["up"], ".1f")), ("down [m/s]", lambda r: fmt(r["down"], ".1f")),
-        (f"v_{pol} [m/s]", lambda r: fmt(r["v"], ".1f")), ("± [m/s]", lambda r: fmt(r["err"], ".2g")),
+        ("v [m/s]", lambda r: fmt(r["v"], ".1f")), ("± [m/s]", lambda r: fmt(r["err"], ".2g")),
         ("band [kHz]", lambda r: "static" if r["band"] == 0 else fmt(r["band"], ".3g", 1e3)), (f"{mod} [MPa]", lambda r: fmt(r["mod"], ".4g", 1e6)),
         (f"vs {ref_name} [%]", lambda r: fmt(r["rel"], "+.1f", 0.01)), ("what it follows", lambda r: r["what"]),
     ]

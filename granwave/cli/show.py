@@ -178,15 +178,21 @@ def _probe(result: Any, as_json: bool, full: bool = False) -> None:
     print_headline(result)
     rho = result.rho_bulk
     rows = [dict(r, what=s.how.split(", ")[-1]) for r, s in zip(result.rows(), result.speeds.values())]
-    print(table(rows, [("method", lambda r: r["method"]), ("pol", lambda r: r["polarization"]),
-                       ("v [m/s]", lambda r: fmt(r["v"], ".1f")), ("M|G [MPa]", lambda r: fmt(r.get("M", r.get("G")), ".4g", 1e6)),
-                       ("what", lambda r: r["what"])], left=("method", "what")))
-    print(f"moduli [MPa]: M11 {result.M[0] / 1e6:.1f}, M22 {result.M[1] / 1e6:.1f}, M33 {result.M[2] / 1e6:.1f}; "
-          f"G xy {result.G[0] / 1e6:.1f}, xz {result.G[1] / 1e6:.1f}, yz {result.G[2] / 1e6:.1f}; anisotropy "
-          f"std(M)/mean(M) {result.anisotropy:.3f}")
-    print(f"mean speeds [m/s]: v_P {result.v_P:.1f} = sqrt(mean M / ρ_bulk), v_S {result.v_S:.1f} = sqrt(mean G / ρ_bulk); "
-          f"ρ_bulk {rho:.1f} kg/m³; strain ±{result.strain:g}; {len(result.steps)} cases, "
-          f"{result.concurrency} at a time")
+    missing = [r["method"] for r in rows if r["v"] is None]
+    print(table([r for r in rows if r["v"] is not None],
+                [("method", lambda r: r["method"]), ("pol", lambda r: r["polarization"]),
+                 ("v [m/s]", lambda r: fmt(r["v"], ".1f")), ("M|G [MPa]", lambda r: fmt(r.get("M", r.get("G")), ".4g", 1e6)),
+                 ("what", lambda r: r["what"])], left=("method", "what")))
+    if missing:
+        print(f"not measured: {', '.join(missing)} (this probe strained only some of the six columns; "
+              "`granwave probe DIR` strains all six)")
+    mods = [(f"M{i}{i}", m) for i, m in zip((1, 2, 3), result.M)] + [(f"G {p}", g) for p, g in zip(("xy", "xz", "yz"), result.G)]
+    print("moduli [MPa]: " + ", ".join(f"{k} {v / 1e6:.1f}" for k, v in mods if math.isfinite(v))
+          + (f"; anisotropy std(M)/mean(M) {result.anisotropy:.3f}" if math.isfinite(result.anisotropy) else ""))
+    means = [f"v_{p} {v:.1f} = sqrt(mean {m} / ρ_bulk)" for p, v, m in (("P", result.v_P, "M"), ("S", result.v_S, "G"))
+             if math.isfinite(v)]
+    print((f"mean speeds [m/s]: {', '.join(means)}; " if means else "")
+          + f"ρ_bulk {rho:.1f} kg/m³; strain ±{result.strain:g}; {len(result.steps)} cases, {result.concurrency} at a time")
     if full:
         print(voigt_matrix(result.C_voigt, "relaxed stiffness C"))
         print(voigt_matrix(result.C_affine, "affine stiffness C (before relaxation, an upper bound)"))

@@ -152,8 +152,8 @@ def _no_band_note(f, far_spectrum, gamma_near, gamma_far, d_max: float, v_ref: f
             f"{d_max * 1e3:.3g} mm apart: {f_wave / 1e3:.3g} kHz; three periods before the pulse returns round the periodic "
             f"box, {t_cut * 1e6:.3g} us: {f_rec / 1e3:.3g} kHz)")
     if not math.isfinite(f_coh):
-        return head + f", and the slab means carry less than {MIN_COHERENCE:.0%} coherent power at every frequency: use a longer column (aspect)"
+        return head + f", and the slab means carry less than {MIN_COHERENCE:.0%} coherent power at every frequency: use a longer sample (aspect along z)"
     return (head + f", but the slab means stay coherent (>= {MIN_COHERENCE:.0%} of their particles' power at both heights) "
             f"only below {f_coh / 1e3:.3g} kHz: above it the pulse has scattered into incoherent coda, so the far slab's "
-            f"spectrum reaching {fc / 1e3:.3g} kHz does not help. Both limits fall as 1/L: use a column at least "
-            f"{f_need / f_coh:.2g} times longer (aspect along z)")
+            f"spectrum reaching {fc / 1e3:.3g} kHz does not help. Both limits fall as 1/L: use a longer sample, a column at "
+            f"least {f_need / f_coh:.2g} times as long (aspect along z)")

@@ -44,6 +44,10 @@ import numpy as np
 __all__ = ["Headline", "WAVE_CHOICE", "headline", "wave_headline", "probe_headline", "study_headline", "direction_word",
            "display_name"]
 
+AGREEMENT = 0.03
+"""Largest |headline / probe − 1| the validation found for the long-wave methods on one 2000-bead sample
+(per sample −0.2 … +2.2 % for P, −0.7 … +1.3 % for S); beyond it the printout says the sample is not converged."""
+
 DIRECTIONS = {"+e3": "up", "-e3": "down"}
 """The wave's two directions from the kicked bin at mid-height, in words: up (+z) and down (−z)."""
 
@@ -102,8 +106,12 @@ class Headline:
         if self.reference is None or not math.isfinite(self.reference) or not math.isfinite(self.value):
             return ""
         rel = self.value / self.reference - 1.0
-        return (f"beside it: {self.reference_from} {self.reference:.1f} m/s; the headline is {abs(rel):.1%} "
-                f"{'above' if rel >= 0 else 'below'} it")
+        out = (f"beside it: {self.reference_from} {self.reference:.1f} m/s; the headline is {abs(rel):.1%} "
+               f"{'above' if rel >= 0 else 'below'} it")
+        if abs(rel) > AGREEMENT:
+            out += (f" — more than the {AGREEMENT:.0%} within which the long-wave methods met the probe on 2000-bead "
+                    "samples (validation/random, validation/scale): this sample is too small or too short to be converged")
+        return out
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -179,9 +187,10 @@ def probe_headline(probe) -> dict:
         v = probe.speeds[key].value
         vs = np.sqrt(np.asarray(spread, float) / rho)
         e = float(np.std(vs, ddof=1)) if np.all(np.isfinite(vs)) else float("nan")
+        spread_words = (f"± the spread over the three {'axes' if pol == 'P' else 'shear planes'}" if math.isfinite(e)
+                        else f"no ±: only {what} of the {'axes' if pol == 'P' else 'shear planes'} was probed")
         why = (f"relaxed {what} of the strain probe along z, the static long-wave limit the waves' mode fit meets within "
-               f"{'0.8' if pol == 'P' else '1.3'} %, validation/random; ± the spread over the three "
-               f"{'axes' if pol == 'P' else 'shear planes'}")
+               f"{'0.8' if pol == 'P' else '1.3'} %, validation/random; {spread_words}")
         if math.isfinite(v):
             out[pol] = Headline(pol, v, e, "probe", (key,), why, "std")
     return out
