@@ -16,8 +16,8 @@ from .packing import PackingResult, ProbeResult
 from .spectral import SpectralResult
 from .speed import Speed, format_packing_speeds, format_speeds
 from .study import STUDY_FILES, StudyResult
-from .headline import Headline, headline
+from .headline import Headline
 from .wave import WaveResult
 
 __all__ = ["Speed", "SceneResult", "PackingResult", "ProbeResult", "WaveResult", "SpectralResult", "StudyResult",
-           "Headline", "headline", "ResultFile", "RESULT_TYPES", "STUDY_FILES", "format_speeds", "format_packing_speeds"]
+           "Headline", "ResultFile", "RESULT_TYPES", "STUDY_FILES", "format_speeds", "format_packing_speeds"]
