@@ -167,3 +167,27 @@ def test_packing_wave_pictures_headline_and_reanalysis_without_the_engine(tmp_pa
     assert main(["movie", str(wave), "-o", str(tmp_path / "wave.gif"), "--frames", "4"]) == 0
     with Image.open(tmp_path / "wave.gif") as im:
         assert im.n_frames == 4
+
+
+# --------------------------------------------------------------------------- preconditions before the run
+def _fake_packing(path: Path, reach: int) -> SimpleNamespace:
+    """60 beads up a 20 mm column, each touching the ``reach`` neighbours on either side (2 reach contacts)."""
+    n, lz = 60, 20e-3
+    path.mkdir(parents=True, exist_ok=True)
+    pairs = sorted({tuple(sorted((i, (i + k) % n))) for i in range(n) for k in range(1, reach + 1)})
+    dump = ["ITEM: TIMESTEP", "1000", "ITEM: NUMBER OF ENTRIES", str(len(pairs)), "ITEM: BOX BOUNDS pp pp pp",
+            "0 4e-3", "0 4e-3", f"0 {lz}", "ITEM: ENTRIES c_p[1] c_p[2]"] + [f"{a + 1} {b + 1}" for a, b in pairs]
+    (path / "contacts.dump").write_text("\n".join(dump) + "\n")
+    atoms = [f"{i + 1} 1 9e-4 2500 2e-3 2e-3 {(i + 0.5) * lz / n!r}" for i in range(n)]
+    (path / "packing.data").write_text("\n".join(["data", "", f"{n} atoms", "1 atom types", "", "0 4e-3 xlo xhi",
+                                                  "0 4e-3 ylo yhi", f"0 {lz} zlo zhi", "", "Atoms # sphere", ""] + atoms) + "\n")
+    return SimpleNamespace(path=path, length=lz)
+
+
+def test_too_few_receivers_are_refused_before_the_run(tmp_path):
+    from granwave.errors import InputError
+    from granwave.measure.wave_plan import check_receivers
+
+    check_receivers(_fake_packing(tmp_path / "ok", 3), 550.0, None)  # six contacts each: every bead receives
+    with pytest.raises(InputError, match=r"only 0 receivers .* in the up receiving window"):
+        check_receivers(_fake_packing(tmp_path / "thin", 2), 550.0, None)  # four contacts each: none qualifies

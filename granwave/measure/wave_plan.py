@@ -23,7 +23,7 @@ from ..signal.spectral import ricker_band
 from ..theory.effective_medium import walton_moduli
 
 __all__ = ["WavePlan", "plan_wave", "check_column_length", "receiver_window", "RESOLUTION_DIGITS",
-           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings", "COHERENT_WAVELENGTH"]
+           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings", "COHERENT_WAVELENGTH", "check_receivers"]
 
 RESOLUTION_DIGITS = 1e3
 """The kicked bin must move by at least this many times the position round-off (measured:
@@ -47,6 +47,68 @@ def check_column_length(lz: float, d_mean: float, n: int | None = None) -> None:
             f"the column is {lz * 1e3:.3g} mm long: its receiving window (L/6 to 5L/12 from the bin) spans "
             f"{lz / 4 / d_mean:.2g} mean diameters, fewer than {MIN_WINDOW_DIAMETERS:g}; the wave needs a column of at least "
             f"{lz_min * 1e3:.3g} mm (10 mean diameters): raise the aspect along z{more}")
+
+
+def _last_contact_frame(path) -> "np.ndarray":
+    """The contact pairs (nc, 2) of the last frame of a preparation's contact dump (read from its tail)."""
+    import numpy as np
+
+    data = path.read_bytes()
+    lines = data[data.rfind(b"ITEM: TIMESTEP"):].decode().splitlines()
+    n = int(lines[3])
+    return np.array(" ".join(lines[9:9 + n]).split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
+
+
+def _data_heights(path) -> tuple["np.ndarray", float]:
+    """Each bead's z [m] (by atom id) and the box's zlo of a LAMMPS data file (``Atoms # sphere``)."""
+    import numpy as np
+
+    lines = path.read_text(encoding="utf-8").splitlines()
+    zlo = next(float(ln.split()[0]) for ln in lines if ln.strip().endswith("zlo zhi"))
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("Atoms"))
+    rows = []
+    for ln in lines[i + 1:]:
+        if not ln.strip():
+            if rows:
+                break
+            continue
+        rows.append(ln.split()[:7])
+    a = np.array(rows, dtype=float)
+    z = np.empty(int(a[:, 0].max()))
+    z[a[:, 0].astype(int) - 1] = a[:, 6]
+    return z, zlo
+
+
+def check_receivers(packing, v_est: float, wavelet_frequency: float | None) -> None:
+    """Refuse, before any run, a packing whose receiving windows (L/6 to 5L/12 above and below the
+    bin at mid-height) hold fewer than :data:`MIN_RECEIVERS` receivers (beads with more than five
+    contacts that are not rattlers), counted on its final contact network; a packing without the
+    files (an older layout) is left to the analysis' own check."""
+    import numpy as np
+
+    from ..signal.network import network_stats
+
+    d = packing.path
+    if not ((d / "contacts.dump").exists() and (d / "packing.data").exists()):
+        return
+    try:
+        pairs = _last_contact_frame(d / "contacts.dump")
+        z, zlo = _data_heights(d / "packing.data")
+    except (OSError, ValueError, StopIteration, IndexError):
+        return
+    n = len(z)
+    cn = np.bincount(pairs.ravel() - 1, minlength=n)[:n]
+    ok = (cn > 5) & ~network_stats(n, pairs).rattler
+    lz = packing.length
+    lo, hi, _ = receiver_window(lz, v_est, wavelet_frequency)
+    zc = zlo + 0.5 * lz
+    for name, dist in (("up", np.mod(z - zc, lz)), ("down", np.mod(zc - z, lz))):
+        count = int(np.sum(ok & (dist >= lo) & (dist <= hi)))
+        if count < MIN_RECEIVERS:
+            raise InputError(f"only {count} receivers (beads with more than five contacts, no rattlers) lie in the {name} "
+                             f"receiving window ({lo * 1e3:.3g}-{hi * 1e3:.3g} mm from the bin); the wave needs at least "
+                             f"{MIN_RECEIVERS}: the packing is too small or rattler-dominated ({int(np.sum(ok))} of {n} beads "
+                             "qualify); prepare a larger or denser one")
 
 
 def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) -> tuple[float, float, float]:
@@ -189,6 +251,7 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
         _check_resolution(velocity, packing)
     if wavelet_frequency is not None:
         _check_wavelet(_checks.positive("wavelet_frequency", wavelet_frequency, "Hz"), v_est, d_mean, lz)
+    check_receivers(packing, v_est, wavelet_frequency)
     dt = ps.timestep
     t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
     # time of flight: the first arrival at 5L/12 from the bin, with margin, at 0.8 of the long-wave speed
