@@ -192,10 +192,12 @@ def plot_spectral(sp, path: Path, reference: float | None = None, reference_labe
     for row in pv.get("per_pair", []):
         a1.plot(f, np.asarray(row, float), "-", color="grey", lw=0.5, alpha=0.4)
     if len(f):
-        a1.errorbar(f, c, yerr=ce if len(ce) == len(c) else None, fmt="o", ms=3, color="tab:blue", capsize=2,
+        many = len(f) > 60
+        a1.errorbar(f, c, yerr=ce if len(ce) == len(c) else None, fmt="o", ms=1.5 if many else 3, color="tab:blue",
+                    capsize=0 if many else 2, elinewidth=0.5, alpha=0.6 if many else 1.0,
                     label="c(f), mean over receiver pairs ± s.e.")
     if pv.get("c_theory"):
-        a1.plot(f, pv["c_theory"], "k--", lw=1, label="exact branch ω/k")
+        a1.plot(f, pv["c_theory"], "-", color="tab:red", lw=1.0, zorder=5, label="exact branch ω/k")
     if reference is not None and math.isfinite(reference):
         a1.axhline(reference, color="tab:red", ls="--", lw=1, label=f"{reference_label or 'reference'}: {reference:.4g} m/s")
     if sp.note:
