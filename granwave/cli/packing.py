@@ -208,7 +208,8 @@ def _show_wave(pack_dir: Any, out: Path, velocity: float, wavelet: float | None,
     with warnings.catch_warnings():
         if not full and not as_json:
             warnings.filterwarnings("ignore", message=_NOTED)
-        result = packing.wave(polarization, wavelet, spectral, out, None if held else runner(), velocity, plot=plots)
+        # the runner is made either way (it names the engine the restart must come from); a re-analysis runs no deck
+        result = packing.wave(polarization, wavelet, spectral, out, runner(), velocity, plot=plots)
     if held is not None:
         print(f"granwave: re-analysed in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
     print_result(result, as_json, full)

@@ -31,7 +31,7 @@ a study's is the ensemble value of the same first method, or a large-N limit onl
 >>> w = WaveResult({"fourier-modes": Speed("fourier-modes", 566.0, 3.0, reference=568.0, signal="coherent")},
 ...                1550.0, 1e-6, 12.0, {}, [], {})
 >>> print(headline(w)["P"].line())
-v_P = 566.0 ± 3.0 m/s (mode fit: the long-wave limit of the per-mode phase velocities on the slab means; it meets the strain probe within 0.8 % over five samples, validation/random)
+v_P = 566.0 ± 3.0 m/s (mode fit: the long-wave limit of the per-mode phase velocities on the slab means; it meets the strain probe within 0.8 % (P) and 1.3 % (S) over five samples, validation/random and validation/shear)
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ DIRECTIONS = {"+e3": "up", "-e3": "down"}
 
 WAVE_CHOICE = (
     ("fourier-modes", "mode fit", "the long-wave limit of the per-mode phase velocities on the slab means; it meets the "
-     "strain probe within 0.8 % over five samples, validation/random"),
+     "strain probe within 0.8 % (P) and 1.3 % (S) over five samples, validation/random and validation/shear"),
     ("fourier", "FFT ridge", "the low-k slope of the space-time FFT ridge of the slab means, up and down; +0.6 % from the "
      "probe over five samples, validation/random (the mode fit was not measured)"),
     ("coherent fit-xcorr", "coherent xcorr", "the waveform delay between slab means, up and down; within 1 % of the "
