@@ -161,19 +161,23 @@ def plot_packing_spacetime(field: np.ndarray, t: np.ndarray, y: np.ndarray, pick
         for picker, (d, ta) in by_picker.items():
             marker, colour, label = PICK_STYLE[picker]
             ax.plot(np.asarray(ta) * 1e6, sign * np.asarray(d) * 1e3, marker, ms=4, mfc="none", mec=colour, mew=1.1,
-                    label=None if picker in seen else label)
+                    zorder=6, label=None if picker in seen else label)
             seen.add(picker)
-    t_end = float(t[-1])
+    ymax = float(np.max(np.abs(y)))
+    speeds = [v for _, v, _ in lines if math.isfinite(v) and v > 0]
+    # the first three crossings of the half column: the fronts and their first returns round the period
+    t_end = min(float(t[-1]), t_source + 3.0 * ymax / min(speeds)) if speeds else float(t[-1])
     for label, v, colour in lines:
         if not (math.isfinite(v) and v > 0):
             continue
-        tt = np.array([t_source, t_end])
+        tt = np.array([t_source, t_source + ymax / v])
         for sign in (1.0, -1.0):
-            ax.plot(tt * 1e6, sign * v * (tt - t_source) * 1e3, "--", color=colour, lw=1.0, label=label if sign > 0 else None)
-    ymax = float(np.max(np.abs(y)))
+            ax.plot(tt * 1e6, sign * v * (tt - t_source) * 1e3, "--", color=colour, lw=1.0, zorder=4,
+                    label=label if sign > 0 else None)
     ax.set_ylim(-ymax * 1e3, ymax * 1e3)
     ax.set_xlim(float(t[0]) * 1e6, t_end * 1e6)
-    ax.set_xlabel("time [µs]")
+    ax.set_xlabel("time [µs] (the first three crossings of the half column; the record goes on to "
+                  f"{float(t[-1]) * 1e6:.4g} µs)" if t_end < float(t[-1]) else "time [µs]")
     ax.set_ylabel("height above the kicked bin [mm] (up > 0, down < 0)")
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=6.5, loc="lower right", framealpha=0.85)
