@@ -32,11 +32,11 @@ def add_pack(p: argparse.ArgumentParser) -> None:
     p.add_argument("--radii", type=float, nargs="+", default=None, help="radius classes [m] (default 0.40e-3 0.45e-3 0.50e-3, equal thirds)")
     p.add_argument("--uniform", action="store_true", help="radii uniformly distributed between the two --radii values")
     p.add_argument("--pressure", type=float, default=defaults.PACK_PRESSURE, help=f"target isotropic pressure [Pa] (default {defaults.PACK_PRESSURE:g})")
-    p.add_argument("--friction", type=float, default=0.3, help="friction coefficient after preparation (default 0.3)")
+    p.add_argument("--friction", type=float, default=defaults.GLASS_FRICTION, help=f"friction coefficient after preparation (default {defaults.GLASS_FRICTION:g})")
     p.add_argument("--prep-friction", type=float, default=0.0, help="friction while compressing (default 0: frictionless)")
-    p.add_argument("--E", dest="youngs", type=float, default=59e9, help="Young's modulus [Pa] (default 59e9)")
-    p.add_argument("--nu", type=float, default=0.2, help="Poisson's ratio (default 0.2)")
-    p.add_argument("--density", type=float, default=2500.0, help="particle density [kg/m^3] (default 2500)")
+    p.add_argument("--E", dest="youngs", type=float, default=defaults.GLASS_YOUNGS, help=f"Young's modulus [Pa] (default {defaults.GLASS_YOUNGS:g}, glass)")
+    p.add_argument("--nu", type=float, default=defaults.GLASS_POISSON, help=f"Poisson's ratio (default {defaults.GLASS_POISSON:g})")
+    p.add_argument("--density", type=float, default=defaults.GLASS_DENSITY, help=f"particle density [kg/m^3] (default {defaults.GLASS_DENSITY:g})")
     p.add_argument("--aspect", type=float, nargs=3, default=None, help="box aspect x y z (default 1 1 5.2, the thesis box)")
     p.add_argument("--seed", type=int, default=12345, help="random seed (default 12345)")
     p.add_argument("--insertion", default="engine", help="engine (create_atoms ... overlap, default) or granwave (the same rule "
@@ -46,6 +46,7 @@ def add_pack(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default=None, help="run directory (default runs/pack_<seed>_<time>)")
     add_runner_options(p)
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--no-plots", dest="plots", action="store_false", help="do not write preparation.png")
     p.add_argument("--resume", metavar="DIR", default=None, help="continue the interrupted preparation in DIR from its latest checkpoint")
 
 
@@ -73,7 +74,7 @@ def run_pack(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else default_out("pack", str(args.seed))
     runner = runner_from(args)  # its options checked (the engine itself is probed when first used)
     with directory_lock(out):  # before the engine is probed: a second command on it is refused at once
-        return _show_pack(spec, out, runner, args.json)
+        return _show_pack(spec, out, runner, args.json, args.plots)
 
 
 def _resume_pack(args: argparse.Namespace) -> int:
@@ -84,31 +85,39 @@ def _resume_pack(args: argparse.Namespace) -> int:
     out = Path(args.resume)
     spec = load_spec_file(out / "spec.json")
     if (out / "record.json").exists():  # the run finished, its analysis did not: the same deck, reused
-        result = prepare_packing(spec, out, runner_from(args))
-        print_result(result, args.json, resumed="analysis of the finished run")
+        result = prepare_packing(spec, out, runner_from(args), plot=args.plots)
+        print_result(result, args.json, resumed=True, resumed_from="the analysis of its finished run")
         return 0
     scratch = interrupted_scratch(out)
     kind = "binary" if (args.runner or "library") == "library" else args.runner  # a restart needs a fresh process
-    result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher), resume=True)
-    print_result(result, args.json, resumed=f"from {_resumed_from(out)} ({scratch.name}/)")
+    print(f"granwave: resuming {out} from its newest readable checkpoint in {scratch.name}/", file=sys.stderr, flush=True)
+    result = prepare_packing(spec, out, make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher),
+                             plot=args.plots, resume=True)
+    print_result(result, args.json, resumed=True, resumed_from=_resumed_from(out, spec.timestep))
     return 0
 
 
-def _resumed_from(out: Path) -> str:
-    """The checkpoint and stage the finished preparation in ``out`` resumed from, as its deck states them."""
+def _resumed_from(out: Path, timestep: float) -> str:
+    """The checkpoint, stage and time the finished preparation in ``out`` resumed from, as its deck states them."""
     import re
 
-    m = re.search(r"^read_restart (\S+)", (out / "pack.in").read_text(encoding="utf-8"), flags=re.M)
-    stage = re.search(r"resumed from \S+, stage (\d)", (out / "pack.in").read_text(encoding="utf-8"))
-    return f"checkpoint {m.group(1) if m else '?'}" + (f", stage {stage.group(1)}" if stage else "")
+    from ..measure.plots import STAGES
+
+    text = (out / "pack.in").read_text(encoding="utf-8")
+    m = re.search(r"^read_restart (\S+)", text, flags=re.M)
+    stage = re.search(r"resumed from \S+, stage (\d)", text)
+    step = re.search(r"ckpt\.(\d+)", m.group(1)) if m else None
+    when = f" at step {step.group(1)} ({int(step.group(1)) * timestep * 1e6:.4g} µs)" if step else ""
+    return (f"checkpoint {m.group(1) if m else '?'}{when}"
+            + (f", stage {stage.group(1)} ({STAGES.get(int(stage.group(1)), '?')})" if stage else ""))
 
 
-def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool) -> int:
+def _show_pack(spec: Any, out: Path, runner: Any, as_json: bool, plots: bool = True) -> int:
     """Prepare a packing and print its state beside the thesis' Table 5.5 (``pack``, ``run``)."""
     from ..measure.packing import prepare_packing
 
     try:
-        result = prepare_packing(spec, out, runner)
+        result = prepare_packing(spec, out, runner, plot=plots)
     except KeyboardInterrupt as exc:
         from .._signals import Terminated, exit_status
 
@@ -125,23 +134,24 @@ def add_probe(p: argparse.ArgumentParser) -> None:
     p.add_argument("--strain", type=float, default=defaults.PROBE_STRAIN, help=f"strain magnitude (default {defaults.PROBE_STRAIN:g}; the loaded probe is linear to ~3e-6, microslip shows at 1e-5)")
     p.add_argument("--out", default=None, help="run directory (default DIR/probe_<strain>)")
     add_runner_options(p, "binary")
+    p.add_argument("--all", dest="full", action="store_true", help="also print the 6 x 6 stiffness, relaxed and affine [MPa]")
     p.add_argument("--json", action="store_true", help="print JSON")
 
 
 def run_probe(args: argparse.Namespace) -> int:
     """Probe the packing in DIR and print its moduli."""
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"probe_{args.strain:g}"
-    return _show_probe(args.pack_dir, out, args.strain, lambda: runner_from(args), args.json)
+    return _show_probe(args.pack_dir, out, args.strain, lambda: runner_from(args), args.json, args.full)
 
 
-def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], Any], as_json: bool) -> int:
+def _show_probe(pack_dir: Any, out: Path, strain: float, runner: Callable[[], Any], as_json: bool, full: bool = False) -> int:
     """Probe a packing and print its moduli (``probe``, ``run``); ``runner`` is made only once the
     directory is known to hold a packing."""
     from ..measure.sample import Packing
 
     packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     with directory_lock(out):  # and a busy one before the engine is probed
-        print_result(packing.probe(strain, out, runner()), as_json)
+        print_result(packing.probe(strain, out, runner()), as_json, full)
     return 0
 
 
@@ -156,9 +166,12 @@ def add_wave(p: argparse.ArgumentParser) -> None:
                    "held against the probe's sqrt(C55/rho))")
     p.add_argument("--spectral", action="store_true", help="also c(f), attenuation and Q(f) between slabs and the cut-off "
                    "frequency (phase_velocity, attenuation, cutoff_frequency in --json)")
-    p.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>)")
+    p.add_argument("--out", default=None, help="run directory (default DIR/wave_<velocity>); one that holds this wave's "
+                   "finished runs is re-analysed without running the engine")
     add_runner_options(p, "binary")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--all", dest="full", action="store_true", help="every picker, receiver set and direction (the full table)")
+    p.add_argument("--no-plots", dest="plots", action="store_false", help="do not write spacetime.png, arrivals.png, spectral.png")
+    p.add_argument("--json", action="store_true", help="print JSON: every row, and the headline")
 
 
 def run_wave(args: argparse.Namespace) -> int:
@@ -174,17 +187,38 @@ def run_wave(args: argparse.Namespace) -> int:
     tag += f"_ricker{wavelet:g}" if wavelet else ""
     out = Path(args.out) if args.out else Path(args.pack_dir) / f"wave{tag}_{args.velocity:g}"
     return _show_wave(args.pack_dir, out, args.velocity, wavelet, lambda: runner_from(args), args.json, args.polarization,
-                      args.spectral)
+                      args.spectral, args.full, args.plots)
+
+
+# the speeds' own notes say this, and the summary line under the table says what to change
+_NOTED = r"(fourier|fourier-modes|coherent fit-xcorr)( [+-]e3)?: "
 
 
 def _show_wave(pack_dir: Any, out: Path, velocity: float, wavelet: float | None, runner: Callable[[], Any], as_json: bool,
-               polarization: str = "P", spectral: bool = False) -> int:
-    """Run the packing's wave, print its speeds as a table (or JSON) (``wave``, ``run``)."""
+               polarization: str = "P", spectral: bool = False, full: bool = False, plots: bool = True) -> int:
+    """Run the packing's wave (or re-analyse its finished runs in ``out``), print its headline and
+    speeds as a table (or JSON) (``wave``, ``run``)."""
+    import time
+    import warnings
+
     from .._checks import choice
     from ..measure.sample import Packing
+    from ..measure.wave import finished_sizing
 
     packing = Packing.load(Path(pack_dir))  # a directory without a packing is refused before the engine is looked for
     choice("polarization", polarization, ("P", "S"))
-    with directory_lock(out):
-        print_result(packing.wave(polarization, wavelet, spectral, out, runner(), velocity), as_json)
+    with directory_lock(out):  # and a busy one before the engine is probed
+        held = finished_sizing(out)
+        if held is not None:
+            print(f"granwave: {out} holds this wave's finished runs: re-analysing them, no engine run (the record sized by "
+                  f"{held[0]:.5g} m/s from {held[1]}; --out NEW runs it again)", file=sys.stderr, flush=True)
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            if not full and not as_json:
+                warnings.filterwarnings("ignore", message=_NOTED)
+            # the runner is made either way (it names the engine the restart must come from); a re-analysis runs no deck
+            result = packing.wave(polarization, wavelet, spectral, out, runner(), velocity, plot=plots)
+        if held is not None:
+            print(f"granwave: re-analysed in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+        print_result(result, as_json, full)
     return 0

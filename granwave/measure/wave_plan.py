@@ -25,7 +25,7 @@ from ..signal.spectral import ricker_band
 from ..theory.effective_medium import walton_moduli
 
 __all__ = ["WavePlan", "plan_wave", "check_column_length", "receiver_window", "RESOLUTION_DIGITS",
-           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings"]
+           "MIN_WINDOW_DIAMETERS", "MIN_RECEIVERS", "spectral_warnings", "COHERENT_WAVELENGTH", "check_receivers"]
 
 RESOLUTION_DIGITS = 1e3
 """The kicked bin must move by at least this many times the position round-off (measured:
@@ -51,6 +51,68 @@ def check_column_length(lz: float, d_mean: float, n: int | None = None) -> None:
             f"{lz_min * 1e3:.3g} mm (10 mean diameters): raise the aspect along z{more}")
 
 
+def _last_contact_frame(path) -> "np.ndarray":
+    """The contact pairs (nc, 2) of the last frame of a preparation's contact dump (read from its tail)."""
+    import numpy as np
+
+    data = path.read_bytes()
+    lines = data[data.rfind(b"ITEM: TIMESTEP"):].decode().splitlines()
+    n = int(lines[3])
+    return np.array(" ".join(lines[9:9 + n]).split(), dtype=np.int64).reshape(n, 2) if n else np.zeros((0, 2), np.int64)
+
+
+def _data_heights(path) -> tuple["np.ndarray", float]:
+    """Each bead's z [m] (by atom id) and the box's zlo of a LAMMPS data file (``Atoms # sphere``)."""
+    import numpy as np
+
+    lines = path.read_text(encoding="utf-8").splitlines()
+    zlo = next(float(ln.split()[0]) for ln in lines if ln.strip().endswith("zlo zhi"))
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("Atoms"))
+    rows = []
+    for ln in lines[i + 1:]:
+        if not ln.strip():
+            if rows:
+                break
+            continue
+        rows.append(ln.split()[:7])
+    a = np.array(rows, dtype=float)
+    z = np.empty(int(a[:, 0].max()))
+    z[a[:, 0].astype(int) - 1] = a[:, 6]
+    return z, zlo
+
+
+def check_receivers(packing, v_est: float, wavelet_frequency: float | None) -> None:
+    """Refuse, before any run, a packing whose receiving windows (L/6 to 5L/12 above and below the
+    bin at mid-height) hold fewer than :data:`MIN_RECEIVERS` receivers (beads with more than five
+    contacts that are not rattlers), counted on its final contact network; a packing without the
+    files (an older layout) is left to the analysis' own check."""
+    import numpy as np
+
+    from ..signal.network import network_stats
+
+    d = packing.path
+    if not ((d / "contacts.dump").exists() and (d / "packing.data").exists()):
+        return
+    try:
+        pairs = _last_contact_frame(d / "contacts.dump")
+        z, zlo = _data_heights(d / "packing.data")
+    except (OSError, ValueError, StopIteration, IndexError):
+        return
+    n = len(z)
+    cn = np.bincount(pairs.ravel() - 1, minlength=n)[:n]
+    ok = (cn > 5) & ~network_stats(n, pairs).rattler
+    lz = packing.length
+    lo, hi, _ = receiver_window(lz, v_est, wavelet_frequency)
+    zc = zlo + 0.5 * lz
+    for name, dist in (("up", np.mod(z - zc, lz)), ("down", np.mod(zc - z, lz))):
+        count = int(np.sum(ok & (dist >= lo) & (dist <= hi)))
+        if count < MIN_RECEIVERS:
+            raise InputError(f"only {count} receivers (beads with more than five contacts, no rattlers) lie in the {name} "
+                             f"receiving window ({lo * 1e3:.3g}-{hi * 1e3:.3g} mm from the bin); the wave needs at least "
+                             f"{MIN_RECEIVERS}: the packing is too small or rattler-dominated ({int(np.sum(ok))} of {n} beads "
+                             "qualify); prepare a larger or denser one")
+
+
 def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) -> tuple[float, float, float]:
     """(lo, hi [m], t_cut [s]): receivers between ``lo`` = L/6 and ``hi`` = 5L/12 from the bin
     centre (column length ``lz`` [m]), and signals used until ``t_cut``, before the pulse sent the
@@ -61,13 +123,33 @@ def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) ->
     return lz / 6.0, hi, t_extra + (lz - hi) / (1.25 * v_est)
 
 
-def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None) -> list[str]:
+COHERENT_WAVELENGTH = 5.0
+"""Shortest wavelength, in mean bead diameters, at which the slab means of a 2-bar glass packing were
+still coherent (≥ half their particles' power): 118 kHz at 526 m/s on 0.9 mm beads (500 beads, 20 mm),
+85 kHz at 548 m/s (62 mm columns, validation/frequency/README.md): λ ≈ 5–7 d̄. A kick's c(f) needs
+its lowest usable frequency below v / (this × d̄)."""
+
+
+def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None, d_mean: float | None = None) -> list[str]:
     """Why the slab pairs of a column ``lz`` [m] long (pairs within L/6 … 5L/12 of the bin: at most
     L/4 apart) cannot cover the band a Ricker source of centre ``wavelet_frequency`` [Hz] asks for
     (the 1 % power band of its force, 0.2–2.2 f0) at the long-wave speed ``v_est`` [m/s], each with
-    the number to change; empty for the kick (its band is what the packing transmits) or when they can."""
+    the number to change; for the kick (``wavelet_frequency`` None, ``d_mean`` [m] the mean bead
+    diameter) when the lowest frequency the pairs and the record allow lies above the band where the
+    slab means stay coherent (:data:`COHERENT_WAVELENGTH`); empty when they can."""
     if not wavelet_frequency:
-        return []
+        if not d_mean:
+            return []
+        lo, hi, t_cut = receiver_window(lz, v_est, None)
+        f_need = max(v_est / (hi - lo), 3.0 / t_cut)
+        f_coh = v_est / (COHERENT_WAVELENGTH * d_mean)
+        if f_need <= f_coh:
+            return []
+        return [f"spectral: c(f) needs f >= {f_need / 1e3:.3g} kHz on this {lz * 1e3:.3g} mm column (one wavelength across "
+                f"the farthest slab pair, {(hi - lo) * 1e3:.3g} mm: {v_est / (hi - lo) / 1e3:.3g} kHz; three periods before the "
+                f"pulse returns round the periodic box: {3.0 / t_cut / 1e3:.3g} kHz), but the slab means of these packings stay "
+                f"coherent only up to about {f_coh / 1e3:.3g} kHz (a wavelength of {COHERENT_WAVELENGTH:g} bead diameters): "
+                f"expect no frequency to pass; use a column at least {lz * f_need / f_coh * 1e3:.3g} mm long (aspect along z)"]
     f0 = wavelet_frequency
     lo, hi, t_cut = receiver_window(lz, v_est, f0)
     f_lo = ricker_band(f0)[0]
@@ -132,38 +214,6 @@ def _check_resolution(velocity: float, packing) -> None:
             f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s")
 
 
-def check_receivers(packing, lz: float, v_est: float, wavelet_frequency: float | None) -> None:
-    """Refuse, before any run, a packing whose receiving windows (L/6 … 5L/12 above and below the bin
-    at mid-height) hold fewer than :data:`MIN_RECEIVERS` receivers with more than five contacts that are
-    not rattlers: what the analysis would find after the runs, read here from the packing's data file
-    and its last contact frame."""
-    from pathlib import Path
-
-    from ..io.data import read_sphere_data
-    from ..io.local import read_contact_frames
-    from ..signal.network import network_stats
-
-    d = Path(packing.path)
-    if not (d / "packing.data").exists() or not (d / "contacts.dump").exists():
-        return  # an older packing: the analysis counts them
-    data = read_sphere_data(d / "packing.data")
-    pairs = read_contact_frames(d / "contacts.dump")[-1][1]
-    n = packing.spec.n
-    stats = network_stats(n, pairs)
-    p = np.unique(np.sort(pairs, axis=1), axis=0)
-    deg = np.bincount(p.ravel() - 1, minlength=n)
-    ok = (deg > 5) & ~stats.rattler
-    z = data.position[:, 2] - data.box[2, 0]
-    zc = 0.5 * lz
-    lo, hi, _ = receiver_window(lz, v_est, wavelet_frequency)
-    for name, dist in (("up (+e3)", np.mod(z - zc, lz)), ("down (-e3)", np.mod(zc - z, lz))):
-        count = int(np.sum(ok[data.ids - 1] & (dist >= lo) & (dist <= hi)))
-        if count < MIN_RECEIVERS:
-            raise InputError(f"the packing in {d} has {count} receivers (beads with more than five contacts, no rattlers) in "
-                             f"its {name} window {lo * 1e3:.3g}-{hi * 1e3:.3g} mm from the bin, fewer than {MIN_RECEIVERS}: "
-                             "the wave's pickers need more; prepare a longer or denser packing (--n, --aspect)")
-
-
 def require_packing(packing) -> None:
     """Refuse anything but a :class:`~granwave.measure.sample.Packing` where a probe or wave needs one."""
     if not all(hasattr(packing, a) for a in ("spec", "state", "restart_files", "check_engine")):
@@ -199,11 +249,11 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
         speed, speed_from = found if found else (math.sqrt(w["M_smooth" if polarization == "P" else "G_smooth"] / rho),
                                                  "walton-smooth")
     v_est = _checks.positive("speed", speed, "m/s")
-    check_receivers(packing, lz, v_est, wavelet_frequency)
     if check_resolution:
         _check_resolution(velocity, packing)
     if wavelet_frequency is not None:
         _check_wavelet(_checks.positive("wavelet_frequency", wavelet_frequency, "Hz"), v_est, d_mean, lz)
+    check_receivers(packing, v_est, wavelet_frequency)
     dt = ps.timestep
     t_extra = 3.0 / wavelet_frequency if wavelet_frequency else 0.0
     # time of flight: the first arrival at 5L/12 from the bin, with margin, at 0.8 of the long-wave speed
