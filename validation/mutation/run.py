@@ -100,6 +100,25 @@ TARGETS: dict[str, tuple[str, ...] | None] = {
     "granwave/scenes/lattice_probe.py": ("LatticeProbe.deck", "LatticeProbe.box", "LatticeProbe.volume"),
 }
 
+# engine tests: the fast tier's, except these two (a packing preparation each, 15-20 s: their deck numbers are
+# held by the engine-free deck tests and by the faster packing tests)
+HEAVY = ("tests/test_packing.py::test_probe_small_packing", "tests/test_packing.py::test_random_wave_small_packing")
+# which engine tests judge a mutant of each target: the deck writers' numbers show only when the engine runs
+# the deck, so every pool engine test that covers them; the engine-free modules are judged by the engine-free
+# tier, plus the engine tests written to hold that module to the engine
+ENGINE_TESTS: dict[str, tuple[str, ...] | str] = {
+    "granwave/theory/static.py": ("tests/test_probe_independent.py",),
+    "granwave/theory/effective_medium.py": ("tests/test_packing.py::test_small_packing_end_to_end",),
+    "granwave/signal/hooke.py": ("tests/test_cli_numbers.py",),
+    "granwave/signal/arrival.py": ("tests/test_cli_numbers.py",),
+    "granwave/signal/fourier.py": ("tests/test_cli_numbers.py",),
+    "granwave/signal/network.py": ("tests/test_packing.py::test_small_packing_end_to_end",),
+    "granwave/signal/probe.py": ("tests/test_probe_independent.py",),
+    "granwave/lattice.py": ("tests/test_cli_numbers.py",),
+    "granwave/contact.py": ("tests/test_cli_numbers.py", "tests/test_runs.py::test_confined_hertz_hooke"),
+    **{f: "all" for f in TARGETS if f.startswith("granwave/scenes/") and f != "granwave/scenes/timestep.py"},
+}
+
 PYTEST_BASE = ["-p", "no:cacheprovider", "-q", "-o", "addopts=", "--no-header"]
 
 
@@ -140,7 +159,6 @@ def _preload() -> None:
     import scipy.optimize  # noqa: F401
     import scipy.signal  # noqa: F401
     import matplotlib.pyplot  # noqa: F401
-    import hypothesis  # noqa: F401
     assert not any(m == "granwave" or m.startswith("granwave.") for m in sys.modules), "the parent must not import granwave"
 
 
@@ -183,13 +201,13 @@ def _install_mutant(module: str, path: Path, code) -> None:
     sys.meta_path.insert(0, Finder())
 
 
-def _child(args: list[str], out_file: str, mutant: tuple[str, Path, object] | None) -> None:
+def _child(args: list[str], out_file: str, mutant: tuple[str, Path, object] | None, quiet: bool = True) -> None:
     """Runs in the forked child: never returns."""
     code = 3
     try:
         os.setpgid(0, 0)
         devnull = os.open(os.devnull, os.O_RDWR)
-        for fd in (0, 1, 2):
+        for fd in ((0, 1, 2) if quiet else (0,)):
             os.dup2(devnull, fd)
         os.chdir(ROOT)
         if mutant is not None:
@@ -208,7 +226,7 @@ def _child(args: list[str], out_file: str, mutant: tuple[str, Path, object] | No
         os._exit(code if 0 <= code < 256 else 3)
 
 
-def _run_forked(args: list[str], timeout: float, mutant=None) -> dict:
+def _run_forked(args: list[str], timeout: float, mutant=None, quiet: bool = True) -> dict:
     """Fork, run pytest with ``args`` (and the mutant) in the child; the child's report, plus ``status``:
     'done', 'timeout' or 'signal'."""
     fd, out_file = tempfile.mkstemp(prefix="gw-mut-", suffix=".json")
@@ -216,7 +234,7 @@ def _run_forked(args: list[str], timeout: float, mutant=None) -> dict:
     t0 = time.perf_counter()
     pid = os.fork()
     if pid == 0:
-        _child(args, out_file, mutant)
+        _child(args, out_file, mutant, quiet)
     status = "done"
     while True:
         done, st = os.waitpid(pid, os.WNOHANG)
@@ -266,19 +284,20 @@ def _engine_ids() -> set[str]:
     return {ln.strip() for ln in out.stdout.splitlines() if "::" in ln}
 
 
-def baseline(max_test_seconds: float, refresh: bool) -> dict:
+def baseline(refresh: bool) -> dict:
     """{'pool': [node ids], 'durations': {...}, 'dropped': {id: why}, 'hash': ...}, cached in .cache/."""
     CACHE.mkdir(exist_ok=True)
     cache = CACHE / "baseline.json"
     h = _tree_hash()
     if cache.exists() and not refresh:
         data = json.loads(cache.read_text())
-        if data.get("hash") == h and data.get("max_test_seconds") == max_test_seconds:
+        if data.get("hash") == h:
             return data
     _say("baseline: collecting the fast tier ...")
     ids = _candidate_pool()
     engine = _engine_ids()
     t0 = time.perf_counter()
+    ids = [i for i in ids if i not in HEAVY]
     _say(f"baseline: running {len(ids)} tests unmutated in the harness ...")
     rep = _run_forked(ids, timeout=3600)
     if rep["status"] != "done" or "outcomes" not in rep:
@@ -286,18 +305,17 @@ def baseline(max_test_seconds: float, refresh: bool) -> dict:
     dropped, pool = {}, []
     for i in ids:
         o = rep["outcomes"].get(i, "not run")
-        d = rep["durations"].get(i, 0.0)
         if o != "passed":
             dropped[i] = f"{o} unmutated"
-        elif i in engine and d > max_test_seconds:
-            dropped[i] = f"engine test of {d:.1f} s > {max_test_seconds:g} s"
+        elif i in HEAVY:
+            dropped[i] = "a whole packing preparation (HEAVY)"
         else:
             pool.append(i)
     dropped_durations: dict[str, float] = {}
     for i in dropped:
         f = i.split("::")[0]
         dropped_durations[f] = max(dropped_durations.get(f, 0.0), rep["durations"].get(i, 0.0))
-    data = {"hash": h, "max_test_seconds": max_test_seconds, "pool": pool, "engine": sorted(set(pool) & engine),
+    data = {"hash": h, "pool": pool, "engine": sorted(set(pool) & engine),
             "durations": {i: rep["durations"].get(i, 0.0) for i in pool}, "dropped": dropped,
             "dropped_durations": dropped_durations,
             "wall": time.perf_counter() - t0}
@@ -395,7 +413,13 @@ def _tests_for(m: Mutant, cov: dict, base: dict) -> list[str]:
             chosen |= expand(ctxs)
     else:
         chosen = expand(lines.get(str(m.stmt_line), []))
-    return sorted(chosen, key=lambda i: (base["durations"].get(i, 0.0), i))
+    allowed = ENGINE_TESTS.get(m.file, ())
+    engine = set(base["engine"])
+    if allowed != "all":
+        chosen = {i for i in chosen if i not in engine or any(i == a or i.startswith(a + "::") or i.startswith(a + "[")
+                                                              for a in allowed)}
+    # engine-free tests first (cheap), each group fastest first
+    return sorted(chosen, key=lambda i: (i in engine, base["durations"].get(i, 0.0), i))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -428,9 +452,9 @@ def _save_results(res: dict) -> None:
     tmp.replace(RESULTS)
 
 
-def run(files, sample, seed, fresh, timeout_factor, max_timeout, max_test_seconds, refresh, wall_limit, retry) -> None:
+def run(files, sample, seed, fresh, timeout_factor, max_timeout, refresh, wall_limit, retry) -> None:
     _preload()
-    base = baseline(max_test_seconds, refresh)
+    base = baseline(refresh)
     cov = coverage_map(base, refresh)
     res = _load_results()
     todo = all_mutants(files, sample, seed)
@@ -475,7 +499,9 @@ def run(files, sample, seed, fresh, timeout_factor, max_timeout, max_test_second
                     entry["outcome"] = "timeout"
                 elif rep["status"] == "signal":
                     entry.update(outcome="crashed", signal=rep.get("signal"))
-                elif rep.get("rc") in (1, 2):
+                elif rep.get("rc") in (1, 2) or (rep.get("rc") == 4 and any(i.startswith("<collect") for i in rep.get("outcomes", {}))):
+                    # 1: a test failed; 2 or 4 with a failed collection: a test module could not be imported or
+                    # collected with the mutant (the same node ids collect and pass unmutated: the baseline)
                     failed = [i for i, o in rep.get("outcomes", {}).items() if o == "failed"]
                     entry.update(outcome="killed", killed_by=failed[:3], rc=rep["rc"])
                 elif rep.get("rc") == 0:
@@ -537,6 +563,29 @@ def report(files, sample=None, seed=1) -> None:
             print(f"  {e['file']}:{e['line']} [{e['index']}] {e['scope']}: {e['description']} -> {e['outcome']}   | {e['source'][:90]}")
 
 
+def show(spec: str) -> int:
+    """Run one mutant (``file:index``) with its covering tests, pytest's output visible."""
+    rel, idx = spec.rsplit(":", 1)
+    src = (ROOT / rel).read_text()
+    m = mutants(rel, src, TARGETS[rel])[int(idx)]
+    tree = ast.parse(src)
+    print(f"{m.file}:{m.line} [{m.index}] {m.scope}: {m.description}")
+    print("  was: " + src.splitlines()[m.line - 1].strip())
+    from mutants import mutated_tree
+    new = ast.unparse(mutated_tree(src, m.index, TARGETS[rel])).splitlines()
+    old = ast.unparse(tree).splitlines()
+    print("  diff: " + " | ".join(f"{a.strip()}  ->  {b.strip()}" for a, b in zip(old, new) if a != b))
+    _preload()
+    base = baseline(False)
+    cov = coverage_map(base, False)
+    tests = _tests_for(m, cov, base)
+    print(f"  {len(tests)} covering tests")
+    code = mutated_code(str(ROOT / rel), src, m.index, TARGETS[rel])
+    rep = _run_forked(["-x"] + tests, 600, (_module_name(rel), ROOT / rel, code), quiet=False)
+    print({k: v for k, v in rep.items() if k != "durations" and k != "outcomes"})
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description="mutation run over granwave's physics code (see the module docstring)")
     ap.add_argument("--files", nargs="*", help="target files (default: all of TARGETS); a folder selects its targets")
@@ -548,8 +597,8 @@ def main() -> int:
     ap.add_argument("--timeout-factor", type=float, default=3.0, help="a mutant's limit: 10 s + this × its tests' baseline time")
     ap.add_argument("--max-timeout", type=float, default=120.0, help="upper bound of a mutant's limit [s]")
     ap.add_argument("--retry", action="store_true", help="run the mutants not killed so far again (after adding tests)")
-    ap.add_argument("--max-test-seconds", type=float, default=8.0, help="engine tests slower than this are left out of the pool")
     ap.add_argument("--wall-limit", type=float, default=0.0, help="stop (resumably) after this many seconds")
+    ap.add_argument("--show", metavar="FILE:INDEX", help="run one mutant with pytest's output shown (to see why)")
     ap.add_argument("--refresh", action="store_true", help="redo the baseline and coverage even when cached")
     args = ap.parse_args()
     files = list(TARGETS)
@@ -565,8 +614,10 @@ def main() -> int:
     if args.report:
         report(files, args.sample, args.seed)
         return 0
-    run(files, args.sample, args.seed, args.fresh, args.timeout_factor, args.max_timeout, args.max_test_seconds,
-        args.refresh, args.wall_limit, args.retry)
+    if args.show:
+        return show(args.show)
+    run(files, args.sample, args.seed, args.fresh, args.timeout_factor, args.max_timeout, args.refresh, args.wall_limit,
+        args.retry)
     return 0
 
 
