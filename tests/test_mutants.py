@@ -105,7 +105,7 @@ def test_engine_reads_back_the_packing_grain_size(tmp_path, monkeypatch, inserti
 def test_prepared_packing_data_file_holds_the_grain_size(tmp_path):
     """The data file a whole preparation writes (packing.data, written by the engine): every sphere has
     the diameter of its type, 2 r_t, and the mean diameter is the spec's."""
-    from granwave.studies.packing import prepare_packing
+    from granwave.measure.packing import prepare_packing
 
     spec = PackingSpec(**SMALL)
     prepare_packing(spec, tmp_path / "pack", plot=False)
