@@ -217,7 +217,7 @@ def test_one_writer_per_directory_and_records_that_cannot_lie(tmp_path, capsys):
     assert f"granwave pack --resume {out}" in capsys.readouterr().err
     assert main(["pack", "--resume", str(out), "--json"]) == 0
     back = json.loads(capsys.readouterr().out)
-    assert back["volume_fraction"] == state["volume_fraction"] and back["resumed"] == "analysis of the finished run"
+    assert back["volume_fraction"] == state["volume_fraction"] and back["resumed_from"] == "the analysis of its finished run"
 
 
 @pytest.mark.lammps

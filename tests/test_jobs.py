@@ -133,6 +133,7 @@ def test_srun_launcher_outside_slurm_is_refused(monkeypatch):
 
 
 @pytest.mark.lammps
+@pytest.mark.slow  # a whole preparation, twice
 def test_a_finished_pack_job_submitted_again_re_reports_its_result(tmp_path, capsys):
     """Issue 23 (3): a finished job run again skips its stage, and `analyse` of an analysed job gives its
     result again (not "already holds a finished run")."""

@@ -44,7 +44,7 @@ def _slurm_reason() -> str | None:
 
 
 REASON = _slurm_reason()
-pytestmark = [pytest.mark.lammps, pytest.mark.skipif(REASON is not None, reason=str(REASON))]
+pytestmark = [pytest.mark.lammps, pytest.mark.slow, pytest.mark.skipif(REASON is not None, reason=str(REASON))]  # a real Slurm: the slow tier
 
 SCENE = """scene = "lattice-wave"
 label = "slurm_sc"
