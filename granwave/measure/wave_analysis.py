@@ -113,6 +113,47 @@ def read_signals(spec, records: dict, lz: float) -> Signals:
                    np.mod(z0 - (box_lo + zc), lz), np.mod((box_lo + zc) - z0, lz))
 
 
+SIGNALS_CACHE = "signals.npz"
+"""The parsed response of a wave's two runs, kept beside its ``wave.json`` so that a re-analysis
+(``granwave wave DIR --spectral``) does not parse the dumps again (most of its time on 2000 beads)."""
+
+
+def cached_signals(spec, records: dict, lz: float, out: Path) -> Signals:
+    """:func:`read_signals`, through ``out/signals.npz``: used when it was written from the same two
+    finished runs (their ``record.json``), else read from the dumps and written."""
+    import hashlib
+
+    key = hashlib.sha256()
+    for name in sorted(records):
+        key.update(name.encode())
+        key.update((Path(records[name].run_dir) / "record.json").read_bytes())
+    key.update(f"{lz!r}".encode())
+    digest = key.hexdigest()
+    path = Path(out) / SIGNALS_CACHE
+    if path.exists():
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                if str(f["key"]) == digest:
+                    return Signals(f["dv"], f["t"], f["field"], f["t_long"], f["z0"], f["cn"], f["radius"], float(f["box_lo"]),
+                                   f["contacts"], float(f["lz"]), {"+e3": f["slab_up"], "-e3": f["slab_down"]}, f["up"], f["down"])
+        except (OSError, ValueError, KeyError):
+            pass
+    sig = read_signals(spec, records, lz)
+    from .._atomic import atomic_write
+
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, key=np.array(digest), dv=sig.dv, t=sig.t, field=sig.field, t_long=sig.t_long, z0=sig.z0, cn=sig.cn,
+                     radius=sig.radius, box_lo=sig.box_lo, contacts=sig.contacts, lz=sig.lz, slab_up=sig.slab_dist["+e3"],
+                     slab_down=sig.slab_dist["-e3"], up=sig.up, down=sig.down)
+
+    try:
+        atomic_write(path, write)
+    except OSError:
+        pass  # a read-only directory: no cache, the same result
+    return sig
+
+
 def _per_height(d: np.ndarray, ta: np.ndarray, lo: float, hi: float, nbins: int = 5) -> list[dict]:
     """Arrival time and speed per height bin between ``lo`` and ``hi`` [m] (the thesis' Tables A.4–A.9)."""
     edges = np.linspace(lo, hi, nbins + 1)
@@ -323,7 +364,7 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     plan, packing = scene.plan, scene.packing
     spec, lz = plan.spec, packing.length
     wall = sum(r.wall_s for r in records.values())
-    sig = read_signals(spec, records, lz)
+    sig = cached_signals(spec, records, lz, out)
     speeds = _Speeds(plan.speed_estimate, spec.polarization, wall)
     mass = packing.spec.density * sphere_volume(sig.radius)
     per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)

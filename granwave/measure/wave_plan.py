@@ -121,11 +121,12 @@ def receiver_window(lz: float, v_est: float, wavelet_frequency: float | None) ->
     return lz / 6.0, hi, t_extra + (lz - hi) / (1.25 * v_est)
 
 
-COHERENT_WAVELENGTH = 5.0
-"""Shortest wavelength, in mean bead diameters, at which the slab means of a 2-bar glass packing were
-still coherent (≥ half their particles' power): 118 kHz at 526 m/s on 0.9 mm beads (500 beads, 20 mm),
-85 kHz at 548 m/s (62 mm columns, validation/frequency/README.md): λ ≈ 5–7 d̄. A kick's c(f) needs
-its lowest usable frequency below v / (this × d̄)."""
+COHERENT_WAVELENGTH = 7.0
+"""Shortest wavelength, in mean bead diameters, at which the slab means of a 2-bar glass packing stay
+coherent (≥ half their particles' power at both heights of the farthest pair), measured: 84.6 kHz at
+557 m/s on 0.9 mm beads (2000 beads, 32 mm: 7.3 d̄), 85 kHz at 548 m/s (62 mm columns,
+validation/frequency/README.md: 7.2 d̄); 118 kHz at 526 m/s on a 20 mm column (5 d̄: short pairs stay
+coherent higher). A kick's c(f) needs its lowest usable frequency below v / (this × d̄)."""
 
 
 def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None, d_mean: float | None = None) -> list[str]:
