@@ -125,6 +125,8 @@ def runner_from(args: argparse.Namespace, kind: str | None = None) -> Any:
     kind = args.runner or kind or ("binary" if args.lmp and args.default_runner == "library" else args.default_runner)
     if args.omp is not None and args.omp > 1 and args.runner is None and kind == "library":
         kind = "binary"  # threads need an engine binary; the library's thread count is fixed when it starts
+    if args.omp is not None and args.omp > 1 and kind in ("library", "mpi-library"):
+        raise InputError(f"--omp {args.omp} applies to the binary and mpi runners (an engine binary), not to {kind}")
     runner = make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher, srun_mpi=args.srun_mpi)
     return omp_runner(runner, args.omp)
 

@@ -53,8 +53,11 @@ def omp_runner(runner, threads: int | None):
     fixed when the library starts), an engine without the OPENMP package, a count < 1."""
     from ..errors import InputError
 
-    if threads is None or threads == 1:
-        check_omp(runner.engine, 1 if threads is None else threads)
+    if threads is None:
+        return runner
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise InputError(f"--omp must be an integer >= 1 (OpenMP threads per rank), got {threads!r}")
+    if threads == 1:
         return runner
     if not isinstance(runner, (BinaryRunner, MpiRunner)) or getattr(runner, "inner", "binary") != "binary" or runner.lmp is None:
         raise InputError(f"--omp {threads} applies to the binary and mpi runners (an engine binary), not to {runner.name}")
