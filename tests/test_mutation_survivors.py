@@ -400,3 +400,332 @@ def test_polarized_speeds_of_sc_along_110_closed_form():
         assert polarized_speed(lat, st, p, d) == pytest.approx(v, rel=1e-12)
     with pytest.raises(InputError, match="not a normal mode"):
         polarized_speed(lat, st, np.array([1.0, 0.0, 0.0]), d)
+
+
+# --------------------------------------------------------------------------------------------------
+# signal/arrival.py
+
+
+def test_parabolic_offset_vertex_and_bounds():
+    """Through y(−1), y(0), y(1) of y = c − (x − x0)² the vertex is x0 exactly (|x0| < ½ when y(0) is the
+    largest); collinear or flat samples give 0; an offset beyond half a sample (the middle sample is not the
+    maximum) is clipped to ±½, as documented."""
+    from granwave.signal.arrival import parabolic_offset
+
+    for x0 in (-0.49, -0.2, 0.0, 0.13, 0.4):
+        y = [5.0 - (x - x0) ** 2 for x in (-1.0, 0.0, 1.0)]
+        assert parabolic_offset(*y) == pytest.approx(x0, abs=1e-14)
+    assert parabolic_offset(1.0, 1.0, 1.0) == 0.0 and parabolic_offset(1.0, 2.0, 3.0) == 0.0
+    assert parabolic_offset(3.0, 2.0, 0.0) == -0.5 and parabolic_offset(0.0, 2.0, 3.0) == 0.5
+
+
+def test_trace_checks():
+    from granwave.signal.arrival import first_peak_samples, onset_samples
+
+    with pytest.raises(InputError, match="1D"):
+        onset_samples(np.ones((4, 2)), 0.5)
+    with pytest.raises(InputError, match="1D"):
+        first_peak_samples(np.array([0.0, 1.0]), 0.5)  # the peak picker needs three samples
+    for bad in (0.0, 1.5, -0.1):
+        with pytest.raises(InputError, match="rel_height"):
+            onset_samples(np.array([0.0, 1.0, 0.0]), bad)
+    assert onset_samples(np.array([0.0, 0.5, 1.0]), 1.0) == 2.0  # the maximum itself is a valid level
+
+
+def test_kinetic_energy_of_vector_velocities():
+    """½ m |v|² per sample, for (nt, nr, 3) and (nt, nr, 2) components and for one component."""
+    from granwave.signal.arrival import kinetic_energy
+
+    v = np.arange(24, dtype=float).reshape(2, 4, 3) * 1e-3
+    np.testing.assert_allclose(kinetic_energy(v, 2e-6), 0.5 * 2e-6 * (v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2),
+                               rtol=1e-15)
+    np.testing.assert_allclose(kinetic_energy(v[..., :2], 3.0), 1.5 * (v[..., 0] ** 2 + v[..., 1] ** 2), rtol=1e-15)
+    np.testing.assert_allclose(kinetic_energy(v[..., 0], 3.0), 1.5 * v[..., 0] ** 2, rtol=1e-15)
+
+
+def test_onset_level_is_relative_to_the_trace_maximum():
+    """A kinetic-energy-like trace of scale 2.5e-9 J: the onset at ρ of the maximum is t0 + ρ T (the level is
+    ρ × max, not ρ alone); the default ρ is 0.1."""
+    from granwave.signal.arrival import onset_samples
+
+    T, dt, t0, amp = 1.0, 1.0 / 7.0, 1.0 + 0.37 / 7.0, 2.5e-9
+    y = amp * np.clip((np.arange(40) * dt - t0) / T, 0.0, 1.0)
+    for rel in (0.2, 0.5, 0.8):
+        assert onset_samples(y, rel) * dt == pytest.approx(t0 + rel * T, abs=1e-12)
+    y = amp * np.clip((np.arange(200) * dt / 7.0 - t0) / T, 0.0, 1.0)  # Δt = T/49: the 10 % level is on the rise
+    assert onset_samples(y) * dt / 7.0 == pytest.approx(t0 + 0.1 * T, abs=1e-12)
+
+
+def test_first_peak_picks_the_first_lobe_above_one_percent():
+    """Documented: the first local maximum at or after the first sample reaching rel_height (default 1 %)
+    of the largest value, refined by the parabola through it and its neighbours; a maximum at sample 0 counts
+    (the kicked source: x[0] >= x[1]); three samples suffice."""
+    from granwave.signal.arrival import first_peak_samples
+
+    x = np.zeros(60)
+    x[10:15] = [0.005, 0.012, 0.015, 0.012, 0.005]  # a 1.5 % precursor lobe, its vertex at 12
+    x[30:35] = [0.3, 0.8, 1.0, 0.8, 0.3]
+    assert first_peak_samples(x) == pytest.approx(12.0, abs=1e-12)
+    assert first_peak_samples(x, 0.02) == pytest.approx(32.0, abs=1e-12)
+    assert first_peak_samples(np.array([0.0, 1.0, 0.0])) == 1.0
+    assert first_peak_samples(np.array([1.0, 0.6, 0.3, 0.1])) == 0.0
+    # sample 0 above the level but below sample 1: not a maximum, the first one is at 1 (vertex by the parabola)
+    y = np.array([0.5, 0.6, 0.4, 1.0, 0.0])
+    assert first_peak_samples(y) == pytest.approx(1.0 + 0.5 * (0.5 - 0.4) / (0.5 - 1.2 + 0.4), abs=1e-12)
+
+
+def test_xcorr_delays_checks_shapes():
+    from granwave.signal.arrival import xcorr_delays
+
+    with pytest.raises(InputError, match="signals must be"):
+        xcorr_delays(np.zeros((10, 3)), np.zeros(9))
+    with pytest.raises(InputError, match="signals must be"):
+        xcorr_delays(np.zeros(10), np.zeros(10))
+
+
+def _burst(t, t0, width, f):
+    return np.exp(-0.5 * ((t - t0) / width) ** 2) * np.cos(2 * np.pi * f * (t - t0))
+
+
+def test_pulse_band_uses_the_documented_window():
+    """pulse_band = dominant_frequency of the trace under the documented window: 1 within 3 Δ of the peak,
+    cos²(π/2 (r − 3)) for 3 ≤ r < 4 (r = |i − peak| / Δ), 0 beyond, Δ = peak − onset. The trace carries bursts
+    of other frequencies inside the flat part (−2 Δ), in the taper (+3.5 Δ) and outside (+5 Δ, −6 Δ), so that
+    every part of the window changes the answer; the window written here is the reference."""
+    from granwave.signal.arrival import dominant_frequency, pulse_band
+
+    dt, n = 1e-7, 4000
+    t = np.arange(n) * dt
+    peak, delta = 1500.0, 60.0
+    tp = peak * dt
+    s = (np.exp(-0.5 * ((t - tp) / 40e-7) ** 2) + 0.3 * _burst(t, tp - 2 * delta * dt, 8e-7, 2e5)
+         + 0.3 * _burst(t, tp + 3.5 * delta * dt, 8e-7, 4e5) + 0.5 * _burst(t, tp + 5 * delta * dt, 8e-7, 8e5)
+         + 0.5 * _burst(t, tp - 6 * delta * dt, 8e-7, 6e5))
+    r = np.abs(np.arange(n) - peak) / delta
+    w = np.where(r <= 3.0, 1.0, np.where(r < 4.0, np.cos(0.5 * np.pi * (r - 3.0)) ** 2, 0.0))
+    expected = dominant_frequency(s * w, dt)
+    got = pulse_band(np.column_stack([s, s]), np.array([peak - delta, peak - delta]), np.array([peak, peak]), dt)
+    np.testing.assert_allclose(got, expected, rtol=1e-12)
+    # picks that are missing or less than half a sample apart give no band
+    out = pulse_band(np.column_stack([s, s, s]), np.array([np.nan, peak - 0.3, peak - 0.5]), np.array([peak, peak, peak]), dt)
+    assert np.isnan(out[0]) and np.isnan(out[1]) and np.isfinite(out[2])
+    with pytest.raises(InputError, match="one onset and peak per column"):
+        pulse_band(np.column_stack([s, s]), np.array([1.0]), np.array([2.0]), dt)
+    with pytest.raises(InputError, match="one onset and peak per column"):
+        pulse_band(s, np.array([1.0]), np.array([2.0]), dt)
+
+
+def test_dominant_frequency_is_scale_free_and_checks_its_input():
+    """The energy-weighted mean frequency does not depend on the amplitude (a 1e-9 pulse as a unit one, the
+    Gaussian's closed form 1/(2π^{3/2} σ)); at least 4 samples, 1D or 2D; dt > 0."""
+    from granwave.signal.arrival import dominant_frequency
+
+    dt, sigma = 5e-8, 4e-6
+    t = np.arange(8000) * dt
+    g = np.exp(-0.5 * ((t - 2e-4) / sigma) ** 2)
+    f = dominant_frequency(g, dt)
+    assert f == pytest.approx(1 / (2 * math.pi**1.5 * sigma), rel=2e-3)
+    assert dominant_frequency(1e-9 * g, dt) == pytest.approx(f, rel=1e-12)
+    assert math.isnan(dominant_frequency(np.zeros(16), dt))
+    assert np.isfinite(dominant_frequency(np.array([0.0, 1.0, 0.5, 0.0]), dt))
+    for bad in (np.zeros(3), np.zeros((4, 2, 2))):
+        with pytest.raises(InputError, match="signal must be"):
+            dominant_frequency(bad, dt)
+    with pytest.raises(InputError, match="dt"):
+        dominant_frequency(g, 0.0)
+
+
+def test_arrival_times_default_level_is_one_percent():
+    from granwave.signal.arrival import arrival_times
+
+    x = np.zeros(60)
+    x[10:15] = [0.005, 0.012, 0.015, 0.012, 0.005]
+    x[30:35] = [0.3, 0.8, 1.0, 0.8, 0.3]
+    t = 2.0 + 0.5 * np.arange(60)
+    assert arrival_times(x[:, None], t)[0] == pytest.approx(2.0 + 0.5 * 12.0, abs=1e-12)
+    assert arrival_times(x[:, None], t, 0.02)[0] == pytest.approx(2.0 + 0.5 * 32.0, abs=1e-12)
+
+
+def test_arrival_times_checks_and_origin():
+    from granwave.signal.arrival import arrival_times
+
+    with pytest.raises(InputError, match="uniformly sampled"):
+        arrival_times(np.ones((1, 2)), np.array([0.0]))
+    with pytest.raises(InputError, match="uniformly sampled"):
+        arrival_times(np.ones((4, 2)), np.array([0.0, 1.0, 2.5, 3.0]))
+    x = np.array([[0.0], [1.0], [0.0]])
+    assert arrival_times(x, np.array([7.0, 7.5, 8.0]))[0] == 7.5
+
+
+def test_speed_fit_errors_against_scipy():
+    """The standard errors the fits report, against scipy's own estimators on the same data: the linear fit's
+    slope error (scipy.stats.linregress), the three-term front fit's covariance (scipy.optimize.curve_fit,
+    s² (JᵀJ)⁻¹ with s² the residual variance over n − p), propagated to v = 1/slope as σ_v = σ_s / s²; and
+    the residuals' rms. The smallest receiver counts the fits accept (3 and 4) work."""
+    from scipy.optimize import curve_fit
+    from scipy.stats import linregress
+
+    from granwave.signal.arrival import front_fit_speed, linear_fit_speed
+
+    x = np.linspace(1e-3, 2e-2, 12)
+    noise = 1e-7 * np.sin(7.3 * np.arange(12))  # deterministic "noise"
+    t = x / 600.0 + 3e-6 + noise
+    fit = linear_fit_speed(x, t)
+    ref = linregress(x, t)
+    assert fit.v == pytest.approx(1 / ref.slope, rel=1e-10)
+    assert fit.v_err == pytest.approx(ref.stderr / ref.slope**2, rel=1e-8)
+    res = t - (ref.slope * x + ref.intercept)
+    assert fit.residual_rms == pytest.approx(math.sqrt(np.mean(res**2)), rel=1e-8) and fit.n == 12
+    # the front model t = d/v + b d^(1/3) + c
+    d = x - 5e-4
+    t2 = d / 550.0 + 2e-5 * np.cbrt(d) + 1e-6 + noise
+    front = front_fit_speed(x, t2, x_source=5e-4)
+    popt, pcov = curve_fit(lambda dd, a, b, c: a * dd + b * np.cbrt(dd) + c, d, t2, p0=[1 / 550.0, 2e-5, 1e-6])
+    assert front.v == pytest.approx(1 / popt[0], rel=1e-7)
+    assert front.v_err == pytest.approx(math.sqrt(pcov[0, 0]) / popt[0] ** 2, rel=1e-5)
+    r2 = t2 - (popt[0] * d + popt[1] * np.cbrt(d) + popt[2])
+    assert front.residual_rms == pytest.approx(math.sqrt(np.mean(r2**2)), rel=1e-5) and front.n == 12
+    assert math.isfinite(linear_fit_speed(x[:3], t[:3]).v) and math.isfinite(front_fit_speed(x[:4], t2[:4], 5e-4).v)
+    with pytest.raises(InputError, match="at least 3"):
+        linear_fit_speed(x[:2], t[:2])
+    with pytest.raises(InputError, match="at least 4"):
+        front_fit_speed(x[:3], t2[:3], 5e-4)
+
+
+def test_xcorr_delays_refine_fractional_lags():
+    """Gaussian pulses delayed by fractional samples: the cross-correlation peak (a Gaussian of width σ√2,
+    refined by a parabola through its top three lags) gives each delay to 0.02 samples."""
+    from granwave.signal.arrival import xcorr_delays
+
+    n, sigma = 400, 8.0
+    i = np.arange(n)
+    delays = np.array([0.0, 10.3, 20.75, -7.4, 33.5])
+    sig = np.exp(-0.5 * ((i[:, None] - 150.0 - delays[None, :]) / sigma) ** 2)
+    got = xcorr_delays(sig, sig[:, 0])
+    np.testing.assert_allclose(got, delays, atol=0.02)
+
+
+# --------------------------------------------------------------------------------------------------
+# signal/fourier.py
+
+
+def test_spectrum_axes_closed_form():
+    """Periodic: k = 2π j/(nx dx), j = 0 .. nx/2; ω = 2π i/(nt' dt), nt' = 4 × the next power of two of nt,
+    i = 0 .. nt'/2. Fixed-free: the record is extended to 2(2N − 1) receivers, so k = j π/((2N − 1) dx),
+    j = 0 .. 2N − 1. A right-moving wave appears at k > 0, a left-moving one not at all (periodic); the
+    fixed-free spectrum carries both (a column's standing modes are the sum of the two)."""
+    from granwave.signal.fourier import space_time_spectrum
+
+    nx, dx, nt, dt = 16, 1e-3, 300, 1e-6
+    x, t = np.arange(nx) * dx, np.arange(nt) * dt
+    k0, w0 = 2 * math.pi * 3 / (nx * dx), 2 * math.pi * 2048 * 10 / (2048 * dt * 40)
+    right = np.cos(k0 * x[None, :] - w0 * t[:, None])
+    spec = space_time_spectrum(right, dt, dx, "periodic")
+    ntp = 4 * 512
+    np.testing.assert_allclose(spec.k, 2 * math.pi * np.arange(nx // 2 + 1) / (nx * dx), rtol=1e-14)
+    np.testing.assert_allclose(spec.omega, 2 * math.pi * np.arange(ntp // 2 + 1) / (ntp * dt), rtol=1e-14)
+    assert spec.amplitude.shape == (ntp // 2 + 1, nx // 2 + 1) and spec.duration == pytest.approx(nt * dt)
+    left = space_time_spectrum(np.cos(k0 * x[None, :] + w0 * t[:, None]), dt, dx, "periodic")
+    assert left.amplitude[:, 3].max() < 1e-5 * spec.amplitude[:, 3].max()  # the Hann window's leakage only
+    N = 10
+    ff = space_time_spectrum(np.cos(k0 * x[None, :N] - w0 * t[:, None]), dt, dx, "fixed-free")
+    np.testing.assert_allclose(ff.k, math.pi * np.arange(2 * N) / ((2 * N - 1) * dx), rtol=1e-14)
+    ff_left = space_time_spectrum(np.cos(k0 * x[None, :N] + w0 * t[:, None]), dt, dx, "fixed-free")
+    assert ff_left.amplitude.max() > 0.1 * ff.amplitude.max()
+
+
+def test_spectrum_checks_its_input():
+    from granwave.signal.fourier import space_time_spectrum
+
+    for bad in (np.zeros((3, 8)), np.zeros((8, 3)), np.zeros(16), np.zeros((4, 4, 4))):
+        with pytest.raises(InputError, match="field must have shape"):
+            space_time_spectrum(bad, 1e-6, 1e-3)
+    assert space_time_spectrum(np.zeros((4, 4)), 1e-6, 1e-3).amplitude.shape[1] == 3
+    for dt, dx in ((0.0, 1e-3), (1e-6, 0.0), (-1.0, -1.0)):
+        with pytest.raises(InputError, match="dt and dx"):
+            space_time_spectrum(np.zeros((8, 8)), dt, dx)
+
+
+def _synthetic_spectrum(peaks, nw=64, nk=12, dk=100.0, dw=50.0, width=1.5, floor=None, duration=1.0):
+    """A Spectrum whose column j (k = j dk) holds Gaussians in ω, ``peaks[j] = [(bin, amplitude), ...]``: log A
+    is a parabola around each, so the ridge's refinement is exact. Amplitudes below 1 throughout."""
+    from granwave.signal.fourier import Spectrum
+
+    w_bins = np.arange(nw, dtype=float)
+    A = np.full((nw, nk), 1e-12) if floor is None else floor.copy()
+    for j, lst in peaks.items():
+        for b, a in lst:
+            A[:, j] += a * np.exp(-0.5 * ((w_bins - b) / width) ** 2)
+    return Spectrum(np.arange(nk) * dk, w_bins * dw, A, dk, dw, "periodic", duration)
+
+
+def test_pick_ridge_refines_each_column_exactly():
+    """Each kept column's pick is the vertex of its peak (exact for a Gaussian in log space), also one bin
+    above the ignored ones and one bin below the top; a peak on the lowest counted bin or on the top bin is
+    taken as it is (no neighbours to refine with); static bins 0-1 are ignored by default; columns weaker
+    than 1e-3 of the strongest are left out by default (1.5e-3 kept, 5e-4 left out)."""
+    from granwave.signal.fourier import pick_ridge
+
+    nw = 64
+    floor = np.full((nw, 12), 1e-12)
+    floor[:2, :] = 0.9  # a static offset in the two lowest ω bins of every column
+    peaks = {1: [(10.4, 0.5)], 2: [(3.3, 0.4)], 3: [(2.0, 0.3)], 4: [(nw - 1.7, 0.2)], 5: [(nw - 1.0, 0.2)],
+             6: [(20.0, 0.5 * 1.5e-3)], 7: [(25.0, 0.5 * 5e-4)], 8: [(30.25, 0.45)]}
+    spec = _synthetic_spectrum(peaks, nw=nw, floor=floor)
+    r = pick_ridge(spec)
+    np.testing.assert_allclose(r.k, [100.0, 200.0, 300.0, 400.0, 500.0, 600.0, 800.0])
+    np.testing.assert_allclose(r.omega / 50.0, [10.4, 3.3, 2.0, nw - 1.7, nw - 1.0, 20.0, 30.25], atol=1e-9)
+    np.testing.assert_allclose(r.amplitude[[2, 6]], [spec.amplitude[2, 3], spec.amplitude[30, 8]], rtol=1e-12)
+    for bad in (0.0, 1.0, 1.5):
+        with pytest.raises(InputError, match="min_rel_amplitude"):
+            pick_ridge(spec, min_rel_amplitude=bad)
+
+
+def test_pick_ridge_phase_velocity_floor_and_periods():
+    """min_phase_velocity masks ω < v k in each column (k = j dk for column j): a strong slow peak between
+    v k_(j−1) and v k_j is skipped for the true one just above v k_j; the default (0) keeps the slow one.
+    min_periods drops a pick whose ω duration / 2π is below it (default 0: none), and needs the record's
+    duration."""
+    from granwave.signal.fourier import Spectrum, pick_ridge
+
+    dk, dw, v = 100.0, 50.0, 1.0  # v k_j is bin 2j
+    peaks = {j: [(2 * j - 0.8, 0.6), (2 * j + 2.3, 0.3)] for j in range(2, 10)}
+    spec = _synthetic_spectrum(peaks, nw=64, nk=12, dk=dk, dw=dw, width=0.25)
+    j = np.arange(2, 10)
+    slow = pick_ridge(spec)
+    np.testing.assert_allclose(slow.k, j * dk)
+    np.testing.assert_allclose(slow.omega / dw, 2 * j - 0.8, rtol=1e-4)
+    fast = pick_ridge(spec, min_phase_velocity=v)
+    np.testing.assert_allclose(fast.omega / dw, 2 * j + 2.3, rtol=1e-4)
+    # periods: ω T / 2π with T = 2π / 500 s: a pick at ω holds ω / 500 periods
+    spec_t = Spectrum(spec.k, spec.omega, spec.amplitude, dk, dw, "periodic", 2 * math.pi / 500.0)
+    kept = pick_ridge(spec_t, min_periods=1.0)
+    np.testing.assert_allclose(kept.k, slow.k[slow.omega / 500.0 >= 1.0])
+    assert 0 < len(kept.k) < len(slow.k)
+    nan_duration = Spectrum(spec.k, spec.omega, spec.amplitude, dk, dw, "periodic")
+    with pytest.raises(InputError, match="duration"):
+        pick_ridge(nan_duration, min_periods=1.0)
+    assert len(pick_ridge(nan_duration).k) == len(slow.k)
+
+
+def test_low_k_speed_defaults_and_checks():
+    """ω/k = v + a k² + b k⁴ exactly: the default order 2 returns v, a, b (SI) with a zero error, on five points
+    (the fewest order 2 accepts), also at k below 1 rad/m; order 0 fits the constant alone; orders that are not
+    integers ≥ 0 and k_max ≤ 0 are refused."""
+    from granwave.signal.fourier import Ridge, low_k_speed
+
+    v = 600.0
+    for k, a, b in ((np.linspace(100.0, 900.0, 5), -1e-4, 1e-10), (np.linspace(0.1, 0.9, 5), -1e-4 * 1e6, 1e-10 * 1e12)):
+        w = k * (v + a * k**2 + b * k**4)
+        fit = low_k_speed(Ridge(k, w, np.ones_like(k)), k_max=float(k.max()))
+        assert fit.n == 5 and fit.v == pytest.approx(v, rel=1e-10) and fit.v_err < 1e-6 * v
+        np.testing.assert_allclose(fit.coefficients, [v, a, b], rtol=1e-6)
+    k = np.linspace(100.0, 900.0, 6)
+    fit0 = low_k_speed(Ridge(k, 600.0 * k, np.ones_like(k)), 1e3, order=0)
+    assert fit0.v == pytest.approx(600.0, rel=1e-12) and len(fit0.coefficients) == 1
+    for order in (-1, 1.5):
+        with pytest.raises(InputError, match="order"):
+            low_k_speed(Ridge(k, 600.0 * k, np.ones_like(k)), 1e3, order=order)
+    for kmax in (0.0, -1.0):
+        with pytest.raises(InputError, match="k_max"):
+            low_k_speed(Ridge(k, 600.0 * k, np.ones_like(k)), kmax)
