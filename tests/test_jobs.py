@@ -60,6 +60,7 @@ def test_job_options_are_checked_before_anything_is_written(tmp_path, capsys):
 
 
 @pytest.mark.lammps
+@pytest.mark.slow  # the job script run twice: the fast tier's budget
 def test_slurm_job_runs_locally_and_analyses_like_run(tmp_path, capsys):
     scene = _scene(tmp_path)
     job = tmp_path / "job"

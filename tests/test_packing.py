@@ -109,6 +109,7 @@ def test_small_packing_end_to_end(tmp_path):
 
 
 @pytest.mark.lammps
+@pytest.mark.slow  # a second preparation: the fast tier's budget
 def test_pack_cli_json(tmp_path, capsys):
     assert main(["pack", "--n", "150", "--aspect", "1", "1", "1.5", "--seed", "7", "--out", str(tmp_path / "p"), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
@@ -123,6 +124,7 @@ def test_pack_cli_bad_input(capsys):
 
 
 @pytest.mark.lammps
+@pytest.mark.slow  # thirteen probe cases, three times: the fast tier's budget
 def test_probe_small_packing(tmp_path, capsys):
     """Strain probe: the same stiffness at two strains in the linear regime, positive M and G,
     a symmetric stiffness matrix, and the affine response above the relaxed one (non-affine
@@ -174,6 +176,7 @@ def test_probe_needs_a_packing(tmp_path, capsys):
 
 
 @pytest.mark.lammps
+@pytest.mark.slow  # four waves on a 300-bead packing: the fast tier's budget (the README's packing block runs one)
 def test_random_wave_small_packing(tmp_path, capsys):
     """Linear-response wave in a small packing: speeds of every time-of-flight method finite,
     positive and within a factor of two of the Walton (rough) prediction from the sample's own
