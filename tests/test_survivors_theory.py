@@ -1,0 +1,54 @@
+"""Tests written against the survivors of the sampled mutation run of session 6 in granwave/theory/
+(validation/mutation/README.md lists each survivor and the test that now kills it, or why it is kept).
+Each holds the code to an answer of its own: numpy's cross product, the Hermitian symmetry every
+dynamical matrix of a conservative lattice has, a closed form written out here. Engine-free.
+"""
+
+import numpy as np
+import pytest
+
+from granwave import HertzMindlin, Lattice, LinearSpring, confine
+from granwave.theory.dispersion import _cross_matrices, dynamical_matrix
+
+
+def test_cross_matrices_are_the_cross_product():
+    """N θ = n × θ for every row n (the docstring's contract), against numpy.cross."""
+    rng = np.random.default_rng(4)
+    n = rng.normal(size=(7, 3))
+    theta = rng.normal(size=3)
+    N = _cross_matrices(n)
+    assert N.shape == (7, 3, 3)
+    np.testing.assert_allclose(N @ theta, np.cross(n, theta), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(N, -np.transpose(N, (0, 2, 1)), rtol=0, atol=0)  # antisymmetric
+
+
+@pytest.mark.parametrize("name", ["sc", "bcc", "fcc", "square", "hexagonal"])
+def test_dynamical_matrix_is_hermitian_with_rotations(name):
+    """A conservative lattice has a Hermitian D(k) at every k, rotational DOFs included (a coupling block
+    written without its transpose's sign breaks this while the eigenvalues of one triangle look fine)."""
+    lat = Lattice(name, radius=1e-3, density=2500.0).with_spacing(2e-3)
+    st = LinearSpring(1e5, 4e4).state()
+    rng = np.random.default_rng(1)
+    k = rng.normal(size=(5, lat.dim)) * np.pi / lat.spacing
+    D = dynamical_matrix(lat, st, k)
+    assert D.shape[1] == (6 if lat.dim == 3 else 3)
+    np.testing.assert_allclose(D, np.conj(np.transpose(D, (0, 2, 1))), rtol=0, atol=1e-12 * np.abs(D).max())
+
+
+def test_dynamical_matrix_of_a_hertz_lattice_is_hermitian():
+    lat, st = confine(Lattice("fcc", radius=1e-3, density=2500.0), HertzMindlin(60e9, 0.2), pressure=2e5)
+    k = np.array([[0.3, 0.7, 1.1], [1.0, -0.4, 0.2]]) * np.pi / lat.spacing
+    D = dynamical_matrix(lat, st, k)
+    np.testing.assert_allclose(D, np.conj(np.transpose(D, (0, 2, 1))), rtol=0, atol=1e-12 * np.abs(D).max())
+
+
+def test_state_report_defaults_to_the_thesis_column_of_200_layers():
+    """The report's allowed k range is that of 200 layers (thesis Table 4.6): k_min = 2π/(199 h), k_max = π/h."""
+    from granwave.theory.report import state_report
+
+    lat = Lattice("sc", radius=1e-3, density=2500.0).with_spacing(2e-3)
+    report, disp = state_report(lat, LinearSpring(1e5).state(), "spring")
+    h = lat.layer_spacing
+    assert report.n_layers == 200
+    assert disp.k_min == pytest.approx(2 * np.pi / (199 * h), rel=1e-12)
+    assert report.k_max == pytest.approx(np.pi / h, rel=1e-12)
