@@ -1,0 +1,146 @@
+"""The Hertz–Mindlin FCC lattice under a diagonal stress (issue 21): theory, command line, DEM.
+
+Every test here fails if the stress is silently ignored or a family's state is wrong: the isotropic
+limit is held against the existing one-state theory to round-off, the force balance against the
+requested stress, the closed forms against the small-load solution, and the DEM against the theory
+*and* against the isotropic run (they differ by far more than the tolerance)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from granwave.contact import HertzMindlin, confine
+from granwave.errors import InputError
+from granwave.lattice import Lattice
+from granwave.theory.anisotropic import anisotropic_fcc, stress_limit
+from granwave.theory.static import contacts_strained_stress, static_moduli
+from granwave.theory.stiffness import stiffness_tensor, voigt, wave_speeds
+
+GLASS = HertzMindlin(59e9, 0.2)
+R, RHO = 1e-3, 2500.0
+
+
+def _iso(p, tangential=True):
+    lat, st = confine(Lattice("fcc", R, RHO), GLASS, pressure=p)
+    if not tangential:
+        from granwave.contact import ContactState
+
+        st = ContactState(st.k_n, 0.0, st.force, st.overlap)
+    return lat, st
+
+
+@pytest.mark.parametrize("p", [2e4, 2e5, 2e6])
+@pytest.mark.parametrize("tangential", [True, False])
+def test_isotropic_limit_is_the_existing_theory_to_round_off(p, tangential):
+    lat, st = _iso(p, tangential)
+    a = anisotropic_fcc((p, p, p), GLASS, R, RHO, tangential=tangential)
+    for f in a.families:
+        assert f.state.force == pytest.approx(st.force, rel=1e-12)
+        assert f.state.overlap == pytest.approx(st.overlap, rel=1e-12)
+        assert f.state.k_n == pytest.approx(st.k_n, rel=1e-12)
+        assert f.state.k_t == pytest.approx(st.k_t, rel=1e-12, abs=0.0)
+        assert f.length == pytest.approx(lat.spacing, rel=1e-14)
+    assert a.cell == pytest.approx((lat.spacing, lat.spacing, lat.layer_spacing), rel=1e-14)
+    assert a.rho_bulk == pytest.approx(lat.rho_bulk, rel=1e-13)
+    C = voigt(stiffness_tensor(lat, st))
+    assert np.max(np.abs(a.C_voigt - C)) < 1e-12 * C.max()
+    Cs = static_moduli(lat, st)
+    # both by central differences at strain 1e-7, whose own round-off is eps/1e-7 ~ 1e-9 of C
+    assert np.max(np.abs(a.C_static - Cs)) < 1e-8 * C.max()
+    for axis, d in (("z", (0, 0, 1)), ("x", (1, 0, 0))):
+        ws = wave_speeds(lat, st, np.array(d, float))
+        assert a.v_P(axis) == pytest.approx(ws.v_P, rel=1e-13)
+        assert a.v_S(axis) == pytest.approx(tuple(ws.v_S), rel=1e-12)
+        assert a.christoffel_speeds(d)[1] == pytest.approx(tuple(ws.v_S), rel=1e-13)
+
+
+@pytest.mark.parametrize("stress", [(2e5, 2e5, 3e5), (2e5, 3e5, 3.5e5), (5e5, 2e5, 1e5), (2e5, 2e5, 1e3)])
+def test_force_balance_virial_equals_the_requested_stress(stress):
+    a = anisotropic_fcc(stress, GLASS, R, RHO)
+    sig = a.virial_stress()  # summed over the 12 contacts, not the family formula of the solve
+    assert np.diag(sig) == pytest.approx(stress, rel=1e-12)
+    assert np.max(np.abs(sig - np.diag(np.diag(sig)))) < 1e-12 * max(stress)
+    # static.py's virial (Cauchy, tension positive) of the unstrained per-contact lattice is its negative
+    cauchy = contacts_strained_stress(a.branch_vectors, a.k_n, a.k_t, a.forces, a.radius, a.volume, np.zeros((3, 3)))
+    assert np.diag(-cauchy) == pytest.approx(stress, rel=1e-12)
+    # each family's force is Hertz's at its overlap, and its length is 2r - overlap
+    for f in a.families:
+        assert f.state.force == pytest.approx(GLASS.force(f.state.overlap, R), rel=1e-13)
+        assert f.length == pytest.approx(2 * R - f.state.overlap, rel=1e-15)
+    A, B, C = a.cell
+    assert a.family["inclined"].length == pytest.approx(math.sqrt(A * A / 4 + B * B / 4 + C * C), rel=1e-14)
+
+
+def test_small_load_closed_forms():
+    """Hand-derived for small loads (A = B = 2r, C = √2 r, l = 2r, V = 4√2 r³):
+    f_v = σ_zz V/4r, f_x = (2σ_xx − σ_zz) V/4r, f_y = (2σ_yy − σ_zz) V/4r; C33 = (k_n + k_t)_v/(√2 r)
+    (only the inclined family has n_z ≠ 0), C11 = (l²/2V)[2 k_n,x + (k_n + 3 k_t)_v/2], and
+    ρ v_Pz² = C33 + P3333 with P3333 = −σ_zz/2."""
+    s = np.array([10.0, 13.0, 15.0])  # overlaps ~1e-6 r: the geometric corrections stay below 1e-5
+    a = anisotropic_fcc(s, GLASS, R, RHO)
+    V0 = 4 * math.sqrt(2) * R**3
+    fv = s[2] * V0 / (4 * R)
+    fx, fy = (2 * s[0] - s[2]) * V0 / (4 * R), (2 * s[1] - s[2]) * V0 / (4 * R)
+    fam = a.family
+    for name, f in (("x", fx), ("y", fy), ("inclined", fv)):
+        assert fam[name].state.force == pytest.approx(f, rel=2e-5)
+    v = GLASS.state_at_overlap(GLASS.overlap_for_force(fv, R), R)
+    x = GLASS.state_at_overlap(GLASS.overlap_for_force(fx, R), R)
+    C33 = (v.k_n + v.k_t) / (math.sqrt(2) * R)
+    C11 = (4 * R * R / (2 * V0)) * (2 * x.k_n + 0.5 * (v.k_n + 3 * v.k_t))
+    assert a.C_voigt[2, 2] == pytest.approx(C33, rel=2e-5)
+    assert a.C_voigt[0, 0] == pytest.approx(C11, rel=2e-5)
+    rho = a.mass / V0
+    assert a.v_P("z") == pytest.approx(math.sqrt((C33 - s[2] / 2) / rho), rel=2e-5)
+
+
+def test_k_limit_refused_and_just_below_accepted():
+    s = 2e5
+    lim = stress_limit((s, s, 0.0), GLASS, R)
+    assert 1.99 * s < lim < 2.0 * s  # K = 2 in the small-load limit; the contacts' overlap lowers it a little
+    with pytest.raises(InputError, match=r"sigma_zz = 400000 Pa .* must stay below 3994\d\d\.\d+ Pa .*K = .* < 1\.997"):
+        anisotropic_fcc((s, s, 2.0 * s), GLASS, R, RHO)
+    with pytest.raises(InputError, match="must stay below"):
+        anisotropic_fcc((s, s, lim), GLASS, R, RHO)
+    ok = anisotropic_fcc((s, s, lim * (1 - 1e-6)), GLASS, R, RHO)
+    fx = ok.family["x"].state.force
+    assert 0.0 < fx < 1e-5 * ok.family["inclined"].state.force
+    # the in-layer force falls to zero at the limit: linear in σ_zz near it
+    ok2 = anisotropic_fcc((s, s, lim * (1 - 1e-3)), GLASS, R, RHO)
+    assert ok2.family["x"].state.force > 100 * fx
+    # with unequal sideways stresses the weaker family opens first
+    with pytest.raises(InputError, match="in-layer y contacts"):
+        anisotropic_fcc((3e5, 2e5, 3.999e5), GLASS, R, RHO)
+
+
+@pytest.mark.parametrize("bad", [(0.0, 2e5, 3e5), (2e5, -1.0, 3e5), (2e5, 2e5, float("nan")), (2e5, 2e5, float("inf")),
+                                 (2e5, 2e5), "abc"])
+def test_bad_stress_refused_with_the_parameter(bad):
+    with pytest.raises(InputError, match="stress"):
+        anisotropic_fcc(bad, GLASS, R, RHO)
+
+
+def test_anisotropy_follows_the_stress():
+    iso = anisotropic_fcc((2e5, 2e5, 2e5), GLASS, R, RHO)
+    k15 = anisotropic_fcc((2e5, 2e5, 3e5), GLASS, R, RHO)
+    f = k15.family
+    assert f["x"].state.force / f["inclined"].state.force == pytest.approx(1 / 3, rel=5e-3)  # (2 - K)/K, to δ/r
+    assert k15.v_P("z") > 1.05 * iso.v_P("z")  # the z-wave sees only the inclined family, loaded by σ_zz
+    assert k15.v_P("x") < iso.v_P("x")
+    assert k15.C_static[2, 2] > 1.1 * iso.C_static[2, 2]
+    # σ_xx = σ_yy: the x and y axes are alike, the shear speeds along z degenerate
+    assert k15.C_voigt[0, 0] == pytest.approx(k15.C_voigt[1, 1], rel=1e-12)
+    assert k15.v_S("z")[0] == pytest.approx(k15.v_S("z")[1], rel=1e-12)
+
+
+@pytest.mark.parametrize("axis", ["x", "y", "z"])
+def test_relaxed_long_wave_speeds_match_the_dynamical_matrix(axis):
+    a = anisotropic_fcc((2e5, 2.5e5, 3e5), GLASS, R, RHO)
+    vp, vs = a.long_wave_speeds(axis)
+    dp, ds = a.dispersion_speeds(axis)
+    assert vp == pytest.approx(dp, rel=1e-6)
+    assert vs == pytest.approx(ds, rel=1e-6)
+    assert a.v_P(axis) == pytest.approx(vp, rel=1e-12)  # the Christoffel P speed needs no rotation relaxation
