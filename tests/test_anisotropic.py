@@ -144,3 +144,53 @@ def test_relaxed_long_wave_speeds_match_the_dynamical_matrix(axis):
     assert vp == pytest.approx(dp, rel=1e-6)
     assert vs == pytest.approx(ds, rel=1e-6)
     assert a.v_P(axis) == pytest.approx(vp, rel=1e-12)  # the Christoffel P speed needs no rotation relaxation
+
+
+# ------------------------------------------------------------------ command line
+def test_cli_theory_stress_json(capsys):
+    from granwave.cli import main
+
+    assert main(["theory", "fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5", "--json"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    a = anisotropic_fcc((2e5, 2e5, 3e5), GLASS, R, RHO)
+    assert [f["name"] for f in out["families"]] == ["x", "y", "inclined"]
+    assert [f["force"] for f in out["families"]] == pytest.approx([f.state.force for f in a.families], rel=1e-14)
+    assert out["v_P_z"] == pytest.approx(a.v_P("z"), rel=1e-14)
+    assert np.array(out["C_voigt"]).shape == (6, 6) and out["C_voigt"][2][2] == pytest.approx(a.C_voigt[2, 2], rel=1e-14)
+    assert out["virial_stress"] == pytest.approx([2e5, 2e5, 3e5], rel=1e-12)
+    assert out["v_P_z"] > out["v_P_x"] and out["anisotropy_v_P"] == pytest.approx(out["v_P_z"] / out["v_P_x"] - 1)
+    # the isotropic stress gives the isotropic theory's v_P
+    assert main(["theory", "fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "2e5", "--json"]) == 0
+    iso = json.loads(capsys.readouterr().out)
+    assert main(["theory", "fcc", "--contact", "hertz", "--pressure", "2e5", "--json"]) == 0
+    ref = json.loads(capsys.readouterr().out)
+    assert iso["v_P_z"] == pytest.approx(ref["v_P"], rel=1e-13)
+
+
+def test_cli_theory_stress_table(capsys):
+    from granwave.cli import main
+
+    assert main(["theory", "fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5"]) == 0
+    out = capsys.readouterr().out
+    for word in ("inclined", "C (Voigt", "C_static", "along z: v_P = 875.376 m/s", "anisotropy"):
+        assert word in out
+
+
+@pytest.mark.parametrize("args, words", [
+    (["fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "4e5"], ["sigma_zz must stay below 399420", "K ="]),
+    (["fcc", "--contact", "hertz", "--stress", "2e5", "0", "3e5"], ["sigma_yy", "> 0"]),
+    (["sc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5"], ["fcc lattice with the hertz contact"]),
+    (["fcc", "--stress", "2e5", "2e5", "3e5"], ["hertz contact"]),
+    (["fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5", "--pressure", "1e5"], ["two loads"]),
+])
+def test_cli_theory_stress_refused_exit_2(args, words):
+    import subprocess
+    import sys
+
+    p = subprocess.run([sys.executable, "-m", "granwave", "theory", *args], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr
+    for w in words:
+        assert w in p.stderr

@@ -76,6 +76,9 @@ def _add_contact_options(c: argparse._ArgumentGroup) -> None:
     c.add_argument("--pressure", type=float, default=None, help="isotropic confining pressure [Pa] (hooke/hertz; hertz default 2e5)")
     c.add_argument("--force", type=float, default=None, help="compressive contact force [N] (hooke/hertz)")
     c.add_argument("--overlap", type=float, default=None, help="contact overlap [m] (hooke/hertz)")
+    c.add_argument("--stress", type=float, nargs=3, default=None, metavar=("SXX", "SYY", "SZZ"),
+                   help="fcc with hertz only: a diagonal stress [Pa], compressive positive, instead of --pressure "
+                   "(an orthorhombic lattice; sigma_zz below about 2 min(sigma_xx, sigma_yy))")
 
 
 def _add_dem_wave_options(w: argparse._ArgumentGroup) -> None:
@@ -131,6 +134,21 @@ def runner_from(args: argparse.Namespace, kind: str | None = None) -> Any:
         raise InputError(f"--omp {args.omp} applies to the binary and mpi runners (an engine binary), not to {kind}")
     runner = make_runner(kind, args.ranks, lmp=args.lmp, mpirun=args.mpirun, launcher=args.launcher, srun_mpi=args.srun_mpi)
     return omp_runner(runner, args.omp)
+
+
+def stress_from(args: argparse.Namespace, lattice: str) -> tuple[float, float, float] | None:
+    """``--stress SXX SYY SZZ`` [Pa] (compressive positive) or None; refused unless the lattice is fcc and the
+    contact hertz, and together with another load."""
+    stress = getattr(args, "stress", None)
+    if stress is None:
+        return None
+    if lattice != "fcc" or args.contact != "hertz":
+        raise InputError(f"--stress applies to the fcc lattice with the hertz contact (the anisotropic Hertz-Mindlin FCC), "
+                         f"not to {lattice} with {args.contact}")
+    for opt in ("pressure", "force", "overlap"):
+        if getattr(args, opt, None) is not None:
+            raise InputError(f"--stress and --{opt} are two loads: give one (--stress SXX SYY SZZ sets the whole diagonal stress)")
+    return tuple(float(x) for x in stress)
 
 
 def law_from(args: argparse.Namespace) -> Any:

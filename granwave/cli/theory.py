@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Any
 
 from .. import __version__
 from ..errors import InputError
-from ._common import add_lattice_options, density_from, finite_or_none, lattice_names, law_from, load_from, material_words, write_json
+from ._common import (add_lattice_options, density_from, finite_or_none, lattice_names, law_from, load_from, material_words,
+                      stress_from, write_json)
 
 if TYPE_CHECKING:
     from ..theory.report import TheoryReport
@@ -46,7 +47,10 @@ def _report(args: argparse.Namespace, name: str) -> tuple[Any, Any]:
 
 
 def run_theory(args: argparse.Namespace) -> int:
-    """Print the lattice's (or every lattice's) report as a table or JSON."""
+    """Print the lattice's (or every lattice's) report as a table or JSON; with ``--stress`` the
+    anisotropic Hertz FCC lattice's families, C and speeds (:func:`run_anisotropic`)."""
+    if getattr(args, "stress", None) is not None:
+        return run_anisotropic(args)
     reports = [_report(args, n)[0] for n in lattice_names(args.lattice, allow_all=True)]
     if args.json:
         out = [r.to_dict() for r in reports]
@@ -93,9 +97,64 @@ def _theory_table(reports: list[TheoryReport], material: str = "") -> str:
     return head + "\n" + "\n".join(lines)
 
 
+def run_anisotropic(args: argparse.Namespace) -> int:
+    """``theory fcc --contact hertz --stress SXX SYY SZZ``: the contact families, C (Voigt), the probe's
+    C, v_P and v_S along z and x, and the anisotropy, as text or ``--json``."""
+    from ..theory.anisotropic import anisotropic_fcc
+
+    (name,) = lattice_names(args.lattice, allow_all=False) if args.lattice != "all" else ("all",)
+    stress = stress_from(args, name)
+    if args.direction is not None:
+        raise InputError("--direction: with --stress the speeds are given along z (the layer axis) and x")
+    law = law_from(args)
+    a = anisotropic_fcc(stress, law, args.radius, density_from(args, law))
+    summary = a.summary()
+    if args.json:
+        write_json({"lattice": "fcc", "contact": "hertz", "units": {"stress": "Pa, compressive positive", "force": "N",
+                    "overlap": "m", "k": "N/m", "C": "Pa", "v": "m/s"}, **summary}, True)
+        return 0
+    print(_anisotropic_text(a, summary, material_words(law, a.density, a.radius)))
+    return 0
+
+
+def _anisotropic_text(a: Any, s: dict, material: str) -> str:
+    """The families table, the two Voigt matrices and the speeds, every number with its unit."""
+    sx, sy, sz = a.stress
+    A, B, C = a.cell
+    lines = [
+        f"granwave {__version__} anisotropic Hertz-Mindlin FCC lattice (SI; frame: layers normal to z, square nets along x, y)",
+        material,
+        f"stress (compressive positive): sigma_xx = {sx:.6g} Pa, sigma_yy = {sy:.6g} Pa, sigma_zz = {sz:.6g} Pa "
+        f"(K = sigma_zz/sigma_xx = {sz / sx:.6g}); virial of the contact forces {', '.join(f'{x:.6g}' for x in s['virial_stress'])} Pa",
+        f"cell: A = {A:.10g} m (x period), B = {B:.10g} m (y period), C = {C:.10g} m (layer spacing); psi = {a.volume_fraction:.6f}, "
+        f"rho_bulk = {a.rho_bulk:.6g} kg/m^3",
+        "",
+    ]
+    head = ("family", "contacts", "force[N]", "overlap[m]", "length[m]", "k_n[N/m]", "k_t[N/m]")
+    rows = [head] + [(f.name, str(f.count), f"{f.state.force:.6g}", f"{f.state.overlap:.6g}", f"{f.length:.10g}",
+                      f"{f.state.k_n:.6g}", f"{f.state.k_t:.6g}") for f in a.families]
+    w = [max(len(r[i]) for r in rows) for i in range(len(head))]
+    lines += ["  ".join(c.rjust(x) for c, x in zip(r, w)) for r in rows[:1]] + ["  ".join("-" * x for x in w)]
+    lines += ["  ".join(c.rjust(x) for c, x in zip(r, w)) for r in rows[1:]]
+    for title, M in (("C (Voigt 11 22 33 23 13 12) [Pa], virtual displacement (as `granwave theory` prints C)", s["C_voigt"]),
+                     ("C_static (Voigt) [Pa], the strain probe's: C plus the preload's static terms", s["C_static_voigt"])):
+        lines += ["", title] + ["  ".join(f"{x:12.5e}" for x in row) for row in M]
+    lines += [
+        "",
+        "long-wave speeds (P: Christoffel matrix of C + prestress; S: rotations relaxed):",
+        f"  along z: v_P = {s['v_P_z']:.6g} m/s, v_S = {s['v_S_z'][0]:.6g}, {s['v_S_z'][1]:.6g} m/s",
+        f"  along x: v_P = {s['v_P_x']:.6g} m/s, v_S = {s['v_S_x'][0]:.6g}, {s['v_S_x'][1]:.6g} m/s",
+        f"  anisotropy: v_P,z / v_P,x - 1 = {s['anisotropy_v_P']:+.4%}; C33 / C11 - 1 = {s['anisotropy_C33_C11']:+.4%}",
+    ]
+    return "\n".join(lines)
+
+
 def run_dispersion(args: argparse.Namespace) -> int:
     """Print the branches ω(k) (a table of 12 k values, or JSON) and write ``--plot``."""
     from .._checks import figure_path, output_folder
+
+    if getattr(args, "stress", None) is not None:
+        raise InputError("--stress applies to `granwave theory fcc --contact hertz` and to `simulate wave`, not to dispersion")
 
     (name,) = lattice_names(args.lattice, allow_all=False)
     if args.plot:

@@ -364,7 +364,8 @@ class AnisotropicFCC:
     def C_static(self) -> np.ndarray:
         """(6, 6) [Pa]: the strain probe's stiffness (tension-positive stress per strain, engineering
         shears) of :func:`granwave.theory.static.contacts_static_moduli`: C plus the static preload terms."""
-        return contacts_static_moduli(self.branch_vectors, self.k_n, self.k_t, self.forces, self.radius, self.volume)
+        C = contacts_static_moduli(self.branch_vectors, self.k_n, self.k_t, self.forces, self.radius, self.volume)
+        return np.where(np.abs(C) < 1e-11 * np.max(np.abs(C)), 0.0, C)  # the differences' round-off where C is 0
 
     # ---------------------------------------------------------------- waves
     def christoffel_speeds(self, direction=(0.0, 0.0, 1.0)) -> tuple[float, tuple[float, float]]:
