@@ -77,7 +77,7 @@ def _deck_lines(result: Any) -> list[str]:
     deck = result.record.get("deck")
     if not deck or not Path(deck).exists():
         return []
-    lines = [ln[2:] for ln in Path(deck).read_text(encoding="utf-8").splitlines()[:8] if ln.startswith(("# lattice ", "# contact "))]
+    lines = [ln[2:] for ln in Path(deck).read_text(encoding="utf-8").splitlines()[:8] if ln.startswith(("# lattice ", "# contact ", "# stress "))]
     return [re.sub(r"\d+\.\d+(?:e[-+]?\d+)?|\d+e[-+]?\d+|\d{6,}", lambda m: f"{float(m.group()):.4g}", ln) for ln in lines]
 
 
@@ -94,6 +94,10 @@ def _lattice(result: Any, as_json: bool, full: bool = False) -> None:
     for ln in _deck_lines(result):
         print(f"  {ln}")
     print(format_speeds(rows).replace("wall_s", "wall [s]").replace("M|G [Pa]", "M|G [Pa]"))
+    chk = record.get("stress_check")
+    if chk:
+        print(f"engine stress at step 0 (interior layers, compressive): {', '.join(f'{x:.10g}' for x in chk['engine'])} Pa; "
+              f"requested {', '.join(f'{x:.6g}' for x in chk['requested'])} Pa (largest relative difference {chk['max_rel_error']:.2g})")
     if sp:
         _lattice_spectral(sp)
     announce_plots(result.path)

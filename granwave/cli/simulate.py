@@ -11,7 +11,7 @@ from .. import __version__
 from ..errors import InputError
 from ..lattice import LATTICES
 from ._common import (add_lattice_options, add_runner_options, debug_parent, default_out, density_from, finite_or_none,
-                      lattice_names, law_from, runner_from, write_json)
+                      lattice_names, law_from, runner_from, stress_from, write_json)
 
 HELP = {
     "simulate": "run a lattice DEM scene in LAMMPS (wave: thesis 3.4, hooke: thesis 3.3)",
@@ -71,8 +71,11 @@ def _scene(args: argparse.Namespace) -> Any:
     for opt in ("force", "overlap"):
         if getattr(args, opt) is not None:
             raise InputError(f"--{opt}: DEM lattice scenes are confined by --pressure [Pa]")
+    stress = stress_from(args, name)
+    if stress is not None and kind != "wave":
+        raise InputError("--stress applies to the wave scene (the hooke scene loads an isotropically confined lattice)")
     system = LatticeSystem(name, shape=_shape(args, name), radius=args.radius, density=density_from(args, law), contact=law,
-                           pressure=args.pressure, friction=args.friction, timestep=args.timestep)
+                           pressure=args.pressure, friction=args.friction, timestep=args.timestep, stress=stress)
     if kind == "wave":
         if args.strain is not None:
             raise InputError("--strain applies to the hooke scene")

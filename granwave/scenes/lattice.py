@@ -65,7 +65,12 @@ class LatticeSystem:
     hooke needs it; springs refuse it); ``friction`` μ for contacts with
     tangential stiffness (default 0.5; 0.3, the glass beads', for hertz; hertz with
     ``friction=0`` is frictionless Hertz);
-    ``timestep`` [s] overrides ``timestep_fraction`` × t_c.
+    ``timestep`` [s] overrides ``timestep_fraction`` × t_c;
+    ``stress`` (σ_xx, σ_yy, σ_zz) [Pa], compressive positive: fcc with hertz only, instead of
+    ``pressure``: the orthorhombic lattice of :func:`granwave.theory.anisotropic.anisotropic_fcc`
+    (cell lengths from its solve, so the engine's contact forces are the theory's; the top layer
+    carries σ_zz, the sideways periods σ_xx and σ_yy). ``geometry`` and ``state`` are then the
+    inclined family's (the contacts a wave along z loads); :attr:`anisotropic` has all three.
 
     >>> s = LatticeSystem("sc", (3, 3, 40))                      # thesis springs: r 1 mm, ρ 2000, k 1e5 N/m
     >>> s.n_layers, round(s.theory.v_P, 2)                         # layers, the analytical v_P [m/s]
@@ -81,9 +86,12 @@ class LatticeSystem:
     friction: float | None = None
     timestep: float | None = None
     timestep_fraction: float = DEFAULT_FRACTION
+    stress: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         _checks.choice("lattice", self.lattice, LATTICES)
+        if self.stress is not None:
+            self._check_stress_scene()
         dim = LATTICES[self.lattice].dim
         shape = THESIS_SHAPE[dim] if self.shape is None else self.shape
         if not isinstance(shape, (tuple, list)) or len(shape) != dim:
@@ -125,7 +133,7 @@ class LatticeSystem:
                     "k_t: the bonded mass-spring lattice has central springs only (bond_style harmonic); "
                     "use the hooke or hertz contact for tangential stiffness"
                 )
-        else:
+        elif self.stress is None:
             if self.pressure is None:
                 if isinstance(self.contact, Hooke):
                     raise InputError("pressure: the one-sided hooke lattice must be held closed by a confining pressure [Pa]")
@@ -140,6 +148,34 @@ class LatticeSystem:
         _ = self.time_step
         if self.pressure:
             self._check_mechanical_stability()
+
+    def _check_stress_scene(self) -> None:
+        """``stress``: three finite positive numbers, fcc with hertz, no ``pressure`` beside it; the
+        stress itself is checked (family forces, the K limit) by the theory's solve."""
+        if self.lattice != "fcc" or not isinstance(self.contact, HertzMindlin):
+            raise InputError(f"stress: a diagonal stress applies to the fcc lattice with the hertz contact (the anisotropic "
+                             f"Hertz-Mindlin FCC), not to {self.lattice} with {getattr(self.contact, 'name', self.contact)!r}")
+        if self.pressure is not None:
+            raise InputError(f"stress and pressure are two loads (pressure = {self.pressure!r} Pa): give one; stress "
+                             "(sigma_xx, sigma_yy, sigma_zz) sets the whole diagonal stress")
+        if not isinstance(self.stress, (tuple, list)) or len(self.stress) != 3:
+            raise InputError(f"stress must be three numbers (sigma_xx, sigma_yy, sigma_zz) [Pa], got {self.stress!r}")
+        object.__setattr__(self, "stress", tuple(_checks.positive(f"stress[{i}]", x, "Pa") for i, x in enumerate(self.stress)))
+
+    @property
+    def axial_stress(self) -> float | None:
+        """The compressive stress along the layer axis [Pa] the top layer carries: σ_zz, or the
+        confining pressure; None for the unconfined springs."""
+        return self.stress[-1] if self.stress is not None else self.pressure
+
+    @cached_property
+    def anisotropic(self):
+        """The :class:`granwave.theory.anisotropic.AnisotropicFCC` of ``stress`` (None without one)."""
+        if self.stress is None:
+            return None
+        from ..theory.anisotropic import anisotropic_fcc
+
+        return anisotropic_fcc(self.stress, self.contact, self.radius, self.density, tangential=self.frictional)
 
     def _check_mechanical_stability(self) -> None:
         """A compressive preload adds -f0/l of transverse stiffness to every contact; where
@@ -174,6 +210,9 @@ class LatticeSystem:
 
     @cached_property
     def _confined(self) -> tuple[Lattice, ContactState]:
+        if self.stress is not None:  # the inclined family (the 8 contacts between layers)
+            fam = self.anisotropic.family["inclined"]
+            return Lattice(self.lattice, self.radius, self.density, fam.length), fam.state
         lat, st = confine(Lattice(self.lattice, self.radius, self.density), self.contact, pressure=self.pressure)
         if not self.frictional and st.k_t > 0:
             st = ContactState(st.k_n, 0.0, st.force, st.overlap)
@@ -191,11 +230,40 @@ class LatticeSystem:
 
     @cached_property
     def theory(self) -> TheoryReport:
-        """Analytical reference of this lattice and contact state along the last axis."""
+        """Analytical reference of this lattice and contact state along the last axis (with ``stress``:
+        the anisotropic lattice's, :meth:`_anisotropic_report`)."""
+        if self.stress is not None:
+            return self._anisotropic_report()
         return state_report(self.geometry, self.state, self.contact.name, n_layers=self.n_layers)[0]
+
+    def _anisotropic_report(self) -> TheoryReport:
+        """The :class:`TheoryReport` of the stressed lattice along z: speeds, C (Voigt) and densities from
+        :attr:`anisotropic`; the contact fields (k_n, k_t, force, overlap, spacing) the inclined family's;
+        ``pressure`` the mean stress; ``omega_max`` the top of the z P branch (the zone edge π/C)."""
+        from dataclasses import replace
+
+        a = self.anisotropic
+        base = state_report(self.geometry, self.state, self.contact.name, n_layers=self.n_layers)[0]
+        rho = a.rho_bulk
+        v_p = a.v_P("z")
+        v_s = a.v_S("z")
+        C = a.C_voigt
+        h = a.layer_spacing
+        D = a.dynamical_matrix(np.array([[0.0, 0.0, math.pi / h]]))[0]
+        lam, vec = np.linalg.eigh(D)
+        w_top = float(math.sqrt(max(lam[int(np.argmax(np.abs(vec[2])))], 0.0)))
+        return replace(base, volume_fraction=a.volume_fraction, rho_bulk=rho, pressure=sum(a.stress) / 3.0,
+                       M_affine=float(C[2, 2]), M=rho * v_p**2, G=rho * v_s[0] ** 2, v_P=v_p, v_S=v_s[0], v_S_all=tuple(v_s),
+                       v_P_dispersion=a.dispersion_speeds("z")[0], C_voigt=tuple(tuple(float(x) for x in r) for r in C),
+                       omega_max=w_top, k_min=2.0 * math.pi / ((self.n_layers - 1) * h), k_max=math.pi / h)
 
     @cached_property
     def time_step(self) -> TimeStep:
+        if self.stress is not None:  # the stiffest family's t_c, the whole zone of the orthorhombic lattice
+            a = self.anisotropic
+            stiff = max(a.families, key=lambda f: f.state.k_n).state
+            return derive_timestep(self.geometry, stiff, self.contact, self.timestep, self.timestep_fraction,
+                                   omega_max=a.omega_max_bz())
         return derive_timestep(self.geometry, self.state, self.contact, self.timestep, self.timestep_fraction)
 
     @property
@@ -210,6 +278,8 @@ class LatticeSystem:
         else:
             law = f"{c.name} k_n = {c.k_n!r} N/m, k_t = {c.k_t!r} N/m" + (f", friction = {self.friction!r}" if self.frictional else "")
         st, lat, ts = self.state, self.geometry, self.time_step
+        if self.stress is not None:
+            return self._describe_stressed()
         lines = [
             f"lattice {self.lattice} {'x'.join(map(str, self.shape))} (layers along {_AXES[self.dim - 1]}), "
             f"r = {self.radius!r} m, rho = {self.density!r} kg/m^3, spacing l = {lat.spacing!r} m",
@@ -220,6 +290,25 @@ class LatticeSystem:
         ]
         if self.dim == 2:
             lines.append("2D: disks of unit thickness (1 m); forces and masses per metre")
+        return lines
+
+    def _describe_stressed(self) -> list[str]:
+        c, a, ts = self.contact, self.anisotropic, self.time_step
+        A, B, C = a.cell
+        lines = [
+            f"lattice fcc {'x'.join(map(str, self.shape))} (layers along z), orthorhombic under a diagonal stress, "
+            f"r = {self.radius!r} m, rho = {self.density!r} kg/m^3",
+            f"contact hertz-mindlin E = {c.youngs_modulus!r} Pa, nu = {c.poisson_ratio!r}, friction = {self.friction!r}",
+            f"stress (compressive positive) sigma_xx = {self.stress[0]!r}, sigma_yy = {self.stress[1]!r}, "
+            f"sigma_zz = {self.stress[2]!r} Pa",
+            f"cell: x period A = {A!r} m, y period B = {B!r} m, layer spacing C = {C!r} m",
+        ]
+        lines += [f"family {f.name} ({f.count} contacts): force {f.state.force:.8g} N, overlap {f.state.overlap:.8g} m, "
+                  f"k_n = {f.state.k_n:.6g} N/m, k_t = {f.state.k_t:.6g} N/m" for f in a.families]
+        lines += [
+            f"timestep {ts.dt!r} s ({ts.governed_by}; t_c = {ts.t_c:.6g} s, omega_max*dt = {ts.courant:.4f})",
+            f"theory: v_P = {self.theory.v_P:.8g} m/s along z, M = {self.theory.M:.8g} Pa, rho_bulk = {self.theory.rho_bulk:.8g} kg/m^3",
+        ]
         return lines
 
 
@@ -241,6 +330,11 @@ class LatticeLayout:
 
     @staticmethod
     def of(system: LatticeSystem) -> "LatticeLayout":
+        if system.stress is not None:  # the orthorhombic cell A x B x 2C of the stressed fcc
+            A, B, C = system.anisotropic.cell
+            nx, ny = system.shape[:-1]
+            box = (nx * A, ny * B, system.n_layers * C)
+            return LatticeLayout((A, B, 2.0 * C), box, C, "z", A * B, nx * ny, (system.n_layers - 1) * C)
         lat = system.geometry
         l = lat.spacing
         cell = tuple(c * l for c in _CELL[system.lattice][0])
@@ -279,7 +373,10 @@ def write_lattice(b: DeckBuilder, system: LatticeSystem) -> LatticeLayout:
     b.cmd("region", "r_bottom", "block", _region_along(ax, d, -0.5 * h, 0.5 * h), "units box")
     b.cmd("region", "r_source", "block", _region_along(ax, d, 0.5 * h, 1.5 * h), "units box")
     b.cmd("region", "r_top", "block", _region_along(ax, d, (N - 1.5) * h, (N - 0.5) * h), "units box")
-    probe = ["0", num(cx * l), "0", num(cy * l), "INF", "INF"] if d == 3 else ["0", num(cx * l), "INF", "INF", "INF", "INF"]
+    if system.stress is not None:
+        probe = ["0", num(lay.cell[0]), "0", num(lay.cell[1]), "INF", "INF"]
+    else:
+        probe = ["0", num(cx * l), "0", num(cy * l), "INF", "INF"] if d == 3 else ["0", num(cx * l), "INF", "INF", "INF", "INF"]
     b.cmd("region", "r_probe", "block", " ".join(probe), "units box")
     for g in ("bottom", "source", "top", "probe"):
         b.cmd("group", g, "region", f"r_{g}")
@@ -333,6 +430,9 @@ def liggghts_refusal(system: LatticeSystem, scene: str) -> str | None:
     (tension-capable springs need harmonic bonds) and granwave renders only Hertz–Mindlin
     contacts for it; the damped scenes stop on a kinetic-energy criterion with ``fix halt``,
     which it lacks."""
+    if system.stress is not None:
+        return (f"the {scene} scene of the stressed (anisotropic) fcc lattice checks the engine's stress with compute "
+                "stress/atom and fix ave/time, which granwave renders for LAMMPS only")
     if isinstance(system.contact, LinearSpring):
         return (f"the {scene} scene of the {system.lattice} spring lattice needs tension-capable springs (atom_style bond, "
                 "bond_style harmonic, create_bonds), which LIGGGHTS 3.8 lacks")
@@ -387,7 +487,11 @@ def write_particles(b: DeckBuilder, system: LatticeSystem, boundary: str, origin
             b.needs("atom", "bond")
         b.cmd("atom_modify", "map array")
     basis_txt = " ".join("basis " + " ".join(num(x) for x in p) for p in basis)
-    b.cmd("lattice", "custom", num(lat.spacing), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt, origin)
+    if system.stress is not None:  # the orthorhombic cell in metres (scale 1 m)
+        A, B, C2 = system.layout.cell
+        b.cmd("lattice", "custom", "1.0", f"a1 {num(A)} 0 0 a2 0 {num(B)} 0 a3 0 0 {num(C2)}", basis_txt, origin)
+    else:
+        b.cmd("lattice", "custom", num(lat.spacing), f"a1 {num(cx)} 0 0 a2 0 {num(cy)} 0 a3 0 0 {num(cz)}", basis_txt, origin)
     b.cmd("region", "box", "block", box_bounds, "units box")
     if spring:
         b.cmd("create_box", "1 box", f"bond/types 1 extra/bond/per/atom {lat.coordination}")

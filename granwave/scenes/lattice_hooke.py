@@ -76,6 +76,9 @@ class LatticeHooke(SceneBase):
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.system.stress is not None:
+            raise InputError("stress: the hooke scene loads an isotropically confined lattice; the stressed (anisotropic) fcc "
+                             "runs the wave scene and the periodic probe")
         if self.label is not None:
             filename(self.label)  # it names the deck file and the rows
         if self.force is not None and self.strain is not None:

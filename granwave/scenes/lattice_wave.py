@@ -130,6 +130,10 @@ class LatticeWave(SceneBase):
             raise InputError(f"n_layers = {self.system.n_layers}: the wave's front fit needs at least 4 receiver layers "
                              "beyond the source and short of the free top's reflection (layers 3 to N - 3); use at least "
                              f"{MIN_LAYERS} layers")
+        if self.system.stress is not None and (self.wavelet_frequency is not None or self.spectral):
+            raise InputError("the stressed (anisotropic) fcc lattice runs the kicked wave against its long-wave speed; the "
+                             "Ricker source and the spectral ratio need the dispersion branch, which granwave gives for "
+                             "one contact state only (drop --source ricker / --spectral, or use --pressure)")
         self._check_shear()
         if self.velocity is None:
             s = self.system
@@ -215,6 +219,8 @@ class LatticeWave(SceneBase):
         from ..theory.stiffness import polarized_speed
 
         s = self.system
+        if s.stress is not None:
+            return s.anisotropic.polarized_speed("z", "xyz"[self.component])
         return polarized_speed(s.geometry, s.state, np.eye(s.dim)[self.component])
 
     def _check_shear(self) -> None:
@@ -272,7 +278,7 @@ class LatticeWave(SceneBase):
     def travel_time(self) -> float:
         """(N-2) h / v: source layer to top layer at the theory's speed of this polarization, s."""
         s = self.system
-        return (s.n_layers - 2) * s.geometry.layer_spacing / self.reference_speed
+        return (s.n_layers - 2) * s.layout.h / self.reference_speed
 
     @property
     def steps(self) -> int:
@@ -361,7 +367,12 @@ class LatticeWave(SceneBase):
         b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 else "")) if rot else "nve")
         b.needs("fix", "nve/sphere" if rot else "nve")
         b.cmd("fix", "bottom_fixed bottom setforce", " ".join(frozen))
-        if s.pressure:
+        if s.stress is not None:
+            f_top = s.axial_stress * lay.area
+            b.comment(f"confinement: the top layer carries sigma_zz*A = {f_top:.8g} N per particle, the sideways periods "
+                      "sigma_xx and sigma_yy")
+            b.cmd("fix", "confine top addforce", f"0.0 0.0 {num(-f_top)}")
+        elif s.pressure:
             f_top = s.pressure * lay.area
             force = ["0.0"] * 3
             force[d - 1] = num(-f_top)
@@ -388,6 +399,8 @@ class LatticeWave(SceneBase):
         if outputs and self.probes and not liggghts:
             b.cmd("dump", "probes probe custom", str(stride), b.output("probes", "probes.dump"), f"id x y z v{ax} c_disp[{c + 1}]")
             b.cmd("dump_modify", "probes sort id format float %.16g")
+        if outputs and s.stress is not None:
+            write_stress_check(b, s, self.steps)
         b.section("stability guard and run")
         e_lim = self.energy_limit * self.injected_energy
         if isinstance(s.contact, LinearSpring):
@@ -467,6 +480,7 @@ class LatticeWave(SceneBase):
         record = single_record(records)
         if "layers" not in record.outputs and "probes" not in record.outputs:
             raise InputError("the run has no layer output (a deck built with outputs=False): nothing to analyse")
+        check = check_engine_stress(self.system, record.outputs["stress"]) if self.system.stress is not None else None
         wa = analyse_layers(self.system, record.outputs.get("layers") or record.outputs["probes"], self.system.time_step.dt,
                             self.component)
         th = self.system.theory
@@ -483,10 +497,61 @@ class LatticeWave(SceneBase):
             from ..measure.lattice_spectral import lattice_spectral
 
             sp = SpectralResult("lattice", lattice_spectral(self, wa))
+        rec = record.to_dict()
+        if check is not None:
+            rec["stress_check"] = check
         result = SceneResult(self.name, "lattice-wave", speeds, th.rho_bulk, Path(out or record.run_dir),
-                             record.wall_s + sum(wa.timing.values()), wa, sp, record.to_dict())
+                             record.wall_s + sum(wa.timing.values()), wa, sp, rec)
         result.save()
         return result
+
+
+STRESS_TOLERANCE = 1e-9
+"""Largest relative difference between the engine's interior virial stress at step 0 and the requested stress of a
+stressed lattice (round-off of the positions, ~1e-19 m against overlaps of ~1e-7 m, gives ~1e-12)."""
+
+
+def write_stress_check(b: DeckBuilder, system: LatticeSystem, steps: int) -> None:
+    """The interior layers' virial stress (compressive positive) at step 0 (and the last), to a file: the
+    contacts there are all the lattice's, so it must equal the requested ``stress`` to round-off."""
+    lay = system.layout
+    h, N = lay.h, system.n_layers
+    n_int = (N - 4) * lay.n_side
+    vol = n_int * system.anisotropic.volume
+    b.section("stress check: the interior layers' virial at step 0 must be the requested stress")
+    b.cmd("region", "r_interior", "block", _interior_bounds(h, N), "units box")
+    b.cmd("group", "interior", "region", "r_interior")
+    b.cmd("compute", "s_atom interior stress/atom NULL virial")
+    b.cmd("compute", "s_sum interior reduce sum c_s_atom[1] c_s_atom[2] c_s_atom[3]")
+    b.comment(f"compressive positive: -sum(stress/atom) / V over the {n_int} interior particles, V = {vol:.10g} m^3")
+    for i, c in enumerate("xyz"):
+        b.cmd("variable", f"s{c}{c}", "equal", f'"-c_s_sum[{i + 1}] / {num(vol)}"')
+    b.cmd("fix", "stress_out all ave/time 1 1", str(steps), "v_sxx v_syy v_szz", "file", b.output("stress", "stress.txt"),
+          'format " %.16g"')
+    b.needs("compute", "stress/atom").needs("compute", "reduce").needs("fix", "ave/time")
+
+
+def _interior_bounds(h: float, N: int) -> str:
+    """Layers 2 .. N-3 along z (box units): every particle there has all 12 contacts."""
+    return f"INF INF INF INF {num(1.5 * h)} {num((N - 2.5) * h)}"
+
+
+def check_engine_stress(system: LatticeSystem, path) -> dict:
+    """Read the step-0 row of the stress check and hold it against ``system.stress``; a
+    :class:`granwave.errors.RunError` when they differ by more than :data:`STRESS_TOLERANCE`."""
+    from ..errors import RunError
+
+    rows = [ln.split() for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+    if not rows or int(rows[0][0]) != 0:
+        raise RunError(f"the stress check {path} has no step-0 row")
+    engine = [float(x) for x in rows[0][1:4]]
+    want = list(system.stress)
+    rel = max(abs(e - w) / w for e, w in zip(engine, want))
+    if not rel <= STRESS_TOLERANCE:
+        raise RunError(f"the engine's interior stress at step 0 is {engine} Pa, the requested {want} Pa (largest relative "
+                       f"difference {rel:.3g} > {STRESS_TOLERANCE:g}): the lattice the engine built does not carry the stress "
+                       "the theory solved for")
+    return {"requested": want, "engine": engine, "max_rel_error": rel}
 
 
 @dataclass(frozen=True)

@@ -56,8 +56,10 @@ def derive_timestep(
     law: ContactLaw,
     timestep: float | None = None,
     fraction: float = DEFAULT_FRACTION,
+    omega_max: float | None = None,
 ) -> TimeStep:
-    """The scene's time step; ``timestep`` [s] overrides, ``fraction`` scales t_c."""
+    """The scene's time step; ``timestep`` [s] overrides, ``fraction`` scales t_c; ``omega_max`` [rad/s]
+    the highest frequency over the zone when the caller has it (a lattice whose contacts differ)."""
     fraction = _checks.positive("timestep_fraction", fraction)
     t_c = math.pi * math.sqrt(lattice.mass / state.k_n)
     rayleigh = law.rayleigh_time(lattice.radius, lattice.density) if isinstance(law, HertzMindlin) else None
@@ -67,7 +69,7 @@ def derive_timestep(
         dt, governed = fraction * t_c, "t_c"
         if rayleigh is not None and RAYLEIGH_FRACTION * rayleigh < dt:
             dt, governed = RAYLEIGH_FRACTION * rayleigh, "rayleigh"
-    w = omega_max_bz(lattice, state)
+    w = omega_max_bz(lattice, state) if omega_max is None else omega_max
     courant = w * dt
     if courant >= 2.0:
         raise InputError(

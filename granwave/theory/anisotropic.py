@@ -229,14 +229,15 @@ def anisotropic_fcc(stress, law: HertzMindlin | None = None, radius: float = 1e-
     if np.max(d) > _MAX_OVERLAP * r:
         raise InputError(f"stress {s.tolist()} Pa needs an overlap of {np.max(d):.4g} m, above {_MAX_OVERLAP:g} of the radius "
                          f"({_MAX_OVERLAP * r:.4g} m): beyond the small-strain Hertz law; lower the stress")
-    A, B, C, lv = _geometry(d, r)
+    A, B, C, lv = (float(x) for x in _geometry(d, r))
     fams = []
     for name, delta, length in zip(FAMILIES, d, (A, B, lv)):
         st = law.state_at_overlap(float(delta), r)
         if not tangential:
             st = ContactState(st.k_n, 0.0, st.force, st.overlap)
         fams.append(ContactFamily(name, _COUNT[name], float(length), st))
-    return AnisotropicFCC(tuple(float(x) for x in s), r, rho, law.youngs_modulus, law.poisson_ratio, (A, B, C), tuple(fams))
+    return AnisotropicFCC(tuple(float(x) for x in s), float(r), float(rho), law.youngs_modulus, law.poisson_ratio, (A, B, C),
+                          tuple(fams))
 
 
 @dataclass(frozen=True)
