@@ -33,7 +33,14 @@ from .base import SceneBase, default_out
 from .lattice import _CELL, LatticeSystem, write_contacts, write_particles
 from .strain import CASES, RelaxCriterion, write_strain_case
 
-__all__ = ["LatticeProbe"]
+__all__ = ["LatticeProbe", "STRESS_TOLERANCE"]
+
+DEFAULT_CASES = ("z+", "z-", "yz+", "yz-")
+"""The cases of an isotropically confined lattice: C33 and C44."""
+STRESS_CASES = ("ref", "z+", "z-", "x+", "x-")
+"""The cases of a stressed (anisotropic) fcc: the unstrained stress check, then the columns of C33 and C11."""
+STRESS_TOLERANCE = 1e-9
+"""Largest relative difference of the engine's unstrained stress from the requested one."""
 
 
 @dataclass(frozen=True)
@@ -47,6 +54,12 @@ class LatticeProbe(SceneBase):
     Its result (:meth:`analyse`): ``probe`` √(C33/ρ_bulk) against the theory's v_P and, where the
     lattice carries shear, ``probe-shear`` √(C44/ρ_bulk) against the exact static response.
 
+    A system with ``stress`` (the orthorhombic, stressed fcc) runs the cases ``ref``, ``z±``, ``x±`` when
+    the default cases are given: ``ref`` checks the engine's stress of the unstrained sample against the
+    requested one (a :class:`granwave.errors.RunError` beyond :data:`STRESS_TOLERANCE`), and the rows
+    ``probe`` (C33), ``probe-C11`` and ``probe-C13`` (as √(C/ρ_bulk)) are held against the anisotropic
+    theory's static moduli :attr:`granwave.theory.anisotropic.AnisotropicFCC.C_static`.
+
     >>> sorted(LatticeProbe(LatticeSystem("sc")).decks())
     ['probe_sc_yzm', 'probe_sc_yzp', 'probe_sc_zm', 'probe_sc_zp']
     """
@@ -58,12 +71,14 @@ class LatticeProbe(SceneBase):
     rest_tolerance: float = 1e-12
     min_t_c: float = 100.0
     max_t_c: float = 5000.0
-    cases: tuple[str, ...] = ("z+", "z-", "yz+", "yz-")
+    cases: tuple[str, ...] = DEFAULT_CASES
     label: str | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
             raise InputError(f"system must be a LatticeSystem, got {self.system!r}")
+        if self.system.stress is not None and tuple(self.cases) == DEFAULT_CASES:
+            object.__setattr__(self, "cases", STRESS_CASES)
         if self.label is not None:
             filename(self.label)  # it names the deck file and the rows
         for c in self.cases:
@@ -85,6 +100,8 @@ class LatticeProbe(SceneBase):
     @property
     def box(self) -> tuple[float, float, float]:
         """Box lengths [m]."""
+        if self.system.stress is not None:
+            return tuple(self.cells * c for c in self.system.layout.cell)
         l = self.system.geometry.spacing
         return tuple(self.cells * c * l for c in _CELL[self.system.lattice][0])
 
@@ -169,6 +186,8 @@ class LatticeProbe(SceneBase):
         for rec in records.values():
             rows.update(parse_results(rec.outputs["result"]))
         P = {c: np.array(r["relaxed"]["p"]) for c, r in rows.items()}
+        if self.system.stress is not None:
+            return self._analyse_stressed(P, rows, records, out, t0)
         th = self.system.theory
         rho = th.rho_bulk
         wall = sum(r.wall_s for r in records.values()) + time.perf_counter() - t0
@@ -185,5 +204,48 @@ class LatticeProbe(SceneBase):
         out = Path(out) if out is not None else next(iter(records.values())).run_dir.parent
         result = SceneResult(self.name, "lattice-probe", speeds, rho, out, wall,
                              record={k: r.to_dict() for k, r in records.items()})
+        result.save()
+        return result
+
+    def _analyse_stressed(self, P: dict, rows: dict, records, out, t0: float):
+        """The stressed fcc's result: the ``ref`` case's stress against the requested one, then C33, C11 and
+        C13 (from the z and x columns) against the anisotropic theory's static moduli."""
+        import time
+
+        import numpy as np
+
+        from ..errors import RunError
+        from ..results import SceneResult, Speed
+        from ..signal.probe import stiffness_column
+
+        a = self.system.anisotropic
+        rho = a.rho_bulk
+        ref = a.C_static
+        extra: dict = {}
+        if "ref" in P:
+            engine = [float(x) for x in P["ref"][:3]]
+            rel = max(abs(e - w) / w for e, w in zip(engine, a.stress))
+            if not rel <= STRESS_TOLERANCE:
+                raise RunError(f"the engine's stress of the unstrained probe sample is {engine} Pa, the requested {list(a.stress)} "
+                               f"Pa (largest relative difference {rel:.3g} > {STRESS_TOLERANCE:g}): the lattice the engine built "
+                               "does not carry the stress the theory solved for")
+            extra["stress_check"] = {"requested": list(a.stress), "engine": engine, "max_rel_error": rel}
+        wall = sum(r.wall_s for r in records.values()) + time.perf_counter() - t0
+        speeds = {}
+
+        def row(method: str, C: float, C_ref: float, how: str) -> None:
+            speeds[method] = Speed(method, math.sqrt(max(C, 0.0) / rho), reference=math.sqrt(C_ref / rho), wall_s=wall, how=how)
+
+        if {"z+", "z-"} <= set(P):
+            col = stiffness_column(P, "z", self.strain)
+            row("probe", col[2], ref[2, 2], "periodic strain probe, relaxed C33 (stressed fcc, against C_static)")
+            row("probe-C13", col[0], ref[0, 2], "periodic strain probe, relaxed C13 = dsigma_xx/deps_zz")
+        if {"x+", "x-"} <= set(P):
+            col = stiffness_column(P, "x", self.strain)
+            row("probe-C11", col[0], ref[0, 0], "periodic strain probe, relaxed C11 (stressed fcc, against C_static)")
+        out = Path(out) if out is not None else next(iter(records.values())).run_dir.parent
+        rec = {k: r.to_dict() for k, r in records.items()}
+        rec.update(extra)
+        result = SceneResult(self.name, "lattice-probe", speeds, rho, out, wall, record=rec)
         result.save()
         return result
