@@ -194,3 +194,121 @@ def test_cli_theory_stress_refused_exit_2(args, words):
     assert "Traceback" not in p.stderr
     for w in words:
         assert w in p.stderr
+
+
+# ------------------------------------------------------------------ scenes and decks (no engine)
+def _stressed(K=1.5, shape=(3, 3, 40), **kw):
+    from granwave.scenes import LatticeSystem
+
+    return LatticeSystem("fcc", shape, contact=GLASS, stress=(2e5, 2e5, 2e5 * K), **kw)
+
+
+def test_stressed_deck_builds_the_theory_cell_and_loads_the_top_with_sigma_zz():
+    from granwave.scenes import LatticeWave
+
+    s = _stressed()
+    a = s.anisotropic
+    A, B, C = a.cell
+    text = LatticeWave(s).decks()[""].text
+    assert f"lattice custom 1.0 a1 {A!r} 0 0 a2 0 {B!r} 0 a3 0 0 {2 * C!r}" in text
+    assert f"fix confine top addforce 0.0 0.0 {-(3e5 * (A * B))!r}" in text  # sigma_zz times the area per particle
+    assert "stress/atom" in text and "stress.txt" in text
+    assert s.theory.v_P == pytest.approx(a.v_P("z"), rel=1e-15)
+    assert s.theory.rho_bulk == pytest.approx(a.rho_bulk, rel=1e-15)
+    # the isotropic scene's deck has none of it
+    from granwave.scenes import LatticeSystem
+
+    iso = LatticeWave(LatticeSystem("fcc", (3, 3, 40), contact=GLASS, pressure=2e5)).decks()[""].text
+    assert "stress/atom" not in iso and "lattice custom 1.0" not in iso
+
+
+def test_isotropic_stress_scene_matches_the_pressure_scene():
+    from granwave.scenes import LatticeSystem
+
+    s = _stressed(K=1.0)
+    p = LatticeSystem("fcc", (3, 3, 40), contact=GLASS, pressure=2e5)
+    assert s.theory.v_P == pytest.approx(p.theory.v_P, rel=1e-13)
+    assert s.layout.h == pytest.approx(p.layout.h, rel=1e-14)
+    assert s.layout.box == pytest.approx(p.layout.box, rel=1e-14)
+    assert s.time_step.dt == pytest.approx(p.time_step.dt, rel=1e-12)
+    assert s.time_step.omega_max_zone == pytest.approx(p.time_step.omega_max_zone, rel=1e-9)
+
+
+@pytest.mark.parametrize("kw, word", [
+    ({"lattice": "sc"}, "fcc lattice with the hertz contact"),
+    ({"pressure": 2e5}, "two loads"),
+    ({"stress": (2e5, 2e5, 4e5)}, "must stay below"),
+    ({"stress": (2e5, 2e5)}, "three numbers"),
+    ({"stress": (2e5, 0.0, 3e5)}, "stress[1]"),
+])
+def test_stressed_scene_refusals(kw, word):
+    from granwave.scenes import LatticeSystem
+
+    args = {"lattice": "fcc", "shape": (3, 3, 40), "contact": GLASS, "stress": (2e5, 2e5, 3e5)} | kw
+    with pytest.raises(InputError, match=word.replace("[", r"\[")):
+        LatticeSystem(**args)
+
+
+def test_stressed_scene_refuses_what_it_cannot_run():
+    from granwave.errors import EngineError
+    from granwave.scenes import LatticeHooke, LatticeWave
+
+    s = _stressed()
+    with pytest.raises(InputError, match="hooke scene"):
+        LatticeHooke(s)
+    with pytest.raises(InputError, match="Ricker"):
+        LatticeWave(s, wavelet_frequency=5e4)
+    with pytest.raises(EngineError, match="LAMMPS only"):
+        LatticeWave(s).decks("liggghts")
+
+
+def test_engine_stress_check_fails_loudly(tmp_path):
+    from granwave.errors import RunError
+    from granwave.scenes.lattice_wave import check_engine_stress
+
+    s = _stressed()
+    f = tmp_path / "stress.txt"
+    f.write_text("# fix\n# TimeStep v_sxx v_syy v_szz\n0 200000.0000000001 200000 299999.99999999\n")
+    assert check_engine_stress(s, f)["max_rel_error"] < 1e-12
+    f.write_text("# fix\n# TimeStep v_sxx v_syy v_szz\n0 200000 200000 200000\n")  # the stress silently isotropic
+    with pytest.raises(RunError, match="does not carry the stress"):
+        check_engine_stress(s, f)
+
+
+def test_cli_simulate_stress_refusals():
+    import subprocess
+    import sys
+
+    for args, word in ((["hooke", "fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5"], "applies to the wave scene"),
+                       (["wave", "fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "4.1e5"], "must stay below")):
+        p = subprocess.run([sys.executable, "-m", "granwave", "simulate", *args], capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and "Traceback" not in p.stderr and word in p.stderr, p.stderr
+
+
+# ------------------------------------------------------------------ the engine
+@pytest.mark.lammps
+def test_dem_wave_and_probe_at_K_1_5_meet_the_theory_and_differ_from_isotropic(tmp_path):
+    """K = 1.5 at σ_xx = σ_yy = 2 bar: the DEM wave's v_P along z and the periodic probe's C33, C11, C13
+    within 1 % of the anisotropic theory (measured: 1e-4 and 1e-6), the engine's stress at step 0 equal
+    to the requested one, and the isotropic lattice's DEM v_P 6.5 % lower (the stress is not ignored)."""
+    from granwave import run
+    from granwave.scenes import LatticeSystem, LatticeWave
+    from granwave.scenes.lattice_probe import LatticeProbe
+
+    s = _stressed()
+    a = s.anisotropic
+    w = run(LatticeWave(s), out=tmp_path / "wave")
+    v = w.speeds["wave"].value
+    assert v == pytest.approx(a.v_P("z"), rel=1e-2)
+    assert w.record["stress_check"]["max_rel_error"] < 1e-9
+    iso = run(LatticeWave(LatticeSystem("fcc", (3, 3, 40), contact=GLASS, pressure=2e5)), out=tmp_path / "iso")
+    v_iso = iso.speeds["wave"].value
+    assert v_iso == pytest.approx(anisotropic_fcc((2e5, 2e5, 2e5), GLASS, R, RHO).v_P("z"), rel=1e-2)
+    assert v > 1.05 * v_iso  # theory: 875.4 against 818.3 m/s
+    assert abs(v / a.v_P("z") - 1) < 0.2 * abs(v_iso / a.v_P("z") - 1)
+    p = run(LatticeProbe(s, cells=3), out=tmp_path / "probe")
+    assert p.record["stress_check"]["max_rel_error"] < 1e-9
+    rho = a.rho_bulk
+    for method, (i, j) in (("probe", (2, 2)), ("probe-C11", (0, 0)), ("probe-C13", (0, 2))):
+        assert p.speeds[method].value ** 2 * rho == pytest.approx(a.C_static[i, j], rel=1e-2)
+    assert p.speeds["probe"].value ** 2 * rho > 1.1 * anisotropic_fcc((2e5, 2e5, 2e5), GLASS, R, RHO).C_static[2, 2]
