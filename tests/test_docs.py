@@ -16,7 +16,8 @@ ENGINE_FREE = ("granwave.results", "granwave.results.speed", "granwave.results.l
                "granwave.results.wave", "granwave.results.spectral", "granwave.results.study", "granwave.scenes.lattice_wave",
                "granwave.scenes.lattice_hooke", "granwave.scenes.lattice_probe", "granwave.scenes.lattice",
                "granwave.scenes.packing", "granwave.contact", "granwave.lattice", "granwave.errors", "granwave.io.runs",
-               "granwave.measure.sample", "granwave.measure.probe", "granwave.measure.wave")
+               "granwave.measure.sample", "granwave.measure.probe", "granwave.measure.wave",
+               "granwave.theory.anisotropic")
 """Modules whose docstring examples run without LAMMPS."""
 WITH_ENGINE = ("granwave.api", "granwave.lammps.engine")
 
