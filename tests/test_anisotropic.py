@@ -184,6 +184,9 @@ def test_cli_theory_stress_table(capsys):
     (["sc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5"], ["fcc lattice with the hertz contact"]),
     (["fcc", "--stress", "2e5", "2e5", "3e5"], ["hertz contact"]),
     (["fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5", "--pressure", "1e5"], ["two loads"]),
+    (["fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5", "--force", "0.1"], ["two loads"]),
+    (["fcc", "--contact", "hertz", "--stress", "2e5", "2e5", "3e5", "--direction", "1", "0", "0"], ["--direction"]),
+    (["fcc", "--contact", "hertz", "--stress", "1e9", "1e9", "1e9"], ["above 0.05 of the radius"]),
 ])
 def test_cli_theory_stress_refused_exit_2(args, words):
     import subprocess
@@ -232,6 +235,29 @@ def test_isotropic_stress_scene_matches_the_pressure_scene():
     assert s.layout.box == pytest.approx(p.layout.box, rel=1e-14)
     assert s.time_step.dt == pytest.approx(p.time_step.dt, rel=1e-12)
     assert s.time_step.omega_max_zone == pytest.approx(p.time_step.omega_max_zone, rel=1e-9)
+    ts, tp = s.theory, p.theory
+    for key in ("v_P", "v_S", "M", "G", "M_affine", "rho_bulk", "volume_fraction", "pressure", "k_n", "k_t", "contact_force",
+                "overlap", "spacing", "t_c", "k_min", "k_max"):
+        assert getattr(ts, key) == pytest.approx(getattr(tp, key), rel=1e-12), key
+    assert ts.v_P_dispersion == pytest.approx(tp.v_P_dispersion, rel=1e-8)
+    assert ts.omega_max == pytest.approx(tp.omega_max, rel=1e-9)
+    assert np.array(ts.C_voigt) == pytest.approx(np.array(tp.C_voigt), rel=1e-12, abs=1e-6)
+
+
+def test_stressed_scene_shear_references_are_the_relaxed_speeds():
+    from granwave.scenes import LatticeSystem, LatticeWave
+
+    s = LatticeSystem("fcc", (3, 3, 40), contact=GLASS, stress=(2e5, 2.5e5, 3e5))
+    a = s.anisotropic
+    vx, vy = (LatticeWave(s, polarization=p).reference_speed for p in ("S", "S2"))
+    assert vx == pytest.approx(a.polarized_speed("z", "x"), rel=1e-14)
+    assert vy == pytest.approx(a.polarized_speed("z", "y"), rel=1e-14)
+    assert sorted((vx, vy)) == pytest.approx(a.v_S("z"), rel=1e-12)
+    assert vx != pytest.approx(vy, rel=1e-3)  # sigma_xx != sigma_yy splits the shear waves
+    assert LatticeWave(s).reference_speed == pytest.approx(a.v_P("z"), rel=1e-15)
+    k15 = _stressed()
+    affine = k15.anisotropic.christoffel_speeds((0, 0, 1))[1][0]
+    assert LatticeWave(k15, polarization="S").reference_speed < affine * (1 - 2e-3)  # relaxed: 0.32 % below the affine
 
 
 @pytest.mark.parametrize("kw, word", [
@@ -258,8 +284,19 @@ def test_stressed_scene_refuses_what_it_cannot_run():
         LatticeHooke(s)
     with pytest.raises(InputError, match="Ricker"):
         LatticeWave(s, wavelet_frequency=5e4)
+    with pytest.raises(InputError, match="spectral"):
+        LatticeWave(s, spectral=True)
     with pytest.raises(EngineError, match="LAMMPS only"):
         LatticeWave(s).decks("liggghts")
+
+
+def test_compare_stress_tolerance():
+    from granwave.errors import RunError
+    from granwave.scenes.lattice import compare_stress
+
+    assert compare_stress([2e5 * (1 + 5e-10), 2e5, 3e5], (2e5, 2e5, 3e5), "x")["max_rel_error"] == pytest.approx(5e-10, rel=1e-3)
+    with pytest.raises(RunError, match="the engine's stress of the probe"):
+        compare_stress([2e5 * (1 + 2e-9), 2e5, 3e5], (2e5, 2e5, 3e5), "the probe")
 
 
 def test_engine_stress_check_fails_loudly(tmp_path):

@@ -33,14 +33,12 @@ from .base import SceneBase, default_out
 from .lattice import _CELL, LatticeSystem, write_contacts, write_particles
 from .strain import CASES, RelaxCriterion, write_strain_case
 
-__all__ = ["LatticeProbe", "STRESS_TOLERANCE"]
+__all__ = ["LatticeProbe"]
 
 DEFAULT_CASES = ("z+", "z-", "yz+", "yz-")
 """The cases of an isotropically confined lattice: C33 and C44."""
 STRESS_CASES = ("ref", "z+", "z-", "x+", "x-")
 """The cases of a stressed (anisotropic) fcc: the unstrained stress check, then the columns of C33 and C11."""
-STRESS_TOLERANCE = 1e-9
-"""Largest relative difference of the engine's unstrained stress from the requested one."""
 
 
 @dataclass(frozen=True)
@@ -56,7 +54,8 @@ class LatticeProbe(SceneBase):
 
     A system with ``stress`` (the orthorhombic, stressed fcc) runs the cases ``ref``, ``z±``, ``x±`` when
     the default cases are given: ``ref`` checks the engine's stress of the unstrained sample against the
-    requested one (a :class:`granwave.errors.RunError` beyond :data:`STRESS_TOLERANCE`), and the rows
+    requested one (:func:`granwave.scenes.lattice.compare_stress`: a :class:`granwave.errors.RunError` beyond 1e-9),
+    and the rows
     ``probe`` (C33), ``probe-C11`` and ``probe-C13`` (as √(C/ρ_bulk)) are held against the anisotropic
     theory's static moduli :attr:`granwave.theory.anisotropic.AnisotropicFCC.C_static`.
 
@@ -214,22 +213,16 @@ class LatticeProbe(SceneBase):
 
         import numpy as np
 
-        from ..errors import RunError
         from ..results import SceneResult, Speed
         from ..signal.probe import stiffness_column
+        from .lattice import compare_stress
 
         a = self.system.anisotropic
         rho = a.rho_bulk
         ref = a.C_static
         extra: dict = {}
         if "ref" in P:
-            engine = [float(x) for x in P["ref"][:3]]
-            rel = max(abs(e - w) / w for e, w in zip(engine, a.stress))
-            if not rel <= STRESS_TOLERANCE:
-                raise RunError(f"the engine's stress of the unstrained probe sample is {engine} Pa, the requested {list(a.stress)} "
-                               f"Pa (largest relative difference {rel:.3g} > {STRESS_TOLERANCE:g}): the lattice the engine built "
-                               "does not carry the stress the theory solved for")
-            extra["stress_check"] = {"requested": list(a.stress), "engine": engine, "max_rel_error": rel}
+            extra["stress_check"] = compare_stress(P["ref"][:3], a.stress, "the unstrained probe sample")
         wall = sum(r.wall_s for r in records.values()) + time.perf_counter() - t0
         speeds = {}
 

@@ -506,11 +506,6 @@ class LatticeWave(SceneBase):
         return result
 
 
-STRESS_TOLERANCE = 1e-9
-"""Largest relative difference between the engine's interior virial stress at step 0 and the requested stress of a
-stressed lattice (round-off of the positions, ~1e-19 m against overlaps of ~1e-7 m, gives ~1e-12)."""
-
-
 def write_stress_check(b: DeckBuilder, system: LatticeSystem, steps: int) -> None:
     """The interior layers' virial stress (compressive positive) at step 0 (and the last), to a file: the
     contacts there are all the lattice's, so it must equal the requested ``stress`` to round-off."""
@@ -537,21 +532,15 @@ def _interior_bounds(h: float, N: int) -> str:
 
 
 def check_engine_stress(system: LatticeSystem, path) -> dict:
-    """Read the step-0 row of the stress check and hold it against ``system.stress``; a
-    :class:`granwave.errors.RunError` when they differ by more than :data:`STRESS_TOLERANCE`."""
+    """Read the step-0 row of the stress check and hold it against ``system.stress``
+    (:func:`granwave.scenes.lattice.compare_stress`: a :class:`granwave.errors.RunError` beyond 1e-9)."""
     from ..errors import RunError
+    from .lattice import compare_stress
 
     rows = [ln.split() for ln in Path(path).read_text().splitlines() if ln.strip() and not ln.startswith("#")]
     if not rows or int(rows[0][0]) != 0:
         raise RunError(f"the stress check {path} has no step-0 row")
-    engine = [float(x) for x in rows[0][1:4]]
-    want = list(system.stress)
-    rel = max(abs(e - w) / w for e, w in zip(engine, want))
-    if not rel <= STRESS_TOLERANCE:
-        raise RunError(f"the engine's interior stress at step 0 is {engine} Pa, the requested {want} Pa (largest relative "
-                       f"difference {rel:.3g} > {STRESS_TOLERANCE:g}): the lattice the engine built does not carry the stress "
-                       "the theory solved for")
-    return {"requested": want, "engine": engine, "max_rel_error": rel}
+    return compare_stress(rows[0][1:4], system.stress, "the interior layers at step 0")
 
 
 @dataclass(frozen=True)
