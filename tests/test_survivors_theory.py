@@ -52,3 +52,27 @@ def test_state_report_defaults_to_the_thesis_column_of_200_layers():
     assert report.n_layers == 200
     assert disp.k_min == pytest.approx(2 * np.pi / (199 * h), rel=1e-12)
     assert report.k_max == pytest.approx(np.pi / h, rel=1e-12)
+
+
+# theory/stability.py: the coarsest even grid, f ∈ {0, ½}^d, already holds the zone-boundary point of the
+# maximum (sc and square X = b₁/2, hexagonal M = b₁/2, fcc X = (b₂ + b₃)/2, bcc H ≡ (b₁ + b₂ + b₃)/2 mod the
+# reciprocal lattice), so n = 2 must give the closed forms of test_mutation_survivors.py
+# (ω² = 4, 4, 6, 16/3, 8 × k/m); reciprocal vectors off by any factor miss it.
+@pytest.mark.parametrize("name, w2_over_k_m", [("square", 4.0), ("sc", 4.0), ("hexagonal", 6.0), ("bcc", 16.0 / 3.0),
+                                               ("fcc", 8.0)])
+def test_omega_max_on_the_coarsest_zone_grid(name, w2_over_k_m):
+    from granwave.theory.stability import omega_max_bz
+
+    k, r, rho = 1e5, 1e-3, 2000.0
+    lat, st = confine(Lattice(name, r, rho), LinearSpring(k))
+    assert omega_max_bz(lat, st, n=2) == pytest.approx(np.sqrt(w2_over_k_m * k / lat.mass), rel=1e-12)
+
+
+def test_omega_max_of_a_very_soft_lattice_is_not_floored():
+    """ω_max = √(4k/m) holds below 1 rad/s too (a floor on ω² other than zero would show here)."""
+    from granwave.theory.stability import omega_max_bz
+
+    k = 1e-12
+    lat, st = confine(Lattice("sc", 1e-3, 2000.0), LinearSpring(k))
+    w = omega_max_bz(lat, st)
+    assert w < 1e-2 and w == pytest.approx(np.sqrt(4 * k / lat.mass), rel=1e-12)

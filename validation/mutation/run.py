@@ -558,9 +558,26 @@ def report(files, sample=None, seed=1) -> None:
     if missing:
         print(f"{missing} mutants not run yet")
     if survivors:
-        print("\nnot killed:")
+        reasons = _reasons()
+        unexplained = 0
+        print("\nnot killed (each with the reason it is kept, from validation/mutation/survivors.json):")
         for e in sorted(survivors, key=lambda e: (e["file"], e["line"], e["index"])):
+            why = reasons.get(survivor_key(e))
+            unexplained += why is None
             print(f"  {e['file']}:{e['line']} [{e['index']}] {e['scope']}: {e['description']} -> {e['outcome']}   | {e['source'][:90]}")
+            print(f"      {'why: ' + why if why else 'NO REASON GIVEN'}")
+        print(f"\n{len(survivors) - unexplained} of {len(survivors)} not-killed mutants have a stated reason")
+
+
+def survivor_key(e: dict) -> str:
+    """A survivor's key in survivors.json: file, function, change, column and the line's text (not the index,
+    which moves when the file changes)."""
+    return f"{e['file']} | {e['scope']} | {e['description']} @ column {e['col']} | {e['source'].strip()}"
+
+
+def _reasons() -> dict[str, str]:
+    path = HERE / "survivors.json"
+    return json.loads(path.read_text()) if path.exists() else {}
 
 
 def show(spec: str) -> int:
