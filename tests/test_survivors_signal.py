@@ -38,3 +38,45 @@ def test_hooke_modulus_closed_form_defaults_and_refusals():
     for length, area in ((-0.1, 1e-4), (0.0, 1e-4), (0.1, -1e-4), (0.1, 0.0)):
         with pytest.raises(InputError, match="length and area"):
             hooke_modulus(2.0, length, area, 1e-6)
+
+
+def test_mode_fit_phase_on_the_whole_circle_and_the_residual_of_noise():
+    """A e^{−γt} cos(ωt + φ) for φ round the whole circle: the fitted phase is φ in (−π, π]; white noise of
+    standard deviation σ shows as an rms residual σ/A (±10 %), a clean signal as one below 1e-6."""
+    from granwave.signal.modes import fit_mode
+
+    t = np.arange(3000) * 4e-8
+    w, g, amp = 2 * np.pi * 35e3, 5e3, 2e-9
+    for phi in np.linspace(-3.1, 3.1, 9):
+        m = fit_mode(t, amp * np.exp(-g * t) * np.cos(w * t + phi))
+        assert -np.pi < m.phase <= np.pi and m.phase == pytest.approx(phi, abs=1e-6)
+        assert m.amplitude == pytest.approx(amp, rel=1e-6) and m.rms_residual < 1e-6
+    noise = np.random.default_rng(3).normal(0.0, 0.05 * amp, t.size)
+    m = fit_mode(t, amp * np.cos(w * t + 1.0) + noise)
+    assert m.rms_residual == pytest.approx(0.05, rel=0.1)
+
+
+def test_force_chain_mask_against_a_loop_over_particles():
+    """The definition written out particle by particle: the mean |f| of each particle's contacts, against
+    the mean of those means over the particles with at least one contact (a hand case where the one
+    particle with a single contact carries the chain, then random networks)."""
+    from granwave.signal.network import force_chain_mask
+
+    def reference(pairs, forces, n):
+        per = [[] for _ in range(n)]
+        for (a, b), f in zip(pairs, forces):
+            per[a - 1].append(abs(f))
+            per[b - 1].append(abs(f))
+        means = [sum(x) / len(x) if x else None for x in per]
+        bar = np.mean([m for m in means if m is not None])
+        return [m is not None and m > bar for m in means]
+
+    pairs, forces = np.array([[1, 2], [1, 3], [2, 3], [4, 1]]), np.array([1.0, 2.0, 9.0, -40.0])
+    assert list(force_chain_mask(pairs, forces, 6)) == reference(pairs, forces, 6) == [False, False, False, True, False, False]
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        n = 30
+        pairs = rng.integers(1, n + 1, size=(45, 2))
+        pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+        forces = rng.exponential(1.0, len(pairs))
+        assert list(force_chain_mask(pairs, forces, n)) == reference(pairs, forces, n)
