@@ -80,3 +80,25 @@ def test_force_chain_mask_against_a_loop_over_particles():
         pairs = pairs[pairs[:, 0] != pairs[:, 1]]
         forces = rng.exponential(1.0, len(pairs))
         assert list(force_chain_mask(pairs, forces, n)) == reference(pairs, forces, n)
+
+
+def test_phase_velocity_of_a_delay_stops_at_the_first_gap_and_takes_two_points():
+    """H = e^{−iωτ} (a pure delay τ over d): c = d/τ on the contiguous band from its low end, NaN from the first
+    gap on (one missing bin is a gap: the 2π count is lost across it); a band of two bins is enough."""
+    from granwave.signal.spectral import group_velocity, phase_velocity
+
+    f = np.arange(40) * 1e3
+    d, tau = 0.05, 2.3e-4  # phase −2π f τ passes −π below 3 kHz: the band must be unwrapped
+    H = np.exp(-2j * np.pi * f * tau)
+    mask = np.zeros(40, bool)
+    mask[2:12] = True
+    mask[13:30] = True  # one bin missing at 12
+    c = phase_velocity(f, H, d, mask)
+    np.testing.assert_allclose(c[2:12], d / tau, rtol=1e-12)
+    assert np.all(np.isnan(c[12:])) and np.all(np.isnan(c[:2]))
+    cg = group_velocity(f, H, d, mask)
+    np.testing.assert_allclose(cg[3:11], d / tau, rtol=1e-9)  # central differences: the band's end bins are NaN
+    assert np.all(np.isnan(cg[12:]))
+    two = np.zeros(40, bool)
+    two[5:7] = True
+    np.testing.assert_allclose(phase_velocity(f, H, d, two)[5:7], d / tau, rtol=1e-12)
