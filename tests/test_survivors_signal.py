@@ -102,3 +102,38 @@ def test_phase_velocity_of_a_delay_stops_at_the_first_gap_and_takes_two_points()
     two = np.zeros(40, bool)
     two[5:7] = True
     np.testing.assert_allclose(phase_velocity(f, H, d, two)[5:7], d / tau, rtol=1e-12)
+
+
+def test_cutoff_frequency_default_is_one_percent_of_the_peak_power():
+    """|X|² = 10^(−(f − f₁) / 1.02 kHz) on bins f = 0.05 + 0.1 i kHz (f₁ the first): the power falls to 1 % of
+    its peak at f₁ + 2.04 kHz = 2.09 kHz, so the last bin above it is 2.05 kHz (10 %: 1.07 kHz, bin 1.05)."""
+    from granwave.signal.spectral import cutoff_frequency
+
+    f = (0.05 + 0.1 * np.arange(50)) * 1e3
+    X = np.sqrt(10.0 ** (-(f - f[0]) / 1.02e3))
+    assert cutoff_frequency(f, X) == pytest.approx(2.05e3, rel=1e-12)
+    assert cutoff_frequency(f, np.vstack([X, 2 * X])) == pytest.approx(2.05e3, rel=1e-12)  # the mean power
+    assert cutoff_frequency(f, X, 0.1) == pytest.approx(1.05e3, rel=1e-12)
+
+
+def test_ricker_at_low_centre_frequencies_and_band_fraction_bounds():
+    """The wavelet is defined for any f0 > 0 (0.5 Hz: peak 1 at t0 = RICKER_DELAY/f0, zero crossings at
+    τ = ±1/(√2 π f0)); a band fraction must lie in (0, 1)."""
+    from granwave.signal.spectral import RICKER_DELAY, ricker, ricker_band
+
+    f0 = 0.5
+    t0 = RICKER_DELAY / f0
+    assert ricker(t0, f0) == pytest.approx(1.0, abs=1e-15)
+    assert ricker(t0 + 1 / (np.sqrt(2) * np.pi * f0), f0) == pytest.approx(0.0, abs=1e-15)
+    with pytest.raises(InputError, match="f0"):
+        ricker(0.0, 0.0)
+    for frac in (0.0, 1.0, 1.5):
+        with pytest.raises(InputError, match="fraction"):
+            ricker_band(1e3, frac)
+
+
+def test_a_tiny_tangential_stiffness_is_still_frictional():
+    """Any k_t > 0 couples the rotations (0.5 N/m included); k_t = 0 does not."""
+    from granwave.contact import ContactState
+
+    assert ContactState(1e5, 0.5).frictional and not ContactState(1e5, 0.0).frictional
