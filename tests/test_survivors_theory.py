@@ -76,3 +76,22 @@ def test_omega_max_of_a_very_soft_lattice_is_not_floored():
     lat, st = confine(Lattice("sc", 1e-3, 2000.0), LinearSpring(k))
     w = omega_max_bz(lat, st)
     assert w < 1e-2 and w == pytest.approx(np.sqrt(4 * k / lat.mass), rel=1e-12)
+
+
+def test_rayleigh_step_governs_at_a_fifth_of_the_rayleigh_time():
+    """Hertz–Mindlin glass FCC at 2 bar with t_c/10 asked: 0.2 T_R, T_R = π r √(ρ/G) / (0.1631 ν + 0.8766), is
+    the smaller and governs; at t_c/50 the contact time governs (t_c/50 = 2.1e-7 s < 0.2 T_R = 2.2e-7 s)."""
+    import math
+
+    from granwave.scenes.timestep import derive_timestep
+
+    law = HertzMindlin(59e9, 0.2)
+    lat, st = confine(Lattice("fcc", radius=1e-3, density=2500.0), law, pressure=2e5)
+    G = 59e9 / (2 * 1.2)
+    t_r = math.pi * 1e-3 * math.sqrt(2500.0 / G) / (0.1631 * 0.2 + 0.8766)
+    t_c = math.pi * math.sqrt(lat.mass / st.k_n)
+    coarse = derive_timestep(lat, st, law, fraction=0.1)
+    assert coarse.governed_by == "rayleigh" and coarse.dt == pytest.approx(0.2 * t_r, rel=1e-12)
+    assert coarse.rayleigh == pytest.approx(t_r, rel=1e-12)
+    fine = derive_timestep(lat, st, law)
+    assert t_c / 50 < 0.2 * t_r and fine.governed_by == "t_c" and fine.dt == pytest.approx(t_c / 50, rel=1e-12)

@@ -407,12 +407,15 @@ def _tests_for(m: Mutant, cov: dict, base: dict) -> list[str]:
                 out.add(c)
         return out
 
-    if m.import_time:
+    ctxs = lines.get(str(m.stmt_line), [])
+    if m.import_time or "" in ctxs:
+        # import-time statements, and function bodies run while the module is imported (a table of lattice
+        # kinds built at import: coverage's empty context, before any test): every test that runs the file
         chosen = set()
-        for ctxs in lines.values():
-            chosen |= expand(ctxs)
+        for c in lines.values():
+            chosen |= expand(c)
     else:
-        chosen = expand(lines.get(str(m.stmt_line), []))
+        chosen = expand(ctxs)
     allowed = ENGINE_TESTS.get(m.file, ())
     engine = set(base["engine"])
     if allowed != "all":
