@@ -95,3 +95,19 @@ def test_rayleigh_step_governs_at_a_fifth_of_the_rayleigh_time():
     assert coarse.rayleigh == pytest.approx(t_r, rel=1e-12)
     fine = derive_timestep(lat, st, law)
     assert t_c / 50 < 0.2 * t_r and fine.governed_by == "t_c" and fine.dt == pytest.approx(t_c / 50, rel=1e-12)
+
+
+@pytest.mark.parametrize("name, shape", [("sc", (2, 3, 7)), ("bcc", (3, 2, 5)), ("fcc", (2, 4, 6)), ("hexagonal", (3, 8)),
+                                         ("square", (4, 5))])
+def test_sample_box_is_the_sideways_periods_and_the_layers_times_h(name, shape):
+    """box = (n_i × pitch × l for each sideways axis, n_layers × h), pitch l (2l/√3 for bcc), each entry from
+    its own axis of the shape (the shapes here differ on every axis); every particle lies inside it."""
+    from granwave.lattice import sample_positions
+
+    lat = Lattice(name, radius=1e-3, density=2500.0).with_spacing(2e-3)
+    s = sample_positions(lat, shape)
+    pitch = 2 * lat.spacing / np.sqrt(3) if name == "bcc" else lat.spacing
+    expect = [n * pitch for n in shape[:-1]] + [shape[-1] * lat.layer_spacing]
+    np.testing.assert_allclose(s.box, expect, rtol=1e-14)
+    assert np.all(s.positions >= 0) and np.all(s.positions < s.box)
+    assert s.n_particles == int(np.prod(shape)) and s.n_layers == shape[-1]
