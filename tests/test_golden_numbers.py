@@ -265,3 +265,24 @@ def test_hooke_numbers(texts, deck):
     limit = 6 * (math.ceil(math.log(1e12) / (2 * w1) / x.dt) + window)
     assert int(_one(cmds, "run")[1]) == limit
     assert _number_after(_one(cmds, "print"), "force") == _approx(F, 1e-10)
+
+
+@pytest.mark.parametrize("name", ["sc", "fcc"])
+def test_ricker_deck_force_frequency_and_delay(name):
+    """The Ricker source's deck: peak force A = 2π f0 m v0 per particle (m = ρ (4/3) π r³), centre frequency
+    f0 and delay t0 = RICKER_DELAY / f0 written into the wavelet's expression (not a reference deck: the
+    numbers are read from the text the scene builds)."""
+    from granwave.scenes.lattice import LatticeSystem
+    from granwave.scenes.lattice_wave import LatticeWave
+    from granwave.signal.spectral import RICKER_DELAY
+
+    f0 = 2.0e4
+    text = LatticeWave(LatticeSystem(name, shape=(3, 3, 60)), wavelet_frequency=f0).deck("w").text
+    cmds = _cmds(text)
+    mass = RHO * 4.0 / 3.0 * math.pi * R**3
+    force = _one(cmds, "variable", "ricker_f", "equal")
+    assert float(force[3].strip('"')) == pytest.approx(2 * math.pi * f0 * mass * 0.01, rel=1e-12)
+    arg = " ".join(_one(cmds, "variable", "ricker_arg", "equal"))
+    m = re.search(r"PI \* ([-+0-9.eE]+) \* \(time - ([-+0-9.eE]+)\)", arg)
+    assert m, arg
+    assert float(m.group(1)) == pytest.approx(f0, rel=1e-15) and float(m.group(2)) == pytest.approx(RICKER_DELAY / f0, rel=1e-12)
