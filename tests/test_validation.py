@@ -186,6 +186,9 @@ def test_ricker_source_meets_the_exact_dispersion(tmp_path):
     e_th = ricker_chain_energy(wave.source_force, f0, m * w_max**2 / 4, w_max) * system.layout.n_side
     assert e_end == pytest.approx(e_th, rel=3e-2)
     assert e_end < wave.injected_energy  # the guard's reference bounds what the run holds
+    # ... and is not loose: the docstring's measured 0.52-0.99 of it is the run's largest total energy
+    e_max = max(float(r[4]) for r in rows)
+    assert 0.5 * wave.injected_energy < e_max <= wave.injected_energy, (e_max, wave.injected_energy)
 
 
 def test_ricker_above_the_branch_top_is_refused():
