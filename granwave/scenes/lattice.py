@@ -81,6 +81,9 @@ class LatticeSystem:
     friction: float | None = None
     timestep: float | None = None
     timestep_fraction: float = DEFAULT_FRACTION
+    stands_for: str | None = field(default=None, init=False, compare=False, repr=False)
+    """What this system substitutes on an engine that cannot express the asked one (set by
+    :func:`spring_as_contacts`; None otherwise): recorded in every deck's meta."""
 
     def __post_init__(self) -> None:
         _checks.choice("lattice", self.lattice, LATTICES)
@@ -328,39 +331,130 @@ def write_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
         b.needs("pair", style)
 
 
+LIGGGHTS_PRELOAD_STRAIN = 1e-3
+"""Static contact strain δ/ℓ of the preloaded one-sided linear contacts that stand for the thesis'
+springs on LIGGGHTS (no bond styles there): the kick's wave strain (0.01 m/s: ~5e-5) stays far below
+it, so no contact opens, and the contact theory differs from the spring lattice's by O(δ/ℓ)."""
+
+
+def spring_as_contacts(system: LatticeSystem, wave_strain: float = 0.0) -> LatticeSystem:
+    """The spring lattice ``system`` as preloaded one-sided linear contacts of the same k_n (for an
+    engine without bonds, LIGGGHTS 3.8): overlap δ = :data:`LIGGGHTS_PRELOAD_STRAIN` × 2r held by the
+    pressure that carries it. Square, sc and bcc buckle under a preload without shear stiffness (the
+    preload adds -f0/ℓ of transverse stiffness): their contacts get k_t = 2 f0/ℓ (tangential history,
+    friction 0.5, far from sliding at wave amplitudes); hexagonal and fcc stay frictionless. Every
+    simulated speed is then held against the theory of *this* system, which differs from the spring
+    lattice's by O(δ/ℓ). ``wave_strain``: the largest strain a scene will excite (a kick v0/v); the
+    preload strain is raised to 20 × that where it is larger (2D disks of unit thickness are slow: the
+    thesis kick of 0.01 m/s is a strain of ~1.2e-3 there). Returns ``system`` itself when it has no
+    springs."""
+    if not isinstance(system.contact, LinearSpring):
+        return system
+    k = system.contact.k_n
+    base = Lattice(system.lattice, system.radius, system.density)
+    strain = max(LIGGGHTS_PRELOAD_STRAIN, 20.0 * float(wave_strain))
+    delta = strain * 2.0 * system.radius
+    lat, st = confine(base, Hooke(k), overlap=delta)
+    p = lat.pressure_from_force(st.force)
+    common = dict(lattice=system.lattice, shape=system.shape, radius=system.radius, density=system.density, pressure=p,
+                  timestep=system.timestep, timestep_fraction=system.timestep_fraction)
+    try:
+        sub = LatticeSystem(contact=Hooke(k, 0.0), **common)
+        kt_note = "frictionless (k_t = 0)"
+    except InputError:  # mechanically unstable without shear stiffness
+        kt = 2.0 * st.force / lat.spacing
+        sub = LatticeSystem(contact=Hooke(k, kt), friction=0.5, **common)
+        kt_note = f"k_t = 2 f0/l = {kt:.6g} N/m (the preload's -f0/l would buckle it), friction 0.5"
+    object.__setattr__(sub, "stands_for", (
+        f"the {system.lattice} spring lattice (bonds k = {k!r} N/m; no bond styles on LIGGGHTS 3.8) as preloaded one-sided "
+        f"linear contacts (pair gran model hooke/stiffness), k_n = {k!r} N/m, overlap {delta:.6g} m "
+        f"(strain {strain:.4g}) at p = {p:.6g} Pa, {kt_note}; held against the theory of these contacts"))
+    return sub
+
+
+def substitutions(system: LatticeSystem, dialect: str) -> list[str]:
+    """What a deck of ``system`` in ``dialect`` renders in place of what the scene asks (for record.json)."""
+    out = [system.stands_for] if system.stands_for else []
+    if dialect == "liggghts":
+        if system.dim == 2 and system.frictional:
+            out.append("2D disks integrated by LIGGGHTS' fix nve/sphere (sphere inertia 2/5 m r^2; it has no disc option); "
+                       "the P wave along the layer axis does not turn the particles")
+    return out
+
+
 def liggghts_refusal(system: LatticeSystem, scene: str) -> str | None:
-    """Why LIGGGHTS 3.8 cannot run ``scene`` on ``system`` (None: it can). It has no bond styles
-    (tension-capable springs need harmonic bonds) and granwave renders only Hertz–Mindlin
-    contacts for it; the damped scenes stop on a kinetic-energy criterion with ``fix halt``,
-    which it lacks."""
+    """Why LIGGGHTS 3.8 cannot run ``scene`` on ``system`` (None: it can), naming the missing style
+    and the engine that has it. Springs are rendered as contacts by :func:`spring_as_contacts`
+    (a scene's ``for_engine``); a deck asked of a spring system directly is refused. A 2D lattice
+    whose rotations matter (a shear wave with tangential stiffness) needs the disk inertia of
+    ``fix nve/sphere disc``."""
     if isinstance(system.contact, LinearSpring):
         return (f"the {scene} scene of the {system.lattice} spring lattice needs tension-capable springs (atom_style bond, "
-                "bond_style harmonic, create_bonds), which LIGGGHTS 3.8 lacks")
-    if isinstance(system.contact, Hooke):
-        return (f"the {scene} scene with one-sided Hooke contacts is rendered for LAMMPS only (gran/hooke); on LIGGGHTS use "
-                "the Hertz-Mindlin contact (--contact hertz)")
-    if scene != "wave":
-        return (f"the {scene} scene stops on a kinetic-energy criterion with fix halt (or strains the box with fix deform "
-                "remap v), which granwave renders for LAMMPS only; LIGGGHTS 3.8 runs the lattice wave scene")
+                "bond_style harmonic, create_bonds), which LIGGGHTS 3.8 lacks (LAMMPS has them); granwave.run renders them "
+                "there as preloaded contacts (granwave.scenes.lattice.spring_as_contacts)")
+    return None
+
+
+def shear_refusal(system: LatticeSystem, polarization: str) -> str | None:
+    """Why LIGGGHTS cannot run a ``polarization`` wave on ``system``: a 2D shear wave with tangential
+    stiffness turns disks, whose inertia needs ``fix nve/sphere disc`` (LAMMPS only)."""
+    if polarization != "P" and system.dim == 2 and system.frictional:
+        return (f"the {polarization} wave of the 2D {system.lattice} lattice turns its disks: it needs fix nve/sphere disc "
+                "(the disk's inertia), which LIGGGHTS 3.8 lacks (LAMMPS has it)")
     return None
 
 
 def _write_liggghts_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
-    """Hertz–Mindlin in LIGGGHTS 3.8: ``pair gran model hertz tangential history`` from E, ν, the
-    friction coefficient and a restitution coefficient of 1 (no damping: an elastic run). Its
-    stiffnesses are those of ``gran/hertz/history`` with Kn = (4/3)E*, Kt = 8G*."""
+    """The contacts in LIGGGHTS 3.8. Hertz–Mindlin: ``pair gran model hertz tangential history``
+    from E, ν, the friction coefficient and a restitution coefficient of 1 (no damping: an elastic
+    run); its stiffnesses are those of ``gran/hertz/history`` with Kn = (4/3)E*, Kt = 8G*. Hooke:
+    ``model hooke/stiffness`` with ``kn``, ``kt`` [N/m] and zero ``gamman``, ``gammat`` per type
+    pair, the linear-spring counterpart of ``gran/hooke(/history)``."""
     law = system.contact
     mu = system.friction if system.frictional else 0.0
-    b.comment(f"Hertz-Mindlin from E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}, mu = {mu!r}; restitution 1: no damping")
-    b.cmd("fix", "m_E all property/global youngsModulus peratomtype", num(law.youngs_modulus))
-    b.cmd("fix", "m_nu all property/global poissonsRatio peratomtype", num(law.poisson_ratio))
-    b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair 1 1.0")
-    b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair 1", num(mu))
     tangential = "history" if system.frictional else "no_history"
-    b.cmd("pair_style", "gran model hertz tangential", tangential)
+    if isinstance(law, Hooke):
+        kt = law.k_t if system.frictional else 0.0
+        b.comment(f"one-sided Hooke contacts: k_n = {law.k_n!r} N/m, k_t = {kt!r} N/m, mu = {mu!r}; gamma_n = gamma_t = 0: no damping")
+        b.cmd("fix", "m_kn all property/global kn peratomtypepair 1", num(law.k_n))
+        b.cmd("fix", "m_kt all property/global kt peratomtypepair 1", num(kt))
+        b.cmd("fix", "m_gn all property/global gamman peratomtypepair 1 0.0")
+        b.cmd("fix", "m_gt all property/global gammat peratomtypepair 1 0.0")
+        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair 1", num(mu))
+        b.cmd("pair_style", "gran model hooke/stiffness tangential", tangential)
+        normal = "hooke/stiffness"
+    else:
+        b.comment(f"Hertz-Mindlin from E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}, mu = {mu!r}; restitution 1: no damping")
+        b.cmd("fix", "m_E all property/global youngsModulus peratomtype", num(law.youngs_modulus))
+        b.cmd("fix", "m_nu all property/global poissonsRatio peratomtype", num(law.poisson_ratio))
+        b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair 1 1.0")
+        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair 1", num(mu))
+        b.cmd("pair_style", "gran model hertz tangential", tangential)
+        normal = "hertz"
     b.cmd("pair_coeff", "* *")
     b.cmd("neighbor", num(0.2 * system.geometry.radius), "bin")
-    b.needs("pair", "gran").needs("gran-normal", "hertz").needs("gran-tangential", tangential).needs("fix", "property/global")
+    b.needs("pair", "gran").needs("gran-normal", normal).needs("gran-tangential", tangential).needs("fix", "property/global")
+
+
+def liggghts_damping(b: DeckBuilder, system: LatticeSystem, restitution: float) -> None:
+    """Re-issue the contact damping of a LIGGGHTS deck for a relaxation stage (it has no fix
+    viscous/sphere: the contacts' tangential damping is what relaxes the spins). Hertz: the
+    restitution coefficient ``restitution`` (β = ln e); Hooke: gamman = gammat = 2 √(k_n/m*) β'
+    with m* = m/2, so that ``restitution`` is the normal restitution of an isolated contact.
+    ``restitution`` 1 restores the undamped contacts exactly."""
+    law = system.contact
+    if isinstance(law, Hooke):
+        if restitution >= 1.0:
+            g = 0.0
+        else:
+            lne = math.log(restitution)
+            # LIGGGHTS hooke/stiffness: F_damp = -gamma m* v (absolute_damping off); e = exp(-gamma t_c/2)
+            w = math.sqrt(law.k_n / (0.5 * system.geometry.mass))
+            g = 2.0 * w * (-lne) / math.sqrt(lne * lne + math.pi * math.pi)
+        b.cmd("fix", "m_gn all property/global gamman peratomtypepair 1", num(g))
+        b.cmd("fix", "m_gt all property/global gammat peratomtypepair 1", num(g if system.frictional else 0.0))
+    else:
+        b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair 1", num(float(restitution)))
 
 
 def write_particles(b: DeckBuilder, system: LatticeSystem, boundary: str, origin: str, box_bounds: str,

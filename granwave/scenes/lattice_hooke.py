@@ -182,7 +182,7 @@ class LatticeHooke(SceneBase):
         force[ax] = num(-per_particle)
         rot = s.frictional
         b.section("load, damping, integration")
-        b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 else "")) if rot else "nve")
+        b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 and dialect != "liggghts" else "")) if rot else "nve")
         b.needs("fix", "nve/sphere" if rot else "nve")
         b.cmd("fix", "bottom_fixed bottom setforce", " ".join(frozen))
         b.comment(f"per top particle: {F / lay.n_side!r} N load" + (f" + {s.pressure * lay.area!r} N confinement" if s.pressure else ""))

@@ -322,9 +322,9 @@ class LatticeWave(SceneBase):
         s = self.system
         liggghts = dialect == "liggghts"
         if liggghts:
-            from .lattice import liggghts_refusal
+            from .lattice import liggghts_refusal, shear_refusal
 
-            why = liggghts_refusal(s, "wave")
+            why = liggghts_refusal(s, "wave") or shear_refusal(s, self.polarization)
             if why:
                 raise EngineError(why)
         src = (f"Ricker wavelet force, f0 = {self.wavelet_frequency!r} Hz, peak {self.source_force!r} N per particle"
@@ -358,7 +358,7 @@ class LatticeWave(SceneBase):
             b.cmd("fix", "source_force source addforce", " ".join(force))
             b.needs("fix", "addforce")
         rot = s.frictional
-        b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 else "")) if rot else "nve")
+        b.cmd("fix", "integrate all", ("nve/sphere" + (" disc" if d == 2 and dialect != "liggghts" else "")) if rot else "nve")
         b.needs("fix", "nve/sphere" if rot else "nve")
         b.cmd("fix", "bottom_fixed bottom setforce", " ".join(frozen))
         if s.pressure:
@@ -428,6 +428,10 @@ class LatticeWave(SceneBase):
             "injected_energy": self.injected_energy,
             "energy_limit": e_lim,
         }
+        from .lattice import substitutions
+
+        if substitutions(s, dialect):
+            meta["substituted"] = substitutions(s, dialect)
         guard = Guard(f"the {'total' if isinstance(s.contact, LinearSpring) else 'kinetic'} energy exceeded {e_lim:.4g} J "
                       f"({self.energy_limit:g} x the injected energy) or became NaN",
                       f"reduce the time step (now {s.time_step.dt:.4g} s) or the excitation",
@@ -439,6 +443,17 @@ class LatticeWave(SceneBase):
     def name(self) -> str:
         """The sample's label (default the lattice's name)."""
         return self.label or self.system.lattice
+
+    def for_engine(self, engine) -> "LatticeWave":
+        """On LIGGGHTS (no bonds) a spring lattice runs as preloaded contacts
+        (:func:`granwave.scenes.lattice.spring_as_contacts`), its kick kept; else the scene itself."""
+        if engine.dialect == "liggghts" and isinstance(self.system, LatticeSystem) and isinstance(self.system.contact, LinearSpring):
+            from dataclasses import replace
+
+            from .lattice import spring_as_contacts
+
+            return replace(self, system=spring_as_contacts(self.system, self.velocity / self.reference_speed), label=self.name)
+        return self
 
     def decks(self, dialect: str = "lammps") -> dict[str, Deck]:
         """One deck, ``wave_<label>``, run in the output directory itself."""
