@@ -158,13 +158,18 @@ class LatticeHooke(SceneBase):
 
     # ------------------------------------------------------------------ deck
     def deck(self, name: str = "lattice_hooke", dialect: str = "lammps") -> Deck:
-        """The deck in ``dialect``; LIGGGHTS is refused (the scene stops on a fix halt criterion)."""
+        """The deck in ``dialect``. LIGGGHTS has no ``fix halt``: its deck runs the relaxation in
+        chunks of one averaging window and leaves the loop (``jump``) once the rest criterion holds;
+        the runner watches the kinetic energy for the instability guard."""
         s = self.system
-        if dialect == "liggghts":
+        liggghts = dialect == "liggghts"
+        if liggghts:
             from ..errors import EngineError
             from .lattice import liggghts_refusal
 
-            raise EngineError(liggghts_refusal(s, "hooke"))
+            why = liggghts_refusal(s, "hooke")
+            if why:
+                raise EngineError(why)
         F = self.total_force
         b = DeckBuilder(f"lattice Hooke scene (thesis ch. 3.3): {s.lattice}", s.describe() + [
             f"load: top-layer force {F!r} N in total (compressive > 0), expected strain {self.expected_strain:.4g}",
@@ -200,18 +205,40 @@ class LatticeHooke(SceneBase):
         b.cmd("variable", "dl", "equal", '"c_bottom_u - c_top_u"')
         b.cmd("variable", "kin", "equal", "ke")
         n = self.check_every
-        b.cmd("fix", "ke_window all ave/time 1", str(n), str(n), "v_kin v_dl", "file", b.output("relax", "relax.txt"), 'format " %.16g"')
         tol = self.rest_tolerance * self.expected_work
+        if liggghts:  # no format keyword there: the file's columns are LIGGGHTS' own %g
+            b.cmd("fix", "ke_window all ave/time 1", str(n), str(n), "v_kin v_dl", "file", b.output("relax", "relax.txt"))
+        else:
+            b.cmd("fix", "ke_window all ave/time 1", str(n), str(n), "v_kin v_dl", "file", b.output("relax", "relax.txt"), 'format " %.16g"')
         b.cmd("variable", "at_rest", "equal", f'"f_ke_window[1] < {num(tol)}"')
-        b.cmd("variable", "unstable", "equal", f'"(ke > {num(10 * self.expected_work)}) || (ke != ke)"')
         b.cmd("thermo_style", "custom step time ke v_dl")
-        b.cmd("thermo", str(max(n, self.steps_limit // 50)))
+        chunks = math.ceil(self.steps_limit / n)
+        if liggghts:
+            b.comment(f"no fix halt: {chunks} chunks of {n} steps at most, left once at rest; granwave stops the run if the "
+                      f"kinetic energy (thermo column 3) exceeds {10 * self.expected_work:.4g} J or is NaN")
+            b.cmd("thermo", str(n))
+        else:
+            b.cmd("variable", "unstable", "equal", f'"(ke > {num(10 * self.expected_work)}) || (ke != ke)"')
+            b.cmd("thermo", str(max(n, self.steps_limit // 50)))
         b.cmd("thermo_modify", "lost error norm no flush yes format float %.16g")
-        b.cmd("fix", "unstable all halt", str(n), "v_unstable > 0.5 error soft message yes")
-        b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")
-        b.cmd("run", str(self.steps_limit))
+        if liggghts:
+            b.cmd("variable", "chunk loop", str(chunks))
+            b.cmd("label", "relax_loop")
+            b.cmd("run", str(n), "pre no post no")
+            b.cmd("if", '"${at_rest} > 0.5"', "then", '"jump SELF relax_done"')
+            b.cmd("next", "chunk")
+            b.cmd("jump", "SELF relax_loop")
+            b.cmd("label", "relax_done")
+        else:
+            b.cmd("fix", "unstable all halt", str(n), "v_unstable > 0.5 error soft message yes")
+            b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")
+            b.cmd("run", str(self.steps_limit))
         result = b.output("result", "hooke_result.txt")
-        b.cmd("print", '"step $(step) ke $(ke:%.17g) dl $(v_dl:%.17g) force ' + num(F) + '"', "file", result, "screen no")
+        if liggghts:  # no $(...) there: equal-style variables substitute with 15 significant digits
+            b.cmd("variable", "step_now equal step")
+            b.cmd("print", '"step ${step_now} ke ${kin} dl ${dl} force ' + num(F) + '"', "file", result, "screen no")
+        else:
+            b.cmd("print", '"step $(step) ke $(ke:%.17g) dl $(v_dl:%.17g) force ' + num(F) + '"', "file", result, "screen no")
         meta = {
             "scene": "lattice_hooke",
             "dt": s.time_step.dt,
@@ -224,8 +251,15 @@ class LatticeHooke(SceneBase):
             "steps_limit": self.steps_limit,
             "M_theory": s.theory.M,
         }
+        from .lattice import substitutions
+
+        if substitutions(s, dialect):
+            meta["substituted"] = substitutions(s, dialect) + (["fix halt: a loop of runs left by jump"] if liggghts else [])
+        elif liggghts:
+            meta["substituted"] = ["fix halt: a loop of runs left by jump"]
         guard = Guard(f"the kinetic energy exceeded {10 * self.expected_work:.4g} J (10 x the expected work) or became NaN",
-                      f"reduce the time step (now {s.time_step.dt:.4g} s) or the load")
+                      f"reduce the time step (now {s.time_step.dt:.4g} s) or the load",
+                      ke_limit=10 * self.expected_work if liggghts else None)
         watch = (Watch("kinetic energy", 2, tol, "J"),)  # thermo: step time ke v_dl
         return b.build(name, self.steps_limit, s.time_step.dt, meta, steps_are_limit=True, guard=guard, watch=watch)
 
@@ -244,6 +278,17 @@ class LatticeHooke(SceneBase):
     def name(self) -> str:
         """The sample's label (default the lattice's name)."""
         return self.label or self.system.lattice
+
+    def for_engine(self, engine) -> "LatticeHooke":
+        """On LIGGGHTS (no bonds) a spring lattice runs as preloaded contacts
+        (:func:`granwave.scenes.lattice.spring_as_contacts`) under the default load of those."""
+        if engine.dialect == "liggghts" and isinstance(self.system.contact, LinearSpring):
+            from dataclasses import replace
+
+            from .lattice import spring_as_contacts
+
+            return replace(self, system=spring_as_contacts(self.system), label=self.name, force=None)
+        return self
 
     def decks(self, dialect: str = "lammps") -> dict[str, Deck]:
         """One deck, ``hooke_<label>``, run in the output directory itself."""
