@@ -333,26 +333,28 @@ def write_contacts(b: DeckBuilder, system: LatticeSystem) -> None:
 
 LIGGGHTS_PRELOAD_STRAIN = 1e-3
 """Static contact strain δ/ℓ of the preloaded one-sided linear contacts that stand for the thesis'
-springs on LIGGGHTS (no bond styles there): the kick's wave strain (0.01 m/s: ~5e-5) stays far below
-it, so no contact opens, and the contact theory differs from the spring lattice's by O(δ/ℓ)."""
+springs on LIGGGHTS (no bond styles there): the contact theory then differs from the spring
+lattice's by O(δ/ℓ). A wave kick must stay far below it (:data:`MAX_KICK_FRACTION`)."""
+
+MAX_KICK_FRACTION = 0.1
+"""Largest wave strain v0/v, as a fraction of the static contact strain, that a spring lattice's kick
+keeps on its stand-in contacts; a larger one (the thesis' 0.01 m/s on the slow 2D disks: a strain of
+~1.2e-3) is lowered to the one-sided contacts' default (a linear wave: the speeds do not depend on it)."""
 
 
-def spring_as_contacts(system: LatticeSystem, wave_strain: float = 0.0) -> LatticeSystem:
+def spring_as_contacts(system: LatticeSystem) -> LatticeSystem:
     """The spring lattice ``system`` as preloaded one-sided linear contacts of the same k_n (for an
     engine without bonds, LIGGGHTS 3.8): overlap δ = :data:`LIGGGHTS_PRELOAD_STRAIN` × 2r held by the
     pressure that carries it. Square, sc and bcc buckle under a preload without shear stiffness (the
     preload adds -f0/ℓ of transverse stiffness): their contacts get k_t = 2 f0/ℓ (tangential history,
     friction 0.5, far from sliding at wave amplitudes); hexagonal and fcc stay frictionless. Every
     simulated speed is then held against the theory of *this* system, which differs from the spring
-    lattice's by O(δ/ℓ). ``wave_strain``: the largest strain a scene will excite (a kick v0/v); the
-    preload strain is raised to 20 × that where it is larger (2D disks of unit thickness are slow: the
-    thesis kick of 0.01 m/s is a strain of ~1.2e-3 there). Returns ``system`` itself when it has no
-    springs."""
+    lattice's by O(δ/ℓ). Returns ``system`` itself when it has no springs."""
     if not isinstance(system.contact, LinearSpring):
         return system
     k = system.contact.k_n
     base = Lattice(system.lattice, system.radius, system.density)
-    strain = max(LIGGGHTS_PRELOAD_STRAIN, 20.0 * float(wave_strain))
+    strain = LIGGGHTS_PRELOAD_STRAIN
     delta = strain * 2.0 * system.radius
     lat, st = confine(base, Hooke(k), overlap=delta)
     p = lat.pressure_from_force(st.force)

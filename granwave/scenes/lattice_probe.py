@@ -22,18 +22,33 @@ rotational part) falls below ``rest_tolerance`` × the strain energy
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import _checks
 from ..contact import LinearSpring
-from ..errors import InputError
+from ..errors import EngineError, InputError
 from ..lammps.deck import Deck, DeckBuilder, Watch, filename, num
 from .base import SceneBase, default_out
 from .lattice import _CELL, LatticeSystem, write_contacts, write_particles
 from .strain import CASES, RelaxCriterion, write_strain_case
 
-__all__ = ["LatticeProbe"]
+__all__ = ["LatticeProbe", "liggghts_shear_refusal"]
+
+
+def liggghts_shear_refusal(cases) -> str:
+    """Why LIGGGHTS 3.8 cannot run the shear cases ``cases``: their tilt needs a triclinic box, and
+    in one (``change_box all triclinic`` or a ``prism`` region) LIGGGHTS 3.8 communicates no ghost
+    atoms of granular particles: every contact across a period is lost (measured on a 4^3 sc probe
+    sample: Nghost 0, the pressure 3/4 of the orthogonal box's)."""
+    return (f"the shear probe case(s) {', '.join(cases)} need a triclinic box, in which LIGGGHTS 3.8 loses every contact "
+            "across the periods (no ghost atoms: measured); LAMMPS runs them")
+
+RELAX_RESTITUTION = 0.5
+"""LIGGGHTS (no ``fix viscous/sphere``): the restitution coefficient the contacts get during a probe
+case's relaxation, so that their tangential damping relaxes the spins; the relaxed state does not
+depend on how it was reached, and the ramp and the affine stress are undamped."""
 
 
 @dataclass(frozen=True)
@@ -110,11 +125,15 @@ class LatticeProbe(SceneBase):
 
     def deck(self, case: str, name: str | None = None, dialect: str = "lammps") -> Deck:
         """The deck of one probe case (``ref``, ``x+``, ..., ``yz-``) in ``dialect``."""
+        damping = None
         if dialect == "liggghts":
             from ..errors import EngineError
-            from .lattice import liggghts_refusal
+            from .lattice import liggghts_damping, liggghts_refusal
 
-            raise EngineError(liggghts_refusal(self.system, "probe"))
+            why = liggghts_refusal(self.system, "probe")
+            if why:
+                raise EngineError(why)
+            damping = lambda b: liggghts_damping(b, self.system, RELAX_RESTITUTION)  # noqa: E731
         if case not in CASES:
             raise InputError(f"unknown probe case {case!r}; valid choices: {', '.join(CASES)}")
         sys_ = self.system
@@ -129,10 +148,16 @@ class LatticeProbe(SceneBase):
         if not self.spheres:
             b.cmd("comm_modify", "vel yes")
         b.cmd("timestep", num(ts.dt))
-        write_strain_case(b, case, self.strain, self.ramp_steps, ts.dt, self.relax, out)
+        write_strain_case(b, case, self.strain, self.ramp_steps, ts.dt, self.relax, out, damping)
         relax = self.relax
         meta = {"scene": "lattice_probe", "case": case, "strain": self.strain,
                 "lattice": sys_.lattice, "ke_tol": relax.ke_tol, "max_steps": relax.max_steps}
+        if dialect == "liggghts":
+            from .lattice import substitutions
+
+            meta["substituted"] = substitutions(sys_, dialect) + [
+                "fix halt: a loop of runs left by jump",
+                f"fix viscous/sphere: contact damping (restitution {RELAX_RESTITUTION:g}) during the relaxation only"]
         label = name or f"probe_{sys_.lattice}_{case.replace('+', 'p').replace('-', 'm')}"
         return b.build(label, relax.max_steps + self.ramp_steps, ts.dt, meta, steps_are_limit=True,
                        watch=(Watch("kinetic energy", 1, relax.ke_tol, "J"),))
@@ -142,6 +167,26 @@ class LatticeProbe(SceneBase):
     def name(self) -> str:
         """The sample's label (default the lattice's name)."""
         return self.label or self.system.lattice
+
+    def for_engine(self, engine) -> "LatticeProbe":
+        """On LIGGGHTS (no bonds) a spring lattice runs as preloaded contacts
+        (:func:`granwave.scenes.lattice.spring_as_contacts`)."""
+        if engine.dialect != "liggghts":
+            return self
+        from dataclasses import replace
+
+        from .lattice import spring_as_contacts
+        from .strain import SHEARS
+
+        scene = self if self.spheres else replace(self, system=spring_as_contacts(self.system), label=self.name)
+        shears = [c for c in scene.cases if c[:-1] in SHEARS]
+        if shears:
+            normal = tuple(c for c in scene.cases if c not in shears)
+            if not normal:
+                raise EngineError(liggghts_shear_refusal(shears))
+            warnings.warn(liggghts_shear_refusal(shears) + "; the normal cases run", stacklevel=3)
+            scene = replace(scene, cases=normal)
+        return scene
 
     def decks(self, dialect: str = "lammps") -> dict[str, Deck]:
         """One deck per case, each run in its own sub-directory named after the deck."""

@@ -452,7 +452,17 @@ class LatticeWave(SceneBase):
 
             from .lattice import spring_as_contacts
 
-            return replace(self, system=spring_as_contacts(self.system, self.velocity / self.reference_speed), label=self.name)
+            from .lattice import MAX_KICK_FRACTION
+
+            sub = spring_as_contacts(self.system)
+            static = sub.state.overlap / sub.geometry.spacing
+            if self.velocity / self.reference_speed <= MAX_KICK_FRACTION * static:
+                return replace(self, system=sub, label=self.name)
+            scene = replace(self, system=sub, label=self.name, velocity=None)
+            object.__setattr__(sub, "stands_for", sub.stands_for + (
+                f"; the kick {self.velocity!r} m/s (wave strain {self.velocity / self.reference_speed:.3g}) lowered to "
+                f"{scene.velocity:.6g} m/s, below {MAX_KICK_FRACTION:g} x the static contact strain {static:.3g}"))
+            return scene
         return self
 
     def decks(self, dialect: str = "lammps") -> dict[str, Deck]:

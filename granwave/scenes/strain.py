@@ -82,29 +82,40 @@ class RelaxCriterion:
 
 
 def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int, timestep: float,
-                      relax: RelaxCriterion, result_file: str) -> None:
+                      relax: RelaxCriterion, result_file: str, contact_damping=None) -> None:
     """Write the ramp, the relaxation and the result line of ``case`` into ``b``; the
     sample (atoms, contacts, ``timestep``, ``comm_modify vel yes``) must already be set
-    up and at rest. ``ref`` skips the ramp."""
+    up and at rest. ``ref`` skips the ramp.
+
+    LIGGGHTS 3.8 (``b.dialect``): no ``fix viscous/sphere``, no ``fix halt``, no ``$(...)``. Spins
+    are relaxed by the contacts' own damping, which ``contact_damping(b)`` (a callable) switches on
+    for the relaxation (``fix viscous`` still damps translations); the relaxation runs in chunks of
+    ``check_every`` steps, left by ``jump`` at rest; the result lines come from equal-style
+    variables (15 significant digits)."""
+    liggghts = b.dialect == "liggghts"
     if case not in CASES:
         raise InputError(f"unknown probe case {case!r}; valid choices: {', '.join(CASES)}")
     _checks.in_open_interval("strain", strain, 0.0, 1e-2)
     _checks.positive_int("ramp_steps", ramp_steps, 1)
     spheres = relax.rot_damping is not None
-    b.cmd("compute", "pv all pressure NULL virial")
+    b.cmd("compute", "pv all pressure", "thermo_temp" if liggghts else "NULL", "virial")
     if spheres:
         b.cmd("compute", "erot all erotate/sphere")
         b.cmd("variable", "kin", "equal", '"ke + c_erot"')
         b.needs("compute", "erotate/sphere")
     else:
         b.cmd("variable", "kin", "equal", "ke")
-    # LAMMPS 2021 evaluates a variable's compute between runs only if the thermo output made it current
-    extra = " v_kin" if b.dialect == "lammps-2021" else ""
+    # LAMMPS 2021 and LIGGGHTS evaluate a variable's compute between runs only if the thermo output made it current
+    extra = " v_kin" if b.dialect in ("lammps-2021", "liggghts") else ""
     b.cmd("thermo_style", f"custom step ke c_pv[1] c_pv[2] c_pv[3] c_pv[4] c_pv[5] c_pv[6]{extra}")
     b.cmd("thermo_modify", "norm no flush yes")
+    if liggghts:
+        for i, c in enumerate(("sxx", "syy", "szz", "sxy", "sxz", "syz")):
+            b.cmd("variable", c, "equal", f"c_pv[{i + 1}]")
+        b.cmd("variable", "step_now equal step")
     b.cmd("velocity", "all set 0.0 0.0 0.0 units box")
     if spheres:
-        b.cmd("set", "group all omega 0.0 0.0 0.0")
+        b.cmd("set", "group all omegax 0.0 omegay 0.0 omegaz 0.0" if liggghts else "group all omega 0.0 0.0 0.0")
     if case != "ref":
         comp, sign = case[:-1], (1.0 if case[-1] == "+" else -1.0)
         duration = ramp_steps * timestep
@@ -126,7 +137,10 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
             # yz -> ω_x = -rate/2; otherwise the affine state carries unbalanced torques and an
             # asymmetric stress (the relaxation then turns them)
             spin = {"xy": (0.0, 0.0, -0.5 * rate), "xz": (0.0, 0.5 * rate, 0.0), "yz": (-0.5 * rate, 0.0, 0.0)}[comp]
-            b.cmd("set", "group all omega", *(num(w) for w in spin))
+            if liggghts:
+                b.cmd("set", "group all", *(f"omega{a} {num(w)}" for a, w in zip("xyz", spin)))
+            else:
+                b.cmd("set", "group all omega", *(num(w) for w in spin))
         b.cmd("fix", "move all nve/noforce")
         b.needs("fix", "nve/noforce").needs("fix", "deform")
         b.cmd("thermo", str(ramp_steps))
@@ -136,11 +150,19 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
         b.comment("fix deform sets the box after a step's forces: run 0 evaluates the stress at the final box and positions")
         b.comment("(a setup force call does not advance the contact history)")
         b.cmd("run", "0 post no")
-        b.cmd("print", f'"{case} affine {_stress_fields()}"', "file", result_file, "screen no")
+        b.cmd("print", f'"{case} affine {_stress_fields(liggghts)}"', "file", result_file, "screen no")
     b.section("relax at the strained box until at rest")
     b.cmd("fix", "integrate all", "nve/sphere" if spheres else "nve")
     b.needs("fix", "nve/sphere" if spheres else "nve")
-    if spheres and b.dialect == "lammps-2021":
+    if liggghts:
+        b.cmd("fix", "damp all viscous", num(relax.damping))
+        b.needs("fix", "viscous")
+        if spheres:
+            if contact_damping is None:
+                raise InputError("LIGGGHTS has no fix viscous/sphere: the relaxation of spheres needs contact damping")
+            b.comment("no fix viscous/sphere here: the contacts' damping relaxes the spins during this stage")
+            contact_damping(b)
+    elif spheres and b.dialect == "lammps-2021":
         if relax.damping_time is None:
             raise InputError("LAMMPS 2021 has no fix viscous/sphere: the relaxation needs a damping_time for fix langevin")
         b.comment(f"no fix viscous/sphere here: a zero-temperature langevin drags velocities and spins over {relax.damping_time:.4g} s")
@@ -157,13 +179,27 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
     b.comment(f"rest: kinetic energy averaged over {n} steps below {relax.ke_tol:.4g} J, after at least {relax.min_steps} steps")
     b.cmd("fix", "kewin all ave/time 1", str(n), str(n), "v_kin")
     b.cmd("variable", "at_rest", "equal", f'"(f_kewin < {num(relax.ke_tol)}) && (step >= {relax.min_steps})"')
-    b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")
-    b.needs("fix", "halt").needs("fix", "ave/time")
-    b.cmd("run", str(relax.max_steps))
-    b.cmd("print", f'"{case} relaxed {_stress_fields()}"', "append" if case != "ref" else "file", result_file, "screen no")
+    if liggghts:
+        chunks = -(-relax.max_steps // n)
+        b.comment(f"no fix halt: at most {chunks} chunks of {n} steps, left by jump once at rest")
+        b.cmd("variable", "chunk loop", str(chunks))
+        b.cmd("label", "relax_loop")
+        b.cmd("run", str(n), "pre no post no")
+        b.cmd("if", '"${at_rest} > 0.5"', "then", '"jump SELF relax_done"')
+        b.cmd("next", "chunk")
+        b.cmd("jump", "SELF relax_loop")
+        b.cmd("label", "relax_done")
+        b.needs("fix", "ave/time")
+    else:
+        b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")
+        b.needs("fix", "halt").needs("fix", "ave/time")
+        b.cmd("run", str(relax.max_steps))
+    b.cmd("print", f'"{case} relaxed {_stress_fields(liggghts)}"', "append" if case != "ref" else "file", result_file, "screen no")
 
 
-def _stress_fields() -> str:
+def _stress_fields(liggghts: bool = False) -> str:
+    if liggghts:  # LIGGGHTS has no $(...): equal-style variables, 15 significant digits
+        return "step ${step_now} ke ${kin} sxx ${sxx} syy ${syy} szz ${szz} sxy ${sxy} sxz ${sxz} syz ${syz}"
     return ("step $(step) ke $(v_kin:%.6g) sxx $(c_pv[1]:%.15g) syy $(c_pv[2]:%.15g) szz $(c_pv[3]:%.15g) "
             "sxy $(c_pv[4]:%.15g) sxz $(c_pv[5]:%.15g) syz $(c_pv[6]:%.15g)")
 

@@ -39,18 +39,19 @@ fourier share one run, whose time each of them carries.
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..contact import HertzMindlin
-from ..errors import EngineError, InputError
+from ..contact import HertzMindlin, LinearSpring
+from ..errors import InputError
 from ..lattice import LATTICES
 from ..lammps.runners import LibraryRunner
 from ..measure.run import run
-from ..scenes.lattice import LatticeSystem
+from ..scenes.lattice import LatticeSystem, spring_as_contacts
 from ..scenes.lattice_hooke import LatticeHooke
 from ..scenes.lattice_probe import LatticeProbe
 from ..scenes.lattice_wave import LatticeWave
@@ -152,6 +153,15 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     (default the lattice's name)."""
     runner = runner or LibraryRunner(progress=True)
     name = label or system.lattice
+    shear = True
+    if runner.engine.dialect == "liggghts" and isinstance(system.contact, LinearSpring):
+        # no bonds there: every row, theory included, is of the preloaded contacts that stand for the springs
+        try:
+            LatticeWave(system, polarization="S")
+        except InputError:
+            shear = False  # the spring lattice has no S rows; its stand-in's tiny k_t would give a slow, meaningless one
+        system = spring_as_contacts(system)
+        print(f"granwave: {name} on {runner.engine.label}: {system.stands_for}", file=sys.stderr)
     th = system.theory
     ref, rho = th.v_P, th.rho_bulk
     rows = []
@@ -169,7 +179,8 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     result = run(LatticeWave(system, label=name), runner, workdir / f"wave_{name}")
     rows += _rows(result)
     wa = result.details
-    rows += shear_rows(system, name, workdir, runner, C, rho)
+    if shear:
+        rows += shear_rows(system, name, workdir, runner, C, rho)
     if plots_dir is not None:
         from ..measure.lattice_plots import plot_wave_analysis
 
@@ -186,10 +197,6 @@ def validate_lattices(
     if size not in SIZES:
         raise InputError(f"unknown size {size!r}; valid choices: {', '.join(SIZES)}")
     names = SAMPLES if lattices is None else lattices
-    if runner is not None and runner.engine.dialect == "liggghts":
-        raise EngineError(f"validate lattices runs the Hooke and probe scenes and the spring lattices, which {runner.engine.label} "
-                          "cannot express (no bonds, no fix halt); on LIGGGHTS run the Hertz-Mindlin wave: granwave simulate wave "
-                          "fcc --contact hertz --lmp PATH (validation/engines/ compares the engines)")
     for n in names:
         if n not in SAMPLES:
             raise InputError(f"unknown lattice {n!r}; valid choices: {', '.join(SAMPLES)}")
