@@ -211,6 +211,8 @@ class LatticeHooke(SceneBase):
         else:
             b.cmd("fix", "ke_window all ave/time 1", str(n), str(n), "v_kin v_dl", "file", b.output("relax", "relax.txt"), 'format " %.16g"')
         b.cmd("variable", "at_rest", "equal", f'"f_ke_window[1] < {num(tol)}"')
+        if not liggghts:
+            b.cmd("variable", "unstable", "equal", f'"(ke > {num(10 * self.expected_work)}) || (ke != ke)"')
         b.cmd("thermo_style", "custom step time ke v_dl")
         chunks = math.ceil(self.steps_limit / n)
         if liggghts:
@@ -218,7 +220,6 @@ class LatticeHooke(SceneBase):
                       f"kinetic energy (thermo column 3) exceeds {10 * self.expected_work:.4g} J or is NaN")
             b.cmd("thermo", str(n))
         else:
-            b.cmd("variable", "unstable", "equal", f'"(ke > {num(10 * self.expected_work)}) || (ke != ke)"')
             b.cmd("thermo", str(max(n, self.steps_limit // 50)))
         b.cmd("thermo_modify", "lost error norm no flush yes format float %.16g")
         if liggghts:
