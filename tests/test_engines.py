@@ -60,14 +60,78 @@ def test_liggghts_wave_deck_is_its_dialect():
 
 
 def test_what_liggghts_cannot_express_is_refused_by_name():
-    with pytest.raises(EngineError, match="atom_style bond, bond_style harmonic"):
+    """Refused before running, naming the missing style and the engine that has it: a spring deck asked
+    directly (granwave.run renders it as contacts), a 2D shear wave that turns disks (fix nve/sphere
+    disc), a probe of shear cases only (LIGGGHTS' triclinic box loses the periodic contacts)."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.lattice_probe import LatticeProbe
+
+    with pytest.raises(EngineError, match="atom_style bond, bond_style harmonic.*LAMMPS has them"):
         LatticeWave(LatticeSystem("sc", (3, 3, 20))).deck(dialect="liggghts")
-    with pytest.raises(EngineError, match=r"Hooke contacts .* \(--contact hertz\)"):
-        LatticeWave(LatticeSystem("sc", (3, 3, 20), contact=Hooke(1e5, 1e4), pressure=1e4)).deck(dialect="liggghts")
-    with pytest.raises(EngineError, match="fix halt"):
-        LatticeHooke(_hertz_fcc()).deck(dialect="liggghts")
+    disks = LatticeSystem("hexagonal", (3, 20), contact=Hooke(1e5, 1e4), pressure=1e3)
+    with pytest.raises(EngineError, match="nve/sphere disc.*LIGGGHTS 3.8 lacks \\(LAMMPS has it\\)"):
+        LatticeWave(disks, polarization="S").deck(dialect="liggghts")
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    with pytest.raises(EngineError, match="triclinic box.*LAMMPS runs them"):
+        LatticeProbe(_hertz_fcc(), cases=("yz+", "yz-")).for_engine(lig)
+    with pytest.warns(UserWarning, match="yz\\+, yz-.*the normal cases run"):
+        assert LatticeProbe(_hertz_fcc()).for_engine(lig).cases == ("z+", "z-")
     with pytest.raises(InputError, match="dialect must be one of"):
         LatticeWave(_hertz_fcc()).deck(dialect="lammps2")
+
+
+def test_springs_on_liggghts_are_preloaded_contacts():
+    """No bonds in LIGGGHTS 3.8: a spring lattice's scenes run as one-sided hooke/stiffness contacts of the
+    same k_n at a static strain of 1e-3 (k_t = 2 f0/l where the preload would buckle it), held against the
+    theory of those contacts (within O(δ/ℓ) of the springs'), and the deck's meta (record.json) says so."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.lattice import LIGGGHTS_PRELOAD_STRAIN, spring_as_contacts
+
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    for lat, shape, kt in (("sc", (3, 3, 20), True), ("fcc", (3, 3, 20), False), ("square", (3, 20), True),
+                           ("hexagonal", (3, 20), False), ("bcc", (3, 3, 20), True)):
+        springs = LatticeSystem(lat, shape)
+        sub = spring_as_contacts(springs)
+        assert isinstance(sub.contact, Hooke) and sub.contact.k_n == springs.contact.k_n
+        assert sub.state.overlap / (2 * sub.radius) == pytest.approx(LIGGGHTS_PRELOAD_STRAIN)
+        assert (sub.contact.k_t > 0) == kt, lat
+        assert sub.theory.v_P == pytest.approx(springs.theory.v_P, rel=5 * LIGGGHTS_PRELOAD_STRAIN)
+        wave = LatticeWave(springs).for_engine(lig)
+        d = wave.decks("liggghts")[""]
+        t = _commands(d.text)
+        assert f"pair_style gran model hooke/stiffness tangential {'history' if kt else 'no_history'}" in t
+        assert "fix m_kn all property/global kn peratomtypepair 1 100000.0" in t and "gamman peratomtypepair 1 0.0" in t
+        assert "bond" not in t and "disc" not in t
+        assert "spring lattice" in d.meta["substituted"][0] and "hooke/stiffness" in d.meta["substituted"][0]
+        static = wave.system.state.overlap / wave.system.geometry.spacing
+        assert wave.velocity / wave.reference_speed <= 0.1 * static  # the kick stays far below the preload
+    assert spring_as_contacts(_hertz_fcc()) == _hertz_fcc()  # nothing to substitute
+
+
+def test_liggghts_hooke_and_probe_decks():
+    """No fix halt: the Hooke scene and each probe case relax in chunks left by jump at rest; no
+    viscous/sphere: the probe's contacts are damped during the relaxation only; no $(...): the result
+    lines come from equal-style variables. The wheel's decks keep fix halt."""
+    from granwave.scenes.lattice_probe import LatticeProbe
+
+    h = LatticeHooke(_hertz_fcc()).deck(dialect="liggghts")
+    t = _commands(h.text)
+    for line in ("label relax_loop", " pre no post no", 'if "${at_rest} > 0.5" then "jump SELF relax_done"', "next chunk",
+                 "jump SELF relax_loop", "label relax_done", 'print "step ${step_now} ke ${kin} dl ${dl} force'):
+        assert line in t, line
+    assert "fix halt" not in t and "$(" not in t and h.guard.ke_limit > 0
+    assert "fix unstable all halt" in LatticeHooke(_hertz_fcc()).deck().text
+    p = LatticeProbe(_hertz_fcc(), cases=("z+",)).deck("z+", dialect="liggghts")
+    t = _commands(p.text)
+    ramp, relax = t.split("fix integrate all nve/sphere")
+    assert "coefficientRestitution peratomtypepair 1 1.0" in ramp and "fix move all nve/noforce" in ramp
+    assert "fix m_e all property/global coefficientRestitution peratomtypepair 1 0.5" in relax
+    assert "viscous/sphere" not in t and "fix halt" not in t and "jump SELF relax_done" in relax
+    assert "compute pv all pressure thermo_temp virial" in t and "set group all omegax 0.0 omegay 0.0 omegaz 0.0" in t
+    assert any("viscous/sphere" in x for x in p.meta["substituted"])
+    hooke = LatticeProbe(LatticeSystem("sc", (3, 3, 20), contact=Hooke(1e5, 1e3), pressure=1e4), cases=("z+",))
+    relax = _commands(hooke.deck("z+", dialect="liggghts").text).split("fix integrate all nve/sphere")[1]
+    assert "fix m_gn all property/global gamman peratomtypepair 1" in relax and "gammat" in relax
 
 
 def test_packing_deck_for_lammps_2021():
@@ -240,11 +304,57 @@ def test_packing_pipeline_on_lammps_2021(tmp_path, capsys):
     assert "version-bound" in capsys.readouterr().err
 
 
+@pytest.mark.lammps
 @needs_liggghts
-def test_validate_on_liggghts_is_refused_with_what_to_run(capsys):
-    assert main(["validate", "lattices", "--lmp", LIGGGHTS]) == 1
-    err = capsys.readouterr().err
-    assert "cannot express" in err and "simulate wave fcc --contact hertz --lmp" in err
+def test_lattice_methods_on_liggghts(tmp_path):
+    """Issue 24: Hooke, the periodic probe and the wave on LIGGGHTS, through validate_lattice: the 2D
+    square and 3D bcc spring lattices as preloaded contacts (k_t stand-ins), every row against the
+    theory of those contacts within 1 % (the thesis' source-to-top pick wave-ke-1 reads 3.1 % low on
+    every engine, the wheel too), the records naming what was substituted."""
+    from granwave.lammps.runners import BinaryRunner
+    from granwave.studies.lattice_validation import sample_system, validate_lattice
+
+    runner = BinaryRunner(progress=False, lmp=LIGGGHTS)
+    for name, shape in (("square", (3, 40)), ("bcc", (3, 3, 40))):
+        rows = validate_lattice(sample_system(name, shape), tmp_path / name, runner, label=name)
+        methods = {(r.method, r.polarization) for r in rows}
+        assert {("hooke", "P"), ("wave", "P"), ("fourier", "P")} <= methods
+        assert (("probe", "P") in methods) == (name == "bcc") and (("wave", "S") in methods) == (name == "bcc")
+        for r in rows:
+            limit = 0.035 if r.method == "wave-ke-1" else 0.01
+            assert abs(r.rel_error) < limit, (name, r.method, r.polarization, r.rel_error)
+        rec = json.loads(next((tmp_path / name).rglob("record.json")).read_text())
+        assert rec["run"]["engine"]["dialect"] == "liggghts" and "hooke/stiffness" in rec["meta"]["substituted"][0]
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_validate_lattices_on_liggghts(tmp_path):
+    """The Done-when of issue 24: `validate lattices --size small --lmp liggghts` exits 0; every P row of the
+    five spring lattices (as preloaded contacts, against their own theory) and of the Hertz FCC lattices within
+    1 % of the theory, and the S rows, where the wheel is (the wheel's own exceptions: the thesis pick wave-ke-1,
+    3.1 % low, and the frictional Hertz S wave's first-peak picks, +2.2 % and -1.0 %, to the same digits)."""
+    out = tmp_path / "rows.json"
+    assert main(["validate", "lattices", "--size", "small", "--lmp", LIGGGHTS, "--json", str(out), "--workdir",
+                 str(tmp_path / "runs")]) == 0
+    rows = json.loads(out.read_text())
+    wheel_exceptions = {("fcc-hertz", "wave", "S"): 0.0217, ("fcc-hertz", "wave-ke-2", "S"): -0.0104}
+    samples = {r["lattice"] for r in rows}
+    assert samples == {"square", "hexagonal", "sc", "bcc", "fcc", "fcc-hertz", "fcc-hertz-frictionless"}
+    for r in rows:
+        key = (r["lattice"], r["method"], r["polarization"])
+        if r["method"] == "wave-ke-1":
+            assert -0.035 < r["rel_error"] < -0.025, key
+        elif key in wheel_exceptions:
+            assert r["rel_error"] == pytest.approx(wheel_exceptions[key], abs=1e-3), key
+        else:
+            assert abs(r["rel_error"]) < 0.01, (key, r["rel_error"])
+    p_rows = {(r["lattice"], r["method"]) for r in rows if r["polarization"] == "P"}
+    for s in samples:
+        assert {(s, "wave"), (s, "hooke"), (s, "fourier")} <= p_rows
+        if s not in ("square", "hexagonal"):
+            assert (s, "probe") in p_rows
 
 
 @needs_liggghts

@@ -16,7 +16,9 @@ probe                  LAMMPS strain probe of the fully periodic lattice (the ra
 probe-shear            the same probe's C44 (yz shear), an S row: v = √(C44/ρ_bulk)
                        against √(C44/ρ_bulk) of the exact static response
                        (:func:`granwave.theory.static.static_moduli`); lattices
-                       without shear stiffness (frictionless sc) have no such row
+                       without shear stiffness (frictionless sc) have no such row,
+                       nor has LIGGGHTS 3.8 (its triclinic box loses the periodic
+                       contacts)
 wave                   LAMMPS wave scene: displacement first-peak arrivals, front fit
                        t = d/v + b d^{1/3} + c over the interior layers
 wave-ke-1, wave-ke-2   the thesis' kinetic-energy picks: source → top layer (1),
@@ -30,6 +32,12 @@ k = 1e5 N/m) and the confined Hertz–Mindlin FCC glass lattice of the random
 packing's grains (r = 0.45 mm, ρ = 2500 kg/m³, E = 59 GPa, ν = 0.2, 2 bar),
 with friction μ = 0.3 (``fcc-hertz``, k_t = 8G*a) and frictionless
 (``fcc-hertz-frictionless``, k_t = 0).
+
+On LIGGGHTS 3.8 (no bond styles) the five spring lattices run as preloaded one-sided linear
+contacts of the same k_n (:func:`granwave.scenes.lattice.spring_as_contacts`, static strain 1e-3,
+k_t = 2 f0/l for square, sc and bcc, which would buckle otherwise), and *every* row of such a sample,
+the theory rows included, is of those contacts: they differ from the spring lattice's by O(δ/ℓ);
+S rows are run where the spring lattice has them.
 
 Wall times: the theory rows time their computation; the DEM rows time the
 run (deck, LAMMPS, record) plus their own analysis; wave, wave-ke-* and
@@ -119,7 +127,14 @@ def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list
     exact static response) of the periodic ``system``; none for 2D lattices."""
     if system.dim != 3:
         return []
-    return _rows(run(LatticeProbe(system, cases=PROBE_CASES, label=label), runner, workdir / f"probe_{label}"))
+    cases = PROBE_CASES
+    if runner.engine.dialect == "liggghts":
+        from ..scenes.lattice_probe import liggghts_shear_refusal
+
+        shears = tuple(c for c in cases if c.startswith("yz"))
+        print(f"granwave: {label}: no probe-shear row on LIGGGHTS: {liggghts_shear_refusal(shears)}", file=sys.stderr)
+        cases = tuple(c for c in cases if c not in shears)
+    return _rows(run(LatticeProbe(system, cases=cases, label=label), runner, workdir / f"probe_{label}"))
 
 
 def shear_rows(system: LatticeSystem, label: str, workdir: Path, runner, C: np.ndarray, rho: float) -> list[MethodResult]:
