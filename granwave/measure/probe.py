@@ -70,13 +70,48 @@ def run_cases(decks: dict, out_dir: Path, runner, inputs: dict | None = None, st
     return rows, records, workers
 
 
-def _probe_spec(packing, strain: float) -> ProbeSpec:
-    """The probe's settings from the packing's preparation: its damping, rest criterion and time step."""
+POSITIONS_FILE = "packing_positions.data"
+"""The data file a probe or wave reads where its engine cannot read the packing's restart (another
+engine wrote it): :func:`granwave.scenes.insertion.positions_only` of the packing's ``packing.data``."""
+
+
+def _probe_spec(packing, strain: float, from_data: bool = False) -> ProbeSpec:
+    """The probe's settings from the packing's preparation: its damping, rest criterion and time step;
+    ``from_data``: start from :data:`POSITIONS_FILE` with the packing's contacts."""
     ps = packing.spec
     min_steps = max(2000, math.ceil(20 * ps.sound_time / ps.timestep))
     rot = ps.viscous_gamma * 0.4 * ps.mean_radius**2  # rotations damped on the same time scale as translations: I/γ_rot = m/γ
+    data = dict(start_data=POSITIONS_FILE, material=ps.material, friction=ps.friction, gamma_n=ps.gamma_n,
+                n_types=len(ps.radii)) if from_data else {}
     return ProbeSpec("packing.restart", strain, ps.ke_threshold, ps.viscous_gamma, ps.timestep, skin=0.2 * ps.r_min,
-                     rot_damping=rot, min_steps=min_steps, damping_time=ps.mass_mean / ps.viscous_gamma)
+                     rot_damping=rot, min_steps=min_steps, damping_time=ps.mass_mean / ps.viscous_gamma, **data)
+
+
+def positions_input(packing) -> dict[str, bytes]:
+    """``{POSITIONS_FILE: bytes}`` from the packing's data file (checked against its record)."""
+    from ..scenes.insertion import positions_only
+    from .packing import check_packing_files
+
+    check_packing_files(packing.path, packing.record, ("packing.data",))
+    return {POSITIONS_FILE: positions_only((Path(packing.path) / "packing.data").read_text(encoding="utf-8")).encode()}
+
+
+def start_from_data(packing, engine, what: str) -> bool:
+    """Whether ``engine`` must start ``what`` from the packing's data file: True (with a note on stderr)
+    where the restart was written by another engine, False where it may read the restart."""
+    import sys
+
+    from ..errors import EngineError
+
+    try:
+        packing.check_engine(engine)
+        return False
+    except EngineError:
+        wrote = packing.record.get("run", {}).get("engine") or {}
+        print(f"granwave: {what} on {engine.label} starts from {packing.path}/packing.data (positions only): the restart was "
+              f"written by {wrote.get('dialect', 'lammps')} {wrote.get('version', '')}".rstrip() + " and is version-bound",
+              file=sys.stderr)
+        return True
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +133,7 @@ class PackingProbe(SceneBase):
     strain: float = PROBE_STRAIN
     columns: tuple[str, ...] = VOIGT_CASES
     max_workers: int | None = None
+    from_data: bool = False
 
     def __post_init__(self) -> None:
         for c in self.columns:
@@ -105,8 +141,9 @@ class PackingProbe(SceneBase):
                 raise InputError(f"columns: unknown Voigt column {c!r}; valid: {', '.join(VOIGT_CASES)}")
         object.__setattr__(self, "columns", tuple(self.columns))
         require_packing(self.packing)
-        object.__setattr__(self, "spec", _probe_spec(self.packing, self.strain))  # checks the strain
-        self.packing.restart  # noqa: B018 (refuses a directory without one)
+        object.__setattr__(self, "spec", _probe_spec(self.packing, self.strain, self.from_data))  # checks the strain
+        if not self.from_data:
+            self.packing.restart  # noqa: B018 (refuses a directory without one)
 
     @property
     def cases(self) -> tuple[str, ...]:
@@ -119,15 +156,35 @@ class PackingProbe(SceneBase):
         return Path(self.packing.path) / f"probe_{self.strain:g}"
 
     def for_engine(self, engine) -> "PackingProbe":
-        self.packing.check_engine(engine)
-        return self
+        """The probe as ``engine`` can run it: from the packing's data file where the restart is another
+        engine's; on LIGGGHTS without the shear columns (its triclinic box loses the periodic contacts)."""
+        from dataclasses import replace
+
+        scene = self
+        if not self.from_data and start_from_data(self.packing, engine, "the probe"):
+            scene = replace(scene, from_data=True)
+        if engine.dialect == "liggghts":
+            from ..errors import EngineError
+            from ..scenes.lattice_probe import liggghts_shear_refusal
+
+            shears = [c for c in scene.columns if c in ("yz", "xz", "xy")]
+            if shears:
+                normal = tuple(c for c in scene.columns if c not in shears)
+                why = liggghts_shear_refusal([f"{c}+-" for c in shears])
+                if not normal:
+                    raise EngineError(why)
+                import sys
+
+                print(f"granwave: the probe on {engine.label}: {why}; C and G of those columns are NaN", file=sys.stderr)
+                scene = replace(scene, columns=normal)
+        return scene
 
     def decks(self, dialect: str = "lammps") -> dict:
         decks = [self.spec.deck(c, dialect) for c in self.cases]
         return {d.name: d for d in decks}
 
     def inputs(self) -> dict:
-        return self.packing.restart_files()
+        return positions_input(self.packing) if self.from_data else self.packing.restart_files()
 
     def workers(self, runner) -> int:
         ranks = getattr(runner, "ranks", 1)

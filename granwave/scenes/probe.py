@@ -18,11 +18,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import _checks
+from ..contact import HertzMindlin
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, Watch, filename, num
 from .strain import AXES, CASES, SHEARS, RelaxCriterion, write_strain_case
 
-__all__ = ["ProbeSpec", "CASES", "AXES", "SHEARS"]
+__all__ = ["ProbeSpec", "CASES", "AXES", "SHEARS", "RELAX_RESTITUTION"]
+
+RELAX_RESTITUTION = 0.5
+"""LIGGGHTS (no ``fix viscous/sphere``): the contacts' restitution coefficient while a packing probe
+settles and relaxes, so that their tangential damping relaxes the spins (the rest state does not depend
+on how it is reached; during the ramp the forces are held)."""
 
 
 @dataclass(frozen=True)
@@ -33,7 +39,15 @@ class ProbeSpec:
     ``rot_damping`` [kg m²/s] for fix viscous/sphere; ``check_every`` steps
     between rest checks; ``min_steps``, ``max_steps`` of the relaxation per case;
     ``ramp_steps`` of the affine ramp; ``timestep`` [s]; ``skin`` [m]; ``damping_time`` [s] m̄/γ
-    (the LAMMPS 2021 relaxation, see :class:`granwave.scenes.strain.RelaxCriterion`)."""
+    (the LAMMPS 2021 relaxation, see :class:`granwave.scenes.strain.RelaxCriterion`).
+
+    ``start_data``: a data file of the packing's positions (:func:`granwave.scenes.insertion.positions_only`)
+    to start from instead of ``restart`` — for an engine that cannot read the restart (another engine
+    wrote it). The contacts are then the packing's ``material`` with ``friction`` (``gamma_n`` the
+    preparation's normal damping on LAMMPS; ``n_types`` atom types), their tangential history starts
+    at zero, and each case first settles the packing at its box (damped to rest, as the relaxation),
+    then strains it. The probe's incremental stiffness does not depend on the stored tangential
+    displacement below slip."""
 
     restart: str
     strain: float
@@ -47,9 +61,20 @@ class ProbeSpec:
     max_steps: int = 400_000
     ramp_steps: int = 1000
     damping_time: float | None = None
+    start_data: str | None = None
+    material: HertzMindlin | None = None
+    friction: float = 0.0
+    gamma_n: float = 0.0
+    n_types: int = 1
 
     def __post_init__(self) -> None:
         filename(self.restart)
+        if self.start_data is not None:
+            filename(self.start_data)
+            if not isinstance(self.material, HertzMindlin):
+                raise InputError("start_data: a probe from a data file needs the packing's material (a HertzMindlin)")
+            _checks.non_negative("friction", self.friction)
+            _checks.positive_int("n_types", self.n_types)
         _checks.in_open_interval("strain", self.strain, 0.0, 1e-2)
         _checks.positive("timestep", self.timestep, "s")
         _checks.positive("skin", self.skin, "m")
@@ -83,15 +108,107 @@ class ProbeSpec:
         ], dialect)
         out = b.output("result", "probe_result.txt")
         b.section(f"case {case}")
-        b.cmd("read_restart", self.restart)
-        b.cmd("reset_timestep", "0")
-        b.cmd("comm_modify", "vel yes")
-        b.cmd("neighbor", num(self.skin), "bin")
-        b.cmd("timestep", num(self.timestep))
-        b.comment("run 0 restores the contact history from the restart; only then may the box change")
-        b.cmd("run", "0 post no")
-        write_strain_case(b, case, self.strain, self.ramp_steps, self.timestep, self.relax, out)
+        liggghts = dialect == "liggghts"
+        if self.start_data is not None:
+            self._start_from_data(b)
+        else:
+            if liggghts:
+                from ..errors import EngineError
+
+                raise EngineError("a LIGGGHTS probe starts from the packing's data file (start_data): LIGGGHTS cannot read "
+                                  "a LAMMPS restart")
+            b.cmd("read_restart", self.restart)
+            b.cmd("reset_timestep", "0")
+            b.cmd("comm_modify", "vel yes")
+            b.cmd("neighbor", num(self.skin), "bin")
+            b.cmd("timestep", num(self.timestep))
+            b.comment("run 0 restores the contact history from the restart; only then may the box change")
+            b.cmd("run", "0 post no")
+        damping = None
+        if liggghts:
+            damping = lambda b: self._liggghts_restitution(b, RELAX_RESTITUTION)  # noqa: E731
+        write_strain_case(b, case, self.strain, self.ramp_steps, self.timestep, self.relax, out, damping)
         meta = {"scene": "probe", "case": case, "strain": self.strain, "ke_tol": self.ke_tol,
                 "max_steps": self.max_steps}
-        return b.build(self.deck_name(case), self.max_steps + self.ramp_steps, self.timestep, meta,
+        if self.start_data is not None:
+            meta["start"] = (f"data file {self.start_data}: positions only (the restart was written by another engine); "
+                             "tangential history from zero, settled at the packing's box before the strain")
+        if liggghts:
+            meta["substituted"] = ["fix halt: loops of runs left by jump",
+                                   f"fix viscous/sphere: contact damping (restitution {RELAX_RESTITUTION:g}) while settling "
+                                   "and relaxing; none during the ramp (forces held)",
+                                   "gran/hertz/history: pair gran model hertz tangential history (from E, nu; lever arm r - "
+                                   "delta/2)"]
+        settle = self.max_steps if self.start_data is not None else 0
+        return b.build(self.deck_name(case), settle + self.max_steps + self.ramp_steps, self.timestep, meta,
                        steps_are_limit=True, watch=(Watch("kinetic energy", 1, self.ke_tol, "J"),))
+
+    def _liggghts_restitution(self, b: DeckBuilder, e: float) -> None:
+        n = self.n_types
+        b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair", str(n), " ".join([num(float(e))] * n * n))
+
+    def _start_from_data(self, b: DeckBuilder) -> None:
+        """Atoms from ``start_data``, the packing's contacts, and a settling stage at the packing's
+        box: damped (translations by fix viscous, spins by viscous/sphere or, on LIGGGHTS, by the
+        contacts' damping) until the kinetic energy averaged over ``check_every`` steps is below
+        ``ke_tol`` (after ``min_steps``); then velocities and spins are zeroed and the step reset."""
+        liggghts = b.dialect == "liggghts"
+        law = self.material
+        n = self.n_types
+        b.comment(f"start: {self.start_data}, the packing's positions only (its restart was written by another engine)")
+        b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
+        if liggghts:
+            b.cmd("atom_style", "granular").cmd("atom_modify", "map array").cmd("newton", "off")
+            b.cmd("communicate", "single vel yes").cmd("hard_particles", "yes")
+        else:
+            b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
+        b.cmd("read_data", self.start_data)
+        if not liggghts:
+            b.cmd("comm_modify", "vel yes")
+        b.cmd("neighbor", num(self.skin), "bin")
+        mu = self.friction
+        if liggghts:
+            b.comment(f"Hertz-Mindlin from E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}, mu = {mu!r}")
+            b.cmd("fix", "m_E all property/global youngsModulus peratomtype", " ".join([num(law.youngs_modulus)] * n))
+            b.cmd("fix", "m_nu all property/global poissonsRatio peratomtype", " ".join([num(law.poisson_ratio)] * n))
+            self._liggghts_restitution(b, RELAX_RESTITUTION)
+            b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(n), " ".join([num(mu)] * n * n))
+            b.cmd("pair_style", "gran model hertz tangential history")
+            b.needs("pair", "gran").needs("fix", "property/global")
+        else:
+            kn, kt = law.gran_coefficients()
+            b.cmd("pair_style", "gran/hertz/history", num(kn), num(kt), num(self.gamma_n), "0.0", num(mu), "1")
+            b.needs("pair", "gran/hertz/history")
+        b.cmd("pair_coeff", "* *")
+        b.cmd("timestep", num(self.timestep))
+        b.section("settle the packing read from positions at its box (tangential history from zero)")
+        b.cmd("fix", "settle_int all nve/sphere")
+        b.cmd("fix", "settle_damp all viscous", num(self.damping))
+        if not liggghts:
+            b.cmd("fix", "settle_rot all viscous/sphere", num(self.rot_damping))
+            b.needs("fix", "viscous/sphere")
+        b.cmd("compute", "s_erot all erotate/sphere")
+        b.cmd("variable", "s_kin", "equal", '"ke + c_s_erot"')
+        b.cmd("thermo_style", "custom step ke v_s_kin")
+        ce = self.check_every
+        b.cmd("thermo", str(ce))
+        b.cmd("fix", "s_kewin all ave/time 1", str(ce), str(ce), "v_s_kin")
+        b.cmd("variable", "s_rest", "equal", f'"(f_s_kewin < {num(self.ke_tol)}) && (step >= {self.min_steps})"')
+        if liggghts:
+            chunks = -(-self.max_steps // ce)
+            b.cmd("variable", "settle_chunk loop", str(chunks))
+            b.cmd("label", "settle_loop")
+            b.cmd("run", str(ce), "pre no post no")
+            b.cmd("if", '"${s_rest} > 0.5"', "then", '"jump SELF settle_done"')
+            b.cmd("next", "settle_chunk")
+            b.cmd("jump", "SELF settle_loop")
+            b.cmd("label", "settle_done")
+        else:
+            b.cmd("fix", "s_halt all halt", str(ce), "v_s_rest > 0.5 error continue message yes")
+            b.cmd("run", str(self.max_steps))
+            b.cmd("unfix", "s_halt")
+            b.needs("fix", "halt")
+        b.cmd("unfix", "s_kewin").cmd("unfix", "settle_damp").cmd("unfix", "settle_int")
+        if not liggghts:
+            b.cmd("unfix", "settle_rot")
+        b.cmd("reset_timestep", "0")

@@ -182,6 +182,8 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
     if liggghts:
         chunks = -(-relax.max_steps // n)
         b.comment(f"no fix halt: at most {chunks} chunks of {n} steps, left by jump once at rest")
+        b.comment("a set-up run first: the chunks skip their set-up (pre no), and the virial must be tallied from the start")
+        b.cmd("run", "0 post no")
         b.cmd("variable", "chunk loop", str(chunks))
         b.cmd("label", "relax_loop")
         b.cmd("run", str(n), "pre no post no")
