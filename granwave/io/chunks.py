@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import ReadError
 from ._columns import column
 
-__all__ = ["LayerSeries", "read_ave_chunk"]
+__all__ = ["LayerSeries", "read_ave_chunk", "read_ave_spatial", "read_slabs"]
 
 
 @dataclass(frozen=True)
@@ -77,3 +77,45 @@ def read_ave_chunk(path: str | os.PathLike, dt: float) -> LayerSeries:
         columns=columns,
         data={c: arr[:, :, 2 + i] for i, c in enumerate(columns)},
     )
+
+
+def read_ave_spatial(path: str | os.PathLike, dt: float) -> LayerSeries:
+    """Read a ``fix ave/spatial ... ave one`` file (LIGGGHTS 3.8, one dimension: "Bin Coord Ncount
+    values" rows) as the :class:`LayerSeries` of its bins (IDs 1..n); the Coord column is dropped."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            lines = fh.read().splitlines()
+    except OSError as exc:
+        raise ReadError(f"cannot read ave/spatial file {path}: {exc}") from exc
+    header = [ln for ln in lines[:3] if ln.startswith("#")]
+    if len(header) != 3 or not header[2].startswith("# Bin Coord Ncount"):
+        raise ReadError(f"{path} is not a 1D ave/spatial file (expected '# Bin Coord Ncount ...' header)")
+    columns = tuple(header[2].split()[4:])
+    try:
+        flat = np.array(" ".join(ln for ln in lines[3:] if not ln.startswith("#")).split(), dtype=np.float64)
+    except ValueError as exc:
+        raise ReadError(f"{path}: malformed ave/spatial data ({exc})") from None
+    if flat.size < 2:
+        raise ReadError(f"{path} holds no frames")
+    nb = int(flat[1])
+    width = 3 + len(columns)
+    frame = 2 + nb * width
+    if flat.size % frame:
+        raise ReadError(f"{path} ends in a partial frame ({flat.size} values, {frame} per frame)")
+    frames = flat.reshape(-1, frame)
+    if np.any(frames[:, 1].astype(np.int64) != nb):
+        raise ReadError(f"{path}: the number of bins changes between frames")
+    arr = frames[:, 2:].reshape(frames.shape[0], nb, width)
+    steps = frames[:, 0].astype(np.int64)
+    return LayerSeries(steps=steps, time=steps * float(dt), chunks=arr[0, :, 0].astype(np.int64), count=arr[:, :, 2],
+                       columns=columns, data={c: arr[:, :, 3 + i] for i, c in enumerate(columns)})
+
+
+def read_slabs(path: str | os.PathLike, dt: float) -> LayerSeries:
+    """A slab file of either engine: ``fix ave/chunk`` (LAMMPS) or ``fix ave/spatial`` (LIGGGHTS)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            head = [fh.readline() for _ in range(3)]
+    except OSError as exc:
+        raise ReadError(f"cannot read slab file {path}: {exc}") from exc
+    return read_ave_spatial(path, dt) if head[2].startswith("# Bin Coord Ncount") else read_ave_chunk(path, dt)

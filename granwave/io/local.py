@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import ReadError
 
-__all__ = ["read_contact_frames", "read_local_entries", "read_frame"]
+__all__ = ["read_contact_frames", "read_local_entries", "read_frame", "read_pair_forces"]
 
 
 def _lines(path: str | Path, what: str) -> list[str]:
@@ -77,3 +77,14 @@ def read_frame(path: str | Path) -> tuple[dict[str, np.ndarray], np.ndarray]:
     a = np.loadtxt(lines[i + 1 :], ndmin=2)
     order = np.argsort(a[:, 0])
     return {c: a[order, j] for j, c in enumerate(cols)}, bounds
+
+
+def read_pair_forces(path: str | Path) -> np.ndarray:
+    """(n, 3): id1, id2, force magnitude [N] of a one-frame contact-force dump: LAMMPS' ``pair/local
+    force`` (three columns) or LIGGGHTS' ``pair/gran/local id force`` as id1 id2 fx fy fz (five)."""
+    e = read_local_entries(path)
+    if e.shape[1] == 5:
+        return np.column_stack([e[:, 0], e[:, 1], np.sqrt((e[:, 2:5] ** 2).sum(axis=1))])
+    if e.shape[1] != 3:
+        raise ReadError(f"{path}: a contact-force dump has 3 (id1 id2 force) or 5 (id1 id2 fx fy fz) columns, not {e.shape[1]}")
+    return e

@@ -215,5 +215,11 @@ class PackingProbe(SceneBase):
                              float(np.std(M) / np.mean(M)), rho, self.strain, {c: r["relaxed"]["step"] for c, r in rows.items()},
                              wall, concurrency, out)
         case_of = {ProbeSpec.deck_name(c): c for c in self.cases}
-        result.save({"cases": rows, "runs": {case_of[k]: r.to_dict() for k, r in records.items()}})
+        extra = {"cases": rows, "runs": {case_of[k]: r.to_dict() for k, r in records.items()}}
+        if self.from_data:
+            extra["start"] = (f"{Path(self.packing.path) / 'packing.data'}: positions only (the restart was written by another "
+                              "engine), tangential history from zero, settled at the packing's box before each case")
+        if tuple(self.columns) != VOIGT_CASES:
+            extra["columns"] = list(self.columns)
+        result.save(extra)
         return result

@@ -71,10 +71,19 @@ class PackingWave(SceneBase):
     duration_factor: float = 1.3
     check_resolution: bool = True
     plot: bool = True
+    from_data: bool = False
 
     def __post_init__(self) -> None:
         plan = plan_wave(self.packing, self.velocity, self.duration_factor, self.wavelet_frequency, self.check_resolution,
                          self.speed, self.periods, self.speed_from, self.onset_level, self.polarization)
+        if self.from_data:  # the restart is another engine's: both runs start from the positions, settled alike
+            from dataclasses import replace
+
+            from ..defaults import PROBE_STRAIN
+            from .probe import _probe_spec
+
+            start = replace(_probe_spec(self.packing, PROBE_STRAIN, True), gamma_n=0.0)
+            plan = replace(plan, spec=replace(plan.spec, start=start))
         object.__setattr__(self, "plan", plan)
         if self.spectral:
             for note in spectral_warnings(self.packing.length, plan.speed_estimate, self.wavelet_frequency,
@@ -88,13 +97,23 @@ class PackingWave(SceneBase):
         return wave_dir(self.packing.path, self.polarization, self.wavelet_frequency, self.velocity)
 
     def for_engine(self, engine) -> "PackingWave":
-        self.packing.check_engine(engine)
+        """From the packing's data file (positions only, settled) where the restart is another engine's."""
+        from dataclasses import replace
+
+        from .probe import start_from_data
+
+        if not self.from_data and start_from_data(self.packing, engine, "the wave"):
+            return replace(self, from_data=True)
         return self
 
     def decks(self, dialect: str = "lammps") -> dict:
         return {run: self.plan.spec.deck(run, dialect) for run in RUNS}
 
     def inputs(self) -> dict:
+        if self.from_data:
+            from .probe import positions_input
+
+            return positions_input(self.packing)
         return self.packing.restart_files()
 
     def analyse(self, records, out=None):

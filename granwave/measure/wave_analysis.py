@@ -36,9 +36,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, ReadError
-from ..io.chunks import read_ave_chunk
+from ..io.chunks import read_slabs
 from ..io.dump import read_dump
-from ..io.local import read_contact_frames, read_frame, read_local_entries
+from ..io.local import read_contact_frames, read_frame, read_pair_forces
 from ..lattice import sphere_volume
 from ..results import SpectralResult, Speed, WaveResult
 from ..signal.arrival import PICKERS, first_peak_samples, linear_fit_speed, onset_samples, pulse_band, xcorr_delays
@@ -95,8 +95,8 @@ def read_signals(spec, records: dict, lz: float) -> Signals:
     exc = read_dump(records["excited"].outputs["velocity"], [vc], dt)
     if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
         raise ReadError("the reference and excited runs do not hold the same particles and frames")
-    s_ref = read_ave_chunk(records["reference"].outputs["slabs"], dt)
-    s_exc = read_ave_chunk(records["excited"].outputs["slabs"], dt)
+    s_ref = read_slabs(records["reference"].outputs["slabs"], dt)
+    s_exc = read_slabs(records["excited"].outputs["slabs"], dt)
     if not np.array_equal(s_ref.count, s_exc.count):
         raise ReadError("the reference and excited runs do not average the same particles per slab")
     if np.any(s_ref.count[0] == 0):
@@ -108,7 +108,7 @@ def read_signals(spec, records: dict, lz: float) -> Signals:
     z0 = init["z"]
     z_slab = (np.arange(nb) + 0.5) * lz / nb
     return Signals(exc[vc] - ref[vc], exc.time, s_exc[vc] - s_ref[vc], s_exc.time, z0, init["c_cn"], init["radius"], box_lo,
-                   read_local_entries(records["reference"].outputs["forces"]), lz,
+                   read_pair_forces(records["reference"].outputs["forces"]), lz,
                    {"+e3": np.mod(z_slab - zc, lz), "-e3": np.mod(zc - z_slab, lz)},
                    np.mod(z0 - (box_lo + zc), lz), np.mod((box_lo + zc) - z0, lz))
 

@@ -110,7 +110,7 @@ class ProbeSpec:
         b.section(f"case {case}")
         liggghts = dialect == "liggghts"
         if self.start_data is not None:
-            self._start_from_data(b)
+            self.write_start(b)
         else:
             if liggghts:
                 from ..errors import EngineError
@@ -147,11 +147,12 @@ class ProbeSpec:
         n = self.n_types
         b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair", str(n), " ".join([num(float(e))] * n * n))
 
-    def _start_from_data(self, b: DeckBuilder) -> None:
+    def write_start(self, b: DeckBuilder, before_runs=None) -> None:
         """Atoms from ``start_data``, the packing's contacts, and a settling stage at the packing's
         box: damped (translations by fix viscous, spins by viscous/sphere or, on LIGGGHTS, by the
         contacts' damping) until the kinetic energy averaged over ``check_every`` steps is below
-        ``ke_tol`` (after ``min_steps``); then velocities and spins are zeroed and the step reset."""
+        ``ke_tol`` (after ``min_steps``); then velocities and spins are zeroed and the step reset.
+        ``before_runs(b)``: commands written before the first run."""
         liggghts = b.dialect == "liggghts"
         law = self.material
         n = self.n_types
@@ -181,6 +182,8 @@ class ProbeSpec:
             b.needs("pair", "gran/hertz/history")
         b.cmd("pair_coeff", "* *")
         b.cmd("timestep", num(self.timestep))
+        if before_runs is not None:
+            before_runs(b)  # what must exist before the first run (LIGGGHTS' compute pair/gran/local)
         b.section("settle the packing read from positions at its box (tangential history from zero)")
         b.cmd("fix", "settle_int all nve/sphere")
         b.cmd("fix", "settle_damp all viscous", num(self.damping))
