@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 
 from granwave import EngineError, InputError
+from dataclasses import replace
+
 from granwave.cli import main
 from granwave.contact import HertzMindlin, Hooke
 from granwave.lammps.deck import Guard
@@ -418,3 +420,111 @@ def test_engine_probe_leaves_no_log_in_the_callers_directory(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)
     assert _probe_help(LIGGGHTS, "--lmp").dialect == "liggghts"
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- packings across engines (issue 24)
+def test_positions_only_keeps_what_every_engine_reads():
+    """A write_data of atom_style sphere (image flags, velocities, comments) reduced to the box and id type
+    diameter density x y z, sorted by id, numbers as written; a tilted box is refused."""
+    from granwave.scenes.insertion import positions_only
+
+    text = ("LAMMPS data file via write_data\n\n2 atoms\n2 atom types\n\n0.1 0.5 xlo xhi\n0 1 ylo yhi\n-1 1 zlo zhi\n\n"
+            "Atoms # sphere\n\n2 2 0.001 2500 0.30000000000000004 0.2 0.1 0 1 0\n1 1 0.0008 2500 0.2 0.3 0.4 0 0 -1\n\n"
+            "Velocities\n\n2 1e-9 0 0 0 0 0\n1 0 0 0 0 0 0\n")
+    out = positions_only(text)
+    assert "Velocities" not in out and "2 atom types" in out and "0.1 0.5 xlo xhi" in out
+    body = out.split("Atoms # sphere\n\n")[1].splitlines()
+    assert body == ["1 1 0.0008 2500 0.2 0.3 0.4", "2 2 0.001 2500 0.30000000000000004 0.2 0.1"]
+    with pytest.raises(InputError, match="triclinic"):
+        positions_only(text.replace("-1 1 zlo zhi\n", "-1 1 zlo zhi\n0.1 0 0 xy xz yz\n"))
+
+
+def _from_data(**kw):
+    from granwave.scenes.probe import ProbeSpec
+
+    return ProbeSpec("packing.restart", 1e-6, 1e-11, 0.1, 1e-8, 1e-4, 1e-10, min_steps=2000, check_every=500,
+                     start_data="packing_positions.data", material=HertzMindlin(59e9, 0.2), friction=0.3, n_types=3, **kw)
+
+
+def test_liggghts_packing_probe_and_wave_decks():
+    """The probe and the wave of a packing on LIGGGHTS start from its positions (read_data, never its restart),
+    settle it at its box in a loop of its own labels, then strain it or send the wave: ave/spatial slabs,
+    pair/gran/local forces defined before the first run, restitution 1 for the undamped wave."""
+    from granwave.scenes.random_wave import RandomWaveSpec
+
+    t = _commands(_from_data().deck("z+", "liggghts").text)
+    assert "read_data packing_positions.data" in t and "read_restart" not in t
+    assert "pair_style gran model hertz tangential history" in t
+    assert "fix m_E all property/global youngsModulus peratomtype 59000000000.0 59000000000.0 59000000000.0" in t
+    assert t.count("label settle_loop") == 1 and t.count("label relax_loop") == 1 and t.count("label relax_done") == 1
+    assert t.index("label settle_done") < t.index("fix strain all deform 1 z erate")
+    with pytest.raises(EngineError, match="cannot read a LAMMPS restart"):
+        replace(_from_data(), start_data=None, material=None).deck("z+", "liggghts")
+    lammps = _commands(_from_data().deck("z+").text)  # the wheel (or 2021) from another engine's packing
+    assert "read_data packing_positions.data" in lammps and "fix settle_rot all viscous/sphere" in lammps
+    spec = RandomWaveSpec("packing.restart", 1e-6, 5e-3, 5e-4, 2000, 5, 1e-8, 1e-4, 1e9, 1e9, 0.3,
+                          start=replace(_from_data(), gamma_n=0.0))
+    ref = _commands(spec.deck("reference", "liggghts").text)
+    assert ref.index("compute pgl all pair/gran/local id force") < ref.index("run ")
+    assert "fix slab_out all ave/spatial 5 1 5 z lower ${slab_dz} vz norm all ave one units box file reference_slabs.txt" in ref
+    assert "ave/chunk" not in ref and "$(" not in ref and "read_restart" not in ref
+    assert "coefficientRestitution peratomtypepair 3 1.0 1.0" in ref.split("label settle_done")[1]
+    exc = spec.deck("excited", "liggghts")
+    assert "region r_bin block INF INF INF INF ${bin_lo} ${bin_hi} units box" in exc.text and "start" in exc.meta
+    assert "read_restart" in RandomWaveSpec("packing.restart", 1e-6, 5e-3, 5e-4, 2000, 5, 1e-8, 1e-4, 1e9, 1e9, 0.3).deck("excited").text
+
+
+def test_slab_and_force_readers_of_either_engine(tmp_path):
+    from granwave.io.chunks import read_slabs
+    from granwave.io.local import read_pair_forces
+
+    sp = tmp_path / "s.txt"
+    sp.write_text("# Spatial-averaged data\n# Timestep Number-of-bins\n# Bin Coord Ncount vz\n0 2\n 1 0.25 3 0\n 2 0.75 4 0\n"
+                  "5 2\n 1 0.25 3 1.5e-07\n 2 0.75 4 -2e-08\n")
+    s = read_slabs(sp, 1e-8)
+    assert s.chunks.tolist() == [1, 2] and s.count.tolist() == [[3, 4], [3, 4]] and s["vz"][1].tolist() == [1.5e-07, -2e-08]
+    assert s.time.tolist() == [0.0, 5e-8]
+    fp = tmp_path / "f.dump"
+    fp.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
+                  "ITEM: ENTRIES c_pgl[1] c_pgl[2] c_pgl[4] c_pgl[5] c_pgl[6]\n3 7 0.3 0.4 0.0\n")
+    assert read_pair_forces(fp).tolist() == [[3.0, 7.0, 0.5]]
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
+    """The Done-when of issue 24: the wheel's n = 500 packing probed and waved on LIGGGHTS from its data
+    file (positions only, said on stderr and in record.json): C33 within 2 % of the wheel's probe of the
+    same packing, v_P by cross-correlation (the headline's coherent xcorr, and each direction) within 2 %
+    of the wheel's wave; the S wave's headline too. Measured: C33 -0.04 %, v_P +0.12 %, v_S +0.05 %."""
+    pack = tmp_path / "pack"
+    assert main(["pack", "--n", "500", "--seed", "1", "--insertion", "granwave", "--out", str(pack), "--json", "--no-plots"]) == 0
+    capsys.readouterr()
+    probes = {}
+    for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
+        assert main(["probe", str(pack), "--json", "--out", str(pack / f"probe_{name}"), *extra]) == 0
+        out = capsys.readouterr()
+        probes[name] = json.loads(out.out)
+        if name == "liggghts":
+            assert "starts from" in out.err and "positions only" in out.err and "triclinic" in out.err
+    assert probes["liggghts"]["M33"] == pytest.approx(probes["wheel"]["M33"], rel=0.02)
+    assert probes["liggghts"]["M11"] == pytest.approx(probes["wheel"]["M11"], rel=0.02)
+    assert math.isnan(probes["liggghts"]["G"])  # no shear cases on LIGGGHTS: its triclinic box loses the periodic contacts
+    rec = json.loads((pack / "probe_liggghts" / "probe_zp" / "record.json").read_text())
+    assert "positions only" in rec["meta"]["start"] and rec["run"]["engine"]["dialect"] == "liggghts"
+    for pol in ("P", "S"):
+        waves = {}
+        for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
+            assert main(["wave", str(pack), "--polarization", pol, "--json", "--no-plots", "--out",
+                         str(pack / f"wave{pol}_{name}"), *extra]) == 0
+            waves[name] = json.loads(capsys.readouterr().out)
+        head = {k: w["headline"][pol] for k, w in waves.items()}
+        assert head["wheel"]["method"] == "coherent xcorr" == head["liggghts"]["method"]
+        assert head["liggghts"]["value"] == pytest.approx(head["wheel"]["value"], rel=0.02), pol
+        if pol == "P":
+            rows = {k: {r["method"]: r["v"] for r in w["rows"]} for k, w in waves.items()}
+            for m in ("coherent fit-xcorr +e3", "coherent fit-xcorr -e3", "fit-xcorr +e3", "fit-xcorr -e3"):
+                assert rows["liggghts"][m] == pytest.approx(rows["wheel"][m], rel=0.02), m
+    rec = json.loads((pack / "waveP_liggghts" / "excited" / "record.json").read_text())
+    assert "positions only" in rec["meta"]["start"] and any("ave/spatial" in s for s in rec["meta"]["substituted"])
