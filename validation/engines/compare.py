@@ -4,12 +4,15 @@ LIGGGHTS 3.8, side by side in one run, written to engines.md and engines.json be
     python validation/engines/compare.py [--n 2000] [--workdir runs/engines]
 
 1. Every lattice sample of `validate lattices --size small` (spring, Hooke and Hertz–Mindlin
-   contacts; virtual displacement, dispersion, Hooke, probe, wave, Fourier) on the wheel's `lmp`
-   and on Debian's: the largest relative difference of any speed, per sample, and the wall times.
+   contacts; virtual displacement, dispersion, Hooke, probe, wave, Fourier) on the wheel's `lmp`,
+   on Debian's and on LIGGGHTS: the largest relative difference of any speed (Debian), the largest
+   difference of the methods' relative errors against their theory (LIGGGHTS, whose spring
+   lattices are preloaded one-sided contacts with a theory of their own), the wall times and ratios.
 2. The thesis-size Hertz–Mindlin FCC wave (with and without friction) on all three engines: speeds,
    the largest relative difference of the per-layer velocity records, wall times.
 3. The random-packing pipeline (pack with granwave's insertion and the press/berendsen servo, the
-   strain probe, the P wave) on the wheel and on LAMMPS 2021; and the 2021-rendered probe deck run
+   strain probe, the P wave) on the wheel and on LAMMPS 2021; the wheel's packing probed (normal
+   columns) and waved (P and S) on LIGGGHTS from its data file; and the 2021-rendered probe deck run
    by the wheel, which separates the engines' difference from that of the relaxation's damping
    (LAMMPS 2021 has no fix viscous/sphere: its probe relaxes under a zero-temperature langevin).
 """
@@ -42,24 +45,27 @@ def _rel(a: float, b: float) -> float:
 
 def lattice_rows(workdir: Path) -> list[dict]:
     out = []
-    runners = {k: BinaryRunner(progress=False, lmp=ENGINES[k]) for k in ("wheel", "debian")}
+    runners = {k: BinaryRunner(progress=False, lmp=ENGINES[k]) for k in ENGINES}
     for name in SAMPLES:
         dim = 2 if name in ("square", "hexagonal") else 3
         system = sample_system(name, SIZES["small"][dim])
-        res, wall = {}, {}
+        res, err, wall = {}, {}, {}
         for k, r in runners.items():
             t0 = time.perf_counter()
-            res[k] = {(row.method, row.polarization): row.speed.value for row in validate_lattice(system, workdir / k / name, r, None, name)}
+            rows = validate_lattice(system, workdir / k / name, r, None, name)
             wall[k] = time.perf_counter() - t0
+            res[k] = {(row.method, row.polarization): row.speed.value for row in rows}
+            err[k] = {(row.method, row.polarization): row.rel_error for row in rows}
         diff = max(_rel(v, res["debian"][m]) for m, v in res["wheel"].items())
-        try:
-            LatticeWave(system).deck(dialect="liggghts")
-            lig = "wave only (validation below)"
-        except EngineError as exc:
-            lig = f"refused: {exc}"
+        common = [m for m in err["wheel"] if m in err["liggghts"] and m[0] not in ("virtual-displacement", "dispersion")]
+        lig_diff = max(abs(err["liggghts"][m] - err["wheel"][m]) for m in common)
+        lig_max = max(abs(err["liggghts"][m]) for m in common if m[0] != "wave-ke-1")
+        missing = sorted(f"{m[0]} {m[1]}" for m in err["wheel"] if m not in err["liggghts"])
         out.append({"sample": name, "rows": len(res["wheel"]), "max_rel_diff_debian": diff, "wall_wheel_s": wall["wheel"],
-                    "wall_debian_s": wall["debian"], "liggghts": lig})
-        print(f"{name}: {len(res['wheel'])} rows, debian max rel diff {diff:.2g}", flush=True)
+                    "wall_debian_s": wall["debian"], "rows_liggghts": len(res["liggghts"]), "wall_liggghts_s": wall["liggghts"],
+                    "max_diff_rel_error_liggghts": lig_diff, "max_rel_error_liggghts": lig_max, "missing_liggghts": missing,
+                    "rel_error_liggghts": {f"{m[0]} {m[1]}": e for m, e in err["liggghts"].items()}})
+        print(f"{name}: {len(res['wheel'])} rows, debian max rel diff {diff:.2g}, liggghts max |rel err| {lig_max:.2g}", flush=True)
     return out
 
 
@@ -99,7 +105,8 @@ def packing_rows(workdir: Path, n: int) -> dict:
     from granwave.measure.packing import prepare_packing
     from granwave.measure.sample import probe_packing
     from granwave.measure.probe import run_cases
-    from granwave.measure.sample import wave_packing
+    from granwave.measure.sample import Packing, wave_packing
+    from granwave.results.headline import wave_headline
 
     spec = PackingSpec(n=n, seed=1, insertion="granwave", pressure_control="press/berendsen")
     res: dict = {}
@@ -113,6 +120,17 @@ def packing_rows(workdir: Path, n: int) -> dict:
                   "wall_pack_s": pk.wall_s, "M": list(pr.M), "G": list(pr.G), "wall_probe_s": pr.wall_s,
                   "C_voigt": pr.C_voigt.tolist(), "wave": {m: s.value for m, s in wv.speeds.items()}, "wall_wave_s": wv.wall_s}
         print(f"pack {k}: psi {pk.volume_fraction:.10f}, M33 {pr.M[2]:.6g}", flush=True)
+        if k == "wheel":  # the wheel's packing on LIGGGHTS from its data file: the normal columns, the P and S waves
+            lig = BinaryRunner(progress=False, lmp=ENGINES["liggghts"])
+            pl = probe_packing(d / "pack", d / "probe_liggghts", runner=lig, columns=("x", "y", "z"))
+            res["wheel_on_liggghts"] = {"M": list(pl.M), "wall_probe_s": pl.wall_s}
+            for pol in ("P", "S"):
+                kw = {"polarization": pol} if pol == "S" else {}
+                for who, rr in (("wheel", r), ("liggghts", lig)):
+                    wx = Packing.load(d / "pack").wave(out=d / f"wave{pol}_{who}", runner=rr, plot=False, **kw)
+                    h = wave_headline(wx)[pol]
+                    res.setdefault(f"headline_{pol}", {})[who] = {"v": h.value, "method": h.method, "wall_s": wx.wall_s}
+            print(f"wheel packing on liggghts: M33 {pl.M[2]:.6g}", flush=True)
     # the 2021 probe deck (langevin relaxation) run by the wheel: the damping's share of the difference
     import math
 
@@ -163,14 +181,24 @@ def main() -> int:
           f"Generated by `python validation/engines/compare.py --n {args.n}` in one run on this 2-core machine. Engines: "
           + "; ".join(f"{k}: {e['dialect']} {e['version']} ({e['path']}, {e['mpi']})" for k, e in engines.items()) + ".", "",
           "## Lattices, every method, `validate lattices --size small`: wheel vs Debian's LAMMPS 2021", "",
-          "| sample | rows | max rel. difference of any speed | wall wheel [s] | wall 2021 [s] | LIGGGHTS |", "|---|---|---|---|---|---|"]
+          "| sample | rows | max rel. difference of any speed | wall wheel [s] | wall 2021 [s] | wall ratio 2021 / wheel |", "|---|---|---|---|---|---|"]
     md += [f"| {r['sample']} | {r['rows']} | {r['max_rel_diff_debian']:.2g} | {r['wall_wheel_s']:.1f} | {r['wall_debian_s']:.1f} | "
-           f"{r['liggghts']} |" for r in lat]
+           f"{r['wall_debian_s'] / r['wall_wheel_s']:.2f} |" for r in lat]
+    md += ["", "## Lattices on LIGGGHTS 3.8, `validate lattices --size small --lmp /usr/bin/liggghts`", "",
+           "The spring lattices run there as preloaded one-sided linear contacts (`pair gran model hooke/stiffness`, the "
+           "same k_n, static strain 1e-3, k_t = 2 f0/l for square, sc and bcc, which buckle otherwise), held against the "
+           "theory of those contacts. The shear probe cases are refused (LIGGGHTS 3.8 communicates no ghost atoms in a "
+           "triclinic box: every contact across the periods is lost), so there are no probe-shear rows.", "",
+           "| sample | rows | max abs. rel. error (not wave-ke-1) | max difference of the rel. errors from the wheel's | "
+           "wall LIGGGHTS [s] | wall ratio LIGGGHTS / wheel | wheel rows not on LIGGGHTS |", "|---|---|---|---|---|---|---|"]
+    md += [f"| {r['sample']} | {r['rows_liggghts']} | {r['max_rel_error_liggghts']:.2g} | {r['max_diff_rel_error_liggghts']:.2g} | "
+           f"{r['wall_liggghts_s']:.1f} | {r['wall_liggghts_s'] / r['wall_wheel_s']:.2f} | {', '.join(r['missing_liggghts']) or '-'} |"
+           for r in lat]
     md += ["", "## Hertz–Mindlin FCC wave, thesis size (4 × 4 × 200), on all three engines", "",
-           "| sample | engine | max rel. difference of the speeds | max abs. difference of v_z(t, layer) / max v_z | wall [s] | wall wheel [s] |",
-           "|---|---|---|---|---|---|"]
+           "| sample | engine | max rel. difference of the speeds | max abs. difference of v_z(t, layer) / max v_z | wall [s] | wall wheel [s] | wall ratio |",
+           "|---|---|---|---|---|---|---|"]
     md += [f"| {r['sample']} | {r['engine']} | {r['max_rel_diff_speed']:.2g} | {r['max_diff_vz_over_max']:.2g} | {r['wall_s']:.2f} | "
-           f"{r['wall_wheel_s']:.2f} |" for r in hz]
+           f"{r['wall_wheel_s']:.2f} | {r['wall_s'] / r['wall_wheel_s']:.2f} |" for r in hz]
     w, o, d = pk["wheel"], pk["debian"], pk["diff"]
     md += ["", f"## Random packing, {args.n} beads, seed 1 (granwave's insertion, press/berendsen servo)", "",
            "| | wheel | LAMMPS 2021 | rel. difference |", "|---|---|---|---|",
@@ -181,7 +209,19 @@ def main() -> int:
            f"| G_yz [MPa] | {w['G'][2] / 1e6:.6g} | {o['G'][2] / 1e6:.6g} | {_rel(w['G'][2], o['G'][2]):.2g} |",
            f"| wave speeds (all methods), largest difference | | | {d['wave_speeds']:.2g} |",
            f"| wall: pack / probe / wave [s] | {w['wall_pack_s']:.1f} / {w['wall_probe_s']:.1f} / {w['wall_wave_s']:.1f} | "
-           f"{o['wall_pack_s']:.1f} / {o['wall_probe_s']:.1f} / {o['wall_wave_s']:.1f} | |", "",
+           f"{o['wall_pack_s']:.1f} / {o['wall_probe_s']:.1f} / {o['wall_wave_s']:.1f} | |", ""]
+    lg, hp, hs = pk["wheel_on_liggghts"], pk["headline_P"], pk["headline_S"]
+    md += [f"### The wheel's packing on LIGGGHTS 3.8, from its data file (positions only, settled at its box)", "",
+           "| | wheel | LIGGGHTS | rel. difference | wall ratio LIGGGHTS / wheel |", "|---|---|---|---|---|",
+           f"| M11 [MPa] | {w['M'][0] / 1e6:.6g} | {lg['M'][0] / 1e6:.6g} | {_rel(w['M'][0], lg['M'][0]):.2g} | |",
+           f"| M33 [MPa] | {w['M'][2] / 1e6:.6g} | {lg['M'][2] / 1e6:.6g} | {_rel(w['M'][2], lg['M'][2]):.2g} | "
+           f"{lg['wall_probe_s'] / w['wall_probe_s']:.2f} (7 cases against 13) |",
+           f"| v_P headline ({hp['wheel']['method']}) [m/s] | {hp['wheel']['v']:.5g} | {hp['liggghts']['v']:.5g} | "
+           f"{_rel(hp['wheel']['v'], hp['liggghts']['v']):.2g} | {hp['liggghts']['wall_s'] / hp['wheel']['wall_s']:.2f} |",
+           f"| v_S headline ({hs['wheel']['method']}) [m/s] | {hs['wheel']['v']:.5g} | {hs['liggghts']['v']:.5g} | "
+           f"{_rel(hs['wheel']['v'], hs['liggghts']['v']):.2g} | {hs['liggghts']['wall_s'] / hs['wheel']['wall_s']:.2f} |", "",
+           "LIGGGHTS has no shear probe cases (triclinic box, above) and no packing preparation yet (granwave renders the "
+           "preparation for LAMMPS only); its runs add a settling stage (the tangential history is not in a data file).", "",
            f"The probe's stiffness matrix: the 2021 engine against the wheel running the same 2021-rendered deck (langevin "
            f"relaxation) differs by {d['C_engines_same_deck']:.2g} of max |C|; the wheel's own two relaxations (viscous + "
            f"viscous/sphere against the zero-temperature langevin) by {d['C_damping_form']:.2g}: the probe's difference between "
