@@ -161,7 +161,7 @@ class PackingProbe(SceneBase):
         from dataclasses import replace
 
         scene = self
-        if not self.from_data and start_from_data(self.packing, engine, "the probe"):
+        if not self.from_data and (engine.dialect == "liggghts" or start_from_data(self.packing, engine, "the probe")):
             scene = replace(scene, from_data=True)
         if engine.dialect == "liggghts":
             from ..errors import EngineError

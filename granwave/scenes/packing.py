@@ -67,9 +67,8 @@ def available_pressure_control(engine=None) -> str:
 def for_engine(spec: "PackingSpec", engine) -> "PackingSpec":
     """``spec`` as ``engine`` can run it: the press/berendsen servo where fix deform/pressure is
     missing, granwave's own insertion where ``create_atoms ... overlap`` is (LAMMPS 2021)."""
-    if engine.dialect == "liggghts":
-        raise EngineError(f"the packing preparation is rendered for LAMMPS only: {engine.label} has no fix deform, "
-                          "press/berendsen or gran/hertz/history in the syntax granwave writes; prepare it with LAMMPS")
+    if engine.dialect == "liggghts":  # no create_atoms ... overlap, no deform/pressure: granwave's insertion, its servo
+        return replace(spec, insertion="granwave") if spec.insertion != "granwave" else spec
     changes = {}
     if spec.pressure_control == "deform/pressure" and not engine.has("fix", "deform/pressure"):
         changes["pressure_control"] = "press/berendsen"
@@ -346,7 +345,10 @@ class PackingSpec:
         criteria). ``dialect``: "lammps" or "lammps-2021" (granwave's insertion, the particle volume
         from ``compute property/atom radius``); run :func:`for_engine` first."""
         if dialect == "liggghts":
-            raise EngineError("the packing preparation is rendered for LAMMPS only, not for LIGGGHTS")
+            if resume is not None:
+                raise EngineError("a LIGGGHTS preparation cannot be resumed: granwave renders --resume for LAMMPS only; "
+                                  "prepare it again")
+            return self._deck_liggghts(name)
         if dialect == "lammps-2021" and self.insertion != "granwave":
             raise EngineError("LAMMPS 2021 has no create_atoms ... overlap: use insertion='granwave' (for_engine does)")
         if dialect == "lammps-2021" and self.pressure_control == "deform/pressure":
@@ -464,6 +466,155 @@ class PackingSpec:
         watch = (Watch("psi", 2, float("nan"), below=False), Watch("pressure", 3, self.pressure, "Pa", below=False,
                  tol=self.pressure_tol * self.pressure), Watch("kinetic energy", 4, self.ke_threshold, "J"))
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard, watch=watch)
+
+    @property
+    def liggghts_restitution(self) -> float:
+        """The restitution coefficient LIGGGHTS' Hertz model needs for :attr:`damping_ratio` at the target
+        overlap: its damping is 2 √(5/6) |β| √(S_n m*) with β = ln e / √(ln²e + π²), S_n the tangent
+        stiffness; the wheel's gran/hertz/history gamma_n gives ζ √(S_n m*) ×2 there (the two forms
+        differ away from the target force: δ^¼ against δ^½)."""
+        beta = self.damping_ratio / math.sqrt(5.0 / 6.0)
+        if beta >= 1.0:
+            raise InputError(f"damping_ratio {self.damping_ratio!r} exceeds what LIGGGHTS' restitution can express (< {math.sqrt(5 / 6):.4f})")
+        return math.exp(-math.pi * beta / math.sqrt(1.0 - beta * beta))
+
+    def _deck_liggghts(self, name: str) -> Deck:
+        """The preparation for LIGGGHTS 3.8: granwave's insertion (read_data), the frictionless
+        compression (fix deform final, then trate until p > p_t/2), the pressure servo as ``fix
+        deform ... variable`` (strain rate gain (p - p_t)/p_t, clamped to rate_jam, the reference
+        length re-read before every chunk), the friction switch (the coefficientFriction fix
+        re-issued), the relaxation at constant pressure; loops of runs left by ``jump`` for the
+        fix halt criteria; the contact list from ``pair/gran/local``; the damping as a restitution
+        coefficient (:attr:`liggghts_restitution`)."""
+        if self.insertion != "granwave":
+            raise EngineError("LIGGGHTS has no create_atoms ... overlap: use insertion='granwave' (for_engine does)")
+        law, dt, nt = self.material, self.timestep, len(self.radii)
+        e = self.liggghts_restitution
+        b = DeckBuilder("random packing preparation (thesis ch. 5.3)", [
+            f"n = {self.n}, radii {', '.join(repr(r) for r in self.radii)} m in counts {self.counts}, rho = {self.density!r} kg/m^3",
+            f"Hertz-Mindlin E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}; friction {self.friction!r} "
+            f"(during compression {self.prep_friction!r}); target pressure {self.pressure!r} Pa; seed {self.seed}",
+            f"timestep {dt!r} s; servo (fix deform variable) gain {self.gain:.6g} 1/s; restitution {e:.6g} (damping ratio "
+            f"{self.damping_ratio:g} at the target overlap); rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < "
+            f"{self.ke_threshold:.3g} J",
+        ], "liggghts")
+        b.section("system")
+        b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
+        b.cmd("atom_style", "granular").cmd("atom_modify", "map array").cmd("newton", "off")
+        b.cmd("communicate", "single vel yes").cmd("hard_particles", "yes")
+        b.comment(f"granwave's random insertion (centres >= {2.0 * self.r_max:.6g} m apart, seed {self.seed}), as a data file")
+        b.cmd("read_data", b.input("insert.data", self.insertion_data().encode()))
+        b.cmd("neighbor", num(0.2 * self.r_min), "bin")
+        b.cmd("fix", "m_E all property/global youngsModulus peratomtype", " ".join([num(law.youngs_modulus)] * nt))
+        b.cmd("fix", "m_nu all property/global poissonsRatio peratomtype", " ".join([num(law.poisson_ratio)] * nt))
+        b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair", str(nt), " ".join([num(e)] * nt * nt))
+        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt),
+              " ".join([num(float(self.prep_friction))] * nt * nt))
+        b.cmd("pair_style", "gran model hertz tangential history").cmd("pair_coeff", "* *")
+        b.needs("pair", "gran").needs("fix", "property/global").needs("compute", "pair/gran/local")
+        b.section("integration and damping (preparation only)")
+        b.cmd("fix", "integrate all nve/sphere")
+        b.cmd("fix", "damp all viscous", num(self.prep_viscous_gamma))
+        b.cmd("timestep", num(dt))
+        b.section("monitoring")
+        b.cmd("compute", "pv all pressure thermo_temp virial")
+        b.cmd("compute", "cn all contact/atom")
+        b.cmd("compute", "zsum all reduce sum c_cn")
+        b.cmd("compute", "rad all property/atom radius")
+        b.cmd("variable", "vp", "atom", '"4.0 / 3.0 * PI * c_rad^3"')
+        b.cmd("compute", "vsolid all reduce sum v_vp")
+        b.cmd("variable", "psi", "equal", '"c_vsolid / vol"')
+        b.cmd("variable", "Z", "equal", '"c_zsum / atoms"')
+        b.cmd("variable", "kin", "equal", "ke")
+        every = self.monitor_every
+        b.comment("the virial tallied on every step: the servo's rate reads it (no format keyword here: %g columns)")
+        b.cmd("fix", "ptally all ave/time 1 1 1 c_pv")
+        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "file",
+              b.output("monitor", "monitor.txt"))
+        b.comment("the contacts (id1 id2) from pair/gran/local: LIGGGHTS' property/local has no 'cutoff radius'")
+        b.cmd("compute", "pairs all pair/gran/local id")
+        b.cmd("dump", "contacts all local", str(every), b.output("contacts", "contacts.dump"), "c_pairs[1] c_pairs[2]")
+        b.cmd("thermo_style", "custom step time v_psi c_pv ke v_Z")
+        b.cmd("thermo", str(every))
+        b.cmd("thermo_modify", "lost error norm no flush yes")
+        stages = b.output("stages", "stages.txt")
+        L0, Lg = self.box_at(self.psi_insert), self.box_at(self.psi_gas)
+        n_gas = math.ceil(math.log(L0[0] / Lg[0]) / self.rate_gas / dt)
+        n_jam = math.ceil(math.log(Lg[0] / self.box_at(0.70)[0]) / self.rate_jam / dt)
+        b.cmd("print", '"stage 2 $(step)"', "file", stages, "screen no")
+        b.section("2. gas compression")
+        b.cmd("fix", "squeeze all deform 1", f"x final 0 {num(Lg[0])} y final 0 {num(Lg[1])} z final 0 {num(Lg[2])}", "remap x")
+        b.cmd("run", str(n_gas))
+        b.cmd("unfix", "squeeze")
+        b.cmd("print", '"stage 3 $(step)"', "append", stages, "screen no")
+        b.section("3. jamming at a slower rate, until p > p_t/2 (chunks of 100 steps: no fix halt)")
+        b.cmd("fix", "squeeze all deform 1", f"x trate {num(-self.rate_jam)} y trate {num(-self.rate_jam)} z trate {num(-self.rate_jam)}", "remap x")
+        b.cmd("fix", "pwatch all ave/time 10 10 100 c_pv")
+        b.cmd("variable", "jammed", "equal", f'"f_pwatch > {num(0.5 * self.pressure)}"')
+        self._liggghts_loop(b, "jam", 100, math.ceil(n_jam / 100), "jammed", pre=False)
+        b.cmd("unfix", "pwatch").cmd("unfix", "squeeze")
+        tol_p = num(self.pressure_tol * self.pressure)
+        P, g, R = num(self.pressure), num(self.gain), num(self.rate_jam)
+        b.comment(f"the servo: strain rate er = gain (p - p_t)/p_t within +-{self.rate_jam:g} 1/s, every axis alike (couple xyz)")
+        b.cmd("variable", "er_raw", "equal", f'"{g} * (c_pv - {P}) / {P}"')
+        b.comment("clamped by comparisons: LIGGGHTS' variables have no two-argument min/max")
+        b.cmd("variable", "er", "equal", f'"v_er_raw - (v_er_raw - {R}) * (v_er_raw > {R}) - (v_er_raw + {R}) * (v_er_raw < -{R})"')
+        for a in "xyz":
+            b.cmd("variable", f"L0{a}", "equal", f"$(l{a})")
+            b.cmd("variable", f"dL{a}", "equal", f'"l{a} * (1.0 + v_er * dt) - v_L0{a}"')
+            b.cmd("variable", f"rL{a}", "equal", f'"l{a} * v_er"')
+        b.cmd("variable", "near_rest", "equal", f'"abs(c_pv - {P}) < {num(0.05 * self.pressure)}"')
+        b.cmd("variable", "at_rest", "equal", f'"(abs(c_pv - {P}) < {tol_p}) && (ke < {num(self.ke_threshold)})"')
+        servo = "fix servo all deform 1 x variable v_dLx v_rLx y variable v_dLy v_rLy z variable v_dLz v_rLz remap x"
+        result = b.output("result", "pack_result.txt")
+        b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
+        b.cmd("print", '"stage 4 $(step)"', "append", stages, "screen no")
+        b.cmd(servo)
+        self._liggghts_loop(b, "servo4", every, math.ceil(self.max_steps / every), "near_rest", pre=True)
+        b.cmd("print", '"stage4 step $(step) p $(c_pv) ke $(ke)"', "append", result, "screen no")
+        b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
+        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt),
+              " ".join([num(float(self.friction))] * nt * nt))
+        b.cmd("print", '"stage 5 $(step)"', "append", stages, "screen no")
+        self._liggghts_loop(b, "servo5", every, math.ceil(self.max_steps / every), "at_rest", pre=True)
+        b.cmd("print", '"stage5 step $(step) p $(c_pv) ke $(ke) psi $(v_psi) Z $(v_Z) lx $(lx) ly $(ly) lz $(lz)"',
+              "append", result, "screen no")
+        b.cmd("unfix", "servo")
+        b.section("save")
+        b.cmd("write_restart", b.output("restart", "packing.restart"))
+        b.cmd("write_data", b.output("data", "packing.data"))
+        meta = {"scene": "packing", "dt": dt, "n": self.n, "pressure": self.pressure, "pressure_tol": self.pressure_tol,
+                "ke_threshold": self.ke_threshold, "max_steps": self.max_steps, "solid_volume": self.solid_volume,
+                "monitor_every": every, "seed": self.seed, "resumed": None,
+                "substituted": ["fix deform/pressure: fix deform ... variable (rate gain (p - p_t)/p_t, clamped)",
+                                "fix halt: loops of runs left by jump",
+                                f"gran/hertz/history gamma_n: restitution {e:.6g} (the damping ratio at the target overlap)",
+                                "compute property/local ... cutoff radius: compute pair/gran/local id"]}
+        guard = Guard(f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, "
+                      "or became NaN", "lower the compression rates (rate_gas, rate_jam) or the time step",
+                      ke_limit=self.pressure_limit, column=3)
+        watch = (Watch("psi", 2, float("nan"), below=False), Watch("pressure", 3, self.pressure, "Pa", below=False,
+                 tol=self.pressure_tol * self.pressure), Watch("kinetic energy", 4, self.ke_threshold, "J"))
+        return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard, watch=watch)
+
+    @staticmethod
+    def _liggghts_loop(b: DeckBuilder, label: str, chunk: int, chunks: int, until: str, pre: bool) -> None:
+        """Run ``chunks`` chunks of ``chunk`` steps at most, leaving once ``v_until`` holds. ``pre``: every
+        chunk sets up again (``fix deform`` reads its start box at set-up: the servo's reference lengths
+        are re-read before each chunk); else the chunks after a first set-up run skip it."""
+        b.cmd("run", "0 post no")
+        b.cmd("variable", f"n_{label} loop", str(max(1, chunks)))
+        b.cmd("label", f"{label}_loop")
+        if pre:
+            for a in "xyz":
+                b.cmd("variable", f"L0{a}", "equal", f"$(l{a})")
+            b.cmd("run", str(chunk), "post no")
+        else:
+            b.cmd("run", str(chunk), "pre no post no")
+        b.cmd("if", f'"${{{until}}} > 0.5"', "then", f'"jump SELF {label}_done"')
+        b.cmd("next", f"n_{label}")
+        b.cmd("jump", f"SELF {label}_loop")
+        b.cmd("label", f"{label}_done")
 
     def insertion_data(self) -> str:
         """The data file of granwave's random insertion at ψ = ``psi_insert`` (centres at least
