@@ -76,6 +76,8 @@ def _add_random(p: argparse.ArgumentParser) -> None:
                    "ensemble, the frequency each method measures at, and the laboratory against c(f) (spectral.png)")
     p.add_argument("--source", default=None, help="with --spectral: kick (default: the P wave's own) or ricker:F0 (an "
                    "extra P wave driven by a Ricker wavelet of centre F0 [Hz])")
+    p.add_argument("--lmp", default=None, metavar="PATH", help="the engine binary of the preparations and waves (default the "
+                   "wheel's lmp; e.g. /usr/bin/liggghts); the probe runs on the wheel, from the packing's data file")
     p.add_argument("--lab-frequency", type=float, nargs=2, default=None, metavar=("F_LO", "F_HI"),
                    help="with --spectral: the laboratory measurement's frequency band [Hz] (default 5e4 2e5: see "
                    "granwave.studies.spectral_ensemble.LAB_FREQUENCY)")
@@ -174,10 +176,10 @@ def run_random(args: argparse.Namespace) -> int:
     from ..studies.random_study import random_plan
 
     return _job_or_run(args, lambda: random_plan(args.seeds, args.n, args.ranks, aspect=args.aspect, spectral=args.spectral,
-                                                 source=source, lab_frequency=args.lab_frequency),
+                                                 source=source, lab_frequency=args.lab_frequency, lmp=args.lmp),
                        lambda: _show_study(args.seeds, _out(args), args.n, args.ranks, args.aspect, args.json,
                                            spectral=args.spectral, source=source, lab_frequency=args.lab_frequency,
-                                           jobs=args.jobs), {})
+                                           jobs=args.jobs, lmp=args.lmp), {})
 
 
 def run_pressure(args: argparse.Namespace) -> int:
@@ -321,14 +323,14 @@ def _print_size(s: Any, json_to: str | None, plots: str | None) -> int:
 
 def _show_study(seeds: Sequence[int], out: Any, n: int, ranks: int, aspect: Sequence[float] | None, as_json: str | None,
                 spectral: bool = False, source: float | None = None, lab_frequency: Sequence[float] | None = None,
-                jobs: int | None = None) -> int:
+                jobs: int | None = None, lmp: str | None = None) -> int:
     """Run the random ensemble study and print its summary (``study random``, ``run``)."""
     from ..studies.random_study import random_study
 
     if not all(isinstance(x, int) and not isinstance(x, bool) for x in seeds) or len(set(seeds)) != len(seeds):
         raise InputError(f"seeds must be distinct integers, got {seeds!r}")
     s = random_study(seeds, out, n=n, ranks=ranks, aspect=aspect, spectral=spectral, source=source, lab_frequency=lab_frequency,
-                     jobs=jobs)
+                     jobs=jobs, lmp=lmp)
     return _print_random(s, as_json)
 
 

@@ -43,11 +43,11 @@ WAVE_METHODS = ("coherent-xcorr", "wave-fit-xcorr", "fourier-modes", "coherent-p
 """The wave methods reported per pressure (keys of :data:`METHODS`)."""
 
 
-def study_runner(ranks: int, launcher: str = "mpirun", srun_mpi: str | None = None):
+def study_runner(ranks: int, launcher: str = "mpirun", srun_mpi: str | None = None, lmp: str | None = None):
     """The runner of a study's preparations and waves: ``ranks`` MPI ranks (started by ``launcher``:
     the engine's mpirun, or srun with its ``--mpi`` plugin ``srun_mpi`` inside a job array's task), or
-    one binary process."""
+    one binary process; ``lmp`` the engine binary (default the wheel's)."""
     from ..lammps.runners import BinaryRunner, MpiRunner
 
-    return MpiRunner(ranks, launcher=launcher, srun_mpi=srun_mpi) if ranks > 1 else BinaryRunner()
+    return MpiRunner(ranks, launcher=launcher, srun_mpi=srun_mpi, lmp=lmp) if ranks > 1 else BinaryRunner(lmp=lmp)
 

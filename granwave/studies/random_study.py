@@ -84,8 +84,9 @@ def _per_sample(pack, probe, wave, spec: PackingSpec, swave=None) -> dict:
 def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
                  aspect: tuple[float, float, float] | None = None, shear: bool = True, spectral: bool = False,
                  source: float | None = None, lab_frequency: tuple[float, float] | None = None,
-                 jobs: int | None = None) -> dict:
+                 jobs: int | None = None, lmp: str | None = None) -> dict:
     """Prepare, probe and wave one packing per seed; write summary.json/.md/.png into ``out_dir``.
+    ``lmp``: the engine binary of the preparations and waves (default the wheel's; :func:`random_plan`).
     ``aspect`` (x:y:z) defaults to the thesis box; small samples need a long one for the FFT.
     ``shear``: also the S wave (polarized along x), for v_S, G, v_P/v_S and the Poisson ratio.
     ``spectral``: also c(f), α(f), Q(f) and the cut-off of each sample's P wave, their ensemble, the
@@ -95,15 +96,17 @@ def random_study(seeds, out_dir: str | Path, n: int = PACK_N, ranks: int = 2, ve
     frequency instead of the kick's. Writes spectral.png. ``jobs``: seeds run side by side in
     separate processes (default: as many as fit the cores on ``ranks`` ranks each;
     :mod:`granwave.studies.parallel`)."""
-    plan = random_plan(seeds, n, ranks, velocity, strain, aspect, shear, spectral, source, lab_frequency)
+    plan = random_plan(seeds, n, ranks, velocity, strain, aspect, shear, spectral, source, lab_frequency, lmp)
     return run_study(plan, out_dir, jobs)
 
 
 def random_plan(seeds, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_KICK, strain: float = PROBE_STRAIN,
                 aspect: tuple[float, float, float] | None = None, shear: bool = True, spectral: bool = False,
-                source: float | None = None, lab_frequency: tuple[float, float] | None = None) -> StudyPlan:
+                source: float | None = None, lab_frequency: tuple[float, float] | None = None, lmp: str | None = None) -> StudyPlan:
     """The ensemble study as a :class:`~granwave.studies.parallel.StudyPlan` (one sample per seed),
-    its options checked (:func:`random_study`)."""
+    its options checked (:func:`random_study`); ``lmp`` the engine binary of the preparations and
+    waves (default the wheel's; the probe runs on the wheel, from the packing's data file where
+    another engine prepared it: the wheel measures all six columns)."""
     from .. import _checks
     from ..scenes.packing import available_pressure_control
     from .spectral_ensemble import LAB_FREQUENCY
@@ -123,6 +126,13 @@ def random_plan(seeds, n: int = PACK_N, ranks: int = 2, velocity: float = WAVE_K
     settings = {"n": n, "ranks": ranks, "velocity": velocity, "strain": strain,
                 "aspect": list(aspect) if aspect is not None else None, "shear": shear, "spectral": spectral,
                 "source": source, "lab_frequency": list(lab_frequency), "pressure_control": available_pressure_control()}
+    if lmp is not None:  # another engine: its binary, probed here (a missing or foreign file is refused before any run)
+        from ..lammps.engines import probe_binary
+
+        engine = probe_binary(lmp)
+        settings["lmp"] = engine.path
+        if engine.dialect == "liggghts":
+            settings["pressure_control"] = "deform/pressure"  # rendered there as a fix deform variable servo
     return StudyPlan("random", plain(settings), tuple(Sample(f"seed_{seed}", f"seed {seed}", {"seed": int(seed)}) for seed in seeds))
 
 
@@ -134,7 +144,7 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
     seed = args["seed"]
     kw = {"pressure_control": st["pressure_control"], **({"aspect": tuple(st["aspect"])} if st["aspect"] is not None else {})}
     spec = PackingSpec(n=st["n"], seed=int(seed), **kw)
-    runner = study_runner(st["ranks"], **task_launch())
+    runner = study_runner(st["ranks"], **task_launch(), lmp=st.get("lmp"))
     velocity, source, spectral = st["velocity"], st["source"], st["spectral"]
     pack = prepare_packing(spec, d / "pack", runner)
     # the probe's 13 cases run concurrently as one-rank processes (faster than one after another on 2 ranks)
