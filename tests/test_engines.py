@@ -19,7 +19,7 @@ from dataclasses import replace
 
 from granwave.cli import main
 from granwave.contact import HertzMindlin, Hooke
-from granwave.lammps.deck import Guard
+from granwave.lammps.deck import Guard, num
 from granwave.scenes import LatticeHooke, LatticeSystem, LatticeWave
 from granwave.scenes.insertion import insert_spheres
 from granwave.scenes.packing import PackingSpec
@@ -359,11 +359,34 @@ def test_validate_lattices_on_liggghts(tmp_path):
             assert (s, "probe") in p_rows
 
 
-@needs_liggghts
-def test_packing_on_liggghts_is_refused_before_running(tmp_path, capsys):
-    assert main(["pack", "--n", "60", "--aspect", "1", "1", "2", "--lmp", LIGGGHTS, "--out", str(tmp_path / "p")]) == 1
-    assert "rendered for LAMMPS only" in capsys.readouterr().err
-    assert not (tmp_path / "p" / "pack.in").exists()
+def test_liggghts_preparation_deck():
+    """The preparation on LIGGGHTS: granwave's insertion read as data, the frictionless compression (deform final,
+    then trate until p > p_t/2), a fix deform variable servo (the rate clamped by comparisons: no min/max there;
+    the reference lengths re-read before each chunk), the friction switch by re-issuing coefficientFriction, loops
+    for fix halt, pair/gran/local contacts; the wheel's deck keeps deform/pressure and fix halt; no resume there."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.packing import for_engine
+
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    spec = for_engine(PackingSpec(n=60, aspect=(1, 1, 2)), lig)
+    assert spec.insertion == "granwave"
+    d = spec.deck("pack", dialect="liggghts")
+    t = _commands(d.text)
+    for line in ("read_data insert.data", "pair_style gran model hertz tangential history", "fix ptally all ave/time 1 1 1 c_pv",
+                 "fix servo all deform 1 x variable v_dLx v_rLx y variable v_dLy v_rLy z variable v_dLz v_rLz remap x",
+                 "variable L0x equal $(lx)", "compute pairs all pair/gran/local id",
+                 "dump contacts all local 1000 contacts.dump c_pairs[1] c_pairs[2]", "write_data packing.data"):
+        assert line in t, line
+    assert "min(" not in t and "max(" not in t and "fix halt" not in t and "deform/pressure" not in t
+    mu = [ln for ln in t.splitlines() if "coefficientFriction" in ln]
+    assert len(mu) == 2 and mu[0].endswith(" 0.0" * 9) and mu[1].endswith(f" {num(0.3)}" * 9)  # the switch to mu = 0.3
+    for label in ("jam", "servo4", "servo5"):
+        assert t.count(f"label {label}_loop") == 1 and f'jump SELF {label}_done"' in t
+    assert d.guard.ke_limit == spec.pressure_limit and d.guard.column == 3  # the runner watches the pressure column
+    assert 0.0 < spec.liggghts_restitution < 1.0 and any("deform/pressure" in x for x in d.meta["substituted"])
+    assert "deform/pressure" in PackingSpec(n=60, aspect=(1, 1, 2)).deck("pack").text
+    with pytest.raises(EngineError, match="cannot be resumed"):
+        spec.deck("pack", resume=("ckpt.1000", 4), dialect="liggghts")
 
 
 def test_engine_probe_is_cached_per_file_version(tmp_path, monkeypatch):
@@ -528,3 +551,36 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
                 assert rows["liggghts"][m] == pytest.approx(rows["wheel"][m], rel=0.02), m
     rec = json.loads((pack / "waveP_liggghts" / "excited" / "record.json").read_text())
     assert "positions only" in rec["meta"]["start"] and any("ave/spatial" in s for s in rec["meta"]["substituted"])
+
+
+# three wheel seeds (n = 500, granwave insertion, 2 bar), measured on this machine's wheel (22 Jul 2025, one rank):
+WHEEL_SEEDS_500 = {"psi": (0.6225735922, 0.6231507105, 0.6222319898), "Z_mech": (5.838983, 5.784946, 5.789934),
+                   "C33": (517.240e6, 478.017e6, 468.069e6)}
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_packing_prepared_on_liggghts(tmp_path, capsys):
+    """Issue 24: a packing prepared on LIGGGHTS (seed 1, granwave's insertion, n = 500) against three wheel seeds:
+    Z_mech and C33 (probed on LIGGGHTS from its data file) within their range, psi within 3 sigma of their mean
+    (measured: psi 0.62171, 2.0 sigma below the mean and 0.0005 below the lowest seed; Z_mech 5.829; C33 495.2 MPa)."""
+    pack = tmp_path / "pack"
+    assert main(["pack", "--n", "500", "--seed", "1", "--lmp", LIGGGHTS, "--out", str(pack), "--json", "--no-plots"]) == 0
+    state = json.loads(capsys.readouterr().out)
+    rec = json.loads((pack / "packing.json").read_text())
+    assert rec["run"]["engine"]["dialect"] == "liggghts" and state["relaxed"]
+    from granwave.measure.sample import Packing
+
+    probe = Packing.load(pack).probe(out=pack / "probe_z", columns=("z",), runner=_lig_runner())
+    w = {k: np.array(v) for k, v in WHEEL_SEEDS_500.items()}
+    assert w["Z_mech"].min() <= state["Z_mech"] <= w["Z_mech"].max()
+    assert w["C33"].min() <= probe.M[2] <= w["C33"].max()
+    assert abs(state["volume_fraction"] - w["psi"].mean()) <= 3 * w["psi"].std(ddof=1)
+    assert state["pressure"] == pytest.approx(2e5, rel=1e-3)
+
+
+def _lig_runner():
+    from granwave.lammps.runners import BinaryRunner
+
+    return BinaryRunner(progress=False, lmp=LIGGGHTS)
