@@ -353,8 +353,9 @@ NEEDED_STYLES: dict[str, dict[str, tuple[str, ...]]] = {
         "pair": ("gran",),
         "gran-normal": ("hertz", "hooke/stiffness"),
         "gran-tangential": ("history", "no_history"),
-        "fix": ("nve/sphere", "property/global", "addforce", "setforce", "deform", "viscous", "ave/spatial"),
-        "compute": ("displace/atom", "contact/atom", "pair/gran/local"),
+        "fix": ("nve/sphere", "nve/noforce", "property/global", "addforce", "setforce", "deform", "viscous", "ave/spatial",
+                "ave/time"),
+        "compute": ("displace/atom", "contact/atom", "pair/gran/local", "erotate/sphere", "property/atom", "pressure"),
     },
 }
 """The styles granwave's scenes use, per dialect family (``granwave info`` reports each yes/no)."""
