@@ -82,7 +82,7 @@ def hertz_wave_rows(workdir: Path) -> list[dict]:
             r = BinaryRunner(progress=False, lmp=path)
             deck = wave.deck(f"wave_{k}", dialect=r.engine.dialect)
             rec = r.run(deck, workdir / f"{name}_{k}")
-            res = wave.analyse(rec, name)
+            res = wave.analyse(rec, workdir / f"{name}_{k}")
             speeds[k] = {m: s.value for m, s in res.speeds.items()}
             walls[k] = rec.wall_s
             if "layers" in rec.outputs:
@@ -131,6 +131,15 @@ def packing_rows(workdir: Path, n: int) -> dict:
                     h = wave_headline(wx)[pol]
                     res.setdefault(f"headline_{pol}", {})[who] = {"v": h.value, "method": h.method, "wall_s": wx.wall_s}
             print(f"wheel packing on liggghts: M33 {pl.M[2]:.6g}", flush=True)
+            # the same initial state prepared on LIGGGHTS (its fix deform variable servo), probed there
+            t0 = time.perf_counter()
+            pg = prepare_packing(PackingSpec(n=n, seed=1, insertion="granwave"), d / "pack_liggghts", lig, plot=False)
+            wall_pack = time.perf_counter() - t0
+            pgp = probe_packing(d / "pack_liggghts", d / "pack_liggghts" / "probe", runner=lig, columns=("x", "y", "z"))
+            res["liggghts_prepared"] = {"psi": pg.volume_fraction, "Z": pg.Z, "Z_mech": pg.Z_mech, "steps": pg.steps,
+                                        "rattlers": pg.rattler_fraction, "M": list(pgp.M), "wall_pack_s": wall_pack,
+                                        "wall_probe_s": pgp.wall_s}
+            print(f"liggghts packing: psi {pg.volume_fraction:.10f}, M33 {pgp.M[2]:.6g}", flush=True)
     # the 2021 probe deck (langevin relaxation) run by the wheel: the damping's share of the difference
     import math
 
@@ -220,8 +229,21 @@ def main() -> int:
            f"{_rel(hp['wheel']['v'], hp['liggghts']['v']):.2g} | {hp['liggghts']['wall_s'] / hp['wheel']['wall_s']:.2f} |",
            f"| v_S headline ({hs['wheel']['method']}) [m/s] | {hs['wheel']['v']:.5g} | {hs['liggghts']['v']:.5g} | "
            f"{_rel(hs['wheel']['v'], hs['liggghts']['v']):.2g} | {hs['liggghts']['wall_s'] / hs['wheel']['wall_s']:.2f} |", "",
-           "LIGGGHTS has no shear probe cases (triclinic box, above) and no packing preparation yet (granwave renders the "
-           "preparation for LAMMPS only); its runs add a settling stage (the tangential history is not in a data file).", "",
+           "LIGGGHTS has no shear probe cases (triclinic box, above); its runs from a data file add a settling stage (the "
+           "tangential history is not in a data file).", ""]
+    lp = pk["liggghts_prepared"]
+    md += ["### The same initial state prepared on LIGGGHTS 3.8 (its `fix deform ... variable` servo, restitution damping)", "",
+           "| | wheel (press/berendsen) | LIGGGHTS | rel. difference |", "|---|---|---|---|",
+           f"| ψ | {w['psi']:.10f} | {lp['psi']:.10f} | {_rel(w['psi'], lp['psi']):.2g} |",
+           f"| Z | {w['Z']:.6g} | {lp['Z']:.6g} | {_rel(w['Z'], lp['Z']):.2g} |",
+           f"| Z_mech | {w['Z_mech']:.6g} | {lp['Z_mech']:.6g} | {_rel(w['Z_mech'], lp['Z_mech']):.2g} |",
+           f"| preparation steps | {w['steps']} | {lp['steps']} | |",
+           f"| M33 [MPa] | {w['M'][2] / 1e6:.6g} | {lp['M'][2] / 1e6:.6g} | {_rel(w['M'][2], lp['M'][2]):.2g} |",
+           f"| wall: pack / probe [s] | {w['wall_pack_s']:.1f} / {w['wall_probe_s']:.1f} | {lp['wall_pack_s']:.1f} / "
+           f"{lp['wall_probe_s']:.1f} (7 cases) | ratio {lp['wall_pack_s'] / w['wall_pack_s']:.2f} / "
+           f"{lp['wall_probe_s'] / w['wall_probe_s']:.2f} |", "",
+           "A different servo and damping law give another packing of the same initial state: it is to be held against the "
+           "spread of the wheel's seeds (README), not against one of them.", "",
            f"The probe's stiffness matrix: the 2021 engine against the wheel running the same 2021-rendered deck (langevin "
            f"relaxation) differs by {d['C_engines_same_deck']:.2g} of max |C|; the wheel's own two relaxations (viscous + "
            f"viscous/sphere against the zero-temperature langevin) by {d['C_damping_form']:.2g}: the probe's difference between "
