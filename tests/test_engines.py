@@ -584,3 +584,32 @@ def _lig_runner():
     from granwave.lammps.runners import BinaryRunner
 
     return BinaryRunner(progress=False, lmp=LIGGGHTS)
+
+
+@pytest.mark.lammps
+def test_study_random_takes_an_engine_binary(tmp_path):
+    """`study random --lmp PATH`: the binary is probed when the study is planned, before any run; a missing one
+    is refused naming the option."""
+    from granwave.studies.random_study import random_plan
+
+    with pytest.raises(InputError, match="--lmp .*no such file"):
+        random_plan([1], 60, 1, aspect=(1, 1, 2), lmp=str(tmp_path / "nothing"))
+    assert "lmp" not in random_plan([1], 60, 1, aspect=(1, 1, 2)).settings  # the wheel's plans stay as they were
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_study_random_on_liggghts(tmp_path, capsys):
+    """`granwave study random --lmp liggghts` end to end (one seed, one rank here; measured with seeds 1 2 on two ranks:
+    976 s at a load average of 7): prepared and waved on LIGGGHTS, probed on the wheel from the data file."""
+    out = tmp_path / "study"
+    assert main(["study", "random", "--lmp", LIGGGHTS, "--seeds", "1", "--n", "500", "--np", "1", "--out", str(out),
+                 "--json", str(tmp_path / "s.json")]) == 0
+    capsys.readouterr()
+    sample = json.loads((out / "seed_1" / "sample.json").read_text())
+    assert sample["settings"]["lmp"] == LIGGGHTS
+    assert json.loads((out / "seed_1" / "pack" / "packing.json").read_text())["run"]["engine"]["dialect"] == "liggghts"
+    assert json.loads((out / "seed_1" / "wave" / "excited" / "record.json").read_text())["run"]["engine"]["dialect"] == "liggghts"
+    s = json.loads((tmp_path / "s.json").read_text())
+    assert math.isfinite(s["headline"]["P"]["value"]) and math.isfinite(s["headline"]["S"]["value"])
