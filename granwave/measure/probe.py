@@ -165,7 +165,7 @@ class PackingProbe(SceneBase):
             scene = replace(scene, from_data=True)
         if engine.dialect == "liggghts":
             from ..errors import EngineError
-            from ..scenes.lattice_probe import liggghts_shear_refusal
+            from ..scenes.strain import liggghts_shear_refusal
 
             shears = [c for c in scene.columns if c in ("yz", "xz", "xy")]
             if shears:

@@ -32,18 +32,10 @@ from ..errors import EngineError, InputError
 from ..lammps.deck import Deck, DeckBuilder, Watch, filename, num
 from .base import SceneBase, default_out
 from .lattice import _CELL, LatticeSystem, write_contacts, write_particles
-from .strain import CASES, RelaxCriterion, write_strain_case
+from .strain import CASES, RelaxCriterion, liggghts_shear_refusal, write_strain_case
 
-__all__ = ["LatticeProbe", "liggghts_shear_refusal"]
+__all__ = ["LatticeProbe", "liggghts_shear_refusal"]  # the refusal lives in .strain, shared with the packing probe
 
-
-def liggghts_shear_refusal(cases) -> str:
-    """Why LIGGGHTS 3.8 cannot run the shear cases ``cases``: their tilt needs a triclinic box, and
-    in one (``change_box all triclinic`` or a ``prism`` region) LIGGGHTS 3.8 communicates no ghost
-    atoms of granular particles: every contact across a period is lost (measured on a 4^3 sc probe
-    sample: Nghost 0, the pressure 3/4 of the orthogonal box's)."""
-    return (f"the shear probe case(s) {', '.join(cases)} need a triclinic box, in which LIGGGHTS 3.8 loses every contact "
-            "across the periods (no ghost atoms: measured); LAMMPS runs them")
 
 RELAX_RESTITUTION = 0.5
 """LIGGGHTS (no ``fix viscous/sphere``): the restitution coefficient the contacts get during a probe

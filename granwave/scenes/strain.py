@@ -41,7 +41,8 @@ from .. import _checks
 from ..errors import InputError
 from ..lammps.deck import DeckBuilder, num
 
-__all__ = ["AXES", "SHEARS", "CASES", "STRAIN_CASES", "RelaxCriterion", "write_strain_case", "result_line"]
+__all__ = ["AXES", "SHEARS", "CASES", "STRAIN_CASES", "RelaxCriterion", "write_strain_case", "result_line",
+           "liggghts_shear_refusal"]
 
 AXES = ("x", "y", "z")
 SHEARS = ("xy", "xz", "yz")
@@ -209,3 +210,12 @@ def _stress_fields(liggghts: bool = False) -> str:
 def result_line() -> str:
     """The regular expression of one result line: case, stage (affine|relaxed), step, ke, six stresses."""
     return r"^(\S+) (affine|relaxed) step (\d+) ke (\S+) sxx (\S+) syy (\S+) szz (\S+) sxy (\S+) sxz (\S+) syz (\S+)$"
+
+
+def liggghts_shear_refusal(cases) -> str:
+    """Why LIGGGHTS 3.8 cannot run the shear cases ``cases``: their tilt needs a triclinic box, and
+    in one (``change_box all triclinic`` or a ``prism`` region) LIGGGHTS 3.8 communicates no ghost
+    atoms of granular particles: every contact across a period is lost (measured on a 4^3 sc probe
+    sample: Nghost 0, the pressure 3/4 of the orthogonal box's)."""
+    return (f"the shear probe case(s) {', '.join(cases)} need a triclinic box, in which LIGGGHTS 3.8 loses every contact "
+            "across the periods (no ghost atoms: measured); LAMMPS runs them")
