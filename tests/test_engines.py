@@ -612,4 +612,5 @@ def test_study_random_on_liggghts(tmp_path, capsys):
     assert json.loads((out / "seed_1" / "pack" / "packing.json").read_text())["run"]["engine"]["dialect"] == "liggghts"
     assert json.loads((out / "seed_1" / "wave" / "excited" / "record.json").read_text())["run"]["engine"]["dialect"] == "liggghts"
     s = json.loads((tmp_path / "s.json").read_text())
-    assert math.isfinite(s["headline"]["P"]["value"]) and math.isfinite(s["headline"]["S"]["value"])
+    assert 500 < s["methods"]["coherent-xcorr"]["v_P"] < 650 and 300 < s["methods_S"]["coherent-xcorr"]["v_S"] < 450
+    assert 0.61 < s["state"]["volume_fraction"][0] < 0.63  # (mean, std over seeds)
