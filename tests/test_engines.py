@@ -15,9 +15,11 @@ import numpy as np
 import pytest
 
 from granwave import EngineError, InputError
+from dataclasses import replace
+
 from granwave.cli import main
 from granwave.contact import HertzMindlin, Hooke
-from granwave.lammps.deck import Guard
+from granwave.lammps.deck import Guard, num
 from granwave.scenes import LatticeHooke, LatticeSystem, LatticeWave
 from granwave.scenes.insertion import insert_spheres
 from granwave.scenes.packing import PackingSpec
@@ -60,14 +62,78 @@ def test_liggghts_wave_deck_is_its_dialect():
 
 
 def test_what_liggghts_cannot_express_is_refused_by_name():
-    with pytest.raises(EngineError, match="atom_style bond, bond_style harmonic"):
+    """Refused before running, naming the missing style and the engine that has it: a spring deck asked
+    directly (granwave.run renders it as contacts), a 2D shear wave that turns disks (fix nve/sphere
+    disc), a probe of shear cases only (LIGGGHTS' triclinic box loses the periodic contacts)."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.lattice_probe import LatticeProbe
+
+    with pytest.raises(EngineError, match="atom_style bond, bond_style harmonic.*LAMMPS has them"):
         LatticeWave(LatticeSystem("sc", (3, 3, 20))).deck(dialect="liggghts")
-    with pytest.raises(EngineError, match=r"Hooke contacts .* \(--contact hertz\)"):
-        LatticeWave(LatticeSystem("sc", (3, 3, 20), contact=Hooke(1e5, 1e4), pressure=1e4)).deck(dialect="liggghts")
-    with pytest.raises(EngineError, match="fix halt"):
-        LatticeHooke(_hertz_fcc()).deck(dialect="liggghts")
+    disks = LatticeSystem("hexagonal", (3, 20), contact=Hooke(1e5, 1e4), pressure=1e3)
+    with pytest.raises(EngineError, match="nve/sphere disc.*LIGGGHTS 3.8 lacks \\(LAMMPS has it\\)"):
+        LatticeWave(disks, polarization="S").deck(dialect="liggghts")
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    with pytest.raises(EngineError, match="triclinic box.*LAMMPS runs them"):
+        LatticeProbe(_hertz_fcc(), cases=("yz+", "yz-")).for_engine(lig)
+    with pytest.warns(UserWarning, match="yz\\+, yz-.*the normal cases run"):
+        assert LatticeProbe(_hertz_fcc()).for_engine(lig).cases == ("z+", "z-")
     with pytest.raises(InputError, match="dialect must be one of"):
         LatticeWave(_hertz_fcc()).deck(dialect="lammps2")
+
+
+def test_springs_on_liggghts_are_preloaded_contacts():
+    """No bonds in LIGGGHTS 3.8: a spring lattice's scenes run as one-sided hooke/stiffness contacts of the
+    same k_n at a static strain of 1e-3 (k_t = 2 f0/l where the preload would buckle it), held against the
+    theory of those contacts (within O(δ/ℓ) of the springs'), and the deck's meta (record.json) says so."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.lattice import LIGGGHTS_PRELOAD_STRAIN, spring_as_contacts
+
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    for lat, shape, kt in (("sc", (3, 3, 20), True), ("fcc", (3, 3, 20), False), ("square", (3, 20), True),
+                           ("hexagonal", (3, 20), False), ("bcc", (3, 3, 20), True)):
+        springs = LatticeSystem(lat, shape)
+        sub = spring_as_contacts(springs)
+        assert isinstance(sub.contact, Hooke) and sub.contact.k_n == springs.contact.k_n
+        assert sub.state.overlap / (2 * sub.radius) == pytest.approx(LIGGGHTS_PRELOAD_STRAIN)
+        assert (sub.contact.k_t > 0) == kt, lat
+        assert sub.theory.v_P == pytest.approx(springs.theory.v_P, rel=5 * LIGGGHTS_PRELOAD_STRAIN)
+        wave = LatticeWave(springs).for_engine(lig)
+        d = wave.decks("liggghts")[""]
+        t = _commands(d.text)
+        assert f"pair_style gran model hooke/stiffness tangential {'history' if kt else 'no_history'}" in t
+        assert "fix m_kn all property/global kn peratomtypepair 1 100000.0" in t and "gamman peratomtypepair 1 0.0" in t
+        assert "bond" not in t and "disc" not in t
+        assert "spring lattice" in d.meta["substituted"][0] and "hooke/stiffness" in d.meta["substituted"][0]
+        static = wave.system.state.overlap / wave.system.geometry.spacing
+        assert wave.velocity / wave.reference_speed <= 0.1 * static  # the kick stays far below the preload
+    assert spring_as_contacts(_hertz_fcc()) == _hertz_fcc()  # nothing to substitute
+
+
+def test_liggghts_hooke_and_probe_decks():
+    """No fix halt: the Hooke scene and each probe case relax in chunks left by jump at rest; no
+    viscous/sphere: the probe's contacts are damped during the relaxation only; no $(...): the result
+    lines come from equal-style variables. The wheel's decks keep fix halt."""
+    from granwave.scenes.lattice_probe import LatticeProbe
+
+    h = LatticeHooke(_hertz_fcc()).deck(dialect="liggghts")
+    t = _commands(h.text)
+    for line in ("label relax_loop", " pre no post no", 'if "${at_rest} > 0.5" then "jump SELF relax_done"', "next chunk",
+                 "jump SELF relax_loop", "label relax_done", 'print "step ${step_now} ke ${kin} dl ${dl} force'):
+        assert line in t, line
+    assert "fix halt" not in t and "$(" not in t and h.guard.ke_limit > 0
+    assert "fix unstable all halt" in LatticeHooke(_hertz_fcc()).deck().text
+    p = LatticeProbe(_hertz_fcc(), cases=("z+",)).deck("z+", dialect="liggghts")
+    t = _commands(p.text)
+    ramp, relax = t.split("fix integrate all nve/sphere")
+    assert "coefficientRestitution peratomtypepair 1 1.0" in ramp and "fix move all nve/noforce" in ramp
+    assert "fix m_e all property/global coefficientRestitution peratomtypepair 1 0.5" in relax
+    assert "viscous/sphere" not in t and "fix halt" not in t and "jump SELF relax_done" in relax
+    assert "compute pv all pressure thermo_temp virial" in t and "set group all omegax 0.0 omegay 0.0 omegaz 0.0" in t
+    assert any("viscous/sphere" in x for x in p.meta["substituted"])
+    hooke = LatticeProbe(LatticeSystem("sc", (3, 3, 20), contact=Hooke(1e5, 1e3), pressure=1e4), cases=("z+",))
+    relax = _commands(hooke.deck("z+", dialect="liggghts").text).split("fix integrate all nve/sphere")[1]
+    assert "fix m_gn all property/global gamman peratomtypepair 1" in relax and "gammat" in relax
 
 
 def test_packing_deck_for_lammps_2021():
@@ -240,18 +306,87 @@ def test_packing_pipeline_on_lammps_2021(tmp_path, capsys):
     assert "version-bound" in capsys.readouterr().err
 
 
+@pytest.mark.lammps
 @needs_liggghts
-def test_validate_on_liggghts_is_refused_with_what_to_run(capsys):
-    assert main(["validate", "lattices", "--lmp", LIGGGHTS]) == 1
-    err = capsys.readouterr().err
-    assert "cannot express" in err and "simulate wave fcc --contact hertz --lmp" in err
+def test_lattice_methods_on_liggghts(tmp_path):
+    """Issue 24: Hooke, the periodic probe and the wave on LIGGGHTS, through validate_lattice: the 2D
+    square and 3D bcc spring lattices as preloaded contacts (k_t stand-ins), every row against the
+    theory of those contacts within 1 % (the thesis' source-to-top pick wave-ke-1 reads 3.1 % low on
+    every engine, the wheel too), the records naming what was substituted."""
+    from granwave.lammps.runners import BinaryRunner
+    from granwave.studies.lattice_validation import sample_system, validate_lattice
+
+    runner = BinaryRunner(progress=False, lmp=LIGGGHTS)
+    for name, shape in (("square", (3, 40)), ("bcc", (3, 3, 40))):
+        rows = validate_lattice(sample_system(name, shape), tmp_path / name, runner, label=name)
+        methods = {(r.method, r.polarization) for r in rows}
+        assert {("hooke", "P"), ("wave", "P"), ("fourier", "P")} <= methods
+        assert (("probe", "P") in methods) == (name == "bcc") and (("wave", "S") in methods) == (name == "bcc")
+        for r in rows:
+            limit = 0.035 if r.method == "wave-ke-1" else 0.01
+            assert abs(r.rel_error) < limit, (name, r.method, r.polarization, r.rel_error)
+        rec = json.loads(next((tmp_path / name).rglob("record.json")).read_text())
+        assert rec["run"]["engine"]["dialect"] == "liggghts" and "hooke/stiffness" in rec["meta"]["substituted"][0]
 
 
+@pytest.mark.slow
+@pytest.mark.lammps
 @needs_liggghts
-def test_packing_on_liggghts_is_refused_before_running(tmp_path, capsys):
-    assert main(["pack", "--n", "60", "--aspect", "1", "1", "2", "--lmp", LIGGGHTS, "--out", str(tmp_path / "p")]) == 1
-    assert "rendered for LAMMPS only" in capsys.readouterr().err
-    assert not (tmp_path / "p" / "pack.in").exists()
+def test_validate_lattices_on_liggghts(tmp_path):
+    """The Done-when of issue 24: `validate lattices --size small --lmp liggghts` exits 0; every P row of the
+    five spring lattices (as preloaded contacts, against their own theory) and of the Hertz FCC lattices within
+    1 % of the theory, and the S rows, where the wheel is (the wheel's own exceptions: the thesis pick wave-ke-1,
+    3.1 % low, and the frictional Hertz S wave's first-peak picks, +2.2 % and -1.0 %, to the same digits)."""
+    out = tmp_path / "rows.json"
+    assert main(["validate", "lattices", "--size", "small", "--lmp", LIGGGHTS, "--json", str(out), "--workdir",
+                 str(tmp_path / "runs")]) == 0
+    rows = json.loads(out.read_text())
+    wheel_exceptions = {("fcc-hertz", "wave", "S"): 0.0217, ("fcc-hertz", "wave-ke-2", "S"): -0.0104}
+    samples = {r["lattice"] for r in rows}
+    assert samples == {"square", "hexagonal", "sc", "bcc", "fcc", "fcc-hertz", "fcc-hertz-frictionless"}
+    for r in rows:
+        key = (r["lattice"], r["method"], r["polarization"])
+        if r["method"] == "wave-ke-1":
+            assert -0.035 < r["rel_error"] < -0.025, key
+        elif key in wheel_exceptions:
+            assert r["rel_error"] == pytest.approx(wheel_exceptions[key], abs=1e-3), key
+        else:
+            assert abs(r["rel_error"]) < 0.01, (key, r["rel_error"])
+    p_rows = {(r["lattice"], r["method"]) for r in rows if r["polarization"] == "P"}
+    for s in samples:
+        assert {(s, "wave"), (s, "hooke"), (s, "fourier")} <= p_rows
+        if s not in ("square", "hexagonal"):
+            assert (s, "probe") in p_rows
+
+
+def test_liggghts_preparation_deck():
+    """The preparation on LIGGGHTS: granwave's insertion read as data, the frictionless compression (deform final,
+    then trate until p > p_t/2), a fix deform variable servo (the rate clamped by comparisons: no min/max there;
+    the reference lengths re-read before each chunk), the friction switch by re-issuing coefficientFriction, loops
+    for fix halt, pair/gran/local contacts; the wheel's deck keeps deform/pressure and fix halt; no resume there."""
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.packing import for_engine
+
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    spec = for_engine(PackingSpec(n=60, aspect=(1, 1, 2)), lig)
+    assert spec.insertion == "granwave"
+    d = spec.deck("pack", dialect="liggghts")
+    t = _commands(d.text)
+    for line in ("read_data insert.data", "pair_style gran model hertz tangential history", "fix ptally all ave/time 1 1 1 c_pv",
+                 "fix servo all deform 1 x variable v_dLx v_rLx y variable v_dLy v_rLy z variable v_dLz v_rLz remap x",
+                 "variable L0x equal $(lx)", "compute pairs all pair/gran/local id",
+                 "dump contacts all local 1000 contacts.dump c_pairs[1] c_pairs[2]", "write_data packing.data"):
+        assert line in t, line
+    assert "min(" not in t and "max(" not in t and "fix halt" not in t and "deform/pressure" not in t
+    mu = [ln for ln in t.splitlines() if "coefficientFriction" in ln]
+    assert len(mu) == 2 and mu[0].endswith(" 0.0" * 9) and mu[1].endswith(f" {num(0.3)}" * 9)  # the switch to mu = 0.3
+    for label in ("jam", "servo4", "servo5"):
+        assert t.count(f"label {label}_loop") == 1 and f'jump SELF {label}_done"' in t
+    assert d.guard.ke_limit == spec.pressure_limit and d.guard.column == 3  # the runner watches the pressure column
+    assert 0.0 < spec.liggghts_restitution < 1.0 and any("deform/pressure" in x for x in d.meta["substituted"])
+    assert "deform/pressure" in PackingSpec(n=60, aspect=(1, 1, 2)).deck("pack").text
+    with pytest.raises(EngineError, match="cannot be resumed"):
+        spec.deck("pack", resume=("ckpt.1000", 4), dialect="liggghts")
 
 
 def test_engine_probe_is_cached_per_file_version(tmp_path, monkeypatch):
@@ -308,3 +443,174 @@ def test_engine_probe_leaves_no_log_in_the_callers_directory(tmp_path, monkeypat
     monkeypatch.chdir(tmp_path)
     assert _probe_help(LIGGGHTS, "--lmp").dialect == "liggghts"
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------------------- packings across engines (issue 24)
+def test_positions_only_keeps_what_every_engine_reads():
+    """A write_data of atom_style sphere (image flags, velocities, comments) reduced to the box and id type
+    diameter density x y z, sorted by id, numbers as written; a tilted box is refused."""
+    from granwave.scenes.insertion import positions_only
+
+    text = ("LAMMPS data file via write_data\n\n2 atoms\n2 atom types\n\n0.1 0.5 xlo xhi\n0 1 ylo yhi\n-1 1 zlo zhi\n\n"
+            "Atoms # sphere\n\n2 2 0.001 2500 0.30000000000000004 0.2 0.1 0 1 0\n1 1 0.0008 2500 0.2 0.3 0.4 0 0 -1\n\n"
+            "Velocities\n\n2 1e-9 0 0 0 0 0\n1 0 0 0 0 0 0\n")
+    out = positions_only(text)
+    assert "Velocities" not in out and "2 atom types" in out and "0.1 0.5 xlo xhi" in out
+    body = out.split("Atoms # sphere\n\n")[1].splitlines()
+    assert body == ["1 1 0.0008 2500 0.2 0.3 0.4", "2 2 0.001 2500 0.30000000000000004 0.2 0.1"]
+    with pytest.raises(InputError, match="triclinic"):
+        positions_only(text.replace("-1 1 zlo zhi\n", "-1 1 zlo zhi\n0.1 0 0 xy xz yz\n"))
+
+
+def _from_data(**kw):
+    from granwave.scenes.probe import ProbeSpec
+
+    return ProbeSpec("packing.restart", 1e-6, 1e-11, 0.1, 1e-8, 1e-4, 1e-10, min_steps=2000, check_every=500,
+                     start_data="packing_positions.data", material=HertzMindlin(59e9, 0.2), friction=0.3, n_types=3, **kw)
+
+
+def test_liggghts_packing_probe_and_wave_decks():
+    """The probe and the wave of a packing on LIGGGHTS start from its positions (read_data, never its restart),
+    settle it at its box in a loop of its own labels, then strain it or send the wave: ave/spatial slabs,
+    pair/gran/local forces defined before the first run, restitution 1 for the undamped wave."""
+    from granwave.scenes.random_wave import RandomWaveSpec
+
+    t = _commands(_from_data().deck("z+", "liggghts").text)
+    assert "read_data packing_positions.data" in t and "read_restart" not in t
+    assert "pair_style gran model hertz tangential history" in t
+    assert "fix m_E all property/global youngsModulus peratomtype 59000000000.0 59000000000.0 59000000000.0" in t
+    assert t.count("label settle_loop") == 1 and t.count("label relax_loop") == 1 and t.count("label relax_done") == 1
+    assert t.index("label settle_done") < t.index("fix strain all deform 1 z erate")
+    with pytest.raises(EngineError, match="cannot read a LAMMPS restart"):
+        replace(_from_data(), start_data=None, material=None).deck("z+", "liggghts")
+    lammps = _commands(_from_data().deck("z+").text)  # the wheel (or 2021) from another engine's packing
+    assert "read_data packing_positions.data" in lammps and "fix settle_rot all viscous/sphere" in lammps
+    spec = RandomWaveSpec("packing.restart", 1e-6, 5e-3, 5e-4, 2000, 5, 1e-8, 1e-4, 1e9, 1e9, 0.3,
+                          start=replace(_from_data(), gamma_n=0.0))
+    ref = _commands(spec.deck("reference", "liggghts").text)
+    assert ref.index("compute pgl all pair/gran/local id force") < ref.index("run ")
+    assert "fix slab_out all ave/spatial 5 1 5 z lower ${slab_dz} vz norm all ave one units box file reference_slabs.txt" in ref
+    assert "ave/chunk" not in ref and "$(" not in ref and "read_restart" not in ref
+    assert "coefficientRestitution peratomtypepair 3 1.0 1.0" in ref.split("label settle_done")[1]
+    exc = spec.deck("excited", "liggghts")
+    assert "region r_bin block INF INF INF INF ${bin_lo} ${bin_hi} units box" in exc.text and "start" in exc.meta
+    assert "read_restart" in RandomWaveSpec("packing.restart", 1e-6, 5e-3, 5e-4, 2000, 5, 1e-8, 1e-4, 1e9, 1e9, 0.3).deck("excited").text
+
+
+def test_slab_and_force_readers_of_either_engine(tmp_path):
+    from granwave.io.chunks import read_slabs
+    from granwave.io.local import read_pair_forces
+
+    sp = tmp_path / "s.txt"
+    sp.write_text("# Spatial-averaged data\n# Timestep Number-of-bins\n# Bin Coord Ncount vz\n0 2\n 1 0.25 3 0\n 2 0.75 4 0\n"
+                  "5 2\n 1 0.25 3 1.5e-07\n 2 0.75 4 -2e-08\n")
+    s = read_slabs(sp, 1e-8)
+    assert s.chunks.tolist() == [1, 2] and s.count.tolist() == [[3, 4], [3, 4]] and s["vz"][1].tolist() == [1.5e-07, -2e-08]
+    assert s.time.tolist() == [0.0, 5e-8]
+    fp = tmp_path / "f.dump"
+    fp.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ENTRIES\n1\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n0 1\n"
+                  "ITEM: ENTRIES c_pgl[1] c_pgl[2] c_pgl[4] c_pgl[5] c_pgl[6]\n3 7 0.3 0.4 0.0\n")
+    assert read_pair_forces(fp).tolist() == [[3.0, 7.0, 0.5]]
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
+    """The Done-when of issue 24: the wheel's n = 500 packing probed and waved on LIGGGHTS from its data
+    file (positions only, said on stderr and in record.json): C33 within 2 % of the wheel's probe of the
+    same packing, v_P by cross-correlation (the headline's coherent xcorr, and each direction) within 2 %
+    of the wheel's wave; the S wave's headline too. Measured: C33 -0.04 %, v_P +0.12 %, v_S +0.05 %."""
+    pack = tmp_path / "pack"
+    assert main(["pack", "--n", "500", "--seed", "1", "--insertion", "granwave", "--out", str(pack), "--json", "--no-plots"]) == 0
+    capsys.readouterr()
+    probes = {}
+    for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
+        assert main(["probe", str(pack), "--json", "--out", str(pack / f"probe_{name}"), *extra]) == 0
+        out = capsys.readouterr()
+        probes[name] = json.loads(out.out)
+        if name == "liggghts":
+            assert "starts from" in out.err and "positions only" in out.err and "triclinic" in out.err
+    assert probes["liggghts"]["M33"] == pytest.approx(probes["wheel"]["M33"], rel=0.02)
+    assert probes["liggghts"]["M11"] == pytest.approx(probes["wheel"]["M11"], rel=0.02)
+    assert math.isnan(probes["liggghts"]["G"])  # no shear cases on LIGGGHTS: its triclinic box loses the periodic contacts
+    rec = json.loads((pack / "probe_liggghts" / "probe_zp" / "record.json").read_text())
+    assert "positions only" in rec["meta"]["start"] and rec["run"]["engine"]["dialect"] == "liggghts"
+    for pol in ("P", "S"):
+        waves = {}
+        for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
+            assert main(["wave", str(pack), "--polarization", pol, "--json", "--no-plots", "--out",
+                         str(pack / f"wave{pol}_{name}"), *extra]) == 0
+            waves[name] = json.loads(capsys.readouterr().out)
+        head = {k: w["headline"][pol] for k, w in waves.items()}
+        assert head["wheel"]["method"] == "coherent xcorr" == head["liggghts"]["method"]
+        assert head["liggghts"]["value"] == pytest.approx(head["wheel"]["value"], rel=0.02), pol
+        if pol == "P":
+            rows = {k: {r["method"]: r["v"] for r in w["rows"]} for k, w in waves.items()}
+            for m in ("coherent fit-xcorr +e3", "coherent fit-xcorr -e3", "fit-xcorr +e3", "fit-xcorr -e3"):
+                assert rows["liggghts"][m] == pytest.approx(rows["wheel"][m], rel=0.02), m
+    rec = json.loads((pack / "waveP_liggghts" / "excited" / "record.json").read_text())
+    assert "positions only" in rec["meta"]["start"] and any("ave/spatial" in s for s in rec["meta"]["substituted"])
+
+
+# three wheel seeds (n = 500, granwave insertion, 2 bar), measured on this machine's wheel (22 Jul 2025, one rank):
+WHEEL_SEEDS_500 = {"psi": (0.6225735922, 0.6231507105, 0.6222319898), "Z_mech": (5.838983, 5.784946, 5.789934),
+                   "C33": (517.240e6, 478.017e6, 468.069e6)}
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_packing_prepared_on_liggghts(tmp_path, capsys):
+    """Issue 24: a packing prepared on LIGGGHTS (seed 1, granwave's insertion, n = 500) against three wheel seeds:
+    Z_mech and C33 (probed on LIGGGHTS from its data file) within their range, psi within 3 sigma of their mean
+    (measured: psi 0.62171, 2.0 sigma below the mean and 0.0005 below the lowest seed; Z_mech 5.829; C33 495.2 MPa)."""
+    pack = tmp_path / "pack"
+    assert main(["pack", "--n", "500", "--seed", "1", "--lmp", LIGGGHTS, "--out", str(pack), "--json", "--no-plots"]) == 0
+    state = json.loads(capsys.readouterr().out)
+    rec = json.loads((pack / "packing.json").read_text())
+    assert rec["run"]["engine"]["dialect"] == "liggghts" and state["relaxed"]
+    from granwave.measure.sample import Packing
+
+    probe = Packing.load(pack).probe(out=pack / "probe_z", columns=("z",), runner=_lig_runner())
+    w = {k: np.array(v) for k, v in WHEEL_SEEDS_500.items()}
+    assert w["Z_mech"].min() <= state["Z_mech"] <= w["Z_mech"].max()
+    assert w["C33"].min() <= probe.M[2] <= w["C33"].max()
+    assert abs(state["volume_fraction"] - w["psi"].mean()) <= 3 * w["psi"].std(ddof=1)
+    assert state["pressure"] == pytest.approx(2e5, rel=1e-3)
+
+
+def _lig_runner():
+    from granwave.lammps.runners import BinaryRunner
+
+    return BinaryRunner(progress=False, lmp=LIGGGHTS)
+
+
+@pytest.mark.lammps
+def test_study_random_takes_an_engine_binary(tmp_path):
+    """`study random --lmp PATH`: the binary is probed when the study is planned, before any run; a missing one
+    is refused naming the option."""
+    from granwave.studies.random_study import random_plan
+
+    with pytest.raises(InputError, match="--lmp .*no such file"):
+        random_plan([1], 60, 1, aspect=(1, 1, 2), lmp=str(tmp_path / "nothing"))
+    assert "lmp" not in random_plan([1], 60, 1, aspect=(1, 1, 2)).settings  # the wheel's plans stay as they were
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_study_random_on_liggghts(tmp_path, capsys):
+    """`granwave study random --lmp liggghts` end to end (one seed, one rank here; measured with seeds 1 2 on two ranks:
+    976 s at a load average of 7): prepared and waved on LIGGGHTS, probed on the wheel from the data file."""
+    out = tmp_path / "study"
+    assert main(["study", "random", "--lmp", LIGGGHTS, "--seeds", "1", "--n", "500", "--np", "1", "--out", str(out),
+                 "--json", str(tmp_path / "s.json")]) == 0
+    capsys.readouterr()
+    sample = json.loads((out / "seed_1" / "sample.json").read_text())
+    assert sample["settings"]["lmp"] == LIGGGHTS
+    assert json.loads((out / "seed_1" / "pack" / "packing.json").read_text())["run"]["engine"]["dialect"] == "liggghts"
+    assert json.loads((out / "seed_1" / "wave" / "excited" / "record.json").read_text())["run"]["engine"]["dialect"] == "liggghts"
+    s = json.loads((tmp_path / "s.json").read_text())
+    assert 500 < s["methods"]["coherent-xcorr"]["v_P"] < 650 and 300 < s["methods_S"]["coherent-xcorr"]["v_S"] < 450
+    assert 0.61 < s["state"]["volume_fraction"][0] < 0.63  # (mean, std over seeds)

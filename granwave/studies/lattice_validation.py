@@ -16,7 +16,9 @@ probe                  LAMMPS strain probe of the fully periodic lattice (the ra
 probe-shear            the same probe's C44 (yz shear), an S row: v = √(C44/ρ_bulk)
                        against √(C44/ρ_bulk) of the exact static response
                        (:func:`granwave.theory.static.static_moduli`); lattices
-                       without shear stiffness (frictionless sc) have no such row
+                       without shear stiffness (frictionless sc) have no such row,
+                       nor has LIGGGHTS 3.8 (its triclinic box loses the periodic
+                       contacts)
 wave                   LAMMPS wave scene: displacement first-peak arrivals, front fit
                        t = d/v + b d^{1/3} + c over the interior layers
 wave-ke-1, wave-ke-2   the thesis' kinetic-energy picks: source → top layer (1),
@@ -31,6 +33,12 @@ packing's grains (r = 0.45 mm, ρ = 2500 kg/m³, E = 59 GPa, ν = 0.2, 2 bar),
 with friction μ = 0.3 (``fcc-hertz``, k_t = 8G*a) and frictionless
 (``fcc-hertz-frictionless``, k_t = 0).
 
+On LIGGGHTS 3.8 (no bond styles) the five spring lattices run as preloaded one-sided linear
+contacts of the same k_n (:func:`granwave.scenes.lattice.spring_as_contacts`, static strain 1e-3,
+k_t = 2 f0/l for square, sc and bcc, which would buckle otherwise), and *every* row of such a sample,
+the theory rows included, is of those contacts: they differ from the spring lattice's by O(δ/ℓ);
+S rows are run where the spring lattice has them.
+
 Wall times: the theory rows time their computation; the DEM rows time the
 run (deck, LAMMPS, record) plus their own analysis; wave, wave-ke-* and
 fourier share one run, whose time each of them carries.
@@ -39,18 +47,19 @@ fourier share one run, whose time each of them carries.
 from __future__ import annotations
 
 import math
+import sys
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from ..contact import HertzMindlin
-from ..errors import EngineError, InputError
+from ..contact import HertzMindlin, LinearSpring
+from ..errors import InputError
 from ..lattice import LATTICES
 from ..lammps.runners import LibraryRunner
 from ..measure.run import run
-from ..scenes.lattice import LatticeSystem
+from ..scenes.lattice import LatticeSystem, spring_as_contacts
 from ..scenes.lattice_hooke import LatticeHooke
 from ..scenes.lattice_probe import LatticeProbe
 from ..scenes.lattice_wave import LatticeWave
@@ -118,7 +127,14 @@ def probe_rows(system: LatticeSystem, label: str, workdir: Path, runner) -> list
     exact static response) of the periodic ``system``; none for 2D lattices."""
     if system.dim != 3:
         return []
-    return _rows(run(LatticeProbe(system, cases=PROBE_CASES, label=label), runner, workdir / f"probe_{label}"))
+    cases = PROBE_CASES
+    if runner.engine.dialect == "liggghts":
+        from ..scenes.lattice_probe import liggghts_shear_refusal
+
+        shears = tuple(c for c in cases if c.startswith("yz"))
+        print(f"granwave: {label}: no probe-shear row on LIGGGHTS: {liggghts_shear_refusal(shears)}", file=sys.stderr)
+        cases = tuple(c for c in cases if c not in shears)
+    return _rows(run(LatticeProbe(system, cases=cases, label=label), runner, workdir / f"probe_{label}"))
 
 
 def shear_rows(system: LatticeSystem, label: str, workdir: Path, runner, C: np.ndarray, rho: float) -> list[MethodResult]:
@@ -152,6 +168,15 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     (default the lattice's name)."""
     runner = runner or LibraryRunner(progress=True)
     name = label or system.lattice
+    shear = True
+    if runner.engine.dialect == "liggghts" and isinstance(system.contact, LinearSpring):
+        # no bonds there: every row, theory included, is of the preloaded contacts that stand for the springs
+        try:
+            LatticeWave(system, polarization="S")
+        except InputError:
+            shear = False  # the spring lattice has no S rows; its stand-in's tiny k_t would give a slow, meaningless one
+        system = spring_as_contacts(system)
+        print(f"granwave: {name} on {runner.engine.label}: {system.stands_for}", file=sys.stderr)
     th = system.theory
     ref, rho = th.v_P, th.rho_bulk
     rows = []
@@ -169,7 +194,8 @@ def validate_lattice(system: LatticeSystem, workdir: Path, runner=None, plots_di
     result = run(LatticeWave(system, label=name), runner, workdir / f"wave_{name}")
     rows += _rows(result)
     wa = result.details
-    rows += shear_rows(system, name, workdir, runner, C, rho)
+    if shear:
+        rows += shear_rows(system, name, workdir, runner, C, rho)
     if plots_dir is not None:
         from ..measure.lattice_plots import plot_wave_analysis
 
@@ -186,10 +212,6 @@ def validate_lattices(
     if size not in SIZES:
         raise InputError(f"unknown size {size!r}; valid choices: {', '.join(SIZES)}")
     names = SAMPLES if lattices is None else lattices
-    if runner is not None and runner.engine.dialect == "liggghts":
-        raise EngineError(f"validate lattices runs the Hooke and probe scenes and the spring lattices, which {runner.engine.label} "
-                          "cannot express (no bonds, no fix halt); on LIGGGHTS run the Hertz-Mindlin wave: granwave simulate wave "
-                          "fcc --contact hertz --lmp PATH (validation/engines/ compares the engines)")
     for n in names:
         if n not in SAMPLES:
             raise InputError(f"unknown lattice {n!r}; valid choices: {', '.join(SAMPLES)}")
