@@ -276,7 +276,7 @@ def test_ricker_deck_force_frequency_and_delay(name):
     from granwave.scenes.lattice_wave import LatticeWave
     from granwave.signal.spectral import RICKER_DELAY
 
-    f0 = 2.0e4
+    f0 = 1.2e4  # its band (2.2 f0) below the branch top, 3.5e4 Hz on sc
     text = LatticeWave(LatticeSystem(name, shape=(3, 3, 60)), wavelet_frequency=f0).deck("w").text
     cmds = _cmds(text)
     mass = RHO * 4.0 / 3.0 * math.pi * R**3
