@@ -92,6 +92,9 @@ def _add_dem_wave_options(w: argparse._ArgumentGroup) -> None:
                    "kick along x) or S2 (along y, 3D)")
     w.add_argument("--spectral", action="store_true", help="wave: also the phase velocity c(f), attenuation and cut-off "
                    "frequency between layer pairs, against the exact dispersion")
+    w.add_argument("--platen", action="store_true", help="wave: also the laboratory's first-break speeds at a receiving "
+                   "platen (the top layer): threshold 1-20 %% of the first peak, STA/LTA, AIC, tip-to-tip, each against the "
+                   "same pick on the exact column")
     w.add_argument("--source", default="kick", help="wave: kick (the source layer's velocity, broadband; default) or "
                    "ricker:F0 (a Ricker wavelet force of centre frequency F0 [Hz], peak velocity of the order of --velocity)")
 

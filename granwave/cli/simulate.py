@@ -37,6 +37,12 @@ def run_simulate(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else default_out(args.scene, args.lattice)
     if args.spectral and args.scene != "wave":
         raise InputError("--spectral applies to the wave scene")
+    if getattr(args, "platen", False):
+        if args.scene != "wave":
+            raise InputError("--platen applies to the wave scene")
+        from dataclasses import replace
+
+        scene = replace(scene, platen=True)
     if args.spectral:
         import warnings
         from dataclasses import replace

@@ -96,7 +96,11 @@ class LatticeWave(SceneBase):
     low-frequency part, not the group velocity at f0 (measured: validation/frequency/README.md).
     ``spectral``: the analysis adds c(f), α(f), Q(f) and the cut-off between layer pairs, held
     against the exact dispersion (:func:`granwave.measure.lattice_spectral.lattice_spectral`);
-    ``label``: the sample's name in rows and the deck's (default the lattice's name).
+    ``label``: the sample's name in rows and the deck's (default the lattice's name);
+    ``platen``: the analysis adds the laboratory's first-break speeds at a receiving platen, the top
+    layer (``platen threshold-P%``, ``platen sta-lta``, ``platen aic``: tip-to-tip distance over the
+    first break), each held against the same pick on the exact column
+    (:mod:`granwave.measure.lattice_platen`; P waves only).
 
     >>> w = LatticeWave(LatticeSystem("sc", (3, 3, 40)))
     >>> list(w.decks())
@@ -117,6 +121,7 @@ class LatticeWave(SceneBase):
     wavelet_frequency: float | None = None
     spectral: bool = False
     label: str | None = None
+    platen: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.system, LatticeSystem):
@@ -125,6 +130,11 @@ class LatticeWave(SceneBase):
             filename(self.label)  # it names the deck file and the rows
         if not isinstance(self.spectral, bool):
             raise InputError(f"spectral must be true or false, got {self.spectral!r}")
+        if not isinstance(self.platen, bool):
+            raise InputError(f"platen must be true or false, got {self.platen!r}")
+        if self.platen and self.polarization != "P":
+            raise InputError(f"platen: the laboratory's first-break pickers are held against the exact P-wave column; "
+                             f"polarization {self.polarization!r} has no such reference (use polarization P)")
         _checks.choice("polarization", self.polarization, POLARIZATIONS[: self.system.dim])
         if self.system.n_layers < MIN_LAYERS:
             raise InputError(f"n_layers = {self.system.n_layers}: the wave's front fit needs at least 4 receiver layers "
@@ -462,6 +472,8 @@ class LatticeWave(SceneBase):
         each against the theory's v_P with the run's wall time plus its own analysis time;
         ``details`` holds the arrays (:class:`WaveAnalysis`); with ``spectral`` the spectral ratio.
         Writes ``result.json`` into ``out`` (default the run's directory)."""
+        import time
+
         from ..results import SceneResult, SpectralResult, Speed
 
         record = single_record(records)
@@ -478,6 +490,13 @@ class LatticeWave(SceneBase):
         if self.wavelet_frequency:  # the picks still follow the pulse's leading, low-frequency part (validation/frequency)
             how = {m: f"{h}, Ricker {self.wavelet_frequency / 1e3:.4g} kHz" for m, h in how.items()}
         speeds = {m: Speed(m, v, err, ref, pol, record.wall_s + wa.timing[m], how[m]) for m, (v, err) in wa.speeds.items()}
+        if self.platen:
+            from ..measure.lattice_platen import platen_speeds
+
+            t0 = time.perf_counter()
+            plat = platen_speeds(self, wa)
+            wall = record.wall_s + time.perf_counter() - t0
+            speeds.update({m: Speed(m, v, float("nan"), r, pol, wall, h, signal="layers") for m, (v, r, h) in plat.items()})
         sp = None
         if self.spectral:
             from ..measure.lattice_spectral import lattice_spectral
