@@ -55,16 +55,19 @@ def _source_break(scene, t: np.ndarray, picker: str) -> float:
 
 def first_breaks(scene, v: np.ndarray, t: np.ndarray, layers, pickers=LAB_PICKERS, refine: int = 4) -> dict:
     """{picker: (engine (nl,), exact (nl,))} first-break delays [s] behind the source of the engine's
-    layer velocities ``v`` (nt, n_layers) at ``t`` (nt,) [s] and of the exact column (on a grid
-    ``refine`` times finer), for ``layers``."""
+    layer velocities ``v`` (nt, n_layers) at ``t`` (nt,) [s] and of the exact column on the same
+    samples (a Ricker force convolved on a grid ``refine`` times finer), for ``layers``. Both are
+    picked on the same sampling, so windows counted in samples (STA/LTA) are the same."""
     layers = np.asarray(layers, dtype=int)
     t = np.asarray(t, dtype=float) - float(t[0])
-    tf = _fine_times(scene, t, refine)
-    syn = synthetic_traces(scene, layers, tf)
+    r = 1 if scene.wavelet_frequency is None else int(refine)
+    syn = synthetic_traces(scene, layers, _fine_times(scene, t, r))[::r][: len(t)]
     out = {}
+    dt = t[1] - t[0]
     for p in pickers:
-        te = np.array([first_break_samples(v[:, l], p) for l in layers]) * (t[1] - t[0]) - _source_break(scene, t, p)
-        ts = np.array([first_break_samples(syn[:, i], p) for i in range(len(layers))]) * (tf[1] - tf[0]) - _source_break(scene, tf, p)
+        t_src = _source_break(scene, t, p)
+        te = np.array([first_break_samples(v[:, l], p) for l in layers]) * dt - t_src
+        ts = np.array([first_break_samples(syn[:, i], p) for i in range(len(layers))]) * dt - t_src
         out[p] = (te, ts)
     return out
 

@@ -8,10 +8,10 @@ and return fractional sample indices; :func:`first_break_time` takes a time step
 
 Pickers (:data:`FIRST_BREAK_PICKERS`; every speed names its picker):
 
-- ``threshold-P%`` (:func:`threshold_break_samples`): where |trace| (with the first peak's
+- ``threshold-P%`` (:func:`threshold_break_samples`): where the trace (with the first peak's
   polarity) last rises through P % of the *first peak's* amplitude before that peak, interpolated
-  linearly. The first peak is the first local maximum of the polarity-signed trace after it
-  exceeds ``detect`` × its largest absolute value (the local maxima and the parabolic refinement of
+  linearly. The first peak is the extremum of the first half-cycle that exceeds ``detect`` × the
+  trace's largest absolute value (:func:`first_peak`; the parabolic refinement of
   :mod:`granwave.signal.arrival`).
   Laboratories use 1–20 %.
 - ``sta-lta`` (:func:`classic_sta_lta`, :func:`sta_lta_break_samples`): the classic short-term over
@@ -37,7 +37,7 @@ import re
 import numpy as np
 
 from ..errors import InputError
-from .arrival import local_maxima, parabolic_offset
+from .arrival import parabolic_offset
 
 __all__ = [
     "FIRST_BREAK_PICKERS",
@@ -60,6 +60,11 @@ FIRST_BREAK_PICKERS = ("threshold", "sta-lta", "aic")
 LAB_PICKERS = ("threshold-1%", "threshold-5%", "threshold-10%", "threshold-20%", "sta-lta", "aic")
 """The laboratory's pickers a study reports by default (threshold levels 1–20 %, STA/LTA, AIC)."""
 
+DEFAULT_DETECT = 0.05
+"""The first peak is looked for once |trace| exceeds this fraction of its largest absolute value. It must
+lie above the noise (5 % of the peak is 5σ for noise at 1 %), and below the first lobe: behind a fixed
+end a lattice's velocity front is Airy-derivative shaped and its later lobes are larger."""
+
 DEFAULT_FLOOR = 1e-3
 """Noise floor relative to the trace's largest absolute value (60 dB of dynamic range)."""
 
@@ -79,10 +84,11 @@ def _check_floor(floor: float) -> float:
     return float(floor)
 
 
-def first_peak(trace, detect: float = 0.05) -> tuple[float, float, int]:
-    """(fractional sample index, amplitude, polarity ±1) of the trace's first peak: the first local
-    maximum of s·trace after |trace| first exceeds ``detect`` × max|trace|, s the sign of the trace
-    there. NaN index and amplitude for a zero trace or one still rising at its end."""
+def first_peak(trace, detect: float = DEFAULT_DETECT) -> tuple[float, float, int]:
+    """(fractional sample index, amplitude, polarity ±1) of the trace's first peak: the extremum of its
+    first half-cycle, i.e. the largest s·trace from where |trace| first exceeds ``detect`` × max|trace|
+    (s the sign of the trace there) to its next zero crossing, refined by a parabola. A noise wiggle on
+    the rising edge is not a peak. NaN index and amplitude for a zero trace or a lobe cut by the end."""
     x = _as_trace(trace, 3)
     if not 0.0 < detect <= 1.0:
         raise InputError(f"detect must lie in (0, 1], got {detect!r}")
@@ -92,26 +98,26 @@ def first_peak(trace, detect: float = 0.05) -> tuple[float, float, int]:
     i0 = int(np.argmax(np.abs(x) >= detect * top))
     s = 1 if x[i0] > 0 else -1
     y = s * x
-    if i0 == 0 and y[0] >= y[1]:
+    after = np.flatnonzero(y[i0:] <= 0.0)
+    end = i0 + int(after[0]) if len(after) else len(y)
+    j = i0 + int(np.argmax(y[i0:end]))
+    if j == 0:
         return 0.0, float(y[0]), s
-    peaks = local_maxima(y)
-    peaks = peaks[peaks >= i0]
-    if len(peaks) == 0:  # still rising at the last sample
+    if j == len(y) - 1:
         return float("nan"), float("nan"), s
-    j = int(peaks[0])
     y0, y1, y2 = y[j - 1], y[j], y[j + 1]
     d = parabolic_offset(y0, y1, y2)
     return j + d, float(y1 + 0.25 * d * (y2 - y0)), s  # the parabola's vertex value
 
 
-def threshold_break_samples(trace, fraction: float, detect: float = 0.05) -> float:
+def threshold_break_samples(trace, fraction: float, detect: float = DEFAULT_DETECT) -> float:
     """Fractional sample index where s·trace last rises through ``fraction`` × A₁ before the first
     peak (A₁ its amplitude, s its polarity; :func:`first_peak`), linearly interpolated; 0 when the
     trace starts above it, NaN when there is no first peak."""
     if not 0.0 < fraction < 1.0:
         raise InputError(f"threshold fraction must lie in (0, 1) (e.g. 0.1 for 10 % of the first peak), got {fraction!r}")
     x = _as_trace(trace, 3)
-    i_pk, amp, s = first_peak(x, detect=min(detect, fraction))
+    i_pk, amp, s = first_peak(x, detect=detect)
     if not np.isfinite(i_pk):
         return float("nan")
     y = s * x[: int(math.floor(i_pk)) + 1]
@@ -182,7 +188,7 @@ def aic(trace, floor: float = DEFAULT_FLOOR) -> np.ndarray:
     return out
 
 
-def aic_break_samples(trace, floor: float = DEFAULT_FLOOR, detect: float = 0.05) -> float:
+def aic_break_samples(trace, floor: float = DEFAULT_FLOOR, detect: float = DEFAULT_DETECT) -> float:
     """The sample index of the minimum of :func:`aic` on the trace up to its first peak
     (:func:`first_peak`): the window a picker sets around the arrival; NaN without a first peak."""
     x = _as_trace(trace)
@@ -213,8 +219,10 @@ def parse_picker(name: str) -> tuple[str, float | None]:
 def first_break_samples(trace, picker: str, nsta: int | None = None, nlta: int | None = None, on: float = 4.0,
                         floor: float = DEFAULT_FLOOR) -> float:
     """The first break of ``trace`` by the named ``picker`` (:func:`parse_picker`), in fractional
-    samples. STA/LTA windows default to a tenth and to the whole of the first peak's rise
-    (sample 0 to the first peak), at least 1 and 4 samples."""
+    samples. STA/LTA windows default to one and to ten times the first peak's rise time
+    (from 5 % to 90 % of the first peak), at least 1 and 4 samples; the trace is preceded by nlta zero
+    samples, a recorder's pre-trigger window (its noise is ``floor``), so that an arrival within the
+    first nlta samples can trigger (not with ``floor`` 0: a noisy record brings its own)."""
     kind, frac = parse_picker(picker)
     if kind == "threshold":
         return threshold_break_samples(trace, frac)
@@ -226,10 +234,10 @@ def first_break_samples(trace, picker: str, nsta: int | None = None, nlta: int |
         return float("nan")
     if nsta is None or nlta is None:
         rise = max(threshold_break_samples(x, 0.9) - threshold_break_samples(x, 0.05), 1.0)
-        nsta = nsta or max(1, int(round(0.1 * rise)))
+        nsta = nsta or max(1, int(round(rise)))
         nlta = nlta or max(nsta + 1, 4, int(round(10 * nsta)))
-    nlta = min(nlta, len(x))
-    return sta_lta_break_samples(x, nsta, nlta, on, floor)
+    pad = np.zeros(nlta if floor > 0 else 0)  # the recorder's pre-trigger window: the floor is its noise
+    return sta_lta_break_samples(np.concatenate([pad, x]), nsta, nlta, on, floor) - len(pad)
 
 
 def first_break_time(trace, dt: float, picker: str, t0: float = 0.0, **kw) -> float:
