@@ -191,3 +191,18 @@ def test_hertz_fcc_first_break_follows_the_exact_dispersion(tmp_path):
     for p in LAB_PICKERS:
         sp = r.speeds[f"platen {p}"]
         assert sp.value == pytest.approx(sp.reference, rel=1e-3) and sp.value > v_P
+
+
+@pytest.mark.lammps
+def test_hertz_fcc_platen_with_a_ricker_source(tmp_path):
+    """The same with a Ricker force (30 kHz, below the branch top): the source's own first break is the
+    time origin, and the platen's speeds match the exact column's (the force convolved) to 0.1 %."""
+    import granwave
+    from granwave import LatticeSystem, LatticeWave
+    from granwave.contact import HertzMindlin
+
+    s = LatticeSystem("fcc", (3, 3, 120), radius=4.5e-4, density=2500.0, contact=HertzMindlin(59e9, 0.2), friction=0.0)
+    r = granwave.run(LatticeWave(s, platen=True, wavelet_frequency=3e4), out=tmp_path / "w")
+    for p in LAB_PICKERS:
+        sp = r.speeds[f"platen {p}"]
+        assert sp.value == pytest.approx(sp.reference, rel=1e-3), p

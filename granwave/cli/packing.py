@@ -48,6 +48,10 @@ def add_pack(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--no-plots", dest="plots", action="store_false", help="do not write preparation.png")
     p.add_argument("--resume", metavar="DIR", default=None, help="continue the interrupted preparation in DIR from its latest checkpoint")
+    p.add_argument("--stress-ratio", type=float, default=1.0, metavar="K", help="sigma_zz/sigma_xx of the final stage (friction on; "
+                   "sigma_xx = sigma_yy; default 1, isotropic; 1/3 to 3)")
+    p.add_argument("--stress-hold", default="lateral", help="with --stress-ratio: lateral (sigma_xx = --pressure, default) or mean "
+                   "(the mean stress = --pressure)")
 
 
 def run_pack(args: argparse.Namespace) -> int:
@@ -68,7 +72,8 @@ def run_pack(args: argparse.Namespace) -> int:
         kw["distribution"] = "uniform"
     spec = PackingSpec(n=args.n, pressure=args.pressure, friction=args.friction, prep_friction=args.prep_friction,
                        material=HertzMindlin(args.youngs, args.nu), density=args.density, seed=args.seed,
-                       insertion=args.insertion, pressure_control=args.pressure_control, **kw)
+                       insertion=args.insertion, pressure_control=args.pressure_control,
+                       stress_ratio=args.stress_ratio, stress_hold=args.stress_hold, **kw)
     # the input is checked above, before the engine is probed: prepare_packing renders the spec for the engine
     # that runs it (press/berendsen where deform/pressure is missing, granwave's insertion on LAMMPS 2021)
     out = Path(args.out) if args.out else default_out("pack", str(args.seed))

@@ -34,7 +34,7 @@ from ..scenes.packing import PackingSpec, for_engine
 from ..signal.network import network_stats
 from .run import run
 
-__all__ = ["Preparation", "prepare_packing", "reload_packing", "finished_packing", "read_packing", "load_spec", "load_spec_file",
+__all__ = ["Preparation", "prepare_packing", "reload_packing", "cycle_packing", "check_preload", "finished_packing", "read_packing", "load_spec", "load_spec_file",
            "THESIS_TABLE_5_5"]
 
 RATTLER_WARNING = 0.2
@@ -81,7 +81,15 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
             "rattler-dominated and its moduli rest on a thin load-bearing network",
             stacklevel=2,
         )
-    relaxed = abs(p - spec.pressure) <= spec.pressure_tol * spec.pressure and ke <= spec.ke_threshold
+    relaxed = abs(p - spec.mean_stress) <= spec.pressure_tol * spec.mean_stress and ke <= spec.ke_threshold
+    if spec.anisotropic:
+        a = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", text)
+        if not a:
+            raise ReadError(f"{d}/pack_result.txt has no final stresses of the anisotropic packing")
+        sxx, syy, szz = (float(a.group(i)) for i in (1, 2, 3))
+        tx, _, tz = spec.stress_targets
+        relaxed = (abs(0.5 * (sxx + syy) - tx) <= spec.pressure_tol * tx and abs(szz - tz) <= spec.pressure_tol * tz
+                   and ke <= spec.ke_threshold)
     return PackingResult(spec.n, p, psi, final.Z, final.Z_mech, final.rattler_fraction, ke, box, step, relaxed, wall_s,
                          spec.seed, hist, d)
 
@@ -317,6 +325,41 @@ def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, r
     scene = Preparation(spec, plot, ("packing.restart", 5), {"packing.restart": (prev_dir / "packing.restart").read_bytes()},
                         "reload", str(prev_dir))
     return run(scene, runner, out_dir)
+
+
+PRELOAD_MAX_RATIO = 100.0
+"""The largest preload a stress history takes, in units of the packing's pressure (2 bar → 20 MPa; the
+preload must also keep contacts within small-strain Hertz, :class:`PackingSpec`'s own check)."""
+
+
+def check_preload(spec: PackingSpec, preload: float) -> PackingSpec:
+    """The spec at the ``preload`` [Pa] of a stress history of a packing of ``spec``, after checking that
+    it is above the packing's pressure and within what the protocol reaches; refused otherwise, naming
+    the parameter, the value and the allowed range."""
+    p = spec.pressure
+    if not (isinstance(preload, (int, float)) and not isinstance(preload, bool) and p < preload <= PRELOAD_MAX_RATIO * p):
+        raise InputError(f"preload {preload!r} Pa: a stress history loads above the packing's pressure and unloads to it; "
+                         f"choose a preload above {p:g} Pa and at most {PRELOAD_MAX_RATIO:g} x it ({PRELOAD_MAX_RATIO * p:g} Pa)")
+    if spec.friction == 0:
+        warnings.warn("preload on a frictionless packing: the cycle is elastic unless the packing rearranges, so it "
+                      "should return the same moduli (the known answer), not a history", stacklevel=2)
+    try:
+        return replace(spec, pressure=float(preload))
+    except InputError as exc:
+        raise InputError(f"preload {preload!r} Pa is beyond what the packing can take: {exc}") from None
+
+
+def cycle_packing(prev_dir: str | Path, preload: float, out_dir: str | Path, runner=None, plot: bool = False) -> PackingResult:
+    """Stress history: the packing of ``prev_dir`` loaded to ``preload`` [Pa] and unloaded to its own
+    pressure, friction on throughout (two reloads, :func:`reload_packing`: ``out_dir/preload`` holds the
+    loaded state, ``out_dir`` the unloaded one). The known answer: a frictionless packing that does not
+    rearrange returns the same moduli."""
+    prev_dir, out_dir = Path(prev_dir), Path(out_dir)
+    prev, _ = load_spec(prev_dir)
+    check_preload(prev, preload)
+    loaded = out_dir / "preload"
+    reload_packing(prev_dir, preload, loaded, runner, plot)
+    return reload_packing(loaded, prev.pressure, out_dir, runner, plot)
 
 
 def spec_from_dict(spec: dict) -> PackingSpec:

@@ -21,6 +21,9 @@ The column is dispersive, so each speed names its picker and the band it follows
   with the nearest slab;
 - FFT (:func:`fft_speeds`): ``fourier`` (±e3): periodic space-time FFT of the slab means, ridge,
   ω/k = v + a k² fitted for k ≤ 2π/(8 d̄);
+- the laboratory's measurement (:func:`platen_speeds`): ``platen <picker>`` (±e3): first breaks
+  (threshold 1-20 % of the first peak, STA/LTA, AIC) at the farthest slab of the window, tip-to-tip
+  from the bin's boundary;
 - modes (:func:`mode_speeds`): ``fourier-modes``: each mode k_m = 2π m/L_z projected out and
   fitted in time (:mod:`granwave.signal.modes`), its phase velocity ω_m/k_m, and the k → 0 limit of
   those with k ≤ 2π/(8 d̄) and at least two periods in the record.
@@ -283,6 +286,59 @@ def coherent_speeds(out: _Speeds, sig: Signals, plan) -> dict:
     return picks
 
 
+def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
+    """The laboratory's measurement (``platen <picker> ±e3``): the slab mean farthest from the bin
+    within the receiving window is the receiving platen, the kicked bin's face the source platen; each
+    first-break picker (:mod:`granwave.signal.firstbreak`: threshold 1-20 % of the first peak,
+    STA/LTA, AIC) picks the platen's Δv over the time-of-flight window, and the speed is the
+    tip-to-tip length (bin boundary to the platen slab's centre) over the first break behind the
+    source's (the kick at t = 0; a Ricker force's own first break by the same picker). The platen is
+    the farthest slab whose first peak has passed within the window (its first break needs the first
+    peak's amplitude); its distance is in the row's ``how``."""
+    from ..signal.firstbreak import LAB_PICKERS, first_break_samples, tip_to_tip_speed
+
+    spec = plan.spec
+    f0 = spec.wavelet_frequency
+    lo_d, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, f0)
+    win = sig.t_long <= t_cut
+    ts = sig.t_long[1] - sig.t_long[0]
+    t_src = {}
+    for p in pickers or LAB_PICKERS:
+        if f0:
+            from ..signal.spectral import ricker
+
+            t_src[p] = first_break_samples(ricker(sig.t_long[win], f0), p) * ts
+        else:
+            t_src[p] = 0.0
+    from ..signal.firstbreak import first_peak
+
+    for name, dist in sig.slab_dist.items():
+        cand = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
+        cand = cand[np.argsort(-dist[cand])]
+        j = None
+        for c in cand:  # the farthest slab whose first peak has passed (dropped by 10 %) within the window
+            i_pk, amp, pol = first_peak(sig.field[win, c])
+            if np.isfinite(i_pk) and np.any(pol * sig.field[win, c][int(i_pk) + 1:] < 0.9 * amp):
+                j = int(c)
+                break
+        if j is None:
+            for p in pickers or LAB_PICKERS:
+                note = (f"platen {p} {name}: no slab of the window ({lo_d * 1e3:.3g}-{hi_d * 1e3:.3g} mm) has its first peak "
+                        "within the time-of-flight window; use a longer column (aspect)")
+                out.put(f"platen {p} {name}", float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None, note=note)
+            continue
+        length = float(dist[j] - spec.bin_half)
+        trace = sig.field[win, j]
+        for p in pickers or LAB_PICKERS:
+            tb = first_break_samples(trace, p) * ts
+            try:
+                v = tip_to_tip_speed(length, tb, t_src[p])
+            except InputError:
+                v = float("nan")
+            out.put(f"platen {p} {name}", v, float("nan"), 1, f"first-break {p}, tip-to-tip {length * 1e3:.4g} mm", "coherent",
+                    None, note="" if math.isfinite(v) else f"platen {p} {name}: no first break in the window")
+
+
 def fft_speeds(out: _Speeds, sig: Signals, plan, k_fit: float) -> None:
     """The periodic space-time FFT of the slab means over the whole record, both directions: the
     ridge's low-k fit ω/k = v + a k² for k ≤ ``k_fit`` [rad/m]."""
@@ -369,6 +425,7 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     mass = packing.spec.density * sphere_volume(sig.radius)
     per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
     slab_picks = coherent_speeds(speeds, sig, plan)
+    platen_speeds(speeds, sig, plan)
     k_fit = 2.0 * math.pi / (8.0 * 2.0 * packing.spec.mean_radius)
     fft_speeds(speeds, sig, plan, k_fit)
     modes = mode_speeds(speeds, sig, plan, k_fit)

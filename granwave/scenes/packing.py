@@ -77,6 +77,15 @@ def for_engine(spec: "PackingSpec", engine) -> "PackingSpec":
         changes["insertion"] = "granwave"
     return replace(spec, **changes) if changes else spec
 
+MAX_STRESS_RATIO = 3.0
+"""The largest σ_zz/σ_xx (and 1/K the smallest) the final stage's servo is asked to reach: a frictional
+sphere packing holds a deviator up to its peak strength, (1 + sin φ)/(1 − sin φ) ≈ 2-3 for μ 0.3 at
+sin φ ≈ 0.35-0.5 (dense DEM assemblies; the critical state lies lower). Beyond what a packing holds
+it flows and never rests: the preparation then ends unrelaxed, with the stress ratio it reached."""
+
+STRESS_HOLDS = ("lateral", "mean")
+"""How an anisotropic stress is anchored to ``pressure``: σ_xx = σ_yy = p, or the mean stress = p."""
+
 THESIS_RADII = (0.40e-3, 0.45e-3, 0.50e-3)
 THESIS_BOX = (6.23e-3, 6.23e-3, 32.4e-3)
 
@@ -130,6 +139,8 @@ class PackingSpec:
     insertion: str = "engine"
     gain_factor: float = 1.0
     viscous_factor: float = 1.0
+    stress_ratio: float = 1.0
+    stress_hold: str = "lateral"
 
     def __post_init__(self) -> None:
         n = _checks.positive_int("n", self.n, 1)
@@ -178,7 +189,38 @@ class PackingSpec:
             _checks.positive("ke_tol", self.ke_tol, "J")
         _checks.positive_int("monitor_every", self.monitor_every, 1)
         _checks.positive_int("max_steps", self.max_steps, 1000)
+        self._check_stress()
         self._check_feasible()
+
+    def _check_stress(self) -> None:
+        K = self.stress_ratio
+        if not (isinstance(K, (int, float)) and not isinstance(K, bool) and math.isfinite(K) and K > 0):
+            raise InputError(f"stress_ratio must be a number > 0 (K = sigma_zz/sigma_xx), got {K!r}")
+        _checks.choice("stress_hold", self.stress_hold, STRESS_HOLDS)
+        lo, hi = 1.0 / MAX_STRESS_RATIO, MAX_STRESS_RATIO
+        if not lo - 1e-12 <= K <= hi + 1e-12:
+            raise InputError(f"stress_ratio {K!r} is outside what the protocol reaches: a frictional packing holds "
+                             f"K = sigma_zz/sigma_xx from {lo:.4g} to {hi:g} at most (its peak strength); choose K in that range")
+        if K != 1.0 and self.friction == 0:
+            raise InputError(f"stress_ratio {K!r} with friction 0: a frictionless packing cannot hold an anisotropic "
+                             "stress (it flows toward isotropy); use stress_ratio 1, or friction > 0")
+
+    @property
+    def anisotropic(self) -> bool:
+        """Whether the final stage's stress is anisotropic (K ≠ 1)."""
+        return self.stress_ratio != 1.0
+
+    @property
+    def stress_targets(self) -> tuple[float, float, float]:
+        """(σ_xx, σ_yy, σ_zz) [Pa] of the final stage (compression positive)."""
+        K = self.stress_ratio
+        sx = self.pressure if self.stress_hold == "lateral" else 3.0 * self.pressure / (2.0 + K)
+        return (sx, sx, K * sx)
+
+    @property
+    def mean_stress(self) -> float:
+        """(σ_xx + σ_yy + σ_zz)/3 of the final stage [Pa]: ``pressure`` when isotropic or held at the mean."""
+        return sum(self.stress_targets) / 3.0
 
     # ------------------------------------------------------------------ derived
     @property
@@ -514,6 +556,25 @@ class PackingSpec:
         b.cmd("unfix", "jammed").cmd("unfix", "pwatch").cmd("unfix", "squeeze")
         return n_gas, n_jam
 
+    def _anisotropic_servo(self, b: DeckBuilder) -> None:
+        """Stage 5's per-axis servo: σ_xx = σ_yy (x and y coupled) and σ_zz to their own targets, and a
+        rest criterion on each (replacing the isotropic servo and criterion of stage 4)."""
+        sx, _, sz = self.stress_targets
+        tx, tz = num(self.pressure_tol * sx), num(self.pressure_tol * sz)
+        b.comment(f"anisotropic stress: sigma_xx = sigma_yy = {sx!r} Pa, sigma_zz = {sz!r} Pa (K = {self.stress_ratio!r}, "
+                  f"{self.stress_hold} held); x and y coupled, z on its own")
+        b.cmd("unfix", "servo")
+        if self.pressure_control == "deform/pressure":
+            b.cmd("fix", "servo all deform/pressure 1", f"x pressure {num(sx)} {num(self.gain)} y pressure {num(sx)} "
+                  f"{num(self.gain)} z pressure {num(sz)} {num(self.gain)} couple xy normalize/pressure yes "
+                  f"max/rate {num(self.rate_jam)} remap x")
+        else:
+            tdamp = self.pressure / (3.0 * self.gain * self.walton["K"])
+            b.cmd("fix", "servo all press/berendsen x", num(sx), num(sx), num(tdamp), "y", num(sx), num(sx), num(tdamp),
+                  "z", num(sz), num(sz), num(tdamp), "couple xy modulus", num(self.walton["K"]), "dilate all")
+        b.cmd("variable", "at_rest", "equal", f'"(abs(0.5 * (c_pv[1] + c_pv[2]) - {num(sx)}) < {tx}) && '
+              f'(abs(c_pv[3] - {num(sz)}) < {tz}) && (ke < {num(self.ke_threshold)})"')
+
     def _stages_4_5(self, b: DeckBuilder, first: int, every: int, stages: str) -> None:
         """Stages 4 (frictionless servo) and 5 (friction on), from ``first``, with a marker
         line per stage in ``stages``."""
@@ -551,7 +612,10 @@ class PackingSpec:
         else:
             b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure (resumed)")
         b.cmd("print", '"stage 5 $(step)"', "append", stages, "screen no")
+        if self.anisotropic:
+            self._anisotropic_servo(b)
         b.cmd("fix", "rest all halt", str(every), "v_at_rest > 0.5 error continue message yes")
         b.cmd("run", str(self.max_steps))
+        extra = " sxx $(c_pv[1]:%.10g) syy $(c_pv[2]:%.10g) szz $(c_pv[3]:%.10g)" if self.anisotropic else ""
         b.cmd("print", '"stage5 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g) psi $(v_psi:%.10g) Z $(v_Z:%.6g) '
-              'lx $(lx:%.12g) ly $(ly:%.12g) lz $(lz:%.12g)"', "append", result, "screen no")
+              f'lx $(lx:%.12g) ly $(ly:%.12g) lz $(lz:%.12g){extra}"', "append", result, "screen no")
