@@ -1,4 +1,4 @@
-"""``granwave study random|pressure|size|calibration``: ensemble studies of random packings.
+"""``granwave study random|pressure|size|calibration|lab``: ensemble studies of random packings.
 
 Each study is a sub-command with only its own options, so argparse refuses an option of another
 study (``study random --shape cube``: "unrecognized arguments") before anything runs. What is left
@@ -112,6 +112,33 @@ def _add_calibration(p: argparse.ArgumentParser) -> None:
     _add_shared(p, "calibration", "calibration.png")
 
 
+def _add_lab(p: argparse.ArgumentParser) -> None:
+    """lab: the laboratory's conditions (the Bochum defaults), the hypotheses, the seeds, one size."""
+    p.add_argument("--stress-ratio", type=float, nargs="+", default=None, metavar="K",
+                   help="hypothesis: sigma_zz/sigma_xx with sigma_xx = sigma_yy at the laboratory's pressure (e.g. 1.25 1.5 2)")
+    p.add_argument("--stress-ratio-mean", type=float, nargs="+", default=None, metavar="K",
+                   help="hypothesis: the same with the mean stress held at the laboratory's pressure")
+    p.add_argument("--preload", type=float, nargs="+", default=None, metavar="PA",
+                   help="hypothesis: loaded to PA and unloaded to the laboratory's pressure, friction on (e.g. 5e5 1e6 2e6)")
+    p.add_argument("--psi", type=float, nargs="+", default=None, help="hypothesis: a target solid fraction at the laboratory's "
+                   "pressure (e.g. 0.627 0.632 0.638; refused outside what the protocol reaches)")
+    p.add_argument("--E", dest="youngs", type=float, nargs="+", default=None, metavar="PA",
+                   help="hypothesis: the grain's Young's modulus (a sensitivity, e.g. 59e9 63e9 70e9)")
+    p.add_argument("--nu", type=float, nargs="+", default=None, help="hypothesis: the grain's Poisson ratio (e.g. 0.2 0.25)")
+    p.add_argument("--lab-band", type=float, nargs="+", default=None, metavar="V",
+                   help="the laboratory's v_P band LOW HIGH [m/s] (default 672 746, the Bochum cell)")
+    p.add_argument("--lab-pressure", type=float, nargs="+", default=None, metavar="PA",
+                   help="the laboratory's confining stress band LOW HIGH [Pa] (default 1.95e5 2e5)")
+    p.add_argument("--picker", default=None, help="the laboratory's first-break picker: threshold-P%% (default threshold-10%%), "
+                   "sta-lta or aic")
+    p.add_argument("--source", default=None, help="kick (default) or ricker:F0 (accepted; the packing wave of this study is kicked)")
+    p.add_argument("--no-shear", dest="shear", action="store_false", help="skip the S wave (v_S from the probe only)")
+    _add_seeds(p, [1])
+    _add_n(p)
+    _add_aspect(p)
+    _add_shared(p, "lab", None)
+
+
 # --------------------------------------------------------------------------- the command
 def add_study(p: argparse.ArgumentParser) -> None:
     """One sub-command per study, each with only its own options."""
@@ -209,6 +236,89 @@ def run_calibration(args: argparse.Namespace) -> int:
                                                  args.json, args.plots, args.jobs), {"plots_dir": args.plots})
 
 
+def lab_hypotheses(args: argparse.Namespace) -> dict:
+    """{hypothesis: values} of ``study lab``'s options."""
+    hyps = {}
+    for opt, name in (("stress_ratio", "stress_ratio"), ("stress_ratio_mean", "stress_ratio_mean"), ("preload", "preload"),
+                      ("psi", "psi"), ("youngs", "E"), ("nu", "nu")):
+        vals = getattr(args, opt)
+        if vals is not None:
+            hyps[name] = tuple(vals)
+    return hyps
+
+
+def lab_setup(args: argparse.Namespace):
+    """The :class:`~granwave.studies.lab_study.LabSetup` of ``study lab``'s options (the Bochum defaults)."""
+    from ..studies.lab_study import LabSetup
+
+    kw: dict = {}
+    if args.lab_band is not None:
+        kw["v_P"] = tuple(args.lab_band) if len(args.lab_band) != 1 else args.lab_band[0]
+    if args.lab_pressure is not None:
+        kw["pressure"] = tuple(args.lab_pressure) if len(args.lab_pressure) != 1 else args.lab_pressure[0]
+    if args.picker is not None:
+        kw["picker"] = args.picker
+    if args.source is not None:
+        kw["source"] = args.source
+    return LabSetup(**kw)
+
+
+def run_lab(args: argparse.Namespace) -> int:
+    """``study lab``: the laboratory and the hypotheses are checked before anything runs."""
+    from ..studies.lab_study import lab_plan
+
+    lab = lab_setup(args)
+    hyps = lab_hypotheses(args)
+    pols = ("P", "S") if args.shear else ("P",)
+    return _job_or_run(args, lambda: lab_plan(lab, hyps, tuple(args.seeds), args.n, args.ranks, aspect=args.aspect,
+                                              polarizations=pols),
+                       lambda: _show_lab(_out(args), lab, hyps, args.seeds, args.n, args.ranks, args.aspect, args.json,
+                                         args.jobs, pols), {})
+
+
+def _show_lab(out: Any, lab: Any, hyps: dict, seeds: Sequence[int], n: int, ranks: int, aspect: Any, json_to: str | None,
+              jobs: int | None, pols: tuple) -> int:
+    """Run the laboratory study and print its prediction table (``study lab``)."""
+    from ..studies.lab_study import lab_plan, lab_study
+
+    lab_plan(lab, hyps, tuple(seeds), n, ranks, aspect=aspect, polarizations=pols)  # every check before anything runs
+    s = lab_study(out, lab, hyps, tuple(seeds), n, ranks, aspect=aspect, jobs=jobs, polarizations=pols)
+    return _print_lab(s, json_to)
+
+
+LAB_JSON_KEYS = ("hypothesis", "value", "method", "polarization", "v", "v_err", "gap", "psi", "Z_mech", "n_seeds", "travel_m")
+
+
+def _print_lab(s: Any, json_to: str | None) -> int:
+    """The prediction table (or, ``--json``, its rows with the keys of :data:`LAB_JSON_KEYS`)."""
+    rows = [{k: r[k] for k in LAB_JSON_KEYS} for r in s["rows"]]
+    if json_to == "-":
+        write_json({"rows": rows, "lab": s["lab"], "notes": s["notes"]}, "-")
+        return 0
+    lab = s["lab"]
+    vs = f", v_S {lab['v_S'][0]:g}-{lab['v_S'][1]:g} m/s" if lab.get("v_S") else ", no v_S band"
+    print(f"granwave {__version__}: laboratory study, {lab['name']}: {s['n']} beads, seeds {' '.join(map(str, s['seeds']))}; "
+          f"laboratory {lab['pressure'][0] / 1e5:g}-{lab['pressure'][1] / 1e5:g} bar, psi {lab['psi'][0]:g}-{lab['psi'][1]:g}, "
+          f"{lab['length'][0] * 1e3:g}-{lab['length'][1] * 1e3:g} mm, v_P {lab['v_P'][0]:g}-{lab['v_P'][1]:g} m/s{vs}; "
+          f"its picker {lab['picker']}")
+    print(f"{'hypothesis':>18} {'value':>9} {'pol':>3} {'method':>22} {'v [m/s]':>9} {'± std':>7} {'gap':>8} {'psi':>7} "
+          f"{'Z_mech':>6} {'travel':>8}")
+    for r in s["rows"]:
+        val = "-" if r["value"] is None else f"{r['value']:g}"
+        gap = "" if r["gap"] is None or r["gap"] != r["gap"] else f"{r['gap']:+.0f}"
+        v = "" if r["v"] is None or r["v"] != r["v"] else f"{r['v']:.1f}"
+        e = "" if r["v_err"] is None or r["v_err"] != r["v_err"] else f"{r['v_err']:.1f}"
+        tr = "" if r["travel_m"] is None or r["travel_m"] != r["travel_m"] else f"{r['travel_m'] * 1e3:.1f} mm"
+        print(f"{r['hypothesis']:>18} {val:>9} {r['polarization']:>3} {r['method']:>22} {v:>9} {e:>7} {gap:>8} "
+              f"{r['psi']:7.4f} {r['Z_mech']:6.2f} {tr:>8}")
+    for note in s["notes"]:
+        print(f"note: {note}")
+    print(f"gap: v minus the band's nearer end (0 inside); rows in {Path(s.path) / 'lab.json'}")
+    if json_to:
+        write_json({"rows": rows}, json_to)
+    return 0
+
+
 _STUDIES: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]] = {
     "random": ("pack, probe, P and S waves per seed: v_P, v_S, G and the Poisson ratio by every method, one summary",
                _add_random, run_random),
@@ -217,6 +327,8 @@ _STUDIES: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Callab
     "size": ("the same against the number of beads: the large-N limit and the cost", _add_size, run_size),
     "calibration": ("the Poisson ratio and the preparation friction against the laboratory's psi and v_P",
                     _add_calibration, run_calibration),
+    "lab": ("the laboratory's test (the Bochum cell by default): v_P and v_S by its first-break pickers and the long-wave "
+            "methods, per hypothesis (stress ratio, preload, psi, E, nu), against its band", _add_lab, run_lab),
 }
 """Each study's help line, its options and its run, in ``granwave study --help`` order."""
 
@@ -359,4 +471,6 @@ def analyse_study_job(job_dir: Path, meta: dict, as_json: bool) -> int:
         return _print_pressure(s, json_to)
     if kind == "size":
         return _print_size(s, json_to, analysis.get("summarise", {}).get("plots_dir"))
+    if kind == "lab":
+        return _print_lab(s, json_to)
     return _print_calibration(s, json_to)

@@ -37,6 +37,10 @@ from .run import run
 __all__ = ["Preparation", "prepare_packing", "reload_packing", "cycle_packing", "check_preload", "finished_packing", "read_packing", "load_spec", "load_spec_file",
            "THESIS_TABLE_5_5"]
 
+PSI_TARGET_TOL = 2e-3
+"""How far below its ``psi_target`` a packing may end (the anneal stops at the target; friction on moves ψ
+by ~1e-4) before the target counts as not reached."""
+
 RATTLER_WARNING = 0.2
 """Rattler fraction above which a packing is reported as rattler-dominated."""
 
@@ -268,6 +272,11 @@ class Preparation(SceneBase):
         result.save(extra)
         if self.plot:
             plot_preparation(result, out / "preparation.png")
+        t = self.spec.psi_target
+        if t is not None and self.stage == "pack" and result.volume_fraction < t - PSI_TARGET_TOL:
+            raise RunError(f"psi_target {t!r} was not reached: the frictionless anneal came to rest at psi = "
+                           f"{result.volume_fraction:.5f} (final, friction on), the densest state this protocol gives for "
+                           f"{self.spec.n} beads and seed {self.spec.seed}; choose psi_target <= {result.volume_fraction:.4f}")
         if not result.relaxed:
             where = f" at {self.spec.pressure:g} Pa" if self.stage == "reload" else ""
             raise RunError(

@@ -423,7 +423,17 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     sig = cached_signals(spec, records, lz, out)
     speeds = _Speeds(plan.speed_estimate, spec.polarization, wall)
     mass = packing.spec.density * sphere_volume(sig.radius)
-    per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
+    try:
+        per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
+    except ReadError as exc:  # no receivers (a rattler-dominated packing): the slab means still carry the wave
+        warnings.warn(f"receiver speeds skipped: {exc}; the coherent, platen and FFT methods read the slab means", stacklevel=2)
+        per_height, picks = {}, {}
+        for set_name in ("", "force-chains "):
+            for d in ("+e3", "-e3"):
+                for m in ("source-centre", "source-boundary", "fit") + (("fit-onset", "fit-xcorr") if not set_name else ()):
+                    picker = "onset" if m == "fit-onset" else ("xcorr" if m == "fit-xcorr" else "peak")
+                    speeds.put(f"{set_name}{m} {d}", float("nan"), float("nan"), 0, picker, "receivers", None,
+                               note=f"{set_name}{m} {d}: {exc}")
     slab_picks = coherent_speeds(speeds, sig, plan)
     platen_speeds(speeds, sig, plan)
     k_fit = 2.0 * math.pi / (8.0 * 2.0 * packing.spec.mean_radius)

@@ -11,7 +11,8 @@ from .speed import Speed
 
 __all__ = ["StudyResult", "STUDY_FILES"]
 
-STUDY_FILES = {"random": "summary.json", "pressure": "pressure.json", "size": "size.json", "calibration": "calibration.json"}
+STUDY_FILES = {"random": "summary.json", "pressure": "pressure.json", "size": "size.json", "calibration": "calibration.json",
+               "lab": "lab.json"}
 """study → the file its summary is written to in the study's directory."""
 
 

@@ -83,6 +83,12 @@ sphere packing holds a deviator up to its peak strength, (1 + sin φ)/(1 − sin
 sin φ ≈ 0.35-0.5 (dense DEM assemblies; the critical state lies lower). Beyond what a packing holds
 it flows and never rests: the preparation then ends unrelaxed, with the stress ratio it reached."""
 
+PSI_TARGET_RANGE = (0.60, 0.64)
+"""Volume fractions a ``psi_target`` may ask for: from the looser states that preparation friction gives
+(0.6045 at μ_prep 0.1, validation/calibration) to random close packing of the thesis' three radii
+(≈ 0.64; a frictionless anneal of 300 beads at 2 bar crept to 0.633). A target below the fresh
+frictionless packing's ψ (≈ 0.625) stops the anneal at once: use prep_friction for it."""
+
 STRESS_HOLDS = ("lateral", "mean")
 """How an anisotropic stress is anchored to ``pressure``: σ_xx = σ_yy = p, or the mean stress = p."""
 
@@ -141,6 +147,7 @@ class PackingSpec:
     viscous_factor: float = 1.0
     stress_ratio: float = 1.0
     stress_hold: str = "lateral"
+    psi_target: float | None = None
 
     def __post_init__(self) -> None:
         n = _checks.positive_int("n", self.n, 1)
@@ -201,6 +208,16 @@ class PackingSpec:
         if not lo - 1e-12 <= K <= hi + 1e-12:
             raise InputError(f"stress_ratio {K!r} is outside what the protocol reaches: a frictional packing holds "
                              f"K = sigma_zz/sigma_xx from {lo:.4g} to {hi:g} at most (its peak strength); choose K in that range")
+        if self.psi_target is not None:
+            t = self.psi_target
+            lo, hi = PSI_TARGET_RANGE
+            if isinstance(t, bool) or not isinstance(t, (int, float)) or not lo <= t <= hi:
+                raise InputError(f"psi_target {t!r} is outside what the protocol reaches: psi from {lo:g} (preparation "
+                                 f"friction) to {hi:g} (random close packing); choose psi_target in [{lo:g}, {hi:g}]")
+            if self.prep_friction > 0:
+                raise InputError(f"psi_target {t!r} with prep_friction {self.prep_friction!r}: the target is reached by a "
+                                 "frictionless anneal; use prep_friction 0 (or no psi_target: preparation friction alone "
+                                 "gives the looser states)")
         if K != 1.0 and self.friction == 0:
             raise InputError(f"stress_ratio {K!r} with friction 0: a frictionless packing cannot hold an anisotropic "
                              "stress (it flows toward isotropy); use stress_ratio 1, or friction > 0")
@@ -602,9 +619,15 @@ class PackingSpec:
         result = b.output("result", "pack_result.txt")
         if first == 4:
             b.cmd("print", '"stage 4 $(step)"', "append", stages, "screen no")
-            b.cmd("fix", "rest all halt", str(every), "v_near_rest > 0.5 error continue message yes")
+            if self.psi_target is None:
+                b.cmd("fix", "rest all halt", str(every), "v_near_rest > 0.5 error continue message yes")
+            else:
+                b.comment(f"frictionless anneal: on until psi >= {self.psi_target!r} (near the pressure) or at rest below it")
+                b.cmd("variable", "annealed", "equal", f'"(v_near_rest && (v_psi >= {num(self.psi_target)})) || v_at_rest"')
+                b.cmd("fix", "rest all halt", str(every), "v_annealed > 0.5 error continue message yes")
             b.cmd("run", str(self.max_steps))
-            b.cmd("print", '"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g)"', "append", result, "screen no")
+            psi4 = " psi $(v_psi:%.10g)" if self.psi_target is not None else ""
+            b.cmd("print", f'"stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g){psi4}"', "append", result, "screen no")
             b.cmd("unfix", "rest")
             b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
             self._pair(b, self.friction)

@@ -44,7 +44,8 @@ __all__ = ["Sample", "StudyPlan", "KINDS", "run_study", "run_samples", "collect"
            "check_jobs", "task_launch", "write_study_job", "plain", "PLAN_FILE"]
 
 KINDS = {"random": "granwave.studies.random_study", "pressure": "granwave.studies.pressure_study",
-         "size": "granwave.studies.size_study", "calibration": "granwave.studies.calibration"}
+         "size": "granwave.studies.size_study", "calibration": "granwave.studies.calibration",
+         "lab": "granwave.studies.lab_study"}
 """study → the module with its ``run_sample(settings, args, dir) -> dict`` and its ``summarise``."""
 PLAN_FILE = "study-plan.json"
 

@@ -1,0 +1,390 @@
+"""The laboratory experiment as a study (issue 21): the DEM's prediction for a laboratory's measurement.
+
+A :class:`LabSetup` holds what a laboratory states about its test: the beads (E, ν, ρ, μ, radii), the
+confining stress band, the ψ band, the sample's length and width, its measured v_P band (and v_S
+band where it has one), its source and its picker. Defaults: the Bochum triaxial cell of the thesis
+(ch. 5.1): glass beads, 100 mm wide, 109–117 mm long, 1.95–2.00 bar, ψ 0.6267–0.6382, 672–746 m/s.
+
+Hypotheses (each a named knob with its values; ``baseline`` is the laboratory's own conditions,
+isotropic at the middle of its stress band):
+
+- ``stress_ratio`` K: σ_zz/σ_xx with σ_xx = σ_yy at the laboratory's pressure (``lateral``), and
+  ``stress_ratio_mean`` with the mean stress held there (:class:`~granwave.scenes.packing.PackingSpec`);
+- ``preload`` P [Pa]: loaded to P and unloaded to the laboratory's pressure, friction on
+  (:func:`~granwave.measure.packing.cycle_packing`);
+- ``psi`` ψ: a target solid fraction at the laboratory's pressure (a frictionless anneal above the
+  fresh packing's ψ, preparation friction below it; refused outside the reachable range);
+- ``E`` [Pa], ``nu``: the grain's stiffness, a sensitivity (not a fit).
+
+Per (hypothesis, value, seed) one sample (:mod:`granwave.studies.parallel`): prepared (measure/),
+probed (C33, C55), P and S waves; its rows are the laboratory's pickers at the receiving platen
+(``platen <picker>``, :func:`granwave.measure.wave_analysis.platen_speeds`) and the long-wave
+methods (probe relaxed and affine, the FFT mode fit, the coherent cross-correlation). The summary
+holds, per hypothesis, value, method and polarization, the mean over seeds, its spread (std; 0 for
+one seed), the gap to the laboratory's band (negative below it, 0 inside, positive above), ψ and
+Z_mech.
+
+The laboratory's travel length (109–117 mm) is far longer than a periodic box of a few thousand beads
+(the platen sits at up to 5L/12 of the box from the source): first breaks over a short path are
+faster than over the laboratory's (the Airy front of a dispersive column, validated on the Hertz FCC
+column: tests/test_firstbreak.py); every row states its travel distance (``travel_m``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import _checks
+from ..contact import HertzMindlin
+from ..defaults import GLASS_DENSITY, GLASS_FRICTION, GLASS_POISSON, GLASS_YOUNGS, WAVE_KICK
+from ..errors import GranwaveError, InputError
+from ..results import StudyResult
+from ..signal.firstbreak import LAB_PICKERS, parse_picker
+from .methods import method_value, study_runner
+from .parallel import Sample, StudyPlan, plain, run_study
+
+__all__ = ["LabSetup", "HYPOTHESES", "LONG_WAVE_METHODS", "lab_plan", "lab_study", "run_sample", "summarise", "gap_to_band",
+           "psi_protocol"]
+
+HYPOTHESES = ("baseline", "stress_ratio", "stress_ratio_mean", "preload", "psi", "E", "nu")
+"""The knobs a laboratory study varies (module docstring)."""
+
+LONG_WAVE_METHODS = ("probe", "probe-affine", "fourier-modes", "coherent-xcorr")
+"""The long-wave methods reported beside the laboratory's pickers (keys of :data:`granwave.studies.methods.METHODS`)."""
+
+PSI_BY_PREP_FRICTION = ((0.1, 0.6045), (0.03, 0.6184), (0.0, 0.6247))
+"""(μ_prep, ψ) of 2000-bead packings at 1.975 bar, ν 0.2, E 59 GPa (validation/calibration): how a ψ
+below the fresh frictionless packing's is reached."""
+
+
+def _band(name: str, value, positive: bool = True, lo_limit: float | None = None, hi_limit: float | None = None):
+    """A laboratory band (lo, hi): two finite numbers, lo < hi; a single number or a reversed pair is
+    refused, naming the parameter, the value and what is allowed."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        raise InputError(f"{name} = {value!r}: a laboratory band needs two numbers, low and high (e.g. {name} = "
+                         f"[{value!r}, {value!r}] is not a band either: give the measured range, low < high)")
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise InputError(f"{name} must be a band of two numbers (low, high), got {value!r}")
+    lo, hi = value
+    for v in (lo, hi):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or (positive and v <= 0):
+            raise InputError(f"{name} = {value!r}: both ends must be finite numbers" + (" > 0" if positive else ""))
+    if not lo < hi:
+        raise InputError(f"{name} = {value!r}: the band is reversed or empty; give (low, high) with low < high")
+    if lo_limit is not None and lo < lo_limit or hi_limit is not None and hi > hi_limit:
+        raise InputError(f"{name} = {value!r}: must lie within [{lo_limit:g}, {hi_limit:g}]")
+    return (float(lo), float(hi))
+
+
+@dataclass(frozen=True)
+class LabSetup:
+    """A laboratory's test (SI; module docstring). ``pressure``, ``psi``, ``length``, ``v_P`` (and
+    ``v_S``, optional) are bands (low, high); ``width`` [m]; ``source`` "kick" or "ricker:F0";
+    ``picker`` the laboratory's own first-break picker (:func:`granwave.signal.firstbreak.parse_picker`),
+    the one whose gap the summary states first.
+
+    >>> LabSetup().v_P
+    (672.0, 746.0)
+    >>> LabSetup(v_P=(746.0, 672.0))
+    Traceback (most recent call last):
+    ...
+    granwave.errors.InputError: v_P = (746.0, 672.0): the band is reversed or empty; give (low, high) with low < high
+    """
+
+    name: str = "Bochum triaxial cell (de Mol 2013, ch. 5.1)"
+    youngs_modulus: float = GLASS_YOUNGS
+    poisson_ratio: float = GLASS_POISSON
+    density: float = GLASS_DENSITY
+    friction: float = GLASS_FRICTION
+    radii: tuple[float, ...] = (0.40e-3, 0.45e-3, 0.50e-3)
+    pressure: tuple[float, float] = (1.95e5, 2.0e5)
+    psi: tuple[float, float] = (0.6267, 0.6382)
+    length: tuple[float, float] = (0.109, 0.117)
+    width: float = 0.100
+    v_P: tuple[float, float] = (672.0, 746.0)
+    v_S: tuple[float, float] | None = None
+    source: str = "kick"
+    picker: str = "threshold-10%"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise InputError(f"name must be a string, got {self.name!r}")
+        for k in ("pressure", "psi", "length", "v_P"):
+            object.__setattr__(self, k, _band(k, getattr(self, k)))
+        _band("psi", self.psi, lo_limit=0.0, hi_limit=0.74)
+        if self.v_S is not None:
+            object.__setattr__(self, "v_S", _band("v_S", self.v_S))
+        HertzMindlin(_checks.positive("youngs_modulus", self.youngs_modulus, "Pa"), self.poisson_ratio)
+        _checks.positive("density", self.density, "kg/m^3")
+        _checks.non_negative("friction", self.friction)
+        _checks.positive("width", self.width, "m")
+        radii = tuple(_checks.positive(f"radii[{i}]", r, "m") for i, r in enumerate(self.radii))
+        if not radii:
+            raise InputError("radii must list at least one radius [m]")
+        object.__setattr__(self, "radii", radii)
+        object.__setattr__(self, "source", "kick" if self.source == "kick" else self.source)
+        if self.source != "kick":
+            _checks.source("source", self.source)
+        parse_picker(self.picker)
+
+    @property
+    def lab_pressure(self) -> float:
+        """The middle of the stress band [Pa]: the DEM's confining pressure."""
+        return 0.5 * (self.pressure[0] + self.pressure[1])
+
+    @property
+    def wavelet_frequency(self) -> float | None:
+        return None if self.source == "kick" else _checks.source("source", self.source)
+
+
+def gap_to_band(v: float, band: tuple[float, float] | None) -> float:
+    """v − band's low end where v is below it (negative), v − high end above it, 0 inside [m/s]; NaN
+    without a band or a value."""
+    if band is None or not math.isfinite(v):
+        return float("nan")
+    lo, hi = band
+    return v - lo if v < lo else (v - hi if v > hi else 0.0)
+
+
+def psi_protocol(psi: float) -> dict:
+    """The PackingSpec changes that reach solid fraction ``psi`` at the laboratory's pressure: a
+    frictionless anneal (``psi_target``) at or above the fresh frictionless packing's ψ
+    (:data:`PSI_BY_PREP_FRICTION`), the preparation friction interpolated below it; refused outside
+    the reachable range."""
+    from ..scenes.packing import PSI_TARGET_RANGE
+
+    lo = min(p for _, p in PSI_BY_PREP_FRICTION)
+    fresh = max(p for _, p in PSI_BY_PREP_FRICTION)
+    hi = PSI_TARGET_RANGE[1]
+    if isinstance(psi, bool) or not isinstance(psi, (int, float)) or not lo <= psi <= hi:
+        raise InputError(f"psi {psi!r} is outside what the protocol reaches at the laboratory's pressure: from {lo:g} "
+                         f"(preparation friction 0.1) to {hi:g} (random close packing, by a frictionless anneal); choose "
+                         f"psi in [{lo:g}, {hi:g}]")
+    if psi >= fresh:
+        return {"psi_target": float(psi)}
+    mu, ps = zip(*sorted(PSI_BY_PREP_FRICTION, key=lambda x: x[1]))
+    return {"prep_friction": float(np.interp(psi, ps, mu))}
+
+
+def _check_values(hyp: str, values) -> tuple:
+    """The values of one hypothesis, checked before anything runs (each knob refuses what its protocol
+    cannot reach, naming the parameter, the value and the allowed range)."""
+    from ..scenes.packing import MAX_STRESS_RATIO, PackingSpec
+
+    _checks.choice("hypothesis", hyp, HYPOTHESES)
+    if hyp == "baseline":
+        return (None,)
+    vals = tuple(values)
+    if not vals:
+        raise InputError(f"hypothesis {hyp}: give at least one value")
+    if len(set(vals)) != len(vals):
+        raise InputError(f"hypothesis {hyp}: a value is given twice in {list(vals)}")
+    for v in vals:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise InputError(f"hypothesis {hyp}: {v!r} is not a number")
+        if hyp in ("stress_ratio", "stress_ratio_mean"):
+            PackingSpec(n=300, stress_ratio=float(v), stress_hold="lateral" if hyp == "stress_ratio" else "mean")
+            if not 1.0 / MAX_STRESS_RATIO <= v <= MAX_STRESS_RATIO:
+                raise InputError(f"stress_ratio {v!r}: outside [{1 / MAX_STRESS_RATIO:.4g}, {MAX_STRESS_RATIO:g}]")
+        elif hyp == "psi":
+            psi_protocol(v)
+        elif hyp == "E":
+            _checks.positive("E", v, "Pa")
+        elif hyp == "nu":
+            HertzMindlin(GLASS_YOUNGS, float(v))
+    return tuple(float(v) for v in vals)
+
+
+def lab_plan(lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=(1,), n: int = 2000, ranks: int = 2,
+             velocity: float = WAVE_KICK, aspect=None, polarizations=("P", "S")) -> StudyPlan:
+    """The study as a :class:`~granwave.studies.parallel.StudyPlan`: one sample per (hypothesis,
+    value, seed); ``hypotheses`` {name: values} (default only the baseline; the baseline is always
+    run, so that every value has its isotropic, fresh reference of the same seed)."""
+    from ..measure.packing import check_preload
+    from ..scenes.packing import PackingSpec, available_pressure_control
+
+    lab = lab or LabSetup()
+    if not isinstance(lab, LabSetup):
+        raise InputError(f"lab must be a LabSetup, got {lab!r}")
+    hyps = {"baseline": (None,)}
+    for h, vals in (hypotheses or {}).items():
+        if h == "baseline":
+            continue
+        hyps[h] = _check_values(h, vals)
+    seeds = tuple(seeds)
+    if not seeds or len(set(seeds)) != len(seeds) or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 1 for s in seeds):
+        raise InputError(f"seeds must be distinct integers >= 1, got {list(seeds)}")
+    for p in polarizations:
+        _checks.choice("polarization", p, ("P", "S"))
+    runner = study_runner(ranks)
+    base = PackingSpec(n=n, pressure=lab.lab_pressure, radii=lab.radii, density=lab.density, friction=lab.friction,
+                       material=HertzMindlin(lab.youngs_modulus, lab.poisson_ratio),
+                       pressure_control=available_pressure_control(runner.engine),
+                       **({"aspect": tuple(aspect)} if aspect is not None else {}))
+    for v in hyps.get("preload", ()):
+        check_preload(base, v)
+    settings = {"lab": plain(asdict(lab)), "n": n, "ranks": ranks, "velocity": velocity, "seeds": list(seeds),
+                "aspect": list(base.aspect), "pressure_control": base.pressure_control, "hypotheses": plain(hyps),
+                "polarizations": list(polarizations)}
+    samples = []
+    for h, vals in hyps.items():
+        for v in vals:
+            for seed in seeds:
+                key = f"{h}/seed_{seed}" if v is None else f"{h}_{v:g}/seed_{seed}"
+                samples.append(Sample(key, f"{h}{'' if v is None else f' {v:g}'}, seed {seed}",
+                                      {"hypothesis": h, "value": v, "seed": int(seed)}))
+    return StudyPlan("lab", plain(settings), tuple(samples))
+
+
+def lab_study(out_dir: str | Path, lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=(1,), n: int = 2000,
+              ranks: int = 2, velocity: float = WAVE_KICK, aspect=None, jobs: int | None = None,
+              polarizations=("P", "S")) -> StudyResult:
+    """Run the study (:func:`lab_plan`) into ``out_dir``; its summary in ``lab.json``."""
+    plan = lab_plan(lab, hypotheses, seeds, n, ranks, velocity, aspect, polarizations)
+    return run_study(plan, out_dir, jobs)
+
+
+def _spec(st: dict, hyp: str, value, seed: int):
+    """The PackingSpec of one sample (the preload's is the baseline's: the history is applied after)."""
+    from ..scenes.packing import PackingSpec
+
+    lab = LabSetup(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in st["lab"].items()})
+    E, nu = lab.youngs_modulus, lab.poisson_ratio
+    kw: dict = {}
+    if hyp == "E":
+        E = value
+    elif hyp == "nu":
+        nu = value
+    elif hyp == "stress_ratio":
+        kw = {"stress_ratio": value, "stress_hold": "lateral"}
+    elif hyp == "stress_ratio_mean":
+        kw = {"stress_ratio": value, "stress_hold": "mean"}
+    elif hyp == "psi":
+        kw = psi_protocol(value)
+    return lab, PackingSpec(n=st["n"], pressure=lab.lab_pressure, radii=lab.radii, density=lab.density, friction=lab.friction,
+                            material=HertzMindlin(E, nu), pressure_control=st["pressure_control"], seed=int(seed),
+                            aspect=tuple(st["aspect"]), **kw)
+
+
+def _rows_of(wave, probe, pol: str, pickers) -> dict:
+    """method → speed [m/s] of one polarization: the laboratory's pickers, then the long-wave methods."""
+    from .methods import METHODS
+
+    out = {}
+    for p in pickers:
+        out[f"platen {p}"] = method_value(wave, f"platen {p}") if wave is not None else float("nan")
+    for m in LONG_WAVE_METHODS:
+        if m == "probe":
+            out[m] = probe.speeds["probe" if pol == "P" else "probe-shear"].value
+        elif m == "probe-affine":
+            rho = probe.rho_bulk
+            C = probe.C_affine[2, 2] if pol == "P" else probe.C_affine[4, 4]
+            out[m] = math.sqrt(C / rho) if C > 0 else float("nan")
+        else:
+            out[m] = method_value(wave, METHODS[m][0]) if wave is not None else float("nan")
+    return out
+
+
+def _travel(wave) -> float:
+    """The platen's tip-to-tip distance [m] of a wave's platen rows (their ``how``), NaN without one."""
+    import re
+
+    for key, s in (wave.speeds.items() if wave is not None else ()):
+        if key.startswith("platen "):
+            m = re.search(r"tip-to-tip ([0-9.eE+-]+) mm", s.how)
+            if m:
+                return float(m.group(1)) * 1e-3
+    return float("nan")
+
+
+def run_sample(st: dict, args: dict, d: Path) -> dict:
+    """One sample in ``d``: prepared (with its hypothesis), probed, waved; its speeds by method."""
+    from ..measure.packing import cycle_packing, prepare_packing
+    from ..measure.sample import Packing
+    from .parallel import task_launch
+
+    runner = study_runner(st["ranks"], **task_launch())
+    hyp, value, seed = args["hypothesis"], args["value"], int(args["seed"])
+    lab, spec = _spec(st, hyp, value, seed)
+    t0 = time.perf_counter()
+    walls: dict = {}
+    if hyp == "preload":
+        prepare_packing(spec, d / "fresh", runner, plot=False)
+        pack = cycle_packing(d / "fresh", value, d / "pack")
+    else:
+        pack = prepare_packing(spec, d / "pack", runner, plot=False)
+    walls["pack"] = time.perf_counter() - t0
+    pickers = list(dict.fromkeys([lab.picker, *LAB_PICKERS]))
+    note = ""
+    packing = Packing.load(d / "pack")
+    try:
+        probe, waves = packing.probe_and_waves(d, runner, tuple(st["polarizations"]), st["velocity"], walls)
+    except GranwaveError as exc:  # a packing the wave cannot be read on: its probe still counts
+        from ..lammps.runners import BinaryRunner
+
+        note = f"wave: {exc}"
+        probe = packing.probe(out=d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
+        waves = {}
+    v = {pol: _rows_of(waves.get(pol), probe, pol, pickers) for pol in st["polarizations"]}
+    sxx = syy = szz = float("nan")
+    text = (d / "pack" / "pack_result.txt").read_text()
+    import re
+
+    m = re.search(r"stage5 step \d+ .* sxx (\S+) syy (\S+) szz (\S+)", text)
+    if m:
+        sxx, syy, szz = (float(m.group(i)) for i in (1, 2, 3))
+    else:
+        sxx = syy = szz = pack.pressure
+    print(f"lab: {hyp}{'' if value is None else f' {value:g}'}, seed {seed}: psi {pack.volume_fraction:.4f}, Z_mech "
+          f"{pack.Z_mech:.3f}, v_P {lab.picker} {v['P'][f'platen {lab.picker}']:.1f}, probe {v['P']['probe']:.1f} m/s"
+          + (f" ({note})" if note else ""), flush=True)
+    return {"hypothesis": hyp, "value": value, "seed": seed, "psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech,
+            "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure, "stress": [sxx, syy, szz],
+            "travel_m": _travel(waves.get("P")), "v": v, "note": note,
+            "wall_s": {**{k: float(x) for k, x in walls.items()}, "total": time.perf_counter() - t0}}
+
+
+def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **_present) -> StudyResult:
+    """The prediction table: per hypothesis, value, method and polarization the mean over seeds, its
+    std, the gap to the laboratory's band, ψ and Z_mech (means); ``lab.json``."""
+    from .._atomic import atomic_write_json
+
+    st = plan.settings
+    lab = st["lab"]
+    bands = {"P": tuple(lab["v_P"]), "S": tuple(lab["v_S"]) if lab.get("v_S") else None}
+    out = Path(out)
+    atomic_write_json(out / "samples.json", results)
+    rows = []
+    groups: dict = {}
+    for r in results:
+        groups.setdefault((r["hypothesis"], r["value"]), []).append(r)
+    for (h, val), rs in groups.items():
+        psi = float(np.mean([r["psi"] for r in rs]))
+        zm = float(np.mean([r["Z_mech"] for r in rs]))
+        for pol in st["polarizations"]:
+            for method in rs[0]["v"][pol]:
+                vals = np.array([r["v"][pol][method] for r in rs], dtype=float)
+                ok = vals[np.isfinite(vals)]
+                v = float(np.mean(ok)) if len(ok) else float("nan")
+                err = float(np.std(ok, ddof=1)) if len(ok) > 1 else (0.0 if len(ok) else float("nan"))
+                rows.append({"hypothesis": h, "value": val, "polarization": pol, "method": method, "v": v, "v_err": err,
+                             "n_seeds": int(len(ok)), "gap": gap_to_band(v, bands[pol]), "psi": psi, "Z_mech": zm,
+                             "psi_err": float(np.std([r["psi"] for r in rs], ddof=1)) if len(rs) > 1 else 0.0,
+                             "travel_m": float(np.nanmean([r["travel_m"] for r in rs])) if any(
+                                 math.isfinite(r["travel_m"]) for r in rs) else float("nan"),
+                             "stress": [float(np.mean([r["stress"][i] for r in rs])) for i in range(3)]})
+    summary = {"lab": lab, "n": st["n"], "seeds": st["seeds"], "hypotheses": st["hypotheses"], "rows": rows,
+               "samples": results, "wall_s": wall_s,
+               "notes": [f"travel: the platen's tip-to-tip distance in the DEM box is "
+                         f"{np.nanmean([r['travel_m'] for r in results]) * 1e3:.3g} mm, the laboratory's "
+                         f"{lab['length'][0] * 1e3:g}-{lab['length'][1] * 1e3:g} mm: first breaks over the shorter path are "
+                         "faster (a dispersive column's Airy front)" if any(math.isfinite(r["travel_m"]) for r in results)
+                         else "no platen pick: see the samples' notes"]}
+    result = StudyResult("lab", plain(summary), {}, out)
+    result.save()
+    return result
