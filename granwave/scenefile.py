@@ -51,6 +51,7 @@ SCENES: dict[str, tuple[str, ...]] = {
     "wave": ("wave",),
     "validate-lattices": ("validate",),
     "study-random": ("study",),
+    "study-lab": ("study", "lab"),
 }
 RUN_KEYS = {"runner": str, "ranks": int, "out": str, "lmp": str, "mpirun": str, "launcher": str}
 SIMPLE = {
@@ -59,6 +60,9 @@ SIMPLE = {
     "validate": {"size": str, "lattices": list},
     "study": {"seeds": list, "n": int, "aspect": list},
 }
+LAB_STUDY_KEYS = {"kind": str, "seeds": list, "n": int, "aspect": list, "shear": bool, "stress_ratio": list,
+                  "stress_ratio_mean": list, "preload": list, "psi": list, "E": list, "nu": list}
+"""``[study]`` of a ``study-lab`` scene: ``kind = "lab"``, the samples and the hypotheses (lists of values)."""
 LAW_KEYS = {"spring": ("k_n", "k_t"), "hooke": ("k_n", "k_t"), "hertz": ("youngs_modulus", "poisson_ratio")}
 
 
@@ -213,6 +217,22 @@ def parse_scene(text: str, source: str = "<string>") -> SceneFile:
             objects["scene"] = _build("[wave]", LatticeWave, _table(doc, "wave"), skip=("system",), extra={"system": system})
         else:
             objects["scene"] = _build("[hooke]", LatticeHooke, _table(doc, "hooke"), skip=("system",), extra={"system": system})
+    elif scene == "study-lab":
+        from .studies.lab_study import LabSetup
+
+        t = dict(_table(doc, "study"))
+        for k, v in t.items():
+            if k not in LAB_STUDY_KEYS:
+                raise _unknown("[study]", k, LAB_STUDY_KEYS)
+            if LAB_STUDY_KEYS[k] is list:
+                if not isinstance(v, list):
+                    raise InputError(f"[study]: {k} must be an array, got {v!r}")
+            else:
+                _coerce("[study]", k, v, LAB_STUDY_KEYS[k])
+        if t.get("kind", "lab") != "lab":
+            raise InputError(f"[study]: kind must be \"lab\" in a study-lab scene, got {t['kind']!r}")
+        objects["lab"] = _build("[lab]", LabSetup, _table(doc, "lab"))
+        objects["settings"] = t
     elif scene == "pack":
         from .scenes.packing import PackingSpec
 

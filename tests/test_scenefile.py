@@ -26,12 +26,15 @@ velocity = 0.01
 
 def test_examples_are_the_built_in_defaults():
     ex = {p.stem: p.read_text() for p in EXAMPLES_DIR.glob("*.toml")}
-    assert set(ex) == {"lattice_wave", "lattice_hooke", "pack", "probe", "wave", "validate_lattices", "study_random"}
+    assert set(ex) == {"lattice_wave", "lattice_hooke", "pack", "probe", "wave", "validate_lattices", "study_random", "lab"}
     assert parse_scene(ex["lattice_wave"]).objects["scene"] == LatticeWave(LatticeSystem("sc"))
     assert parse_scene(ex["lattice_hooke"]).objects["scene"] == LatticeHooke(LatticeSystem("sc"), strain=1e-4)
     assert parse_scene(ex["pack"]).objects["scene"] == PackingSpec()
     for name in ("probe", "wave", "validate_lattices", "study_random"):
         parse_scene(ex[name])
+    from granwave.studies.lab_study import LabSetup
+
+    assert parse_scene(ex["lab"]).objects["lab"] == LabSetup()  # the Bochum cell, as LabSetup's defaults
 
 
 @pytest.mark.parametrize(

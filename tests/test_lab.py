@@ -1,0 +1,163 @@
+"""Issue 21: the packing knobs (anisotropic final stage, target ψ, stress history) and the laboratory
+study: decks as text, refusals before any run, and the study's plan."""
+
+import math
+
+import pytest
+
+from granwave.errors import InputError
+from granwave.scenes.packing import MAX_STRESS_RATIO, PSI_TARGET_RANGE, PackingSpec
+
+
+def _stage5(text: str) -> str:
+    return text[text.index("# --- 5. friction on"):]
+
+
+def test_defaults_leave_the_preparation_deck_isotropic():
+    """At the new knobs' defaults the deck is the isotropic one (the golden decks check the text)."""
+    t = PackingSpec(n=300).deck().text
+    assert "couple xy " not in t and "anisotropic" not in t and "annealed" not in t and "sxx" not in t
+    assert PackingSpec(n=300).stress_targets == (2e5, 2e5, 2e5)
+
+
+@pytest.mark.parametrize("hold,K,want", [("lateral", 2.0, (2e5, 2e5, 4e5)), ("lateral", 0.5, (2e5, 2e5, 1e5)),
+                                         ("mean", 2.0, (1.5e5, 1.5e5, 3e5)), ("mean", 1.25, (6e5 / 3.25, 6e5 / 3.25, 7.5e5 / 3.25))])
+def test_anisotropic_final_stage_targets(hold, K, want):
+    """σ_zz/σ_xx = K with σ_xx = σ_yy: σ_xx = p (lateral) or the mean stress = p (mean); the final stage's
+    servo drives x and y coupled to σ_xx and z to σ_zz, and rests on each component."""
+    spec = PackingSpec(n=300, stress_ratio=K, stress_hold=hold)
+    sx, sy, sz = spec.stress_targets
+    assert (sx, sy, sz) == pytest.approx(want, rel=1e-12)
+    assert sz / sx == pytest.approx(K, rel=1e-12)
+    if hold == "mean":
+        assert spec.mean_stress == pytest.approx(2e5, rel=1e-12)
+    t = _stage5(spec.deck().text)
+    g = repr(spec.gain)
+    assert (f"fix servo all deform/pressure 1 x pressure {sx!r} {g} y pressure {sx!r} {g} z pressure {sz!r} {g} "
+            "couple xy normalize/pressure yes") in t
+    assert f"abs(c_pv[3] - {sz!r})" in t and f"abs(0.5 * (c_pv[1] + c_pv[2]) - {sx!r})" in t
+    assert "szz $(c_pv[3]" in t
+    # stage 4 stays isotropic at the pressure
+    s4 = spec.deck().text.split("# --- 5. friction on")[0]
+    assert "couple xyz" in s4 and "couple xy " not in s4
+    b = PackingSpec(n=300, stress_ratio=K, stress_hold=hold, pressure_control="press/berendsen").deck().text
+    assert f"press/berendsen x {sx!r} {sx!r}" in _stage5(b) and f"z {sz!r} {sz!r}" in _stage5(b) and "couple xy" in _stage5(b)
+
+
+@pytest.mark.parametrize("kw,needle", [
+    ({"stress_ratio": 3.5}, "stress_ratio 3.5 is outside what the protocol reaches"),
+    ({"stress_ratio": 0.3}, "from 0.3333 to 3"),
+    ({"stress_ratio": -1.0}, "stress_ratio must be a number > 0"),
+    ({"stress_ratio": 2.0, "friction": 0.0}, "a frictionless packing cannot hold an anisotropic stress"),
+    ({"stress_hold": "axial"}, "unknown stress_hold 'axial'"),
+    ({"psi_target": 0.66}, "psi_target 0.66 is outside what the protocol reaches"),
+    ({"psi_target": 0.59}, f"[{PSI_TARGET_RANGE[0]:g}, {PSI_TARGET_RANGE[1]:g}]"),
+    ({"psi_target": 0.63, "prep_friction": 0.05}, "frictionless anneal"),
+])
+def test_packing_knobs_refuse_what_the_protocol_cannot_reach(kw, needle):
+    with pytest.raises(InputError) as e:
+        PackingSpec(n=300, **kw)
+    assert needle in str(e.value)
+
+
+def test_psi_target_anneals_frictionlessly_in_stage_4():
+    t = PackingSpec(n=300, psi_target=0.632).deck().text
+    s4 = t.split("# --- 5. friction on")[0]
+    assert 'variable annealed equal "(v_near_rest && (v_psi >= 0.632)) || v_at_rest"' in s4
+    assert "fix rest all halt 1000 v_annealed > 0.5" in s4 and "stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g) psi" in s4
+
+
+def test_preload_is_checked_before_any_run():
+    from granwave.measure.packing import check_preload
+
+    spec = PackingSpec(n=300)
+    assert check_preload(spec, 1e6).pressure == 1e6
+    for bad in (1e5, 2e5, 3e7, "1e6"):
+        with pytest.raises(InputError, match="preload"):
+            check_preload(spec, bad)
+
+
+# --------------------------------------------------------------------------- the laboratory study
+
+
+def test_lab_setup_defaults_are_the_bochum_cell():
+    from granwave.studies.lab_study import LabSetup
+
+    lab = LabSetup()
+    assert lab.v_P == (672.0, 746.0) and lab.pressure == (1.95e5, 2.0e5) and lab.psi == (0.6267, 0.6382)
+    assert lab.length == (0.109, 0.117) and lab.width == 0.1 and lab.lab_pressure == 1.975e5
+    assert lab.youngs_modulus == 59e9 and lab.poisson_ratio == 0.2 and lab.friction == 0.3
+
+
+@pytest.mark.parametrize("kw,needle", [
+    ({"v_P": 700.0}, "v_P = 700.0: a laboratory band needs two numbers"),
+    ({"v_P": (746.0, 672.0)}, "v_P = (746.0, 672.0): the band is reversed or empty"),
+    ({"v_P": (700.0, 700.0)}, "reversed or empty"),
+    ({"pressure": (2e5,)}, "pressure must be a band of two numbers"),
+    ({"psi": (0.6, 0.8)}, "psi = (0.6, 0.8): must lie within [0, 0.74]"),
+    ({"v_S": (400.0, 300.0)}, "v_S = (400.0, 300.0): the band is reversed"),
+    ({"picker": "threshold-150%"}, "picker 'threshold-150%'"),
+    ({"length": (-0.1, 0.1)}, "both ends must be finite numbers > 0"),
+])
+def test_lab_setup_refuses_bad_bands(kw, needle):
+    from granwave.studies.lab_study import LabSetup
+
+    with pytest.raises(InputError) as e:
+        LabSetup(**kw)
+    assert needle in str(e.value)
+
+
+def test_gap_to_band():
+    from granwave.studies.lab_study import gap_to_band
+
+    assert gap_to_band(600.0, (672.0, 746.0)) == -72.0
+    assert gap_to_band(700.0, (672.0, 746.0)) == 0.0
+    assert gap_to_band(750.0, (672.0, 746.0)) == 4.0
+    assert math.isnan(gap_to_band(float("nan"), (672.0, 746.0))) and math.isnan(gap_to_band(700.0, None))
+
+
+def test_psi_protocol_chooses_anneal_or_preparation_friction():
+    from granwave.studies.lab_study import psi_protocol
+
+    assert psi_protocol(0.632) == {"psi_target": 0.632}
+    mu = psi_protocol(0.6184)["prep_friction"]
+    assert mu == pytest.approx(0.03, abs=1e-12)
+    for bad in (0.60, 0.65):
+        with pytest.raises(InputError, match="outside what the protocol reaches"):
+            psi_protocol(bad)
+
+
+def test_lab_plan_runs_the_baseline_beside_every_hypothesis(monkeypatch):
+    """Every (hypothesis, value, seed) is a sample, and the isotropic baseline of each seed is one too;
+    a value the protocol cannot reach is refused before any sample runs."""
+    from granwave.studies import lab_study
+
+    monkeypatch.setattr(lab_study, "study_runner", lambda ranks: type("R", (), {"engine": _Engine()})())
+    plan = lab_study.lab_plan(hypotheses={"stress_ratio": (1.5, 2.0), "preload": (1e6,)}, seeds=(1, 2), n=500)
+    keys = [s.key for s in plan.samples]
+    assert keys == ["baseline/seed_1", "baseline/seed_2", "stress_ratio_1.5/seed_1", "stress_ratio_1.5/seed_2",
+                    "stress_ratio_2/seed_1", "stress_ratio_2/seed_2", "preload_1e+06/seed_1", "preload_1e+06/seed_2"]
+    assert plan.kind == "lab" and plan.settings["lab"]["v_P"] == [672.0, 746.0]
+    for hyps, needle in (({"stress_ratio": (4.0,)}, "stress_ratio 4.0"), ({"preload": (1e5,)}, "preload 100000.0 Pa"),
+                         ({"psi": (0.7,)}, "psi 0.7"), ({"nu": (0.6,)}, "poisson_ratio"), ({"kappa": (1.0,)}, "hypothesis")):
+        with pytest.raises(InputError, match=needle):
+            lab_study.lab_plan(hypotheses=hyps, n=500)
+
+
+class _Engine:
+    dialect = "lammps"
+
+    def has(self, *_a):
+        return True
+
+
+def test_study_lab_cli_refuses_bad_input_before_running(capsys):
+    from granwave.cli import main
+
+    for argv, needle in ((["--lab-band", "700"], "a laboratory band needs two numbers"),
+                         (["--lab-band", "746", "672"], "reversed"),
+                         (["--stress-ratio", "5"], "stress_ratio 5.0 is outside"),
+                         (["--psi", "0.7"], "psi 0.7 is outside"),
+                         (["--preload", "1e5"], "preload 100000.0 Pa")):
+        assert main(["study", "lab", "--n", "300", *argv]) != 0
+        assert needle in capsys.readouterr().err
