@@ -161,3 +161,92 @@ def test_study_lab_cli_refuses_bad_input_before_running(capsys):
                          (["--preload", "1e5"], "preload 100000.0 Pa")):
         assert main(["study", "lab", "--n", "300", *argv]) != 0
         assert needle in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- the known answer of the stress history
+
+
+def _fcc_lattice_packing(d, pressure=2e5, friction=0.0, cells=4, radius=4.5e-4):
+    """A perfect Hertz FCC lattice of glass beads at its working spacing for ``pressure`` (the theory's
+    overlap), written as a granwave packing directory (restart and packing.json) that the packing's
+    reload and probe read like any other packing."""
+    from granwave.contact import HertzMindlin
+    from granwave.lammps.engine import start_lammps
+    from granwave.measure.packing import _spec_dict
+    from granwave.scenes import LatticeSystem
+
+    law = HertzMindlin(59e9, 0.2)
+    s = LatticeSystem("fcc", (3, 3, 4), radius=radius, density=2500.0, contact=law, friction=0.0, pressure=pressure)
+    a = s.geometry.spacing * math.sqrt(2.0)  # the cubic cell at the working spacing
+    spec = PackingSpec(n=4 * cells**3, radii=(radius,), fractions=(1.0,), friction=friction, pressure=pressure,
+                       material=law, aspect=(1.0, 1.0, 1.0), pressure_tol=1e-6)
+    d.mkdir(parents=True)
+    kn, kt = law.gran_coefficients()
+    lmp = start_lammps()
+    lmp.commands_string("\n".join([
+        "units si", "dimension 3", "boundary p p p", "atom_style sphere", "atom_modify map array",
+        f"lattice custom {a!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5",
+        f"region box block 0 {cells} 0 {cells} 0 {cells}", "create_box 1 box", "create_atoms 1 box",
+        f"set type 1 diameter {2 * radius!r}", "set type 1 density 2500.0",
+        f"pair_style gran/hertz/history {kn!r} {kt!r} 0.0 0.0 0.0 1", "pair_coeff * *",
+        "comm_modify vel yes", "run 0", f"write_restart {d / 'packing.restart'}"]))
+    lmp.close()
+    import json
+
+    (d / "packing.json").write_text(json.dumps({"spec": _spec_dict(spec), "run": {}}))
+    return spec, a * cells
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("friction", [0.0, 0.3])
+def test_load_unload_cycle_of_a_hertz_fcc_lattice_returns_its_moduli(tmp_path, friction):
+    """Issue 21's known answer for the stress history: a Hertz FCC lattice taken to 1 MPa and back to
+    2 bar (cycle_packing: the packing's own two reloads, friction on) returns the same state and moduli
+    as the lattice brought to 2 bar directly: its box to 1e-7 and its C33 to 1e-6 (the servo's
+    tolerance, 1e-6 in pressure), while the preload itself moved the box by the Hertz strain at 1 MPa.
+    A perfect lattice under isotropic load has no sliding, so friction changes nothing either."""
+    from granwave.lammps.runners import BinaryRunner
+    from granwave.measure.packing import cycle_packing, reload_packing
+    from granwave.measure.sample import Packing
+
+    spec, L0 = _fcc_lattice_packing(tmp_path / "lattice", friction=friction)
+    runner = BinaryRunner(progress=False)
+    direct = reload_packing(tmp_path / "lattice", 2e5, tmp_path / "direct", runner)
+    cycled = cycle_packing(tmp_path / "lattice", 1e6, tmp_path / "cycled", runner)
+    loaded = Packing.load(tmp_path / "cycled" / "preload").state
+    assert loaded.pressure == pytest.approx(1e6, rel=2e-6) and cycled.pressure == pytest.approx(2e5, rel=2e-6)
+    assert loaded.box[2] < direct.box[2] * (1 - 1e-4)  # the preload compressed it
+    for i in range(3):
+        assert cycled.box[i] == pytest.approx(direct.box[i], rel=1e-7)
+        assert direct.box[i] == pytest.approx(L0, rel=1e-5)  # the theory's working spacing
+    probes = [Packing.load(tmp_path / k).probe(out=tmp_path / k / "probe", runner=runner, columns=("z",))
+              for k in ("direct", "cycled")]
+    assert probes[1].C_voigt[2, 2] == pytest.approx(probes[0].C_voigt[2, 2], rel=1e-6)  # measured: 6e-11 apart
+    # and the packing's probe of the lattice is the lattice theory's v_P (measured: 3e-7 apart)
+    from granwave.contact import HertzMindlin
+    from granwave.scenes import LatticeSystem
+
+    s = LatticeSystem("fcc", (3, 3, 4), radius=4.5e-4, density=2500.0, contact=HertzMindlin(59e9, 0.2), friction=friction)
+    assert probes[1].speeds["probe"].value == pytest.approx(s.theory.v_P, rel=1e-4)
+
+
+@pytest.mark.lammps
+@pytest.mark.slow
+def test_study_lab_stress_ratio_2_is_faster_along_z(tmp_path, capsys):
+    """Issue 21: ``granwave study lab --stress-ratio 2 --n 500 --json`` on a small packing gives a v_P
+    along z above the isotropic run of the same seed, by the laboratory's picker at the platen and by
+    the coherent cross-correlation (the Hertz FCC lattice: the z wave sees only the inclined contacts,
+    which carry more force at K > 1). Measured (seed 1, 2 min on 2 cores): threshold-10 % 868 against
+    776 m/s, coherent-xcorr 617 against 576, affine probe 720 against 651; the relaxed probe fell
+    (566.5 against 574.0: the packing lost contacts, Z_mech 5.45 against 5.88)."""
+    import json
+
+    from granwave.cli import main
+
+    assert main(["study", "lab", "--stress-ratio", "2", "--n", "500", "--seeds", "1", "--np", "1", "--no-shear",
+                 "--out", str(tmp_path / "lab"), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert set(rows[0]) >= {"hypothesis", "value", "method", "v", "v_err", "gap", "psi", "Z_mech"}
+    v = {(r["hypothesis"], r["method"]): r["v"] for r in rows if r["polarization"] == "P"}
+    for m in ("platen threshold-10%", "coherent-xcorr", "probe-affine"):
+        assert v[("stress_ratio", m)] > v[("baseline", m)], m
