@@ -23,7 +23,7 @@ The column is dispersive, so each speed names its picker and the band it follows
   ω/k = v + a k² fitted for k ≤ 2π/(8 d̄);
 - the laboratory's measurement (:func:`platen_speeds`): ``platen <picker>`` (±e3): first breaks
   (threshold 1-20 % of the first peak, STA/LTA, AIC) at the farthest slab of the window, tip-to-tip
-  from the bin's boundary;
+  from the bin's boundary; ``platen <picker> front``: the same picks on every slab, their long-path limit;
 - modes (:func:`mode_speeds`): ``fourier-modes``: each mode k_m = 2π m/L_z projected out and
   fitted in time (:mod:`granwave.signal.modes`), its phase velocity ω_m/k_m, and the k → 0 limit of
   those with k ≤ 2π/(8 d̄) and at least two periods in the record.
@@ -286,6 +286,21 @@ def coherent_speeds(out: _Speeds, sig: Signals, plan) -> dict:
     return picks
 
 
+def _passed_slabs(sig: Signals, dist: np.ndarray, lo_d: float, hi_d: float, win: np.ndarray) -> np.ndarray:
+    """The slabs within [lo_d, hi_d] of the bin whose first peak has passed (dropped by 10 %) within the
+    window ``win``, nearest first: those a first break can be picked on (it needs the first peak)."""
+    from ..signal.firstbreak import first_peak
+
+    cand = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
+    keep = []
+    for c in cand[np.argsort(dist[cand])]:
+        x = sig.field[win, c]
+        i_pk, amp, pol = first_peak(x)
+        if np.isfinite(i_pk) and np.any(pol * x[int(i_pk) + 1:] < 0.9 * amp):
+            keep.append(int(c))
+    return np.array(keep, dtype=int)
+
+
 def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
     """The laboratory's measurement (``platen <picker> ±e3``): the slab mean farthest from the bin
     within the receiving window is the receiving platen, the kicked bin's face the source platen; each
@@ -294,49 +309,44 @@ def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
     tip-to-tip length (bin boundary to the platen slab's centre) over the first break behind the
     source's (the kick at t = 0; a Ricker force's own first break by the same picker). The platen is
     the farthest slab whose first peak has passed within the window (its first break needs the first
-    peak's amplitude); its distance is in the row's ``how``."""
+    peak's amplitude); its distance is in the row's ``how``. ``platen <picker> front ±e3``: the same
+    picker on every such slab, fitted by t = d/v + b d^{1/3} + c (the Airy front of a dispersive
+    column, :func:`~granwave.signal.arrival.front_fit_speed`): v, the first-break speed over an
+    infinitely long path, the limit a longer sample's picks approach."""
+    from ..signal.arrival import front_fit_speed
     from ..signal.firstbreak import LAB_PICKERS, first_break_samples, tip_to_tip_speed
+    from ..signal.spectral import ricker
 
-    spec = plan.spec
-    f0 = spec.wavelet_frequency
+    spec, f0 = plan.spec, plan.spec.wavelet_frequency
     lo_d, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, f0)
     win = sig.t_long <= t_cut
     ts = sig.t_long[1] - sig.t_long[0]
-    t_src = {}
-    for p in pickers or LAB_PICKERS:
-        if f0:
-            from ..signal.spectral import ricker
-
-            t_src[p] = first_break_samples(ricker(sig.t_long[win], f0), p) * ts
-        else:
-            t_src[p] = 0.0
-    from ..signal.firstbreak import first_peak
-
+    pickers = tuple(pickers or LAB_PICKERS)
+    t_src = {p: first_break_samples(ricker(sig.t_long[win], f0), p) * ts if f0 else 0.0 for p in pickers}
     for name, dist in sig.slab_dist.items():
-        cand = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
-        cand = cand[np.argsort(-dist[cand])]
-        j = None
-        for c in cand:  # the farthest slab whose first peak has passed (dropped by 10 %) within the window
-            i_pk, amp, pol = first_peak(sig.field[win, c])
-            if np.isfinite(i_pk) and np.any(pol * sig.field[win, c][int(i_pk) + 1:] < 0.9 * amp):
-                j = int(c)
-                break
-        if j is None:
-            for p in pickers or LAB_PICKERS:
+        slabs = _passed_slabs(sig, dist, lo_d, hi_d, win)
+        if len(slabs) == 0:
+            for p in pickers:
                 note = (f"platen {p} {name}: no slab of the window ({lo_d * 1e3:.3g}-{hi_d * 1e3:.3g} mm) has its first peak "
                         "within the time-of-flight window; use a longer column (aspect)")
                 out.put(f"platen {p} {name}", float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None, note=note)
             continue
-        length = float(dist[j] - spec.bin_half)
-        trace = sig.field[win, j]
-        for p in pickers or LAB_PICKERS:
-            tb = first_break_samples(trace, p) * ts
+        d = dist[slabs] - spec.bin_half  # tip-to-tip: from the bin's face
+        for p in pickers:
+            tb = np.array([first_break_samples(sig.field[win, c], p) for c in slabs]) * ts - t_src[p]
             try:
-                v = tip_to_tip_speed(length, tb, t_src[p])
+                v = tip_to_tip_speed(float(d[-1]), float(tb[-1]))
             except InputError:
                 v = float("nan")
-            out.put(f"platen {p} {name}", v, float("nan"), 1, f"first-break {p}, tip-to-tip {length * 1e3:.4g} mm", "coherent",
+            out.put(f"platen {p} {name}", v, float("nan"), 1, f"first-break {p}, tip-to-tip {d[-1] * 1e3:.4g} mm", "coherent",
                     None, note="" if math.isfinite(v) else f"platen {p} {name}: no first break in the window")
+            try:
+                fit = front_fit_speed(d, tb)
+                out.put(f"platen {p} front {name}", fit.v, fit.v_err, fit.n, f"first-break {p}, front fit over "
+                        f"{d[0] * 1e3:.3g}-{d[-1] * 1e3:.3g} mm", "coherent", None)
+            except InputError as exc:
+                out.put(f"platen {p} front {name}", float("nan"), float("nan"), 0, f"first-break {p}, front fit", "coherent",
+                        None, note=f"platen {p} front {name}: {exc}")
 
 
 def fft_speeds(out: _Speeds, sig: Signals, plan, k_fit: float) -> None:

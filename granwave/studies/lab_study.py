@@ -18,7 +18,8 @@ isotropic at the middle of its stress band):
 
 Per (hypothesis, value, seed) one sample (:mod:`granwave.studies.parallel`): prepared (measure/),
 probed (C33, C55), P and S waves; its rows are the laboratory's pickers at the receiving platen
-(``platen <picker>``, :func:`granwave.measure.wave_analysis.platen_speeds`) and the long-wave
+(``platen <picker>``, :func:`granwave.measure.wave_analysis.platen_speeds`; ``platen <picker> front``: the
+laboratory's picker on every slab, extrapolated to a long path by the Airy-front law) and the long-wave
 methods (probe relaxed and affine, the FFT mode fit, the coherent cross-correlation). The summary
 holds, per hypothesis, value, method and polarization, the mean over seeds, its spread (std; 0 for
 one seed), the gap to the laboratory's band (negative below it, 0 inside, positive above), ψ and
@@ -42,7 +43,7 @@ import numpy as np
 from .. import _checks
 from ..contact import HertzMindlin
 from ..defaults import GLASS_DENSITY, GLASS_FRICTION, GLASS_POISSON, GLASS_YOUNGS, WAVE_KICK
-from ..errors import GranwaveError, InputError
+from ..errors import GranwaveError, InputError, RunError
 from ..results import StudyResult
 from ..signal.firstbreak import LAB_PICKERS, parse_picker
 from .methods import method_value, study_runner
@@ -278,6 +279,7 @@ def _rows_of(wave, probe, pol: str, pickers) -> dict:
     out = {}
     for p in pickers:
         out[f"platen {p}"] = method_value(wave, f"platen {p}") if wave is not None else float("nan")
+    out[f"platen {pickers[0]} front"] = method_value(wave, f"platen {pickers[0]} front") if wave is not None else float("nan")
     for m in LONG_WAVE_METHODS:
         if m == "probe":
             out[m] = probe.speeds["probe" if pol == "P" else "probe-shear"].value
@@ -313,13 +315,28 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
     lab, spec = _spec(st, hyp, value, seed)
     t0 = time.perf_counter()
     walls: dict = {}
-    if hyp == "preload":
-        prepare_packing(spec, d / "fresh", runner, plot=False)
-        pack = cycle_packing(d / "fresh", value, d / "pack")
-    else:
-        pack = prepare_packing(spec, d / "pack", runner, plot=False)
-    walls["pack"] = time.perf_counter() - t0
     pickers = list(dict.fromkeys([lab.picker, *LAB_PICKERS]))
+    try:
+        if hyp == "preload":
+            prepare_packing(spec, d / "fresh", runner, plot=False)
+            pack = cycle_packing(d / "fresh", value, d / "pack")
+        else:
+            pack = prepare_packing(spec, d / "pack", runner, plot=False)
+    except RunError as exc:  # a target the protocol did not reach on this sample: said, with what it reached
+        if hyp != "psi":
+            raise
+        from ..results import PackingResult
+        from ..results.base import read_result_json
+
+        got = PackingResult.from_json(read_result_json(d / "pack" / "packing.json"), d / "pack")
+        nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), f"platen {lab.picker} front", *LONG_WAVE_METHODS],
+                                  float("nan")) for pol in st["polarizations"]}
+        print(f"lab: psi {value:g}, seed {seed}: not reached ({exc})", flush=True)
+        return {"hypothesis": hyp, "value": value, "seed": seed, "psi": got.volume_fraction, "Z": got.Z, "Z_mech": got.Z_mech,
+                "rattler_fraction": got.rattler_fraction, "pressure": got.pressure, "stress": [got.pressure] * 3,
+                "travel_m": float("nan"), "v": nan, "note": f"not reached: {exc}",
+                "wall_s": {"pack": time.perf_counter() - t0, "total": time.perf_counter() - t0}}
+    walls["pack"] = time.perf_counter() - t0
     note = ""
     packing = Packing.load(d / "pack")
     try:
