@@ -250,3 +250,15 @@ def test_study_lab_stress_ratio_2_is_faster_along_z(tmp_path, capsys):
     v = {(r["hypothesis"], r["method"]): r["v"] for r in rows if r["polarization"] == "P"}
     for m in ("platen threshold-10%", "coherent-xcorr", "probe-affine"):
         assert v[("stress_ratio", m)] > v[("baseline", m)], m
+
+
+def test_lab_length_speed_follows_the_lattice_law():
+    """The Airy-front law carries a first break at d to the laboratory's length L: the excess over the
+    long-wave speed scales as (d/L)^(2/3); on the exact Hertz FCC column (tests/test_firstbreak.py)
+    the 10 % picks at 39 and 159 layer spacings (652.38 and 618.23 m/s, v_P 595.40) obey it to 0.1 %."""
+    from granwave.studies.lab_study import lab_length_speed
+
+    assert lab_length_speed(700.0, 0.01, 600.0, 0.08) == pytest.approx(600.0 + 100.0 * 0.125 ** (2 / 3))
+    assert lab_length_speed(618.23, 159.0, 595.40, 159.0) == pytest.approx(618.23)
+    assert lab_length_speed(652.38, 39.0, 595.40, 159.0) == pytest.approx(618.23, rel=2e-3)  # 617.73
+    assert math.isnan(lab_length_speed(float("nan"), 0.01, 600.0, 0.1))

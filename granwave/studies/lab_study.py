@@ -28,7 +28,9 @@ Z_mech.
 The laboratory's travel length (109–117 mm) is far longer than a periodic box of a few thousand beads
 (the platen sits at up to 5L/12 of the box from the source): first breaks over a short path are
 faster than over the laboratory's (the Airy front of a dispersive column, validated on the Hertz FCC
-column: tests/test_firstbreak.py); every row states its travel distance (``travel_m``).
+column: tests/test_firstbreak.py); every row states its travel distance (``travel_m``), and
+``platen <picker> at <L> mm`` carries the laboratory picker's speed to the laboratory's length by
+that law (:func:`lab_length_speed`, an extrapolation).
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ from .methods import method_value, study_runner
 from .parallel import Sample, StudyPlan, plain, run_study
 
 __all__ = ["LabSetup", "HYPOTHESES", "LONG_WAVE_METHODS", "lab_plan", "lab_study", "run_sample", "summarise", "gap_to_band",
-           "psi_protocol"]
+           "psi_protocol", "lab_length_speed"]
 
 HYPOTHESES = ("baseline", "stress_ratio", "stress_ratio_mean", "preload", "psi", "E", "nu")
 """The knobs a laboratory study varies (module docstring)."""
@@ -366,6 +368,32 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
             "wall_s": {**{k: float(x) for k, x in walls.items()}, "total": time.perf_counter() - t0}}
 
 
+AIRY_EXPONENT = 2.0 / 3.0
+"""A first break's excess over the long-wave speed falls as d^(-2/3) with the travel distance d (the Airy
+front of a dispersive column; on the Hertz FCC column the exact dispersion gives it, tests/test_firstbreak.py)."""
+
+
+def lab_length_speed(v_box: float, d_box: float, v_long: float, length: float) -> float:
+    """The first-break speed at the laboratory's ``length`` [m] estimated from the one at the box's
+    platen (``v_box`` over ``d_box`` [m]) and the long-wave speed ``v_long`` [m/s]: v_long + (v_box −
+    v_long)(d_box/length)^(2/3), the lattice's Airy-front law, taken over to the packing (an
+    extrapolation, validated on the lattice only)."""
+    if not all(math.isfinite(x) for x in (v_box, d_box, v_long, length)) or d_box <= 0:
+        return float("nan")
+    return v_long + (v_box - v_long) * (d_box / length) ** AIRY_EXPONENT
+
+
+def _with_lab_length(r: dict, picker: str, length: float) -> dict:
+    """The sample's rows with ``platen <picker> at <L> mm``: :func:`lab_length_speed` with the coherent
+    cross-correlation as the long-wave speed."""
+    r = {**r, "v": {pol: dict(v) for pol, v in r["v"].items()}}
+    for pol, v in r["v"].items():
+        v[f"platen {picker} at {length * 1e3:.0f} mm"] = lab_length_speed(v.get(f"platen {picker}", float("nan")),
+                                                                        r["travel_m"], v.get("coherent-xcorr", float("nan")),
+                                                                        length)
+    return r
+
+
 def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **_present) -> StudyResult:
     """The prediction table: per hypothesis, value, method and polarization the mean over seeds, its
     std, the gap to the laboratory's band, ψ and Z_mech (means); ``lab.json``."""
@@ -378,6 +406,8 @@ def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **
     atomic_write_json(out / "samples.json", results)
     rows = []
     groups: dict = {}
+    L_lab = 0.5 * (lab["length"][0] + lab["length"][1])
+    results = [_with_lab_length(r, lab["picker"], L_lab) for r in results]
     for r in results:
         groups.setdefault((r["hypothesis"], r["value"]), []).append(r)
     for (h, val), rs in groups.items():

@@ -1,0 +1,14 @@
+#!/bin/sh
+# The five hypotheses of issue 21 on the Bochum defaults (granwave examples lab), at the size given.
+# Usage: sh validation/lab/run.sh N "SEEDS" OUT   (defaults: 500 "1 2 3" runs/lab_validation)
+# Hypothesis 1 (the laboratory's picker) needs no extra run: every sample reports every picker
+# (threshold 1-20 %, STA/LTA, AIC) at its receiving platen and their long-path front fit.
+N=${1:-500}
+SEEDS=${2:-"1 2 3"}
+OUT=${3:-runs/lab_validation}
+exec granwave study lab --n "$N" --seeds $SEEDS --np 1 --jobs 2 --out "$OUT" \
+  --stress-ratio 1.25 1.5 2 --stress-ratio-mean 1.25 1.5 2 \
+  --preload 5e5 1e6 2e6 \
+  --psi 0.627 0.632 0.638 \
+  --E 63e9 70e9 --nu 0.25 \
+  --json "validation/lab/lab_n${N}.json"
