@@ -262,3 +262,22 @@ def test_lab_length_speed_follows_the_lattice_law():
     assert lab_length_speed(618.23, 159.0, 595.40, 159.0) == pytest.approx(618.23)
     assert lab_length_speed(652.38, 39.0, 595.40, 159.0) == pytest.approx(618.23, rel=2e-3)  # 617.73
     assert math.isnan(lab_length_speed(float("nan"), 0.01, 600.0, 0.1))
+
+
+def test_lab_scene_file_runs_the_lab_study(tmp_path, monkeypatch):
+    """``granwave run`` of a study-lab scene file reaches the study with its laboratory, hypotheses and samples."""
+    from granwave.cli import main, study
+    from granwave.studies.lab_study import LabSetup
+
+    seen = {}
+    monkeypatch.setattr(study, "_show_lab", lambda *a: seen.setdefault("args", a) and 0)
+    f = tmp_path / "lab.toml"
+    f.write_text('scene = "study-lab"\n[study]\nkind = "lab"\nseeds = [1, 2]\nn = 500\nstress_ratio = [2.0]\n'
+                 '[lab]\nv_P = [600.0, 650.0]\n[run]\nranks = 1\n')
+    assert main(["run", str(f), "--out", str(tmp_path / "o")]) == 0
+    out, lab, hyps, seeds, n = seen["args"][:5]
+    assert lab == LabSetup(v_P=(600.0, 650.0)) and hyps == {"stress_ratio": (2.0,)} and seeds == [1, 2] and n == 500
+    f.write_text('scene = "study-lab"\n[study]\nkind = "random"\n')
+    assert main(["run", str(f)]) != 0
+    f.write_text('scene = "study-lab"\n[lab]\nv_P = 700.0\n')
+    assert main(["run", str(f)]) != 0
