@@ -301,15 +301,15 @@ def _print_lab(s: Any, json_to: str | None) -> int:
           f"laboratory {lab['pressure'][0] / 1e5:g}-{lab['pressure'][1] / 1e5:g} bar, psi {lab['psi'][0]:g}-{lab['psi'][1]:g}, "
           f"{lab['length'][0] * 1e3:g}-{lab['length'][1] * 1e3:g} mm, v_P {lab['v_P'][0]:g}-{lab['v_P'][1]:g} m/s{vs}; "
           f"its picker {lab['picker']}")
-    print(f"{'hypothesis':>18} {'value':>9} {'pol':>3} {'method':>22} {'v [m/s]':>9} {'± std':>7} {'gap':>8} {'psi':>7} "
+    print(f"{'hypothesis':>18} {'value':>9} {'pol':>3} {'method':>30} {'v [m/s]':>9} {'± std':>7} {'gap':>8} {'psi':>7} "
           f"{'Z_mech':>6} {'travel':>8}")
     for r in s["rows"]:
         val = "-" if r["value"] is None else f"{r['value']:g}"
         gap = "" if r["gap"] is None or r["gap"] != r["gap"] else f"{r['gap']:+.0f}"
         v = "" if r["v"] is None or r["v"] != r["v"] else f"{r['v']:.1f}"
-        e = "" if r["v_err"] is None or r["v_err"] != r["v_err"] else f"{r['v_err']:.1f}"
+        e = "" if r["v_err"] is None or r["v_err"] != r["v_err"] or r["n_seeds"] < 2 else f"{r['v_err']:.1f}"
         tr = "" if r["travel_m"] is None or r["travel_m"] != r["travel_m"] else f"{r['travel_m'] * 1e3:.1f} mm"
-        print(f"{r['hypothesis']:>18} {val:>9} {r['polarization']:>3} {r['method']:>22} {v:>9} {e:>7} {gap:>8} "
+        print(f"{r['hypothesis']:>18} {val:>9} {r['polarization']:>3} {r['method']:>30} {v:>9} {e:>7} {gap:>8} "
               f"{r['psi']:7.4f} {r['Z_mech']:6.2f} {tr:>8}")
     for note in s["notes"]:
         print(f"note: {note}")

@@ -277,6 +277,14 @@ class Preparation(SceneBase):
             raise RunError(f"psi_target {t!r} was not reached: the frictionless anneal came to rest at psi = "
                            f"{result.volume_fraction:.5f} (final, friction on), the densest state this protocol gives for "
                            f"{self.spec.n} beads and seed {self.spec.seed}; choose psi_target <= {result.volume_fraction:.4f}")
+        if not result.relaxed and self.spec.anisotropic:
+            a = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", (out / "pack_result.txt").read_text(encoding="utf-8"))
+            got = f"{2.0 * float(a.group(3)) / (float(a.group(1)) + float(a.group(2))):.4g}" if a else "?"
+            raise RunError(
+                f"the packing did not come to rest at stress_ratio {self.spec.stress_ratio!r} within {self.spec.max_steps} "
+                f"steps: it reached sigma_zz/sigma_xx = {got} and still moves (E_kin = {result.kinetic:.3g} J, limit "
+                f"{self.spec.ke_threshold:.3g}); a K beyond what the frictional packing holds makes it flow (yield): use a "
+                f"stress ratio closer to 1, or raise max_steps if it was still converging")
         if not result.relaxed:
             where = f" at {self.spec.pressure:g} Pa" if self.stage == "reload" else ""
             raise RunError(
