@@ -292,8 +292,11 @@ LAB_JSON_KEYS = ("hypothesis", "value", "method", "polarization", "v", "v_err", 
 def _print_lab(s: Any, json_to: str | None) -> int:
     """The prediction table (or, ``--json``, its rows with the keys of :data:`LAB_JSON_KEYS`)."""
     rows = [{k: r[k] for k in LAB_JSON_KEYS} for r in s["rows"]]
+    doc = {"rows": rows, "lab": s["lab"], "n": s["n"], "seeds": s["seeds"], "notes": s["notes"], "wall_s": s["wall_s"],
+           "samples": [{k: x[k] for k in ("hypothesis", "value", "seed", "psi", "Z", "Z_mech", "stress", "travel_m", "note",
+                                          "wall_s")} for x in s["samples"]]}
     if json_to == "-":
-        write_json({"rows": rows, "lab": s["lab"], "notes": s["notes"]}, "-")
+        write_json(doc, "-")
         return 0
     lab = s["lab"]
     vs = f", v_S {lab['v_S'][0]:g}-{lab['v_S'][1]:g} m/s" if lab.get("v_S") else ", no v_S band"
@@ -315,7 +318,7 @@ def _print_lab(s: Any, json_to: str | None) -> int:
         print(f"note: {note}")
     print(f"gap: v minus the band's nearer end (0 inside); rows in {Path(s.path) / 'lab.json'}")
     if json_to:
-        write_json({"rows": rows}, json_to)
+        write_json(doc, json_to)
     return 0
 
 
