@@ -131,7 +131,8 @@ def _add_lab(p: argparse.ArgumentParser) -> None:
                    help="the laboratory's confining stress band LOW HIGH [Pa] (default 1.95e5 2e5)")
     p.add_argument("--picker", default=None, help="the laboratory's first-break picker: threshold-P%% (default threshold-10%%), "
                    "sta-lta or aic")
-    p.add_argument("--source", default=None, help="kick (default) or ricker:F0 (accepted; the packing wave of this study is kicked)")
+    p.add_argument("--source", default=None, help="kick (the default, and for now the only source the study sends; ricker:F0 "
+                   "is refused)")
     p.add_argument("--no-shear", dest="shear", action="store_false", help="skip the S wave (v_S from the probe only)")
     _add_seeds(p, [1])
     _add_n(p)

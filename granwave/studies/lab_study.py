@@ -214,6 +214,10 @@ def lab_plan(lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=
     lab = lab or LabSetup()
     if not isinstance(lab, LabSetup):
         raise InputError(f"lab must be a LabSetup, got {lab!r}")
+    if lab.source != "kick":
+        raise InputError(f"source {lab.source!r}: the laboratory study sends kicked packing waves only (a Ricker source is "
+                         "not wired into it yet); use source = \"kick\", or run `granwave wave DIR --source ricker:F0` on its "
+                         "packings")
     hyps = {"baseline": (None,)}
     for h, vals in (hypotheses or {}).items():
         if h == "baseline":
