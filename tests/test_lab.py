@@ -1,0 +1,284 @@
+"""Issue 21: the packing knobs (anisotropic final stage, target ψ, stress history) and the laboratory
+study: decks as text, refusals before any run, and the study's plan."""
+
+import math
+
+import pytest
+
+from granwave.errors import InputError
+from granwave.scenes.packing import MAX_STRESS_RATIO, PSI_TARGET_RANGE, PackingSpec
+
+
+def _stage5(text: str) -> str:
+    return text[text.index("# --- 5. friction on"):]
+
+
+def test_defaults_leave_the_preparation_deck_isotropic():
+    """At the new knobs' defaults the deck is the isotropic one (the golden decks check the text)."""
+    t = PackingSpec(n=300).deck().text
+    assert "couple xy " not in t and "anisotropic" not in t and "annealed" not in t and "sxx" not in t
+    assert PackingSpec(n=300).stress_targets == (2e5, 2e5, 2e5)
+
+
+@pytest.mark.parametrize("hold,K,want", [("lateral", 2.0, (2e5, 2e5, 4e5)), ("lateral", 0.5, (2e5, 2e5, 1e5)),
+                                         ("mean", 2.0, (1.5e5, 1.5e5, 3e5)), ("mean", 1.25, (6e5 / 3.25, 6e5 / 3.25, 7.5e5 / 3.25))])
+def test_anisotropic_final_stage_targets(hold, K, want):
+    """σ_zz/σ_xx = K with σ_xx = σ_yy: σ_xx = p (lateral) or the mean stress = p (mean); the final stage's
+    servo drives x and y coupled to σ_xx and z to σ_zz, and rests on each component."""
+    spec = PackingSpec(n=300, stress_ratio=K, stress_hold=hold)
+    sx, sy, sz = spec.stress_targets
+    assert (sx, sy, sz) == pytest.approx(want, rel=1e-12)
+    assert sz / sx == pytest.approx(K, rel=1e-12)
+    if hold == "mean":
+        assert spec.mean_stress == pytest.approx(2e5, rel=1e-12)
+    t = _stage5(spec.deck().text)
+    g = repr(spec.gain)
+    assert (f"fix servo all deform/pressure 1 x pressure {sx!r} {g} y pressure {sx!r} {g} z pressure {sz!r} {g} "
+            "couple xy normalize/pressure yes") in t
+    assert f"abs(c_pv[3] - {sz!r})" in t and f"abs(0.5 * (c_pv[1] + c_pv[2]) - {sx!r})" in t
+    assert "szz $(c_pv[3]" in t
+    # stage 4 stays isotropic at the pressure
+    s4 = spec.deck().text.split("# --- 5. friction on")[0]
+    assert "couple xyz" in s4 and "couple xy " not in s4
+    b = PackingSpec(n=300, stress_ratio=K, stress_hold=hold, pressure_control="press/berendsen").deck().text
+    assert f"press/berendsen x {sx!r} {sx!r}" in _stage5(b) and f"z {sz!r} {sz!r}" in _stage5(b) and "couple xy" in _stage5(b)
+
+
+@pytest.mark.parametrize("kw,needle", [
+    ({"stress_ratio": 3.5}, "stress_ratio 3.5 is outside what the protocol reaches"),
+    ({"stress_ratio": 0.3}, "from 0.3333 to 3"),
+    ({"stress_ratio": -1.0}, "stress_ratio must be a number > 0"),
+    ({"stress_ratio": 2.0, "friction": 0.0}, "a frictionless packing cannot hold an anisotropic stress"),
+    ({"stress_hold": "axial"}, "unknown stress_hold 'axial'"),
+    ({"psi_target": 0.66}, "psi_target 0.66 is outside what the protocol reaches"),
+    ({"psi_target": 0.59}, f"[{PSI_TARGET_RANGE[0]:g}, {PSI_TARGET_RANGE[1]:g}]"),
+    ({"psi_target": 0.63, "prep_friction": 0.05}, "frictionless anneal"),
+])
+def test_packing_knobs_refuse_what_the_protocol_cannot_reach(kw, needle):
+    with pytest.raises(InputError) as e:
+        PackingSpec(n=300, **kw)
+    assert needle in str(e.value)
+
+
+def test_psi_target_anneals_frictionlessly_in_stage_4():
+    t = PackingSpec(n=300, psi_target=0.632).deck().text
+    s4 = t.split("# --- 5. friction on")[0]
+    assert 'variable annealed equal "(v_near_rest && (v_psi >= 0.632)) || v_at_rest"' in s4
+    assert "fix rest all halt 1000 v_annealed > 0.5" in s4 and "stage4 step $(step) p $(c_pv:%.10g) ke $(ke:%.6g) psi" in s4
+
+
+def test_preload_is_checked_before_any_run():
+    from granwave.measure.packing import check_preload
+
+    spec = PackingSpec(n=300)
+    assert check_preload(spec, 1e6).pressure == 1e6
+    for bad in (1e5, 2e5, 3e7, "1e6"):
+        with pytest.raises(InputError, match="preload"):
+            check_preload(spec, bad)
+
+
+# --------------------------------------------------------------------------- the laboratory study
+
+
+def test_lab_setup_defaults_are_the_bochum_cell():
+    from granwave.studies.lab_study import LabSetup
+
+    lab = LabSetup()
+    assert lab.v_P == (672.0, 746.0) and lab.pressure == (1.95e5, 2.0e5) and lab.psi == (0.6267, 0.6382)
+    assert lab.length == (0.109, 0.117) and lab.width == 0.1 and lab.lab_pressure == 1.975e5
+    assert lab.youngs_modulus == 59e9 and lab.poisson_ratio == 0.2 and lab.friction == 0.3
+
+
+@pytest.mark.parametrize("kw,needle", [
+    ({"v_P": 700.0}, "v_P = 700.0: a laboratory band needs two numbers"),
+    ({"v_P": (746.0, 672.0)}, "v_P = (746.0, 672.0): the band is reversed or empty"),
+    ({"v_P": (700.0, 700.0)}, "reversed or empty"),
+    ({"pressure": (2e5,)}, "pressure must be a band of two numbers"),
+    ({"psi": (0.6, 0.8)}, "psi = (0.6, 0.8): must lie within [0, 0.74]"),
+    ({"v_S": (400.0, 300.0)}, "v_S = (400.0, 300.0): the band is reversed"),
+    ({"picker": "threshold-150%"}, "picker 'threshold-150%'"),
+    ({"length": (-0.1, 0.1)}, "both ends must be finite numbers > 0"),
+])
+def test_lab_setup_refuses_bad_bands(kw, needle):
+    from granwave.studies.lab_study import LabSetup
+
+    with pytest.raises(InputError) as e:
+        LabSetup(**kw)
+    assert needle in str(e.value)
+
+
+def test_gap_to_band():
+    from granwave.studies.lab_study import gap_to_band
+
+    assert gap_to_band(600.0, (672.0, 746.0)) == -72.0
+    assert gap_to_band(700.0, (672.0, 746.0)) == 0.0
+    assert gap_to_band(750.0, (672.0, 746.0)) == 4.0
+    assert math.isnan(gap_to_band(float("nan"), (672.0, 746.0))) and math.isnan(gap_to_band(700.0, None))
+
+
+def test_psi_protocol_chooses_anneal_or_preparation_friction():
+    from granwave.studies.lab_study import psi_protocol
+
+    assert psi_protocol(0.632) == {"psi_target": 0.632}
+    mu = psi_protocol(0.6184)["prep_friction"]
+    assert mu == pytest.approx(0.03, abs=1e-12)
+    for bad in (0.60, 0.65):
+        with pytest.raises(InputError, match="outside what the protocol reaches"):
+            psi_protocol(bad)
+
+
+def test_lab_plan_runs_the_baseline_beside_every_hypothesis(monkeypatch):
+    """Every (hypothesis, value, seed) is a sample, and the isotropic baseline of each seed is one too;
+    a value the protocol cannot reach is refused before any sample runs."""
+    from granwave.studies import lab_study
+
+    monkeypatch.setattr(lab_study, "study_runner", lambda ranks: type("R", (), {"engine": _Engine()})())
+    plan = lab_study.lab_plan(hypotheses={"stress_ratio": (1.5, 2.0), "preload": (1e6,)}, seeds=(1, 2), n=500)
+    keys = [s.key for s in plan.samples]
+    assert keys == ["baseline/seed_1", "baseline/seed_2", "stress_ratio_1.5/seed_1", "stress_ratio_1.5/seed_2",
+                    "stress_ratio_2/seed_1", "stress_ratio_2/seed_2", "preload_1e+06/seed_1", "preload_1e+06/seed_2"]
+    assert plan.kind == "lab" and plan.settings["lab"]["v_P"] == [672.0, 746.0]
+    for hyps, needle in (({"stress_ratio": (4.0,)}, "stress_ratio 4.0"), ({"preload": (1e5,)}, "preload 100000.0 Pa"),
+                         ({"psi": (0.7,)}, "psi 0.7"), ({"nu": (0.6,)}, "poisson_ratio"), ({"kappa": (1.0,)}, "hypothesis")):
+        with pytest.raises(InputError, match=needle):
+            lab_study.lab_plan(hypotheses=hyps, n=500)
+
+
+class _Engine:
+    dialect = "lammps"
+
+    def has(self, *_a):
+        return True
+
+
+def test_study_lab_cli_refuses_bad_input_before_running(capsys):
+    from granwave.cli import main
+
+    for argv, needle in ((["--lab-band", "700"], "a laboratory band needs two numbers"),
+                         (["--lab-band", "746", "672"], "reversed"),
+                         (["--stress-ratio", "5"], "stress_ratio 5.0 is outside"),
+                         (["--psi", "0.7"], "psi 0.7 is outside"),
+                         (["--preload", "1e5"], "preload 100000.0 Pa"),
+                         (["--source", "ricker:5e4"], "kicked packing waves only")):
+        assert main(["study", "lab", "--n", "300", *argv]) != 0
+        assert needle in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- the known answer of the stress history
+
+
+def _fcc_lattice_packing(d, pressure=2e5, friction=0.0, cells=4, radius=4.5e-4):
+    """A perfect Hertz FCC lattice of glass beads at its working spacing for ``pressure`` (the theory's
+    overlap), written as a granwave packing directory (restart and packing.json) that the packing's
+    reload and probe read like any other packing."""
+    from granwave.contact import HertzMindlin
+    from granwave.lammps.engine import start_lammps
+    from granwave.measure.packing import _spec_dict
+    from granwave.scenes import LatticeSystem
+
+    law = HertzMindlin(59e9, 0.2)
+    s = LatticeSystem("fcc", (3, 3, 4), radius=radius, density=2500.0, contact=law, friction=0.0, pressure=pressure)
+    a = s.geometry.spacing * math.sqrt(2.0)  # the cubic cell at the working spacing
+    spec = PackingSpec(n=4 * cells**3, radii=(radius,), fractions=(1.0,), friction=friction, pressure=pressure,
+                       material=law, aspect=(1.0, 1.0, 1.0), pressure_tol=1e-6)
+    d.mkdir(parents=True)
+    kn, kt = law.gran_coefficients()
+    lmp = start_lammps()
+    lmp.commands_string("\n".join([
+        "units si", "dimension 3", "boundary p p p", "atom_style sphere", "atom_modify map array",
+        f"lattice custom {a!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5",
+        f"region box block 0 {cells} 0 {cells} 0 {cells}", "create_box 1 box", "create_atoms 1 box",
+        f"set type 1 diameter {2 * radius!r}", "set type 1 density 2500.0",
+        f"pair_style gran/hertz/history {kn!r} {kt!r} 0.0 0.0 0.0 1", "pair_coeff * *",
+        "comm_modify vel yes", "run 0", f"write_restart {d / 'packing.restart'}"]))
+    lmp.close()
+    import json
+
+    (d / "packing.json").write_text(json.dumps({"spec": _spec_dict(spec), "run": {}}))
+    return spec, a * cells
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("friction", [0.0, 0.3])
+def test_load_unload_cycle_of_a_hertz_fcc_lattice_returns_its_moduli(tmp_path, friction):
+    """Issue 21's known answer for the stress history: a Hertz FCC lattice taken to 1 MPa and back to
+    2 bar (cycle_packing: the packing's own two reloads, friction on) returns the same state and moduli
+    as the lattice brought to 2 bar directly: its box to 1e-7 and its C33 to 1e-6 (the servo's
+    tolerance, 1e-6 in pressure), while the preload itself moved the box by the Hertz strain at 1 MPa.
+    A perfect lattice under isotropic load has no sliding, so friction changes nothing either."""
+    from granwave.lammps.runners import BinaryRunner
+    from granwave.measure.packing import cycle_packing, reload_packing
+    from granwave.measure.sample import Packing
+
+    spec, L0 = _fcc_lattice_packing(tmp_path / "lattice", friction=friction)
+    runner = BinaryRunner(progress=False)
+    direct = reload_packing(tmp_path / "lattice", 2e5, tmp_path / "direct", runner)
+    cycled = cycle_packing(tmp_path / "lattice", 1e6, tmp_path / "cycled", runner)
+    loaded = Packing.load(tmp_path / "cycled" / "preload").state
+    assert loaded.pressure == pytest.approx(1e6, rel=2e-6) and cycled.pressure == pytest.approx(2e5, rel=2e-6)
+    assert loaded.box[2] < direct.box[2] * (1 - 1e-4)  # the preload compressed it
+    for i in range(3):
+        assert cycled.box[i] == pytest.approx(direct.box[i], rel=1e-7)
+        assert direct.box[i] == pytest.approx(L0, rel=1e-5)  # the theory's working spacing
+    probes = [Packing.load(tmp_path / k).probe(out=tmp_path / k / "probe", runner=runner, columns=("z",))
+              for k in ("direct", "cycled")]
+    assert probes[1].C_voigt[2, 2] == pytest.approx(probes[0].C_voigt[2, 2], rel=1e-6)  # measured: 6e-11 apart
+    # and the packing's probe of the lattice is the lattice theory's v_P (measured: 3e-7 apart)
+    from granwave.contact import HertzMindlin
+    from granwave.scenes import LatticeSystem
+
+    s = LatticeSystem("fcc", (3, 3, 4), radius=4.5e-4, density=2500.0, contact=HertzMindlin(59e9, 0.2), friction=friction)
+    assert probes[1].speeds["probe"].value == pytest.approx(s.theory.v_P, rel=1e-4)
+
+
+@pytest.mark.lammps
+@pytest.mark.slow
+def test_study_lab_stress_ratio_2_is_faster_along_z(tmp_path, capsys):
+    """Issue 21: ``granwave study lab --stress-ratio 2 --n 500 --json`` on a small packing gives a v_P
+    along z above the isotropic run of the same seed, by the laboratory's picker at the platen and by
+    the coherent cross-correlation (the Hertz FCC lattice: the z wave sees only the inclined contacts,
+    which carry more force at K > 1). Measured (seed 1, 2 min on 2 cores): threshold-10 % 868 against
+    776 m/s, coherent-xcorr 617 against 576, affine probe 720 against 651; the relaxed probe fell
+    (566.5 against 574.0: the packing lost contacts, Z_mech 5.45 against 5.88)."""
+    import json
+
+    from granwave.cli import main
+
+    assert main(["study", "lab", "--stress-ratio", "2", "--n", "500", "--seeds", "1", "--np", "1", "--no-shear",
+                 "--out", str(tmp_path / "lab"), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert set(rows[0]) >= {"hypothesis", "value", "method", "v", "v_err", "gap", "psi", "Z_mech"}
+    v = {(r["hypothesis"], r["method"]): r["v"] for r in rows if r["polarization"] == "P"}
+    for m in ("platen threshold-10%", "coherent-xcorr", "probe-affine"):
+        assert v[("stress_ratio", m)] > v[("baseline", m)], m
+
+
+def test_lab_length_speed_follows_the_lattice_law():
+    """The Airy-front law carries a first break at d to the laboratory's length L: the excess over the
+    long-wave speed scales as (d/L)^(2/3); on the exact Hertz FCC column (tests/test_firstbreak.py)
+    the 10 % picks at 39 and 159 layer spacings (652.38 and 618.23 m/s, v_P 595.40) obey it to 0.1 %."""
+    from granwave.studies.lab_study import lab_length_speed
+
+    assert lab_length_speed(700.0, 0.01, 600.0, 0.08) == pytest.approx(600.0 + 100.0 * 0.125 ** (2 / 3))
+    assert lab_length_speed(618.23, 159.0, 595.40, 159.0) == pytest.approx(618.23)
+    assert lab_length_speed(652.38, 39.0, 595.40, 159.0) == pytest.approx(618.23, rel=2e-3)  # 617.73
+    assert math.isnan(lab_length_speed(float("nan"), 0.01, 600.0, 0.1))
+
+
+def test_lab_scene_file_runs_the_lab_study(tmp_path, monkeypatch):
+    """``granwave run`` of a study-lab scene file reaches the study with its laboratory, hypotheses and samples."""
+    from granwave.cli import main, study
+    from granwave.studies.lab_study import LabSetup
+
+    seen = {}
+    monkeypatch.setattr(study, "_show_lab", lambda *a: seen.setdefault("args", a) and 0)
+    f = tmp_path / "lab.toml"
+    f.write_text('scene = "study-lab"\n[study]\nkind = "lab"\nseeds = [1, 2]\nn = 500\nstress_ratio = [2.0]\n'
+                 '[lab]\nv_P = [600.0, 650.0]\n[run]\nranks = 1\n')
+    assert main(["run", str(f), "--out", str(tmp_path / "o")]) == 0
+    out, lab, hyps, seeds, n = seen["args"][:5]
+    assert lab == LabSetup(v_P=(600.0, 650.0)) and hyps == {"stress_ratio": (2.0,)} and seeds == [1, 2] and n == 500
+    f.write_text('scene = "study-lab"\n[study]\nkind = "random"\n')
+    assert main(["run", str(f)]) != 0
+    f.write_text('scene = "study-lab"\n[lab]\nv_P = 700.0\n')
+    assert main(["run", str(f)]) != 0
