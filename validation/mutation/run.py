@@ -69,7 +69,10 @@ TARGETS: dict[str, tuple[str, ...] | None] = {
     "granwave/theory/stability.py": None,
     "granwave/theory/static.py": None,
     "granwave/theory/stiffness.py": None,
+    "granwave/theory/anisotropic.py": None,
+    "granwave/theory/column.py": None,
     "granwave/signal/arrival.py": None,
+    "granwave/signal/firstbreak.py": None,
     "granwave/signal/fourier.py": None,
     "granwave/signal/hooke.py": None,
     "granwave/signal/modes.py": None,
@@ -108,6 +111,9 @@ HEAVY = ("tests/test_packing.py::test_probe_small_packing", "tests/test_packing.
 # tier, plus the engine tests written to hold that module to the engine
 ENGINE_TESTS: dict[str, tuple[str, ...] | str] = {
     "granwave/theory/static.py": ("tests/test_probe_independent.py",),
+    "granwave/theory/anisotropic.py": ("tests/test_anisotropic.py",),
+    "granwave/theory/column.py": ("tests/test_firstbreak.py",),
+    "granwave/signal/firstbreak.py": ("tests/test_firstbreak.py",),
     "granwave/theory/effective_medium.py": ("tests/test_packing.py::test_small_packing_end_to_end",),
     "granwave/signal/hooke.py": ("tests/test_cli_numbers.py",),
     "granwave/signal/arrival.py": ("tests/test_cli_numbers.py",),
