@@ -137,3 +137,69 @@ def test_a_tiny_tangential_stiffness_is_still_frictional():
     from granwave.contact import ContactState
 
     assert ContactState(1e5, 0.5).frictional and not ContactState(1e5, 0.0).frictional
+
+
+def test_end_taper_is_a_half_cosine_over_the_last_tenth():
+    from granwave.signal.spectral import end_taper
+
+    w = end_taper(100)
+    np.testing.assert_array_equal(w[:90], 1.0)
+    np.testing.assert_allclose(w[90:], 0.5 * (1 + np.cos(np.linspace(0, np.pi, 10))), rtol=0, atol=1e-15)
+    assert w[-1] == pytest.approx(0.0, abs=1e-15) and len(end_taper(7)) == 7 and end_taper(7)[-2:].tolist()[-1] < 1e-15
+
+
+def test_spectrum_is_the_continuous_fourier_transform_of_a_gaussian():
+    """x = e^{−t²/2σ²} sampled at dt: X(f) dt-scaled is σ√(2π) e^{−2π²σ²f²} (|X|, the pulse centred at t₀ adds a
+    phase only)."""
+    from granwave.signal.spectral import spectrum
+
+    dt, sigma = 1e-6, 2e-5
+    t = np.arange(2000) * dt
+    f, X = spectrum(np.exp(-0.5 * ((t - 1e-3) / sigma) ** 2), dt)
+    assert f[1] == pytest.approx(1 / (2000 * dt), rel=1e-12)
+    np.testing.assert_allclose(np.abs(X[:200]), sigma * np.sqrt(2 * np.pi) * np.exp(-2 * np.pi**2 * sigma**2 * f[:200] ** 2),
+                               rtol=1e-9, atol=1e-15)
+
+
+def test_transfer_function_pairs_equal_ensembles_and_refuses_unequal_ones():
+    """b = 0.5 × a delayed by 3 samples (circularly, so exact): H = 0.5 e^{−2πi f 3 dt}, γ² = 1, with three pairs;
+    three receivers against two is refused; one series against three is paired with each."""
+    from granwave.signal.spectral import energy_band, transfer_function
+
+    rng = np.random.default_rng(2)
+    dt = 1e-6
+    a = rng.normal(size=(3, 256))
+    b = 0.5 * np.roll(a, 3, axis=1)
+    f, H, coh = transfer_function(a, b, dt)
+    np.testing.assert_allclose(H, 0.5 * np.exp(-2j * np.pi * f * 3 * dt), rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(coh, 1.0, rtol=1e-9)
+    with pytest.raises(InputError, match="as many receivers"):
+        transfer_function(a, b[:2], dt)
+    f1, H1, _ = transfer_function(a[0], b, dt)
+    assert H1.shape == f1.shape
+    # energy_band's default: 1 % of the peak power
+    P = 10.0 ** (-np.arange(10) / 2.0)  # 1, 0.316, 0.1, 0.0316, 0.01 (edge), ...
+    band = energy_band(np.arange(10.0), np.sqrt(P * (1 + 1e-12)))
+    assert band.tolist() == [True] * 5 + [False] * 5
+
+
+def test_network_of_a_single_atom():
+    """One atom and no contacts is a valid (empty) network: Z = 0, the atom a rattler."""
+    from granwave.signal.network import network_stats
+
+    st = network_stats(1, np.zeros((0, 2), dtype=int))
+    assert st.Z == 0.0 and st.Z_mech == 0.0 and st.rattler_fraction == 1.0 and st.n_contacts == 0
+    with pytest.raises(InputError, match="n_atoms"):
+        network_stats(0, np.zeros((0, 2), dtype=int))
+
+
+def test_mode_fit_reaches_the_least_squares_minimum_to_round_off():
+    """A noiseless damped cosine: Levenberg–Marquardt alone stops ~1e-8 of ω away; the Gauss–Newton polish
+    must bring ω and γ to the exact values (1e-11), from a cosine and from a sine (y[0] = 0) start."""
+    from granwave.signal.modes import fit_mode
+
+    t = np.arange(3000) * 4e-8
+    w, g = 2 * np.pi * 35e3, 4e3
+    for phi in (0.3, -np.pi / 2):
+        m = fit_mode(t, 1e-9 * np.exp(-g * t) * np.cos(w * t + phi))
+        assert m.omega == pytest.approx(w, rel=1e-11) and m.decay == pytest.approx(g, rel=1e-8)

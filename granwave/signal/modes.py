@@ -124,9 +124,13 @@ def fit_mode(time: np.ndarray, signal: np.ndarray, omega_guess: float | None = N
         omega_guess = float(w[1 + int(np.argmax(spec[1:]))])
     if not omega_guess > 0:
         raise InputError(f"omega_guess must be > 0 rad/s, got {omega_guess!r}")
-    a0 = y[0] / scale if y[0] != 0 else 1.0
+    # start at unit amplitude (the signal is scaled to a maximum of 1) with the phase of the first two samples,
+    # cos φ0 = y0 and −ω sin φ0 = y'0: a start amplitude taken from y[0] alone is ~0 for a record that starts
+    # near a zero crossing, from where the fit cannot find ω (a sine: 0.8 % off, measured)
+    y0, dy0 = y[0] / scale, (y[1] - y[0]) / (scale * dt * omega_guess)
+    phi0 = math.atan2(-dy0, y0)
     try:
-        popt, pcov = curve_fit(_damped, t, y / scale, p0=[a0, omega_guess, 0.0, 0.0], maxfev=20000)
+        popt, pcov = curve_fit(_damped, t, y / scale, p0=[1.0, omega_guess, 0.0, phi0], maxfev=20000)
     except RuntimeError as exc:
         raise InputError(f"the damped-cosine fit did not converge ({exc}); the mode holds no clean oscillation") from None
     popt = _polish(t, y / scale, popt)
