@@ -288,7 +288,8 @@ def test_ricker_source_on_three_engines(tmp_path, capsys):
 @needs_debian
 def test_packing_pipeline_on_lammps_2021(tmp_path, capsys):
     """pack, probe and wave on LAMMPS 2021: with granwave's insertion and the press/berendsen servo
-    the wheel prepares the identical packing; a restart is refused by the other engine."""
+    the wheel prepares the identical packing; the wheel, which cannot read 2021's restart, probes that
+    packing from its data file (issue 24: positions only, said on stderr) to the 2021 probe's moduli."""
     small = ["--n", "300", "--seed", "1", "--json"]
     assert main(["pack", *small, "--lmp", DEBIAN_LMP, "--out", str(tmp_path / "old")]) == 0
     a = json.loads(capsys.readouterr().out)
@@ -302,8 +303,12 @@ def test_packing_pipeline_on_lammps_2021(tmp_path, capsys):
     assert main(["wave", str(tmp_path / "old"), "--lmp", DEBIAN_LMP, "--json"]) == 0
     w = {r["method"]: r for r in json.loads(capsys.readouterr().out)["rows"]}
     assert math.isfinite(w["fit +e3"]["v"]) and w["fit +e3"]["v_ref"] == pytest.approx(math.sqrt(p["M33"] / p["rho_bulk"]))
-    assert main(["probe", str(tmp_path / "old"), "--out", str(tmp_path / "x")]) == 1  # the wheel may not read 2021's restart
-    assert "version-bound" in capsys.readouterr().err
+    assert main(["probe", str(tmp_path / "old"), "--out", str(tmp_path / "x"), "--json"]) == 0
+    out = capsys.readouterr()
+    assert "starts from" in out.err and "positions only" in out.err
+    q = json.loads(out.out)
+    for m in ("M11", "M22", "M33", "G"):  # the stored tangential history is lost; below slip it does not matter
+        assert q[m] == pytest.approx(p[m], rel=2e-2), m
 
 
 @pytest.mark.lammps
