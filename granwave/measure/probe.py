@@ -98,20 +98,24 @@ def positions_input(packing) -> dict[str, bytes]:
 
 def start_from_data(packing, engine, what: str) -> bool:
     """Whether ``engine`` must start ``what`` from the packing's data file: True (with a note on stderr)
-    where the restart was written by another engine, False where it may read the restart."""
+    where the restart was written by another engine, and always on LIGGGHTS (granwave starts its probes
+    and waves from the data file, even of its own packings); False where it may read the restart."""
     import sys
 
     from ..errors import EngineError
 
     try:
         packing.check_engine(engine)
-        return False
+        if engine.dialect != "liggghts":
+            return False
+        why = "granwave starts every LIGGGHTS probe and wave there (the stored tangential history is not carried)"
     except EngineError:
         wrote = packing.record.get("run", {}).get("engine") or {}
-        print(f"granwave: {what} on {engine.label} starts from {packing.path}/packing.data (positions only): the restart was "
-              f"written by {wrote.get('dialect', 'lammps')} {wrote.get('version', '')}".rstrip() + " and is version-bound",
-              file=sys.stderr)
-        return True
+        why = (f"the restart was written by {wrote.get('dialect', 'lammps')} {wrote.get('version', '')}".rstrip()
+               + " and is version-bound")
+    print(f"granwave: {what} on {engine.label} starts from {packing.path}/packing.data (positions only): {why}",
+          file=sys.stderr)
+    return True
 
 
 @dataclass(frozen=True, eq=False)
@@ -161,7 +165,7 @@ class PackingProbe(SceneBase):
         from dataclasses import replace
 
         scene = self
-        if not self.from_data and (engine.dialect == "liggghts" or start_from_data(self.packing, engine, "the probe")):
+        if not self.from_data and start_from_data(self.packing, engine, "the probe"):
             scene = replace(scene, from_data=True)
         if engine.dialect == "liggghts":
             from ..errors import EngineError

@@ -102,7 +102,7 @@ class PackingWave(SceneBase):
 
         from .probe import start_from_data
 
-        if not self.from_data and (engine.dialect == "liggghts" or start_from_data(self.packing, engine, "the wave")):
+        if not self.from_data and start_from_data(self.packing, engine, "the wave"):
             return replace(self, from_data=True)
         return self
 
