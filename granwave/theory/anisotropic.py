@@ -58,6 +58,7 @@ from .. import _checks
 from ..contact import ContactState, HertzMindlin
 from ..errors import InputError
 from ..lattice import sphere_volume
+from .dispersion import _cross_matrices
 from .static import contacts_static_moduli
 from .stiffness import christoffel, voigt
 
@@ -409,9 +410,7 @@ class AnisotropicFCC:
         kn, kt, f = self.k_n[:, None, None], self.k_t[:, None, None], self.forces[:, None, None]
         nn = np.einsum("ci,cj->cij", n, n)
         H = kn * nn + (kt - f / l[:, None, None]) * (np.eye(3) - nn)
-        z = np.zeros(len(n))
-        x, y, w = n.T
-        N = np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], 1)
+        N = _cross_matrices(n)
         A0 = np.zeros((12, 6, 6))
         A1 = np.zeros((12, 6, 6))
         A0[:, :3, :3], A1[:, :3, :3] = H, -H
@@ -444,9 +443,7 @@ class AnisotropicFCC:
         Kuu = 0.5 * np.einsum("c,cij->ij", s * s, H)
         if not np.any(kt > 0):
             return Kuu / self.volume
-        z = np.zeros(len(n))
-        x, y, w = n.T
-        N = np.stack([np.stack([z, -w, y], -1), np.stack([w, z, -x], -1), np.stack([-y, x, z], -1)], 1)
+        N = _cross_matrices(n)
         a = 0.5 * l
         # K_uθ = -a Σ (1 + ξ) k_t N → -i k G with G = a Σ s k_t N (the Σ 2 k_t N of k = 0 cancels by
         # inversion); K_θu = +a Σ (1 - ξ) k_t N → -i k G; K_θθ(0) = -2 a² Σ k_t N N (positive definite).

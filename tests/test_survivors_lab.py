@@ -1,0 +1,94 @@
+"""Tests written against the survivors of session 6's mutation run in the modules issue 21 added
+(theory/anisotropic.py, theory/column.py, signal/firstbreak.py): each on an answer of its own (the
+isotropic theory, Bessel functions, a finite chain's normal modes, a definition written out). Engine-free.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.special import jv
+
+from granwave import HertzMindlin, InputError, Lattice, confine
+
+
+def test_stressed_fcc_dynamical_matrix_is_hermitian_and_its_zone_maximum_is_the_isotropic_one():
+    """D(k) of the stressed lattice is Hermitian at any k (rotations included); at K = 1 its highest frequency
+    over the zone equals that of the isotropic lattice (theory/stability.py), on the coarsest grid n = 2
+    (which holds the zone-boundary maximum) and on the default n = 16."""
+    from granwave.theory.anisotropic import anisotropic_fcc
+    from granwave.theory.stability import omega_max_bz
+
+    lat = anisotropic_fcc((2e5, 2e5, 3e5))
+    rng = np.random.default_rng(5)
+    D = lat.dynamical_matrix(rng.normal(size=(4, 3)) * 2e3)
+    np.testing.assert_allclose(D, np.conj(np.transpose(D, (0, 2, 1))), rtol=0, atol=1e-12 * np.abs(D).max())
+    iso = anisotropic_fcc((2e5, 2e5, 2e5))
+    fcc, st = confine(Lattice("fcc", radius=1e-3, density=2500.0), HertzMindlin(59e9, 0.2), pressure=2e5)
+    for n in (2, 16):
+        assert iso.omega_max_bz(n) == pytest.approx(omega_max_bz(fcc, st, n), rel=1e-9)
+    s = lat.summary()
+    C = np.array(s["C_voigt"])
+    assert s["anisotropy_C33_C11"] == pytest.approx(C[2, 2] / C[0, 0] - 1.0, rel=1e-12) and s["anisotropy_C33_C11"] > 0
+
+
+def test_chain_green_is_the_bessel_function_of_even_order():
+    """For ω = ω_max sin(q/2): (1/π) ∫₀^π cos(qj) cos(ω t) dq = J_2j(ω_max t)."""
+    from granwave.theory.column import chain_green
+
+    q = np.linspace(0.0, math.pi, 8193)
+    t = np.linspace(0.0, 30.0, 61)
+    j = np.array([0, 1, 3, 7])
+    G = chain_green(q, 2.0 * np.sin(q / 2.0), j, t)
+    np.testing.assert_allclose(G, jv(2 * j[None, :], 2.0 * t[:, None]), atol=1e-9)
+
+
+def test_free_top_column_through_many_reflections_and_its_checks():
+    """The images of a free top against the finite chain's normal modes over a record long enough for five
+    round trips (the number of images must follow the record's length); two time samples are enough; a
+    force not sampled on t, or no mass, is refused."""
+    from granwave.theory.column import column_velocity
+
+    N = 12
+    K = np.diag(np.full(N - 1, 2.0)) - np.diag(np.ones(N - 2), 1) - np.diag(np.ones(N - 2), -1)
+    K[-1, -1] = 1.0
+    w2, U = np.linalg.eigh(K)
+    t = np.linspace(0.0, 230.0, 461)
+    direct = np.einsum("im,tm,m->ti", U, np.cos(np.outer(t, np.sqrt(w2))), U[0, :])
+    q = np.linspace(0.0, math.pi, 8193)
+    om = 2.0 * np.sin(q / 2.0)
+    np.testing.assert_allclose(column_velocity(q, om, np.arange(1, N), t, n_layers=N), direct, atol=1e-8)
+    assert column_velocity(q, om, [1, 2], t[:2]).shape == (2, 2)
+    with pytest.raises(InputError, match="force must be sampled on t"):
+        column_velocity(q, om, [1], t, force=np.ones(5), mass=1.0)
+    with pytest.raises(InputError, match="mass must be > 0"):
+        column_velocity(q, om, [1], t, force=np.ones_like(t), mass=0.0)
+
+
+def test_aic_against_the_definition_with_a_floor():
+    """AIC(k) = k log(var(x[:k]) + fl) + (N − k − 1) log(var(x[k:]) + fl), fl = (floor max|x|)², written out."""
+    from granwave.signal.firstbreak import aic
+
+    rng = np.random.default_rng(9)
+    x = np.concatenate([0.01 * rng.normal(size=40), np.sin(np.arange(30) / 3.0)])
+    floor = 0.05
+    fl = (floor * np.max(np.abs(x))) ** 2
+    ref = [k * np.log(np.var(x[:k]) + fl) + (len(x) - k - 1) * np.log(np.var(x[k:]) + fl) for k in range(1, len(x) - 1)]
+    got = aic(x, floor)
+    np.testing.assert_allclose(got[1:-1], ref, rtol=1e-10)
+    assert np.isnan(got[0]) and np.isnan(got[-1])
+
+
+def test_first_peak_is_the_vertex_of_a_sampled_parabola_and_first_break_time_adds_t0():
+    """y = 1 − (i − 10.3)²/60 around its peak, 0 before: the first peak lies at 10.3 with height 1 (the
+    parabola through three samples is exact); first_break_time = t0 + index × dt."""
+    from granwave.signal.firstbreak import first_break_samples, first_break_time, first_peak
+
+    i = np.arange(40, dtype=float)
+    y = np.where(np.abs(i - 10.3) < 7.0, 1.0 - (i - 10.3) ** 2 / 60.0, 0.0)
+    pos, height, sign = first_peak(y)
+    assert pos == pytest.approx(10.3, abs=1e-12) and height == pytest.approx(1.0, abs=1e-12) and sign == 1
+    pos, height, sign = first_peak(-y)
+    assert pos == pytest.approx(10.3, abs=1e-12) and height == pytest.approx(1.0, abs=1e-12) and sign == -1
+    idx = first_break_samples(y, "threshold-10%")
+    assert first_break_time(y, 2e-6, "threshold-10%", t0=1e-3) == pytest.approx(1e-3 + idx * 2e-6, rel=1e-15)
