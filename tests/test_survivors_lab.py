@@ -92,3 +92,27 @@ def test_first_peak_is_the_vertex_of_a_sampled_parabola_and_first_break_time_add
     assert pos == pytest.approx(10.3, abs=1e-12) and height == pytest.approx(1.0, abs=1e-12) and sign == -1
     idx = first_break_samples(y, "threshold-10%")
     assert first_break_time(y, 2e-6, "threshold-10%", t0=1e-3) == pytest.approx(1e-3 + idx * 2e-6, rel=1e-15)
+
+
+def test_stressed_fcc_layout_is_the_theorys_orthorhombic_cell():
+    """The stressed lattice's layout: cell (A, B, 2C), box (nx A, ny B, N C), top area A·B per column
+    particle, layer spacing C, length (N − 1) C, from the theory's cell lengths."""
+    from granwave.scenes.lattice import LatticeLayout, LatticeSystem
+    from granwave.theory.anisotropic import anisotropic_fcc
+
+    stress = (2e5, 2e5, 3e5)
+    system = LatticeSystem("fcc", shape=(3, 4, 20), radius=1e-3, density=2500.0, contact=HertzMindlin(59e9, 0.2),
+                           stress=stress)
+    A, B, C = anisotropic_fcc(stress).cell
+    lay = LatticeLayout.of(system)
+    np.testing.assert_allclose(lay.cell, (A, B, 2 * C), rtol=1e-12)
+    np.testing.assert_allclose(lay.box, (3 * A, 4 * B, 20 * C), rtol=1e-12)
+    assert lay.n_side == 12 and lay.length == pytest.approx(19 * C, rel=1e-12)
+    assert lay.area == pytest.approx(A * B, rel=1e-12) and lay.h == pytest.approx(C, rel=1e-12)
+
+
+def test_a_kick_has_no_source_force():
+    from granwave.scenes.lattice import LatticeSystem
+    from granwave.scenes.lattice_wave import LatticeWave
+
+    assert LatticeWave(LatticeSystem("sc", shape=(3, 3, 20))).source_force == 0.0
