@@ -116,3 +116,19 @@ def test_a_kick_has_no_source_force():
     from granwave.scenes.lattice_wave import LatticeWave
 
     assert LatticeWave(LatticeSystem("sc", shape=(3, 3, 20))).source_force == 0.0
+
+
+@pytest.mark.parametrize("dialect", ["lammps", "liggghts"])
+def test_the_hooke_progress_watch_follows_the_thermo_kinetic_energy_column(dialect):
+    """The progress report of a Hooke run follows the kinetic energy: the watch's column is the position of
+    ``ke`` in the deck's own ``thermo_style custom`` line (0 = step), on either dialect."""
+    from granwave.scenes.lattice import LatticeSystem, spring_as_contacts
+    from granwave.scenes.lattice_hooke import LatticeHooke
+
+    system = LatticeSystem("sc", shape=(3, 3, 20))
+    scene = LatticeHooke(spring_as_contacts(system) if dialect == "liggghts" else system)
+    deck = scene.deck("h", dialect=dialect)
+    style = [ln.split() for ln in deck.text.splitlines() if ln.startswith("thermo_style custom")]
+    assert len(style) >= 1 and all(s == style[0] for s in style)
+    (watch,) = deck.watch
+    assert watch.label == "kinetic energy" and style[0][2:][watch.column] == "ke"
