@@ -132,3 +132,15 @@ def test_the_hooke_progress_watch_follows_the_thermo_kinetic_energy_column(diale
     assert len(style) >= 1 and all(s == style[0] for s in style)
     (watch,) = deck.watch
     assert watch.label == "kinetic energy" and style[0][2:][watch.column] == "ke"
+
+
+def test_stressed_fcc_summary_speeds_are_the_dispersion_routes():
+    """The summary's v_P along z and along x equal the finite-k dispersion route (ω/k of the acoustic branch
+    of the dynamical matrix at k = 1e-4 π/h) to 1e-6, each along its own axis."""
+    from granwave.theory.anisotropic import anisotropic_fcc
+
+    lat = anisotropic_fcc((2e5, 2e5, 3e5))
+    s = lat.summary()
+    assert s["v_P_z"] == pytest.approx(lat.dispersion_speeds("z")[0], rel=1e-6)
+    assert s["v_P_x"] == pytest.approx(lat.dispersion_speeds("x")[0], rel=1e-6)
+    assert s["anisotropy_v_P"] == pytest.approx(s["v_P_z"] / s["v_P_x"] - 1.0, rel=1e-12) and s["anisotropy_v_P"] > 0.05
