@@ -144,3 +144,18 @@ def test_stressed_fcc_summary_speeds_are_the_dispersion_routes():
     assert s["v_P_z"] == pytest.approx(lat.dispersion_speeds("z")[0], rel=1e-6)
     assert s["v_P_x"] == pytest.approx(lat.dispersion_speeds("x")[0], rel=1e-6)
     assert s["anisotropy_v_P"] == pytest.approx(s["v_P_z"] / s["v_P_x"] - 1.0, rel=1e-12) and s["anisotropy_v_P"] > 0.05
+
+
+@pytest.mark.parametrize("dialect", ["lammps", "liggghts"])
+def test_the_probe_case_deck_ends_on_its_rest_criterion_and_watches_the_kinetic_energy(dialect):
+    """A probe case runs until the packing is at rest: its step count is a limit (settle + relax + ramp), and
+    the progress watch follows ``ke`` — column 1 of the deck's own ``thermo_style custom`` — toward ke_tol."""
+    from granwave.scenes.probe import ProbeSpec
+
+    spec = ProbeSpec("packing.restart", 1e-6, 1e-11, 0.1, 1e-8, 1e-4, 1e-10, min_steps=2000, check_every=500,
+                     start_data="packing_positions.data", material=HertzMindlin(59e9, 0.2), friction=0.3, n_types=3)
+    deck = spec.deck("z+", dialect=dialect)
+    assert deck.steps_are_limit and deck.steps == 2 * spec.max_steps + spec.ramp_steps
+    style = [ln.split() for ln in deck.text.splitlines() if ln.startswith("thermo_style custom")]
+    (watch,) = deck.watch
+    assert style and watch.target == 1e-11 and all(s[2:][watch.column] == "ke" for s in style)
