@@ -4,6 +4,7 @@ isotropic theory, Bessel functions, a finite chain's normal modes, a definition 
 """
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -159,3 +160,34 @@ def test_the_probe_case_deck_ends_on_its_rest_criterion_and_watches_the_kinetic_
     style = [ln.split() for ln in deck.text.splitlines() if ln.startswith("thermo_style custom")]
     (watch,) = deck.watch
     assert style and watch.target == 1e-11 and all(s[2:][watch.column] == "ke" for s in style)
+    assert "positions only" in deck.meta["start"]
+    plain = ProbeSpec("packing.restart", 1e-6, 1e-11, 0.1, 1e-8, 1e-4, 1e-10, min_steps=2000, check_every=500)
+    if dialect == "lammps":  # LIGGGHTS always starts from the data file
+        d = plain.deck("z+")
+        assert "start" not in d.meta and d.steps == plain.max_steps + plain.ramp_steps
+
+
+def test_random_wave_deck_numbers_and_run_split():
+    """The packing wave's deck: a Ricker force on three components (z), centred at t0 = 1.5/f (RICKER_DELAY);
+    with per-particle output for the first tof steps, the run is split (run tof, undump, run steps − tof) and
+    the deck's progress counts the last run; the LAMMPS deck names the styles it needs, the start note
+    appears only for a run started from a data file."""
+    from granwave.scenes.random_wave import RandomWaveSpec
+    from granwave.signal.spectral import RICKER_DELAY
+
+    base = ("packing.restart", 1e-6, 0.016, 5e-4, 1000, 5, 4.6e-8, 8e-5, 4.1e10, 1.1e10, 0.3)
+    f0 = 1e5
+    spec = RandomWaveSpec(*base, wavelet_frequency=f0, wavelet_amplitude=1e-6, tof_steps=400)
+    deck = spec.deck("excited")
+    cmds = [ln.split() for ln in deck.text.splitlines() if ln and not ln.startswith("#")]
+    assert ["fix", "source_force", "source", "addforce", "0.0", "0.0", "v_fz"] in cmds
+    arg = next(" ".join(c) for c in cmds if c[:3] == ["variable", "arg", "equal"])
+    m = re.search(r"PI \* ([-+0-9.eE]+) \* \(time - ([-+0-9.eE]+)\)", arg)
+    assert m and float(m.group(1)) == f0 and float(m.group(2)) == pytest.approx(RICKER_DELAY / f0, rel=1e-12)
+    runs = [c for c in cmds if c[0] in ("run", "undump") and c[1] != "0"]
+    assert runs[-3:] == [["run", "400"], ["undump", "d_run"], ["run", "600"]] and deck.steps == 600
+    assert "gran/hertz/history" in deck.styles.get("pair", ())
+    assert "start" not in deck.meta
+    whole = RandomWaveSpec(*base).deck("excited")
+    assert [c for c in (ln.split() for ln in whole.text.splitlines()) if c[:1] == ["run"]][-1] == ["run", "1000"]
+    assert whole.steps == 1000
