@@ -191,3 +191,26 @@ def test_random_wave_deck_numbers_and_run_split():
     whole = RandomWaveSpec(*base).deck("excited")
     assert [c for c in (ln.split() for ln in whole.text.splitlines()) if c[:1] == ["run"]][-1] == ["run", "1000"]
     assert whole.steps == 1000
+
+
+@pytest.mark.parametrize("case", ["xy+", "xz+", "yz-"])
+def test_shear_ramp_turns_the_spheres_with_half_the_curl_of_the_affine_velocity(case):
+    """During a shear case's affine ramp every sphere turns at ω = ½ ∇ × v of the deck's own affine velocity
+    field v_moving = rate (x_grad − centre): read the rate, the moving and the gradient axes from the deck,
+    take the curl, compare with its `set group all omega` line."""
+    from granwave.scenes.probe import ProbeSpec
+
+    spec = ProbeSpec("packing.restart", 1e-6, 1e-11, 0.1, 1e-8, 1e-4, 1e-10, min_steps=2000, check_every=500)
+    cmds = [ln.split() for ln in spec.deck(case).text.splitlines() if ln and not ln.startswith("#")]
+    aff = " ".join(next(c for c in cmds if c[:3] == ["variable", "aff", "atom"]))
+    m = re.search(r'"([-+0-9.eE]+) \* \(([xyz]) -', aff)
+    rate, grad = float(m.group(1)), "xyz".index(m.group(2))
+    vel = next(c for c in cmds if c[:3] == ["velocity", "all", "set"] and "v_aff" in c)
+    moving = vel[3:6].index("v_aff")
+    J = np.zeros((3, 3))  # ∂v_i/∂x_j
+    J[moving, grad] = rate
+    curl = np.array([J[2, 1] - J[1, 2], J[0, 2] - J[2, 0], J[1, 0] - J[0, 1]])
+    after = cmds[cmds.index(vel):]  # the ramp's spin, set with the affine velocities (earlier lines zero them)
+    omega = next(c for c in after if c[:4] == ["set", "group", "all", "omega"])
+    np.testing.assert_allclose([float(w) for w in omega[4:7]], 0.5 * curl, rtol=1e-12, atol=0)
+    assert rate != 0
