@@ -4,7 +4,9 @@ isotropic theory, Bessel functions, a finite chain's normal modes, a definition 
 """
 
 import math
+import pathlib
 import re
+import tempfile
 
 import numpy as np
 import pytest
@@ -214,3 +216,18 @@ def test_shear_ramp_turns_the_spheres_with_half_the_curl_of_the_affine_velocity(
     omega = next(c for c in after if c[:4] == ["set", "group", "all", "omega"])
     np.testing.assert_allclose([float(w) for w in omega[4:7]], 0.5 * curl, rtol=1e-12, atol=0)
     assert rate != 0
+
+
+def test_granwave_insertion_of_uniform_radii_draws_diameters_in_the_range():
+    """A uniform size distribution with granwave's insertion: every diameter in the data file lies in
+    [2 r_min, 2 r_max] and their mean is near r_min + r_max (400 draws: within 3 %)."""
+    from granwave.io.data import read_sphere_data
+    from granwave.scenes.packing import PackingSpec
+
+    spec = PackingSpec(n=400, distribution="uniform", radii=(0.4e-3, 0.5e-3), insertion="granwave", seed=3)
+    with tempfile.TemporaryDirectory() as d:
+        p = pathlib.Path(d) / "insert.data"
+        p.write_text(spec.insertion_data())
+        dia = read_sphere_data(p).diameter
+    assert len(dia) == 400 and dia.min() >= 0.8e-3 and dia.max() <= 1.0e-3
+    assert dia.mean() == pytest.approx(0.9e-3, rel=0.03) and dia.std() > 0.02e-3
