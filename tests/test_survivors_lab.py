@@ -231,3 +231,18 @@ def test_granwave_insertion_of_uniform_radii_draws_diameters_in_the_range():
         dia = read_sphere_data(p).diameter
     assert len(dia) == 400 and dia.min() >= 0.8e-3 and dia.max() <= 1.0e-3
     assert dia.mean() == pytest.approx(0.9e-3, rel=0.03) and dia.std() > 0.02e-3
+
+
+def test_the_lattice_probe_deck_ends_on_its_rest_criterion_and_names_its_case():
+    """A lattice probe case: its step count is the relaxation's limit plus the ramp, it ends on the rest
+    criterion (steps are a limit), the watch follows ``ke`` toward ke_tol, the title names the lattice and case."""
+    from granwave.scenes.lattice import LatticeSystem
+    from granwave.scenes.lattice_probe import LatticeProbe
+
+    probe = LatticeProbe(LatticeSystem("sc"), cases=("z+", "z-"))
+    deck = probe.deck("z+")
+    assert deck.steps_are_limit and deck.steps == probe.relax.max_steps + probe.ramp_steps
+    (watch,) = deck.watch
+    style = [ln.split() for ln in deck.text.splitlines() if ln.startswith("thermo_style custom")]
+    assert style and all(s[2:][watch.column] == "ke" for s in style) and watch.target == probe.relax.ke_tol
+    assert "strain probe of a periodic sc lattice, case z+" in deck.text.splitlines()[0]
