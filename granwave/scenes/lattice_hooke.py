@@ -226,13 +226,9 @@ class LatticeHooke(SceneBase):
             b.cmd("thermo", str(max(n, self.steps_limit // 50)))
         b.cmd("thermo_modify", "lost error norm no flush yes format float %.16g")
         if liggghts:
-            b.cmd("variable", "chunk loop", str(chunks))
-            b.cmd("label", "relax_loop")
-            b.cmd("run", str(n), "pre no post no")
-            b.cmd("if", '"${at_rest} > 0.5"', "then", '"jump SELF relax_done"')
-            b.cmd("next", "chunk")
-            b.cmd("jump", "SELF relax_loop")
-            b.cmd("label", "relax_done")
+            from .strain import run_until
+
+            run_until(b, "at_rest", n, chunks)
         else:
             b.cmd("fix", "unstable all halt", str(n), "v_unstable > 0.5 error soft message yes")
             b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")

@@ -21,7 +21,7 @@ from .. import _checks
 from ..contact import HertzMindlin
 from ..errors import InputError
 from ..lammps.deck import Deck, DeckBuilder, Watch, filename, num
-from .strain import AXES, CASES, SHEARS, RelaxCriterion, write_strain_case
+from .strain import AXES, CASES, SHEARS, RelaxCriterion, run_until, write_strain_case
 
 __all__ = ["ProbeSpec", "CASES", "AXES", "SHEARS", "RELAX_RESTITUTION"]
 
@@ -199,13 +199,7 @@ class ProbeSpec:
         b.cmd("variable", "s_rest", "equal", f'"(f_s_kewin < {num(self.ke_tol)}) && (step >= {self.min_steps})"')
         if liggghts:
             chunks = -(-self.max_steps // ce)
-            b.cmd("variable", "settle_chunk loop", str(chunks))
-            b.cmd("label", "settle_loop")
-            b.cmd("run", str(ce), "pre no post no")
-            b.cmd("if", '"${s_rest} > 0.5"', "then", '"jump SELF settle_done"')
-            b.cmd("next", "settle_chunk")
-            b.cmd("jump", "SELF settle_loop")
-            b.cmd("label", "settle_done")
+            run_until(b, "s_rest", ce, chunks, stage="settle", counter="settle_chunk")
         else:
             b.cmd("fix", "s_halt all halt", str(ce), "v_s_rest > 0.5 error continue message yes")
             b.cmd("run", str(self.max_steps))

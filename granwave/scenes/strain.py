@@ -82,6 +82,19 @@ class RelaxCriterion:
         _checks.positive_int("max_steps", self.max_steps, 1000)
 
 
+
+def run_until(b: DeckBuilder, flag: str, steps: int, chunks: int, stage: str = "relax", counter: str = "chunk") -> None:
+    """LIGGGHTS' stand-in for ``fix halt ... continue`` (it has none): at most ``chunks`` runs of ``steps``
+    each (set-up skipped: ``pre no``), left by ``jump`` once the equal-style variable ``flag`` exceeds 0.5;
+    labels ``{stage}_loop`` and ``{stage}_done``, loop variable ``counter``."""
+    b.cmd("variable", f"{counter} loop", str(chunks))
+    b.cmd("label", f"{stage}_loop")
+    b.cmd("run", str(steps), "pre no post no")
+    b.cmd("if", f'"${{{flag}}} > 0.5"', "then", f'"jump SELF {stage}_done"')
+    b.cmd("next", counter)
+    b.cmd("jump", f"SELF {stage}_loop")
+    b.cmd("label", f"{stage}_done")
+
 def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int, timestep: float,
                       relax: RelaxCriterion, result_file: str, contact_damping=None) -> None:
     """Write the ramp, the relaxation and the result line of ``case`` into ``b``; the
@@ -185,13 +198,7 @@ def write_strain_case(b: DeckBuilder, case: str, strain: float, ramp_steps: int,
         b.comment(f"no fix halt: at most {chunks} chunks of {n} steps, left by jump once at rest")
         b.comment("a set-up run first: the chunks skip their set-up (pre no), and the virial must be tallied from the start")
         b.cmd("run", "0 post no")
-        b.cmd("variable", "chunk loop", str(chunks))
-        b.cmd("label", "relax_loop")
-        b.cmd("run", str(n), "pre no post no")
-        b.cmd("if", '"${at_rest} > 0.5"', "then", '"jump SELF relax_done"')
-        b.cmd("next", "chunk")
-        b.cmd("jump", "SELF relax_loop")
-        b.cmd("label", "relax_done")
+        run_until(b, "at_rest", n, chunks)
         b.needs("fix", "ave/time")
     else:
         b.cmd("fix", "rest all halt", str(n), "v_at_rest > 0.5 error continue message yes")
