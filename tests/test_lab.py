@@ -159,7 +159,8 @@ def test_study_lab_cli_refuses_bad_input_before_running(capsys):
                          (["--stress-ratio", "5"], "stress_ratio 5.0 is outside"),
                          (["--psi", "0.7"], "psi 0.7 is outside"),
                          (["--preload", "1e5"], "preload 100000.0 Pa"),
-                         (["--source", "ricker:5e4"], "kicked packing waves only")):
+                         (["--source", "ricker:5e4"], "exceeds half the column"),
+                         (["--source", "ricker:4e5"], "above the packing's cut-off")):
         assert main(["study", "lab", "--n", "300", *argv]) != 0
         assert needle in capsys.readouterr().err
 

@@ -133,9 +133,12 @@ def _add_lab(p: argparse.ArgumentParser) -> None:
                    help="the laboratory's confining stress band LOW HIGH [Pa] (default 1.95e5 2e5)")
     p.add_argument("--picker", default=None, help="the laboratory's first-break picker: threshold-P%% (default threshold-10%%), "
                    "sta-lta or aic")
-    p.add_argument("--source", default=None, help="kick (the default, and for now the only source the study sends; ricker:F0 "
-                   "is refused)")
+    p.add_argument("--source", default=None, help="the waves' source: kick (the default) or ricker:F0 (a Ricker wavelet of "
+                   "centre frequency F0 [Hz], e.g. ricker:60e3; refused where the box is too short for it)")
     p.add_argument("--no-shear", dest="shear", action="store_false", help="skip the S wave (v_S from the probe only)")
+    p.add_argument("--no-column", dest="column", action="store_false",
+                   help="skip the column of the laboratory's length (each packing stacked along z, its P first breaks picked "
+                        "at 32 mm and at the laboratory's length; about half a sample's time more)")
     _add_seeds(p, [1])
     _add_n(p)
     _add_aspect(p)
@@ -274,18 +277,18 @@ def run_lab(args: argparse.Namespace) -> int:
     hyps = lab_hypotheses(args)
     pols = ("P", "S") if args.shear else ("P",)
     return _job_or_run(args, lambda: lab_plan(lab, hyps, tuple(args.seeds), args.n, args.ranks, aspect=args.aspect,
-                                              polarizations=pols),
+                                              polarizations=pols, column=args.column),
                        lambda: _show_lab(_out(args), lab, hyps, args.seeds, args.n, args.ranks, args.aspect, args.json,
-                                         args.jobs, pols), {})
+                                         args.jobs, pols, args.column), {})
 
 
 def _show_lab(out: Any, lab: Any, hyps: dict, seeds: Sequence[int], n: int, ranks: int, aspect: Any, json_to: str | None,
-              jobs: int | None, pols: tuple) -> int:
+              jobs: int | None, pols: tuple, column: bool = True) -> int:
     """Run the laboratory study and print its prediction table (``study lab``)."""
     from ..studies.lab_study import lab_plan, lab_study
 
-    lab_plan(lab, hyps, tuple(seeds), n, ranks, aspect=aspect, polarizations=pols)  # every check before anything runs
-    s = lab_study(out, lab, hyps, tuple(seeds), n, ranks, aspect=aspect, jobs=jobs, polarizations=pols)
+    lab_plan(lab, hyps, tuple(seeds), n, ranks, aspect=aspect, polarizations=pols, column=column)  # every check first
+    s = lab_study(out, lab, hyps, tuple(seeds), n, ranks, aspect=aspect, jobs=jobs, polarizations=pols, column=column)
     return _print_lab(s, json_to)
 
 

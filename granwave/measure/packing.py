@@ -216,7 +216,9 @@ class Preparation(SceneBase):
     ``spec.json``, the restart and the data file. ``resume_from`` (restart file, stage, steps done
     in it) and ``start_files`` (file name → bytes the deck reads) continue an interrupted
     preparation or reload a packing (``stage`` "reload": from ``loaded_from``'s restart at a new
-    pressure); ``plot``: write ``preparation.png``."""
+    pressure); ``start_data`` (a file of ``start_files``) starts stage 5 from positions (a replicated
+    column, :mod:`granwave.measure.column`; ``provenance`` goes into packing.json); ``plot``: write
+    ``preparation.png``."""
 
     spec: PackingSpec
     plot: bool = True
@@ -224,6 +226,8 @@ class Preparation(SceneBase):
     start_files: dict | None = field(default=None, repr=False)
     stage: str = "pack"
     loaded_from: str | None = None
+    start_data: str | None = None
+    provenance: dict | None = None
 
     def for_engine(self, engine) -> "Preparation":
         return replace(self, spec=for_engine(self.spec, engine))  # the fallbacks this engine needs, in spec.json
@@ -234,6 +238,13 @@ class Preparation(SceneBase):
     def finished(self, out: Path) -> PackingResult | None:
         """A finished packing of this spec in ``out`` (another spec there is refused); a resumed or
         reloaded preparation is never finished before it runs."""
+        if self.start_data is not None:  # a column: finished only if it was replicated from the same packing
+            done = finished_packing(out, self.spec)
+            held = load_spec(out)[1].get("provenance") if done is not None else None
+            if done is not None and (held or {}).get("source_sha256") != (self.provenance or {}).get("source_sha256"):
+                raise InputError(f"{out} holds a column replicated from another packing ({(held or {}).get('source')}): "
+                                 "choose a new directory")
+            return done
         return finished_packing(out, self.spec) if self.resume_from is None else None
 
     def begin(self, out: Path) -> None:
@@ -250,6 +261,8 @@ class Preparation(SceneBase):
         atomic_write_json(saved, _spec_dict(self.spec))
 
     def decks(self, dialect: str = "lammps") -> dict:
+        if self.start_data is not None:
+            return {"": self.spec.deck(self.stage, dialect=dialect, start_data=self.start_data)}
         return {"": self.spec.deck(self.stage, resume=self.resume_from, dialect=dialect)}
 
     def inputs(self) -> dict | None:
@@ -269,6 +282,8 @@ class Preparation(SceneBase):
                  "files": {f: file_digest(out / f) for f in PACKING_FILES if (out / f).exists()}}
         if self.loaded_from:
             extra["loaded_from"] = self.loaded_from
+        if self.provenance:
+            extra["provenance"] = self.provenance
         result.save(extra)
         if self.plot:
             plot_preparation(result, out / "preparation.png")

@@ -158,12 +158,14 @@ class Packing:
         return run(scene, runner, out)
 
     def probe_and_waves(self, out: str | Path, runner=None, polarizations=("P", "S"), velocity: float = WAVE_KICK,
-                        walls: dict | None = None) -> tuple[ProbeResult, dict[str, WaveResult]]:
+                        walls: dict | None = None, wavelet_frequency: float | None = None
+                        ) -> tuple[ProbeResult, dict[str, WaveResult]]:
         """The probe of C33 and C55 (5 one-rank cases side by side) into ``out``/probe, then the wave of
         each polarization into ``out``/wave (P) and ``out``/wave_S, each record sized by the probe's
         speed of that polarization (what the pressure, size and calibration studies measure per
         sample). Returns (probe, {polarization: wave}); ``walls`` (if given) gets each stage's wall
-        time [s] under "probe" and "wave P", "wave S"."""
+        time [s] under "probe" and "wave P", "wave S"; ``wavelet_frequency`` [Hz] drives the waves by a
+        Ricker wavelet of that centre frequency instead of the kick."""
         import time
 
         from ..lammps.runners import BinaryRunner
@@ -177,8 +179,8 @@ class Packing:
         waves = {}
         for pol in polarizations:
             t0 = time.perf_counter()
-            waves[pol] = self.wave(pol, out=out / ("wave" if pol == "P" else f"wave_{pol}"), runner=runner, velocity=velocity,
-                                   speed=ref[pol], plot=False, speed_from="probe")
+            waves[pol] = self.wave(pol, source=wavelet_frequency, out=out / ("wave" if pol == "P" else f"wave_{pol}"),
+                                   runner=runner, velocity=velocity, speed=ref[pol], plot=False, speed_from="probe")
             walls[f"wave {pol}"] = walls.get(f"wave {pol}", 0.0) + time.perf_counter() - t0
         return probe, waves
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..defaults import WAVE_KICK
+from ..errors import InputError
 from ..lammps.runners import BinaryRunner
 from ..scenes.base import SceneBase
 from ..scenes.random_wave import RUNS
@@ -48,7 +49,8 @@ class PackingWave(SceneBase):
     """A packing's wave as a scene: ``packing`` (a :class:`~granwave.measure.sample.Packing`), the
     kick ``velocity`` [m/s] or a Ricker ``wavelet_frequency`` [Hz], ``polarization`` "P" or "S",
     ``spectral`` (add c(f), α(f), Q(f) between slabs), the record sized by ``speed`` [m/s] (default:
-    the packing's probe, else Walton); the rest as :func:`plan_wave`. Planned, and so checked, when
+    the packing's probe, else Walton); ``platen_only``: the laboratory's measurement only (slab means,
+    a record until the pulse returns round the period); the rest as :func:`plan_wave`. Planned, and so checked, when
     made; the two runs (``reference``, ``excited``) start from the packing's restart; the analysis
     (:func:`granwave.measure.wave_analysis.analyse_wave`) writes ``wave.json`` and ``arrivals.png``
     (``Packing.wave`` makes and runs it).
@@ -72,10 +74,17 @@ class PackingWave(SceneBase):
     check_resolution: bool = True
     plot: bool = True
     from_data: bool = False
+    platen_only: bool = False
+    slabs: int | None = None
+    platen_at: tuple = ()
 
     def __post_init__(self) -> None:
+        if self.platen_only and self.spectral:
+            raise InputError("spectral: a platen-only wave (the laboratory's measurement on a long column) records no "
+                             "per-particle output and ends before the column's modes; run the spectral wave without platen_only")
         plan = plan_wave(self.packing, self.velocity, self.duration_factor, self.wavelet_frequency, self.check_resolution,
-                         self.speed, self.periods, self.speed_from, self.onset_level, self.polarization)
+                         self.speed, self.periods, self.speed_from, self.onset_level, self.polarization, self.platen_only,
+                         self.slabs, tuple(self.platen_at))
         if self.from_data:  # the restart is another engine's: both runs start from the positions, settled alike
             from dataclasses import replace
 

@@ -94,23 +94,27 @@ def read_signals(spec, records: dict, lz: float) -> Signals:
     :class:`~granwave.scenes.random_wave.RandomWaveSpec`), checked to be on the same particles,
     frames and slabs."""
     dt, vc, nb = spec.timestep, f"v{spec.component}", spec.slabs
-    ref = read_dump(records["reference"].outputs["velocity"], [vc], dt)
-    exc = read_dump(records["excited"].outputs["velocity"], [vc], dt)
-    if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
-        raise ReadError("the reference and excited runs do not hold the same particles and frames")
     s_ref = read_slabs(records["reference"].outputs["slabs"], dt)
     s_exc = read_slabs(records["excited"].outputs["slabs"], dt)
     if not np.array_equal(s_ref.count, s_exc.count):
         raise ReadError("the reference and excited runs do not average the same particles per slab")
     if np.any(s_ref.count[0] == 0):
         raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
-    if not np.array_equal(exc.steps, s_exc.steps[: len(exc.steps)]):
-        raise ReadError("the per-particle and slab outputs are not on the same steps")
     init, bounds = read_frame(records["reference"].outputs["initial"])
+    if getattr(spec, "particle_output", True):
+        ref = read_dump(records["reference"].outputs["velocity"], [vc], dt)
+        exc = read_dump(records["excited"].outputs["velocity"], [vc], dt)
+        if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
+            raise ReadError("the reference and excited runs do not hold the same particles and frames")
+        if not np.array_equal(exc.steps, s_exc.steps[: len(exc.steps)]):
+            raise ReadError("the per-particle and slab outputs are not on the same steps")
+        dv, t = exc[vc] - ref[vc], exc.time
+    else:  # the slab means only (a long column's platen): no per-particle frames
+        dv, t = np.zeros((0, len(init["z"]))), s_exc.time[:0]
     box_lo, zc = bounds[2, 0], spec.bin_center
     z0 = init["z"]
     z_slab = (np.arange(nb) + 0.5) * lz / nb
-    return Signals(exc[vc] - ref[vc], exc.time, s_exc[vc] - s_ref[vc], s_exc.time, z0, init["c_cn"], init["radius"], box_lo,
+    return Signals(dv, t, s_exc[vc] - s_ref[vc], s_exc.time, z0, init["c_cn"], init["radius"], box_lo,
                    read_pair_forces(records["reference"].outputs["forces"]), lz,
                    {"+e3": np.mod(z_slab - zc, lz), "-e3": np.mod(zc - z_slab, lz)},
                    np.mod(z0 - (box_lo + zc), lz), np.mod((box_lo + zc) - z0, lz))
@@ -256,7 +260,7 @@ def coherent_speeds(out: _Speeds, sig: Signals, plan) -> dict:
     cross-correlation delays placed behind the nearest slab's first peak)."""
     v_est, f0 = plan.speed_estimate, plan.spec.wavelet_frequency
     lo_d, hi_d, t_cut = receiver_window(sig.lz, v_est, f0)
-    ts, t_start = sig.t[1] - sig.t[0], _source_time(f0)
+    ts, t_start = sig.t_long[1] - sig.t_long[0], _source_time(f0)  # the per-particle frames' stride too
     picks: dict = {}
     for name, dist in sig.slab_dist.items():
         idx = np.flatnonzero((dist >= lo_d) & (dist <= hi_d))
@@ -332,8 +336,26 @@ def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
                 out.put(f"platen {p} {name}", float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None, note=note)
             continue
         d = dist[slabs] - spec.bin_half  # tip-to-tip: from the bin's face
+        if getattr(plan, "platen_at", ()):  # any passed slab beyond the bin's face counts there, not only the window's
+            slabs_at = _passed_slabs(sig, dist, spec.bin_half, hi_d, win)
+            d_at = dist[slabs_at] - spec.bin_half
         for p in pickers:
             tb = np.array([first_break_samples(sig.field[win, c], p) for c in slabs]) * ts - t_src[p]
+            for want in getattr(plan, "platen_at", ()):  # the platen at a given distance: the passed slab nearest it
+                j = int(np.argmin(np.abs(d_at - want)))
+                key = f"platen {p} at {want * 1e3:.4g} mm {name}"
+                if abs(d_at[j] - want) > sig.lz / spec.slabs:
+                    out.put(key, float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None,
+                            note=f"{key}: no slab within one slab width of {want * 1e3:.4g} mm has its first peak in the window "
+                                 f"(nearest {d_at[j] * 1e3:.4g} mm); use a longer column")
+                    continue
+                tb_j = first_break_samples(sig.field[win, slabs_at[j]], p) * ts - t_src[p]
+                try:
+                    v = tip_to_tip_speed(float(d_at[j]), float(tb_j))
+                except InputError:
+                    v = float("nan")
+                out.put(key, v, float("nan"), 1, f"first-break {p}, tip-to-tip {d_at[j] * 1e3:.4g} mm", "coherent", None,
+                        note="" if math.isfinite(v) else f"{key}: no first break in the window")
             try:
                 v = tip_to_tip_speed(float(d[-1]), float(tb[-1]))
             except InputError:
@@ -433,10 +455,15 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     sig = cached_signals(spec, records, lz, out)
     speeds = _Speeds(plan.speed_estimate, spec.polarization, wall)
     mass = packing.spec.density * sphere_volume(sig.radius)
+    platen_only = not getattr(spec, "particle_output", True)
     try:
+        if platen_only:
+            raise ReadError("a platen-only record (the laboratory's measurement on a long column) holds no per-particle output")
         per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
     except ReadError as exc:  # no receivers (a rattler-dominated packing): the slab means still carry the wave
-        warnings.warn(f"receiver speeds skipped: {exc}; the coherent, platen and FFT methods read the slab means", stacklevel=2)
+        if not platen_only:
+            warnings.warn(f"receiver speeds skipped: {exc}; the coherent, platen and FFT methods read the slab means",
+                          stacklevel=2)
         per_height, picks = {}, {}
         for set_name in ("", "force-chains "):
             for d in ("+e3", "-e3"):
@@ -447,8 +474,14 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     slab_picks = coherent_speeds(speeds, sig, plan)
     platen_speeds(speeds, sig, plan)
     k_fit = 2.0 * math.pi / (8.0 * 2.0 * packing.spec.mean_radius)
-    fft_speeds(speeds, sig, plan, k_fit)
-    modes = mode_speeds(speeds, sig, plan, k_fit)
+    if platen_only:  # the record ends before the pulse returns round the period: no mode holds two periods
+        modes = []
+        for key in ("fourier +e3", "fourier -e3", "fourier-modes"):
+            speeds.put(key, float("nan"), float("nan"), 0, "ridge" if key.startswith("fourier ") else "mode-fit", "coherent",
+                       float("nan"), note=f"{key}: a platen-only record is too short for the column's modes")
+    else:
+        fft_speeds(speeds, sig, plan, k_fit)
+        modes = mode_speeds(speeds, sig, plan, k_fit)
     record = {"speed_estimate": plan.speed_estimate, "speed_estimate_from": plan.speed_from, "steps": plan.steps,
               "tof_steps": plan.tof_steps, "duration_s": plan.steps * spec.timestep,
               "lowest_mode_period_s": lz / plan.speed_estimate, "slabs": spec.slabs}

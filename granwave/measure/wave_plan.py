@@ -172,7 +172,8 @@ def spectral_warnings(lz: float, v_est: float, wavelet_frequency: float | None, 
 class WavePlan:
     """A planned packing wave: ``spec`` (the two decks); ``speed_estimate`` [m/s] that sized the
     record and ``speed_from``; ``tof_steps`` of per-particle output and ``steps`` in all;
-    ``rho_bulk`` [kg/m³]; ``walton`` moduli [Pa]; ``periods`` of k₁ asked for; ``onset_level``."""
+    ``rho_bulk`` [kg/m³]; ``walton`` moduli [Pa]; ``periods`` of k₁ asked for; ``onset_level``;
+    ``platen_at`` [m] the distances of the extra platen picks."""
 
     spec: RandomWaveSpec
     speed_estimate: float
@@ -183,6 +184,7 @@ class WavePlan:
     walton: dict
     periods: float
     onset_level: float
+    platen_at: tuple = ()
 
 
 def _check_wavelet(f0: float, v_est: float, d_mean: float, lz: float) -> None:
@@ -223,7 +225,8 @@ def require_packing(packing) -> None:
 
 def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3,
               wavelet_frequency: float | None = None, check_resolution: bool = True, speed: float | None = None,
-              periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1, polarization: str = "P") -> WavePlan:
+              periods: float = 4.0, speed_from: str = "given", onset_level: float = 0.1, polarization: str = "P",
+              platen_only: bool = False, slabs: int | None = None, platen_at: tuple = ()) -> WavePlan:
     """Plan the linear-response wave of ``packing`` (a :class:`~granwave.measure.sample.Packing`),
     every input checked here, before any run: with ``wavelet_frequency`` [Hz] the
     bin is driven by a Ricker wavelet whose peak force gives the bin particles a velocity of the
@@ -232,7 +235,13 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
     packing's probe, else Walton's smooth estimate, below the measured speeds of 2 bar glass).
     ``onset_level``: the onset picker's threshold, a fraction of each trace's energy peak.
     ``polarization``: "P" (the kick along z) or "S" (along x; the speeds are then v_S). A kick too
-    small for the position round-off is refused unless ``check_resolution`` is False."""
+    small for the position round-off is refused unless ``check_resolution`` is False. ``platen_only``:
+    the laboratory's measurement only (a long column's first breaks, :mod:`granwave.measure.column`):
+    no per-particle output, the record only as long as the receiving window's signals are used (until
+    the pulse sent the other way round the period arrives, :func:`receiver_window`), so no mode or
+    FFT fit. ``slabs``: the number of slab means along z (default one per half mean diameter, at
+    least 16). ``platen_at``: distances [m] from the bin's face at which the laboratory's pickers are
+    also read (``platen <picker> at <d> mm``, the passed slab nearest each)."""
     _checks.positive("periods", periods)
     _checks.in_open_interval("onset_level", onset_level, 0.0, 1.0)
     _checks.choice("polarization", polarization, ("P", "S"))
@@ -262,8 +271,16 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
     # modes: `periods` periods of k1 = 2π/L_z at 0.9 of the long-wave speed (the packing is dispersive:
     # its k1 phase velocity is within a few % of the long-wave limit)
     steps = max(tof_steps, math.ceil((periods * lz / (0.9 * v_est) + t_extra) / dt))
-    nb = max(16, int(round(lz / (0.5 * d_mean))))
+    if platen_only:
+        tof_steps = steps = math.ceil(receiver_window(lz, v_est, wavelet_frequency)[2] / dt) + 1
+    nb = max(16, int(round(lz / (0.5 * d_mean)))) if slabs is None else _checks.positive_int("slabs", slabs, 16)
+    at = tuple(_checks.positive("platen_at", float(d), "m") for d in platen_at)
+    for d in at:
+        if d > 5.0 * lz / 12.0:
+            raise InputError(f"platen_at {d!r} m lies beyond the receiving window of this {lz * 1e3:.4g} mm column (5L/12 = "
+                             f"{5.0 * lz / 12.0 * 1e3:.4g} mm from the bin): use a longer column (granwave.measure.column)")
     amp = 2.0 * math.pi * wavelet_frequency * ps.mass_mean * velocity if wavelet_frequency else None
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, 5, dt, 0.2 * ps.r_min,
-                          *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization)
-    return WavePlan(spec, v_est, speed_from, tof_steps, steps, rho, w, periods, onset_level)
+                          *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization,
+                          particle_output=not platen_only)
+    return WavePlan(spec, v_est, speed_from, tof_steps, steps, rho, w, periods, onset_level, at)

@@ -396,14 +396,26 @@ class PackingSpec:
             )
 
     # ------------------------------------------------------------------ deck
-    def deck(self, name: str = "pack", resume: tuple | None = None, dialect: str = "lammps") -> Deck:
+    def deck(self, name: str = "pack", resume: tuple | None = None, dialect: str = "lammps",
+             start_data: str | None = None) -> Deck:
         """The preparation deck; ``resume = (restart_file, stage, done)`` continues an
         interrupted preparation from a checkpoint taken ``done`` steps into ``stage`` (2-5),
         appending to the interrupted run's outputs. Stage 2 (``fix deform final``) and 3
         (``trate``) continue on the same box path; 4 and 5 are memoryless (servo, damping,
-        criteria). ``dialect``: "lammps" or "lammps-2021" (granwave's insertion, the particle volume
-        from ``compute property/atom radius``); run :func:`for_engine` first."""
+        criteria). ``start_data``: a data file of positions (id type diameter density x y z) run
+        through stage 5 only, friction on, tangential history from zero (a packing replicated into a
+        long column, :mod:`granwave.measure.column`). ``dialect``: "lammps" or "lammps-2021"
+        (granwave's insertion, the particle volume from ``compute property/atom radius``); run
+        :func:`for_engine` first."""
+        if start_data is not None:
+            filename(start_data)
+            if resume is not None:
+                raise InputError("start_data and resume exclude each other: a column starts from its data file at stage 5")
+            resume = (start_data, 5)
         if dialect == "liggghts":
+            if start_data is not None:
+                raise EngineError("a replicated column is settled by granwave's LAMMPS stage 5 only; LIGGGHTS 3.8 is not "
+                                  "rendered for it: run the column on the wheel (default) or LAMMPS 2021 (--lmp /usr/bin/lmp)")
             if resume is not None:
                 raise EngineError("a LIGGGHTS preparation cannot be resumed: granwave renders --resume for LAMMPS only; "
                                   "prepare it again")
@@ -424,8 +436,16 @@ class PackingSpec:
             f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
         ], dialect)
         L0 = self.box_at(self.psi_insert)
-        b.section("system" + (f" (resumed from {resume[0]}, stage {resume[1]})" if resume else ""))
-        if resume:
+        if start_data is not None:
+            b.section(f"system (positions from {start_data}, stage 5 only: friction on, tangential history from zero)")
+            b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
+            b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
+            b.cmd("read_data", start_data)
+        else:
+            b.section("system" + (f" (resumed from {resume[0]}, stage {resume[1]})" if resume else ""))
+        if start_data is not None:
+            pass
+        elif resume:
             b.cmd("read_restart", filename(resume[0]))
         else:
             b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
@@ -478,11 +498,11 @@ class PackingSpec:
         b.cmd("variable", "kin", "equal", "ke")
         every = self.monitor_every
         b.comment("c_pv enters fix ave/time directly, so that the virial is tallied on its steps")
-        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "append" if resume else "file",
+        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "append" if resume and start_data is None else "file",
               b.output("monitor", "monitor.txt"), 'format " %.10g"')
         b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
         b.cmd("dump", "contacts all local", str(every), b.output("contacts", "contacts.dump"), "c_pairs[1] c_pairs[2]")
-        if resume:
+        if resume and start_data is None:
             b.cmd("dump_modify", "contacts append yes first no")
         b.needs("compute", "contact/atom").needs("compute", "pair/local")
         b.cmd("thermo_style", "custom step time v_psi c_pv ke v_Z")
@@ -517,8 +537,10 @@ class PackingSpec:
             "solid_volume": self.solid_volume,
             "monitor_every": every,
             "seed": self.seed,
-            "resumed": list(resume) if resume else None,
+            "resumed": list(resume) if resume and start_data is None else None,
         }
+        if start_data is not None:
+            meta["start_data"] = f"{start_data}: positions only, stage 5 (friction on, tangential history from zero)"
         guard = Guard(f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, "
                       "or became NaN", "lower the compression rates (rate_gas, rate_jam) or the time step")
         # thermo: step time v_psi c_pv ke v_Z

@@ -49,7 +49,9 @@ class RandomWaveSpec:
     velocity kick to a Ricker wavelet force of peak ``wavelet_amplitude`` [N] per
     bin particle, centred at t0 = 1.5/f: F(t) = A (1 − 2π²f²(t−t0)²) e^{−π²f²(t−t0)²};
     ``polarization`` "P" (the bin kicked along z, the propagation axis) or "S" (along x: a shear
-    wave along z), and the outputs then record that velocity component.
+    wave along z), and the outputs then record that velocity component. ``particle_output`` False
+    drops the per-particle dump (a long column's laboratory measurement reads the slab means only:
+    :func:`granwave.measure.wave_plan.plan_wave` ``platen_only``).
 
     ``start``: a :class:`granwave.scenes.probe.ProbeSpec` with ``start_data``: both runs then start
     from that data file (positions only: the restart is another engine's) and settle the packing at
@@ -76,6 +78,7 @@ class RandomWaveSpec:
     slabs: int = 64
     polarization: str = "P"
     start: object = None
+    particle_output: bool = True
 
     def __post_init__(self) -> None:
         filename(self.restart)
@@ -207,16 +210,21 @@ class RandomWaveSpec:
             b.cmd("compute", "slabs all chunk/atom v_slab_id nchunk once ids once discard yes")
             b.cmd("fix", "slab_out all ave/chunk", str(self.stride), "1", str(self.stride), f"slabs v{self.component}",
                   "norm all ave one file", b.output("slabs", f"{run}_slabs.txt"), 'format " %.16g"')
-        tof = self.steps if self.tof_steps is None else self.tof_steps
-        b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), f"id x y z v{self.component}")
-        if liggghts:
-            b.cmd("dump_modify", "d_run sort id format", '"%d %.16g %.16g %.16g %.16g"')
+        tof = (self.steps if self.tof_steps is None else self.tof_steps) if self.particle_output else 0
+        if self.particle_output:
+            b.cmd("dump", "d_run all custom", str(self.stride), b.output("velocity", f"{run}.dump"), f"id x y z v{self.component}")
+            if liggghts:
+                b.cmd("dump_modify", "d_run sort id format", '"%d %.16g %.16g %.16g %.16g"')
+            else:
+                b.cmd("dump_modify", "d_run sort id format float %.16g")
         else:
-            b.cmd("dump_modify", "d_run sort id format float %.16g")
+            b.comment("no per-particle output: the slab means carry the laboratory's measurement")
         b.cmd("thermo_style", "custom step ke")
         b.cmd("thermo", str(max(1, self.steps // 10)))
         b.cmd("thermo_modify", "norm no flush yes lost error")
-        if tof < self.steps:
+        if not self.particle_output:
+            b.cmd("run", str(self.steps))
+        elif tof < self.steps:
             b.comment(f"per-particle output for the time of flight only ({tof} steps); the slabs run on")
             b.cmd("run", str(tof))
             b.cmd("undump", "d_run")
@@ -236,4 +244,4 @@ class RandomWaveSpec:
             meta["substituted"] = ["fix ave/chunk: fix ave/spatial (bins of the current position, %g output)",
                                    "fix viscous/sphere while settling: contact damping (restitution 0.5), then restitution 1",
                                    "gran/hertz/history: pair gran model hertz tangential history (lever arm r - delta/2)"]
-        return b.build(f"wave_{run}", self.steps - tof if tof < self.steps else self.steps, self.timestep, meta)
+        return b.build(f"wave_{run}", self.steps - tof if 0 < tof < self.steps else self.steps, self.timestep, meta)

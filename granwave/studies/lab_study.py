@@ -204,20 +204,20 @@ def _check_values(hyp: str, values) -> tuple:
 
 
 def lab_plan(lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=(1,), n: int = 2000, ranks: int = 2,
-             velocity: float = WAVE_KICK, aspect=None, polarizations=("P", "S")) -> StudyPlan:
+             velocity: float = WAVE_KICK, aspect=None, polarizations=("P", "S"), column: bool = True) -> StudyPlan:
     """The study as a :class:`~granwave.studies.parallel.StudyPlan`: one sample per (hypothesis,
     value, seed); ``hypotheses`` {name: values} (default only the baseline; the baseline is always
-    run, so that every value has its isotropic, fresh reference of the same seed)."""
+    run, so that every value has its isotropic, fresh reference of the same seed). ``column``: each
+    sample's packing is also stacked into a column of the laboratory's length
+    (:mod:`granwave.measure.column`) and its P first breaks are picked there directly."""
     from ..measure.packing import check_preload
     from ..scenes.packing import PackingSpec, available_pressure_control
 
     lab = lab or LabSetup()
     if not isinstance(lab, LabSetup):
         raise InputError(f"lab must be a LabSetup, got {lab!r}")
-    if lab.source != "kick":
-        raise InputError(f"source {lab.source!r}: the laboratory study sends kicked packing waves only (a Ricker source is "
-                         "not wired into it yet); use source = \"kick\", or run `granwave wave DIR --source ricker:F0` on its "
-                         "packings")
+    if not isinstance(column, bool):
+        raise InputError(f"column must be true or false, got {column!r}")
     hyps = {"baseline": (None,)}
     for h, vals in (hypotheses or {}).items():
         if h == "baseline":
@@ -235,9 +235,11 @@ def lab_plan(lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=
                        **({"aspect": tuple(aspect)} if aspect is not None else {}))
     for v in hyps.get("preload", ()):
         check_preload(base, v)
+    if lab.wavelet_frequency is not None:
+        check_lab_source(lab.wavelet_frequency, base)
     settings = {"lab": plain(asdict(lab)), "n": n, "ranks": ranks, "velocity": velocity, "seeds": list(seeds),
                 "aspect": list(base.aspect), "pressure_control": base.pressure_control, "hypotheses": plain(hyps),
-                "polarizations": list(polarizations)}
+                "polarizations": list(polarizations), "column": column}
     samples = []
     for h, vals in hyps.items():
         for v in vals:
@@ -248,11 +250,29 @@ def lab_plan(lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=
     return StudyPlan("lab", plain(settings), tuple(samples))
 
 
+def check_lab_source(f0: float, spec) -> None:
+    """Refuse, before any packing exists, a Ricker centre ``f0`` [Hz] the box of ``spec`` cannot carry
+    (:func:`granwave.measure.wave_plan.plan_wave`'s own check: a wavelength over half the column, or
+    above the bead chain's cut-off), judged at both of Walton's speeds (smooth and rough: measured
+    2-bar glass speeds lie between them), so that the check after preparation passes too."""
+    from ..measure.wave_plan import _check_wavelet
+    from ..scenes.packing import JAMMED_PSI
+
+    lz, d = spec.box_at(JAMMED_PSI)[2], 2.0 * spec.mean_radius
+    rho = JAMMED_PSI * spec.density
+    for m in ("M_smooth", "M_rough"):
+        try:
+            _check_wavelet(f0, math.sqrt(spec.walton[m] / rho), d, lz)
+        except InputError as exc:
+            raise InputError(f"source ricker:{f0:g} on {spec.n} beads (a {lz * 1e3:.3g} mm box; Walton's {m[2:]} speed "
+                             f"estimate): {exc}") from None
+
+
 def lab_study(out_dir: str | Path, lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=(1,), n: int = 2000,
               ranks: int = 2, velocity: float = WAVE_KICK, aspect=None, jobs: int | None = None,
-              polarizations=("P", "S")) -> StudyResult:
+              polarizations=("P", "S"), column: bool = True) -> StudyResult:
     """Run the study (:func:`lab_plan`) into ``out_dir``; its summary in ``lab.json``."""
-    plan = lab_plan(lab, hypotheses, seeds, n, ranks, velocity, aspect, polarizations)
+    plan = lab_plan(lab, hypotheses, seeds, n, ranks, velocity, aspect, polarizations, column)
     return run_study(plan, out_dir, jobs)
 
 
@@ -278,13 +298,32 @@ def _spec(st: dict, hyp: str, value, seed: int):
                             aspect=tuple(st["aspect"]), **kw)
 
 
-def _rows_of(wave, probe, pol: str, pickers) -> dict:
-    """method → speed [m/s] of one polarization: the laboratory's pickers, then the long-wave methods."""
+COLUMN_CHECK_LENGTH = 0.032
+"""The shorter travel length [m] the column also reports (the thesis sample's length, hypothesis 1: 32 vs 113 mm)."""
+
+
+def column_lengths(lab: LabSetup) -> tuple[float, float]:
+    """The travel lengths [m] a sample's column reports: :data:`COLUMN_CHECK_LENGTH` and the middle of
+    the laboratory's length band."""
+    return (COLUMN_CHECK_LENGTH, 0.5 * (lab.length[0] + lab.length[1]))
+
+
+def _column_key(picker: str, length: float) -> str:
+    return f"column {picker} at {length * 1e3:.4g} mm"
+
+
+def _rows_of(wave, probe, pol: str, pickers, column=None, lengths=()) -> dict:
+    """method → speed [m/s] of one polarization: the laboratory's pickers (at the box's platen, then,
+    with a ``column`` wave, at each of ``lengths`` [m] on the column), then the long-wave methods."""
     from .methods import METHODS
 
     out = {}
     for p in pickers:
         out[f"platen {p}"] = method_value(wave, f"platen {p}") if wave is not None else float("nan")
+    for L in lengths:
+        for p in pickers:
+            out[_column_key(p, L)] = (method_value(column, f"platen {p} at {L * 1e3:.4g} mm") if column is not None
+                                      else float("nan"))
     out[f"platen {pickers[0]} front"] = method_value(wave, f"platen {pickers[0]} front") if wave is not None else float("nan")
     for m in LONG_WAVE_METHODS:
         if m == "probe":
@@ -335,25 +374,38 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
         from ..results.base import read_result_json
 
         got = PackingResult.from_json(read_result_json(d / "pack" / "packing.json"), d / "pack")
-        nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), f"platen {lab.picker} front", *LONG_WAVE_METHODS],
-                                  float("nan")) for pol in st["polarizations"]}
+        col_keys = [_column_key(p, L) for L in (column_lengths(lab) if st.get("column") else ()) for p in pickers]
+        nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), *(col_keys if pol == "P" else ()),
+                                   f"platen {lab.picker} front", *LONG_WAVE_METHODS], float("nan"))
+               for pol in st["polarizations"]}
         print(f"lab: psi {value:g}, seed {seed}: not reached ({exc})", flush=True)
         return {"hypothesis": hyp, "value": value, "seed": seed, "psi": got.volume_fraction, "Z": got.Z, "Z_mech": got.Z_mech,
                 "rattler_fraction": got.rattler_fraction, "pressure": got.pressure, "stress": [got.pressure] * 3,
-                "travel_m": float("nan"), "v": nan, "note": f"not reached: {exc}",
+                "travel_m": float("nan"), "v": nan, "note": f"not reached: {exc}", "column": None,
                 "wall_s": {"pack": time.perf_counter() - t0, "total": time.perf_counter() - t0}}
     walls["pack"] = time.perf_counter() - t0
     note = ""
     packing = Packing.load(d / "pack")
+    f0 = lab.wavelet_frequency
     try:
-        probe, waves = packing.probe_and_waves(d, runner, tuple(st["polarizations"]), st["velocity"], walls)
+        probe, waves = packing.probe_and_waves(d, runner, tuple(st["polarizations"]), st["velocity"], walls, f0)
     except GranwaveError as exc:  # a packing the wave cannot be read on: its probe still counts
         from ..lammps.runners import BinaryRunner
 
         note = f"wave: {exc}"
         probe = packing.probe(out=d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
         waves = {}
-    v = {pol: _rows_of(waves.get(pol), probe, pol, pickers) for pol in st["polarizations"]}
+    lengths = column_lengths(lab) if st.get("column") else ()
+    column, col_state = None, None
+    if lengths and "P" in waves:
+        t1 = time.perf_counter()
+        try:
+            column, col_state = _column_wave(packing, waves["P"], probe, d / "column", runner, st["velocity"], f0, lengths)
+        except GranwaveError as exc:  # said, and the box's rows kept
+            note = (note + "; " if note else "") + f"column: {exc}"
+        walls["column"] = time.perf_counter() - t1
+    v = {pol: _rows_of(waves.get(pol), probe, pol, pickers, column if pol == "P" else None, lengths if pol == "P" else ())
+         for pol in st["polarizations"]}
     sxx = syy = szz = float("nan")
     text = (d / "pack" / "pack_result.txt").read_text()
     import re
@@ -368,8 +420,33 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
           + (f" ({note})" if note else ""), flush=True)
     return {"hypothesis": hyp, "value": value, "seed": seed, "psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech,
             "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure, "stress": [sxx, syy, szz],
-            "travel_m": _travel(waves.get("P")), "v": v, "note": note,
+            "travel_m": _travel(waves.get("P")), "v": v, "note": note, "column": col_state,
             "wall_s": {**{k: float(x) for k, x in walls.items()}, "total": time.perf_counter() - t0}}
+
+
+def _column_wave(packing, wave, probe, out: Path, runner, velocity: float, f0, lengths):
+    """The sample's packing stacked into a column whose receiving window reaches the longest of
+    ``lengths`` [m] (:func:`granwave.measure.column.column_copies`, settled once on one rank), and its
+    platen-only P wave, sized by the probe's speed, with the tile's slabs repeated and the laboratory's
+    pickers read at each length. Returns (the column's WaveResult, its state: nz, n, ψ, Z_mech, the
+    stress after settling)."""
+    import re
+
+    from ..lammps.runners import BinaryRunner
+    from ..measure.column import column_copies, column_packing
+    from ..measure.sample import Packing
+
+    nz = column_copies(packing.length, max(lengths))
+    col = column_packing(packing.path, nz, out / "pack", BinaryRunner(progress=False))
+    colp = Packing.load(out / "pack")
+    w = colp.wave("P", source=f0, out=out / "wave", runner=runner, velocity=velocity, speed=probe.speeds["probe"].value,
+                  plot=False, speed_from="probe", platen_only=True, slabs=nz * int(wave.record["slabs"]),
+                  platen_at=tuple(lengths))
+    text = (out / "pack" / "pack_result.txt").read_text(encoding="utf-8")
+    m = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", text)
+    stress = [float(m.group(i)) for i in (1, 2, 3)] if m else [col.pressure] * 3
+    return w, {"nz": nz, "n": col.n, "length_m": float(col.box[2]), "psi": col.volume_fraction, "Z_mech": col.Z_mech,
+               "pressure": col.pressure, "stress": stress, "settle_steps": col.steps}
 
 
 AIRY_EXPONENT = 2.0 / 3.0
@@ -396,6 +473,18 @@ def _with_lab_length(r: dict, picker: str, length: float) -> dict:
                                                                         r["travel_m"], v.get("coherent-xcorr", float("nan")),
                                                                         length)
     return r
+
+
+def _row_travel(method: str, rs: list[dict]) -> float:
+    """The travel distance [m] a row's speed is over: a column row's length (in its name), an
+    extrapolated row's laboratory length, else the box's platen (mean over the seeds; NaN without)."""
+    import re
+
+    m = re.search(r" at ([0-9.]+) mm$", method)
+    if m:
+        return float(m.group(1)) * 1e-3
+    ok = [r["travel_m"] for r in rs if math.isfinite(r["travel_m"])]
+    return float(np.mean(ok)) if ok else float("nan")
 
 
 def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **_present) -> StudyResult:
@@ -426,8 +515,7 @@ def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **
                 rows.append({"hypothesis": h, "value": val, "polarization": pol, "method": method, "v": v, "v_err": err,
                              "n_seeds": int(len(ok)), "gap": gap_to_band(v, bands[pol]), "psi": psi, "Z_mech": zm,
                              "psi_err": float(np.std([r["psi"] for r in rs], ddof=1)) if len(rs) > 1 else 0.0,
-                             "travel_m": float(np.nanmean([r["travel_m"] for r in rs])) if any(
-                                 math.isfinite(r["travel_m"]) for r in rs) else float("nan"),
+                             "travel_m": _row_travel(method, rs),
                              "stress": [float(np.mean([r["stress"][i] for r in rs])) for i in range(3)]})
     summary = {"lab": lab, "n": st["n"], "seeds": st["seeds"], "hypotheses": st["hypotheses"], "rows": rows,
                "samples": results, "wall_s": wall_s,

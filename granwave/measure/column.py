@@ -1,0 +1,113 @@
+"""A long column for the laboratory's measurement: a prepared packing stacked along z, settled once.
+
+The laboratory picks its first break over the whole sample (the Bochum cell: 109–117 mm); a periodic
+box of a few thousand beads is about 30 mm long, and its platen sits at most 5L/12 from the source.
+A periodic packing is a tile: stacked ``nz`` times along z it is a column of the same structure (the
+same contacts, ψ, Z and stress), whose first breaks can be picked directly over any distance up to
+5L/12 of the column (:func:`granwave.measure.wave_analysis.platen_speeds`) instead of being carried
+from the box's platen to the laboratory's length by the Airy-front law
+(:func:`granwave.studies.lab_study.lab_length_speed`).
+
+The tile's restart holds each contact's tangential displacement, which LAMMPS' ``replicate`` cannot
+carry (it refuses a restart with per-atom fix data), so the column is written as a data file
+(positions only, :func:`tile_data`) and run through the preparation's stage 5 once: friction on, the
+servo at the tile's stress targets, tangential history from zero, relaxed by the preparation's own
+criteria (the rest threshold scales with the volume). Its restart is then a packing like any
+other, probed and waved as one; ``packing.json`` names the tile it came from (its SHA-256) and
+``nz``. With an odd ``nz`` the wave's bin at mid-height sits at the tile's own mid-height, so the
+column's first breaks over the tile's half-length repeat the tile's (a check, tests/test_column.py).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+from ..errors import InputError
+from ..lammps.deck import num
+
+__all__ = ["tile_data", "column_spec", "column_packing", "column_copies", "COLUMN_DATA"]
+
+COLUMN_DATA = "column.data"
+"""The positions file the column's stage 5 starts from."""
+
+
+def tile_data(text: str, nz: int) -> str:
+    """The data file ``text`` (a packing's ``write_data``, orthogonal box) stacked ``nz`` times along z:
+    copy k (0 … nz − 1) of atom ``id`` is atom id + k n at z + k L_z, in a box nz L_z long; every
+    number of copy 0 as written (:func:`granwave.scenes.insertion.positions_only`)."""
+    from ..scenes.insertion import positions_only
+
+    if not (isinstance(nz, int) and not isinstance(nz, bool) and nz >= 1):
+        raise InputError(f"nz {nz!r}: the number of copies along z must be an integer >= 1")
+    lines = positions_only(text).splitlines()
+    i_atoms = lines.index("Atoms # sphere")
+    atoms = [ln.split() for ln in lines[i_atoms + 2:] if ln.strip()]
+    n = len(atoms)
+    head = []
+    zlo = zhi = None
+    for ln in lines[:i_atoms]:
+        w = ln.split()
+        if ln.endswith("zlo zhi"):
+            zlo, zhi = float(w[0]), float(w[1])
+            ln = f"{w[0]} {num(zlo + nz * (zhi - zlo))} zlo zhi"
+        elif ln.endswith(" atoms"):
+            ln = f"{n * nz} atoms"
+        head.append(ln)
+    lz = zhi - zlo
+    out = list(head)
+    out.append("Atoms # sphere")
+    out.append("")
+    for k in range(nz):
+        for a in atoms:
+            z = a[6] if k == 0 else num(float(a[6]) + k * lz)
+            out.append(" ".join([str(int(a[0]) + k * n), *a[1:6], z]))
+    out[0] = f"granwave: a packing stacked {nz} times along z (SI; id type diameter density x y z)"
+    return "\n".join(out) + "\n"
+
+
+def column_copies(tile_length: float, length: float) -> int:
+    """The odd number of copies along z of a tile ``tile_length`` [m] long whose column places a
+    receiving platen ``length`` [m] from the source: 5L/12 ≥ length + a tile's quarter (the slab
+    nearest ``length`` must lie inside the receiving window with room for the bin's half-width)."""
+    nz = math.ceil((length + 0.25 * tile_length) / (5.0 / 12.0 * tile_length))
+    return nz + 1 - nz % 2
+
+
+def column_spec(spec, nz: int):
+    """The PackingSpec of ``spec`` stacked ``nz`` times along z: n × nz beads, aspect z × nz (the box
+    and the rest threshold, 1e-9 p V, scale with it)."""
+    return replace(spec, n=spec.n * nz, aspect=(spec.aspect[0], spec.aspect[1], spec.aspect[2] * nz))
+
+
+def column_packing(tile_dir: str | Path, nz: int, out_dir: str | Path, runner=None):
+    """The packing prepared in ``tile_dir`` stacked ``nz`` (≥ 2) times along z into ``out_dir``, run
+    through stage 5 at its stress targets (module docstring); returns the column's
+    :class:`~granwave.results.PackingResult`. A finished column of the same tile there is returned
+    without running; a column of another tile there is refused."""
+    from ..lammps.runners import BinaryRunner, file_digest
+    from ..scenes.packing import for_engine
+    from .packing import Preparation, check_packing_files
+    from .run import run
+    from .sample import Packing
+
+    if not (isinstance(nz, int) and not isinstance(nz, bool) and nz >= 2):
+        raise InputError(f"nz {nz!r}: a column needs at least 2 copies of the packing along z (an integer)")
+    tile = Packing.load(tile_dir)
+    check_packing_files(tile.path, tile.record, ("packing.data",))
+    runner = runner or BinaryRunner(progress=False)
+    if runner.engine.dialect == "liggghts":
+        from ..errors import EngineError
+
+        raise EngineError("a replicated column is settled by granwave's LAMMPS stage 5 only; LIGGGHTS 3.8 is not rendered "
+                          "for it: run the column on the wheel (default) or LAMMPS 2021 (--lmp /usr/bin/lmp)")
+    spec = for_engine(column_spec(tile.spec, nz), runner.engine)
+    data = tile_data((tile.path / "packing.data").read_text(encoding="utf-8"), nz)
+    provenance = {"kind": "column", "source": str(tile.path), "source_sha256": file_digest(tile.path / "packing.json"),
+                  "nz": nz, "tile_n": tile.spec.n, "tile_box": list(tile.state.box),
+                  "how": f"{tile.path}/packing.data stacked {nz} times along z (positions only), then stage 5: friction on, "
+                         "the servo at the tile's stress targets, tangential history from zero"}
+    scene = Preparation(spec, plot=False, start_files={COLUMN_DATA: data.encode()}, stage="column",
+                        loaded_from=str(tile.path), start_data=COLUMN_DATA, provenance=provenance)
+    return run(scene, runner, Path(out_dir))
