@@ -336,26 +336,8 @@ def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
                 out.put(f"platen {p} {name}", float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None, note=note)
             continue
         d = dist[slabs] - spec.bin_half  # tip-to-tip: from the bin's face
-        if getattr(plan, "platen_at", ()):  # any passed slab beyond the bin's face counts there, not only the window's
-            slabs_at = _passed_slabs(sig, dist, spec.bin_half, hi_d, win)
-            d_at = dist[slabs_at] - spec.bin_half
         for p in pickers:
             tb = np.array([first_break_samples(sig.field[win, c], p) for c in slabs]) * ts - t_src[p]
-            for want in getattr(plan, "platen_at", ()):  # the platen at a given distance: the passed slab nearest it
-                j = int(np.argmin(np.abs(d_at - want)))
-                key = f"platen {p} at {want * 1e3:.4g} mm {name}"
-                if abs(d_at[j] - want) > sig.lz / spec.slabs:
-                    out.put(key, float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None,
-                            note=f"{key}: no slab within one slab width of {want * 1e3:.4g} mm has its first peak in the window "
-                                 f"(nearest {d_at[j] * 1e3:.4g} mm); use a longer column")
-                    continue
-                tb_j = first_break_samples(sig.field[win, slabs_at[j]], p) * ts - t_src[p]
-                try:
-                    v = tip_to_tip_speed(float(d_at[j]), float(tb_j))
-                except InputError:
-                    v = float("nan")
-                out.put(key, v, float("nan"), 1, f"first-break {p}, tip-to-tip {d_at[j] * 1e3:.4g} mm", "coherent", None,
-                        note="" if math.isfinite(v) else f"{key}: no first break in the window")
             try:
                 v = tip_to_tip_speed(float(d[-1]), float(tb[-1]))
             except InputError:
@@ -369,6 +351,40 @@ def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
             except InputError as exc:
                 out.put(f"platen {p} front {name}", float("nan"), float("nan"), 0, f"first-break {p}, front fit", "coherent",
                         None, note=f"platen {p} front {name}: {exc}")
+
+
+def platen_at_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
+    """``platen <picker> at <d> mm ±e3`` for each distance d of ``plan.platen_at`` [m]: the laboratory's
+    pickers on the slab nearest d (from the bin's face) whose first peak has passed, as
+    :func:`platen_speeds` picks its platen (a long column's travel lengths, :mod:`granwave.measure.column`);
+    NaN, with the reason, where no such slab lies within one slab width of d."""
+    from ..signal.firstbreak import LAB_PICKERS, first_break_samples, tip_to_tip_speed
+    from ..signal.spectral import ricker
+
+    spec, f0 = plan.spec, plan.spec.wavelet_frequency
+    _, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, f0)
+    win = sig.t_long <= t_cut
+    ts = sig.t_long[1] - sig.t_long[0]
+    pickers = tuple(pickers or LAB_PICKERS)
+    t_src = {p: first_break_samples(ricker(sig.t_long[win], f0), p) * ts if f0 else 0.0 for p in pickers}
+    for name, dist in sig.slab_dist.items():
+        slabs = _passed_slabs(sig, dist, spec.bin_half, hi_d, win)
+        d = dist[slabs] - spec.bin_half  # tip-to-tip: from the bin's face
+        for want in plan.platen_at:
+            j = int(np.argmin(np.abs(d - want))) if len(d) else -1
+            for p in pickers:
+                key = f"platen {p} at {want * 1e3:.4g} mm {name}"
+                if j < 0 or abs(d[j] - want) > sig.lz / spec.slabs:
+                    out.put(key, float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None,
+                            note=f"{key}: no slab within one slab width of {want * 1e3:.4g} mm has its first peak in the window; "
+                                 "use a longer column")
+                    continue
+                try:
+                    v = tip_to_tip_speed(float(d[j]), float(first_break_samples(sig.field[win, slabs[j]], p) * ts - t_src[p]))
+                except InputError:
+                    v = float("nan")
+                out.put(key, v, float("nan"), 1, f"first-break {p}, tip-to-tip {d[j] * 1e3:.4g} mm", "coherent", None,
+                        note="" if math.isfinite(v) else f"{key}: no first break in the window")
 
 
 def fft_speeds(out: _Speeds, sig: Signals, plan, k_fit: float) -> None:
@@ -473,6 +489,8 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
                                note=f"{set_name}{m} {d}: {exc}")
     slab_picks = coherent_speeds(speeds, sig, plan)
     platen_speeds(speeds, sig, plan)
+    if plan.platen_at:
+        platen_at_speeds(speeds, sig, plan)
     k_fit = 2.0 * math.pi / (8.0 * 2.0 * packing.spec.mean_radius)
     if platen_only:  # the record ends before the pulse returns round the period: no mode holds two periods
         modes = []

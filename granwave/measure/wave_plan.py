@@ -217,6 +217,17 @@ def _check_resolution(velocity: float, packing) -> None:
             f"{2.0 * resolution / t_c:.3g} m/s — the response is linear up to 1e-4 m/s")
 
 
+def _check_platen_at(platen_at, lz: float) -> tuple[float, ...]:
+    """The distances [m] of the extra platen picks, each positive and within the receiving window (5L/12
+    of a column ``lz`` [m] long)."""
+    at = tuple(_checks.positive("platen_at", d, "m") for d in platen_at)
+    for d in at:
+        if d > 5.0 * lz / 12.0:
+            raise InputError(f"platen_at {d!r} m lies beyond the receiving window of this {lz * 1e3:.4g} mm column (5L/12 = "
+                             f"{5.0 * lz / 12.0 * 1e3:.4g} mm from the bin): use a longer column (granwave.measure.column)")
+    return at
+
+
 def require_packing(packing) -> None:
     """Refuse anything but a :class:`~granwave.measure.sample.Packing` where a probe or wave needs one."""
     if not all(hasattr(packing, a) for a in ("spec", "state", "restart_files", "check_engine")):
@@ -274,11 +285,7 @@ def plan_wave(packing, velocity: float = WAVE_KICK, duration_factor: float = 1.3
     if platen_only:
         tof_steps = steps = math.ceil(receiver_window(lz, v_est, wavelet_frequency)[2] / dt) + 1
     nb = max(16, int(round(lz / (0.5 * d_mean)))) if slabs is None else _checks.positive_int("slabs", slabs, 16)
-    at = tuple(_checks.positive("platen_at", float(d), "m") for d in platen_at)
-    for d in at:
-        if d > 5.0 * lz / 12.0:
-            raise InputError(f"platen_at {d!r} m lies beyond the receiving window of this {lz * 1e3:.4g} mm column (5L/12 = "
-                             f"{5.0 * lz / 12.0 * 1e3:.4g} mm from the bin): use a longer column (granwave.measure.column)")
+    at = _check_platen_at(platen_at, lz)
     amp = 2.0 * math.pi * wavelet_frequency * ps.mass_mean * velocity if wavelet_frequency else None
     spec = RandomWaveSpec("packing.restart", velocity, 0.5 * lz, ps.r_max, steps, 5, dt, 0.2 * ps.r_min,
                           *ps.material.gran_coefficients(), ps.friction, wavelet_frequency, amp, tof_steps, nb, polarization,
