@@ -283,3 +283,22 @@ def test_lab_scene_file_runs_the_lab_study(tmp_path, monkeypatch):
     assert main(["run", str(f)]) != 0
     f.write_text('scene = "study-lab"\n[lab]\nv_P = 700.0\n')
     assert main(["run", str(f)]) != 0
+
+
+@pytest.mark.lammps
+@pytest.mark.slow
+def test_psi_target_reaches_a_denser_state_on_the_engine(tmp_path):
+    """Issue 21's denser state: psi_target's frictionless anneal brings a 200-bead packing (fresh: ψ
+    0.6185, Z_mech 5.71, seed 1) to the target at the same pressure, friction then on, relaxed by the same criteria;
+    the annealed packing has more contacts. Measured: ψ 0.62502 for the target 0.625, Z_mech 5.89, 22 s."""
+    from granwave.lammps.runners import BinaryRunner
+    from granwave.measure.packing import PSI_TARGET_TOL
+    from granwave.measure.sample import Packing
+
+    runner = BinaryRunner(progress=False)
+    fresh = Packing.prepare(PackingSpec(n=200, seed=1), tmp_path / "fresh", runner, plot=False).state
+    dense = Packing.prepare(PackingSpec(n=200, seed=1, psi_target=0.625), tmp_path / "dense", runner, plot=False).state
+    assert fresh.volume_fraction < 0.62 and dense.relaxed
+    assert dense.volume_fraction >= 0.625 - PSI_TARGET_TOL
+    assert dense.pressure == pytest.approx(2e5, rel=2e-3) and fresh.pressure == pytest.approx(2e5, rel=2e-3)
+    assert dense.Z_mech > fresh.Z_mech
