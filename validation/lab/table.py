@@ -1,12 +1,16 @@
 """The five hypotheses' table of validation/lab/README.md from the rows `granwave study lab --json` wrote.
 
     python validation/lab/table.py validation/lab/lab_n500.json > validation/lab/table_n500.md
+    python validation/lab/table.py validation/lab/lab_n2000.json --pickers   # + every picker on the column
 
 Per hypothesis and value (mean ± std over seeds): ψ, Z_mech, the probe's relaxed and affine v_P, the
 probe's v_S, the coherent cross-correlation v_P (a long-wave method), the laboratory picker's v_P at
-the box's platen and carried to the laboratory's length (the lattice's Airy law), its gap to 672–746
-m/s and a verdict against the baseline of the same seeds: closes it (inside the band), narrows it by
-X m/s (more than the seed spread), widens it, or no effect (within the seed spread).
+the box's platen, on the stacked column at 32 mm and at the laboratory's length (where the study ran
+the column) and carried to the laboratory's length by the lattice's Airy law, the gap to 672–746 m/s
+(of the column's pick where there is one, else of the carried one) and a verdict against the
+baseline of the same seeds: closes it (inside the band), narrows it by X m/s (more than the seed
+spread), widens it, or no effect (within the seed spread). ``--pickers``: a second table, every
+laboratory picker at the box's platen and on the column.
 """
 
 from __future__ import annotations
@@ -23,27 +27,35 @@ def _cell(r):
     return f"{r['v']:.0f}" + (f" ± {e:.0f}" if e is not None and math.isfinite(e) and e > 0 else "")
 
 
-def main(path: str) -> None:
+PICKERS = ("threshold-1%", "threshold-5%", "threshold-10%", "threshold-20%", "sta-lta", "aic")
+
+
+def main(path: str, pickers: bool = False) -> None:
     data = json.load(open(path))
     rows = data["rows"]
     picker = data["lab"]["picker"]
     L = 0.5 * sum(data["lab"]["length"]) * 1e3
     at_lab = f"platen {picker} at {L:.0f} mm"
+    col_lab, col_32 = f"column {picker} at {L:.4g} mm", f"column {picker} at 32 mm"
+    have_col = any(r["method"] == col_lab for r in rows)
     keys = []
     for r in rows:
         k = (r["hypothesis"], r["value"])
         if k not in keys:
             keys.append(k)
     get = {(r["hypothesis"], r["value"], r["polarization"], r["method"]): r for r in rows}
-    base = get.get(("baseline", None, "P", at_lab))
-    print(f"| hypothesis | value | ψ | Z_mech | probe v_P | affine v_P | probe v_S | xcorr v_P | {picker} v_P (box) | "
-          f"{picker} v_P at {L:.0f} mm | gap | verdict |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    lab_key = col_lab if have_col else at_lab
+    base = get.get(("baseline", None, "P", lab_key))
+    cols = (f" {picker} v_P column 32 mm | {picker} v_P column {L:.0f} mm | {picker} v_P at {L:.0f} mm (carried) |" if have_col
+            else f" {picker} v_P at {L:.0f} mm |")
+    print(f"| hypothesis | value | ψ | Z_mech | probe v_P | affine v_P | probe v_S | xcorr v_P | {picker} v_P (box) |{cols} "
+          "gap | verdict |")
+    print("|---" * (14 if have_col else 12) + "|")
     for h, v in keys:
         def g(pol, m):
             return get.get((h, v, pol, m))
 
-        lab = g("P", at_lab)
+        lab = g("P", lab_key)
         gap = lab["gap"] if lab else float("nan")
         verdict = "—"
         if lab and base and math.isfinite(gap) and h != "baseline":
@@ -62,10 +74,19 @@ def main(path: str) -> None:
         zm = f"{any_['Z_mech']:.2f}" if any_ else "—"
         val = "—" if v is None else f"{v:g}"
         gp = f"{gap:+.0f}" if math.isfinite(gap) else "—"
+        picks = (f"{_cell(g('P', col_32))} | {_cell(lab)} | {_cell(g('P', at_lab))}" if have_col else _cell(lab))
         print(f"| {h} | {val} | {psi} | {zm} | {_cell(g('P', 'probe'))} | {_cell(g('P', 'probe-affine'))} | "
               f"{_cell(g('S', 'probe'))} | {_cell(g('P', 'coherent-xcorr'))} | {_cell(g('P', f'platen {picker}'))} | "
-              f"{_cell(lab)} | {gp} | {verdict} |")
+              f"{picks} | {gp} | {verdict} |")
+    if pickers and have_col:
+        print()
+        print("| hypothesis | value | " + " | ".join(f"{p} box / 32 / {L:.0f} mm" for p in PICKERS) + " |")
+        print("|---|---|" + "---|" * len(PICKERS))
+        for h, v in keys:
+            cells = [" / ".join(_cell(get.get((h, v, "P", m))) for m in (f"platen {p}", f"column {p} at 32 mm",
+                                                                         f"column {p} at {L:.4g} mm")) for p in PICKERS]
+            print(f"| {h} | {'—' if v is None else f'{v:g}'} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1], "--pickers" in sys.argv[2:])
