@@ -305,6 +305,23 @@ def _passed_slabs(sig: Signals, dist: np.ndarray, lo_d: float, hi_d: float, win:
     return np.array(keep, dtype=int)
 
 
+def _platen_window(sig: Signals, plan, pickers=None) -> tuple:
+    """What the platen picks share: (lo, hi [m] the receiving window, win (nf_long,) the samples before
+    the pulse returns round the period, ts [s] the output stride, the pickers (default all the
+    laboratory's), t_src {picker: s} the source's own first break: 0 for the kick, a Ricker force's
+    by the same picker)."""
+    from ..signal.firstbreak import LAB_PICKERS, first_break_samples
+    from ..signal.spectral import ricker
+
+    f0 = plan.spec.wavelet_frequency
+    lo_d, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, f0)
+    win = sig.t_long <= t_cut
+    ts = sig.t_long[1] - sig.t_long[0]
+    pickers = tuple(pickers or LAB_PICKERS)
+    t_src = {p: first_break_samples(ricker(sig.t_long[win], f0), p) * ts if f0 else 0.0 for p in pickers}
+    return lo_d, hi_d, win, ts, pickers, t_src
+
+
 def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
     """The laboratory's measurement (``platen <picker> ±e3``): the slab mean farthest from the bin
     within the receiving window is the receiving platen, the kicked bin's face the source platen; each
@@ -318,15 +335,10 @@ def platen_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
     column, :func:`~granwave.signal.arrival.front_fit_speed`): v, the first-break speed over an
     infinitely long path, the limit a longer sample's picks approach."""
     from ..signal.arrival import front_fit_speed
-    from ..signal.firstbreak import LAB_PICKERS, first_break_samples, tip_to_tip_speed
-    from ..signal.spectral import ricker
+    from ..signal.firstbreak import first_break_samples, tip_to_tip_speed
 
-    spec, f0 = plan.spec, plan.spec.wavelet_frequency
-    lo_d, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, f0)
-    win = sig.t_long <= t_cut
-    ts = sig.t_long[1] - sig.t_long[0]
-    pickers = tuple(pickers or LAB_PICKERS)
-    t_src = {p: first_break_samples(ricker(sig.t_long[win], f0), p) * ts if f0 else 0.0 for p in pickers}
+    spec = plan.spec
+    lo_d, hi_d, win, ts, pickers, t_src = _platen_window(sig, plan, pickers)
     for name, dist in sig.slab_dist.items():
         slabs = _passed_slabs(sig, dist, lo_d, hi_d, win)
         if len(slabs) == 0:
@@ -358,15 +370,10 @@ def platen_at_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
     pickers on the slab nearest d (from the bin's face) whose first peak has passed, as
     :func:`platen_speeds` picks its platen (a long column's travel lengths, :mod:`granwave.measure.column`);
     NaN, with the reason, where no such slab lies within one slab width of d."""
-    from ..signal.firstbreak import LAB_PICKERS, first_break_samples, tip_to_tip_speed
-    from ..signal.spectral import ricker
+    from ..signal.firstbreak import first_break_samples, tip_to_tip_speed
 
-    spec, f0 = plan.spec, plan.spec.wavelet_frequency
-    _, hi_d, t_cut = receiver_window(sig.lz, plan.speed_estimate, f0)
-    win = sig.t_long <= t_cut
-    ts = sig.t_long[1] - sig.t_long[0]
-    pickers = tuple(pickers or LAB_PICKERS)
-    t_src = {p: first_break_samples(ricker(sig.t_long[win], f0), p) * ts if f0 else 0.0 for p in pickers}
+    spec = plan.spec
+    _, hi_d, win, ts, pickers, t_src = _platen_window(sig, plan, pickers)
     for name, dist in sig.slab_dist.items():
         slabs = _passed_slabs(sig, dist, spec.bin_half, hi_d, win)
         d = dist[slabs] - spec.bin_half  # tip-to-tip: from the bin's face
