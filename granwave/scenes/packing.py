@@ -543,7 +543,7 @@ class PackingSpec:
         deform ... variable`` (strain rate gain (p - p_t)/p_t, clamped to rate_jam, the reference
         length re-read before every chunk), the friction switch (the coefficientFriction fix
         re-issued), the relaxation at constant pressure; loops of runs left by ``jump`` for the
-        fix halt criteria; the contact list from ``pair/gran/local``; the damping as a restitution
+        fix halt criteria, checked on the wheel's steps; the contact list from ``pair/gran/local``; the damping as a restitution
         coefficient (:attr:`liggghts_restitution`)."""
         if self.insertion != "granwave":
             raise EngineError("LIGGGHTS has no create_atoms ... overlap: use insertion='granwave' (for_engine does)")
@@ -606,11 +606,11 @@ class PackingSpec:
         b.cmd("run", str(n_gas))
         b.cmd("unfix", "squeeze")
         b.cmd("print", '"stage 3 $(step)"', "append", stages, "screen no")
-        b.section("3. jamming at a slower rate, until p > p_t/2 (chunks of 100 steps: no fix halt)")
+        b.section("3. jamming at a slower rate, until p > p_t/2 (no fix halt: chunks to each multiple of 100 steps, each set up again)")
         b.cmd("fix", "squeeze all deform 1", f"x trate {num(-self.rate_jam)} y trate {num(-self.rate_jam)} z trate {num(-self.rate_jam)}", "remap x")
         b.cmd("fix", "pwatch all ave/time 10 10 100 c_pv")
         b.cmd("variable", "jammed", "equal", f'"f_pwatch > {num(0.5 * self.pressure)}"')
-        self._liggghts_loop(b, "jam", 100, math.ceil(n_jam / 100), "jammed", pre=False)
+        self._liggghts_loop(b, "jam", 100, math.ceil(n_jam / 100), "jammed", refs=False)
         b.cmd("unfix", "pwatch").cmd("unfix", "squeeze")
         tol_p = num(self.pressure_tol * self.pressure)
         P, g, R = num(self.pressure), num(self.gain), num(self.rate_jam)
@@ -629,13 +629,13 @@ class PackingSpec:
         b.section("4. pressure control " + ("(frictionless)" if self.prep_friction == 0 else f"(mu = {self.prep_friction!r})"))
         b.cmd("print", '"stage 4 $(step)"', "append", stages, "screen no")
         b.cmd(servo)
-        self._liggghts_loop(b, "servo4", every, math.ceil(self.max_steps / every), "near_rest", pre=True)
+        self._liggghts_loop(b, "servo4", every, math.ceil(self.max_steps / every), "near_rest")
         b.cmd("print", '"stage4 step $(step) p $(c_pv) ke $(ke)"', "append", result, "screen no")
         b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
         b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt),
               " ".join([num(float(self.friction))] * nt * nt))
         b.cmd("print", '"stage 5 $(step)"', "append", stages, "screen no")
-        self._liggghts_loop(b, "servo5", every, math.ceil(self.max_steps / every), "at_rest", pre=True)
+        self._liggghts_loop(b, "servo5", every, math.ceil(self.max_steps / every), "at_rest")
         b.cmd("print", '"stage5 step $(step) p $(c_pv) ke $(ke) psi $(v_psi) Z $(v_Z) lx $(lx) ly $(ly) lz $(lz)"',
               "append", result, "screen no")
         b.cmd("unfix", "servo")
@@ -646,7 +646,7 @@ class PackingSpec:
                 "ke_threshold": self.ke_threshold, "max_steps": self.max_steps, "solid_volume": self.solid_volume,
                 "monitor_every": every, "seed": self.seed, "resumed": None,
                 "substituted": ["fix deform/pressure: fix deform ... variable (rate gain (p - p_t)/p_t, clamped)",
-                                "fix halt: loops of runs left by jump",
+                                "fix halt: loops of runs left by jump, to the next multiple of its check interval",
                                 f"gran/hertz/history gamma_n: restitution {e:.6g} (the damping ratio at the target overlap)",
                                 "compute property/local ... cutoff radius: compute pair/gran/local id"]}
         guard = Guard(f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, "
@@ -657,19 +657,20 @@ class PackingSpec:
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard, watch=watch)
 
     @staticmethod
-    def _liggghts_loop(b: DeckBuilder, label: str, chunk: int, chunks: int, until: str, pre: bool) -> None:
-        """Run ``chunks`` chunks of ``chunk`` steps at most, leaving once ``v_until`` holds. ``pre``: every
-        chunk sets up again (``fix deform`` reads its start box at set-up: the servo's reference lengths
-        are re-read before each chunk); else the chunks after a first set-up run skip it."""
+    def _liggghts_loop(b: DeckBuilder, label: str, chunk: int, chunks: int, until: str, refs: bool = True) -> None:
+        """LIGGGHTS' stand-in for the wheel's ``fix halt {chunk} v_{until} > 0.5 ... continue``: runs to the
+        next multiple of ``chunk`` steps (the steps where fix halt checks), at most ``chunks`` + 1 of them,
+        leaving once ``v_until`` holds. Every chunk sets up again, as a ``fix deform`` needs: it reads its
+        start box at set-up and counts its time from each run's first step (a ``trate`` chunk that skips
+        the set-up starts again from the box of the last one: the box stands still); ``refs``: the servo's
+        reference lengths ``L0x/y/z`` are re-read before each chunk."""
         b.cmd("run", "0 post no")
-        b.cmd("variable", f"n_{label} loop", str(max(1, chunks)))
+        b.cmd("variable", f"n_{label} loop", str(max(1, chunks) + 1))
         b.cmd("label", f"{label}_loop")
-        if pre:
+        if refs:
             for a in "xyz":
                 b.cmd("variable", f"L0{a}", "equal", f"$(l{a})")
-            b.cmd("run", str(chunk), "post no")
-        else:
-            b.cmd("run", str(chunk), "pre no post no")
+        b.cmd("run", f"$({chunk} - step % {chunk})", "post no")
         b.cmd("if", f'"${{{until}}} > 0.5"', "then", f'"jump SELF {label}_done"')
         b.cmd("next", f"n_{label}")
         b.cmd("jump", f"SELF {label}_loop")
