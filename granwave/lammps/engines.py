@@ -351,7 +351,7 @@ NEEDED_STYLES: dict[str, dict[str, tuple[str, ...]]] = {
     },
     "liggghts": {
         "pair": ("gran",),
-        "gran-normal": ("hertz", "hooke/stiffness"),
+        "gran-normal": ("hertz", "hertz/stiffness", "hooke/stiffness"),
         "gran-tangential": ("history", "no_history"),
         "fix": ("nve/sphere", "nve/noforce", "property/global", "addforce", "setforce", "deform", "viscous", "ave/spatial",
                 "ave/time"),

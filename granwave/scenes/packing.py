@@ -526,36 +526,27 @@ class PackingSpec:
                  tol=self.pressure_tol * self.pressure), Watch("kinetic energy", 4, self.ke_threshold, "J"))
         return b.build(name, n_gas + n_jam + 2 * self.max_steps, dt, meta, steps_are_limit=True, guard=guard, watch=watch)
 
-    @property
-    def liggghts_restitution(self) -> float:
-        """The restitution coefficient LIGGGHTS' Hertz model needs for :attr:`damping_ratio` at the target
-        overlap: its damping is 2 √(5/6) |β| √(S_n m*) with β = ln e / √(ln²e + π²), S_n the tangent
-        stiffness; the wheel's gran/hertz/history gamma_n gives ζ √(S_n m*) ×2 there (the two forms
-        differ away from the target force: δ^¼ against δ^½)."""
-        beta = self.damping_ratio / math.sqrt(5.0 / 6.0)
-        if beta >= 1.0:
-            raise InputError(f"damping_ratio {self.damping_ratio!r} exceeds what LIGGGHTS' restitution can express (< {math.sqrt(5 / 6):.4f})")
-        return math.exp(-math.pi * beta / math.sqrt(1.0 - beta * beta))
-
     def _deck_liggghts(self, name: str) -> Deck:
         """The preparation for LIGGGHTS 3.8: granwave's insertion (read_data), the frictionless
         compression (fix deform final, then trate until p > p_t/2), the pressure servo as ``fix
         deform ... variable`` (strain rate gain (p - p_t)/p_t, clamped to rate_jam, the reference
         length re-read before every chunk), the friction switch (the coefficientFriction fix
         re-issued), the relaxation at constant pressure; loops of runs left by ``jump`` for the
-        fix halt criteria, checked on the wheel's steps; the contact list from ``pair/gran/local``; the damping as a restitution
-        coefficient (:attr:`liggghts_restitution`)."""
+        fix halt criteria, checked on the wheel's steps; the contact list from ``pair/gran/local``.
+        Contacts: ``model hertz/stiffness`` with the wheel's Kn, Kt, gamma_n and gamma_t = 0 per type
+        pair: F_n = √(δ R*) (Kn δ − m* gamma_n v_n), the force law of ``gran/hertz/history`` (``model
+        hertz`` with a restitution coefficient damps as δ^¼ and in the tangential direction too:
+        validation/engines/README.md measures what that did to ψ)."""
         if self.insertion != "granwave":
             raise EngineError("LIGGGHTS has no create_atoms ... overlap: use insertion='granwave' (for_engine does)")
         law, dt, nt = self.material, self.timestep, len(self.radii)
-        e = self.liggghts_restitution
+        kn, kt = law.gran_coefficients()
         b = DeckBuilder("random packing preparation (thesis ch. 5.3)", [
             f"n = {self.n}, radii {', '.join(repr(r) for r in self.radii)} m in counts {self.counts}, rho = {self.density!r} kg/m^3",
             f"Hertz-Mindlin E = {law.youngs_modulus!r} Pa, nu = {law.poisson_ratio!r}; friction {self.friction!r} "
             f"(during compression {self.prep_friction!r}); target pressure {self.pressure!r} Pa; seed {self.seed}",
-            f"timestep {dt!r} s; servo (fix deform variable) gain {self.gain:.6g} 1/s; restitution {e:.6g} (damping ratio "
-            f"{self.damping_ratio:g} at the target overlap); rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < "
-            f"{self.ke_threshold:.3g} J",
+            f"timestep {dt!r} s; servo (fix deform variable) gain {self.gain:.6g} 1/s; gamma_n {self.gamma_n:.6g}; "
+            f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
         ], "liggghts")
         b.section("system")
         b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
@@ -564,13 +555,20 @@ class PackingSpec:
         b.comment(f"granwave's random insertion (centres >= {2.0 * self.r_max:.6g} m apart, seed {self.seed}), as a data file")
         b.cmd("read_data", b.input("insert.data", self.insertion_data().encode()))
         b.cmd("neighbor", num(0.2 * self.r_min), "bin")
-        b.cmd("fix", "m_E all property/global youngsModulus peratomtype", " ".join([num(law.youngs_modulus)] * nt))
-        b.cmd("fix", "m_nu all property/global poissonsRatio peratomtype", " ".join([num(law.poisson_ratio)] * nt))
-        b.cmd("fix", "m_e all property/global coefficientRestitution peratomtypepair", str(nt), " ".join([num(e)] * nt * nt))
-        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt),
-              " ".join([num(float(self.prep_friction))] * nt * nt))
-        b.cmd("pair_style", "gran model hertz tangential history").cmd("pair_coeff", "* *")
-        b.needs("pair", "gran").needs("fix", "property/global").needs("compute", "pair/gran/local")
+        b.comment(f"gran/hertz/history's force law: hertz/stiffness with Kn = {kn:.6g} Pa, Kt = {kt:.6g} Pa, gamma_n = "
+                  f"{self.gamma_n:.6g} 1/(s m) (damping ratio {self.damping_ratio:g} at the target overlap), gamma_t = 0")
+
+        def pair(v: float) -> str:  # one value for every type pair
+            return " ".join([num(float(v))] * nt * nt)
+
+        b.cmd("fix", "m_kn all property/global kn peratomtypepair", str(nt), pair(kn))
+        b.cmd("fix", "m_kt all property/global kt peratomtypepair", str(nt), pair(kt))
+        b.cmd("fix", "m_gn all property/global gamman peratomtypepair", str(nt), pair(self.gamma_n))
+        b.cmd("fix", "m_gt all property/global gammat peratomtypepair", str(nt), pair(0.0))
+        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt), pair(self.prep_friction))
+        b.cmd("pair_style", "gran model hertz/stiffness tangential history").cmd("pair_coeff", "* *")
+        b.needs("pair", "gran").needs("gran-normal", "hertz/stiffness").needs("gran-tangential", "history")
+        b.needs("fix", "property/global").needs("compute", "pair/gran/local")
         b.section("integration and damping (preparation only)")
         b.cmd("fix", "integrate all nve/sphere")
         b.cmd("fix", "damp all viscous", num(self.prep_viscous_gamma))
@@ -632,8 +630,7 @@ class PackingSpec:
         self._liggghts_loop(b, "servo4", every, math.ceil(self.max_steps / every), "near_rest")
         b.cmd("print", '"stage4 step $(step) p $(c_pv) ke $(ke)"', "append", result, "screen no")
         b.section(f"5. friction on (mu = {self.friction!r}), relaxed at constant pressure")
-        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt),
-              " ".join([num(float(self.friction))] * nt * nt))
+        b.cmd("fix", "m_mu all property/global coefficientFriction peratomtypepair", str(nt), pair(self.friction))
         b.cmd("print", '"stage 5 $(step)"', "append", stages, "screen no")
         self._liggghts_loop(b, "servo5", every, math.ceil(self.max_steps / every), "at_rest")
         b.cmd("print", '"stage5 step $(step) p $(c_pv) ke $(ke) psi $(v_psi) Z $(v_Z) lx $(lx) ly $(ly) lz $(lz)"',
@@ -647,7 +644,8 @@ class PackingSpec:
                 "monitor_every": every, "seed": self.seed, "resumed": None,
                 "substituted": ["fix deform/pressure: fix deform ... variable (rate gain (p - p_t)/p_t, clamped)",
                                 "fix halt: loops of runs left by jump, to the next multiple of its check interval",
-                                f"gran/hertz/history gamma_n: restitution {e:.6g} (the damping ratio at the target overlap)",
+                                "pair_style gran/hertz/history: pair gran model hertz/stiffness tangential history (kn, kt, "
+                                "gamman, gammat = 0 per type pair: the same force law)",
                                 "compute property/local ... cutoff radius: compute pair/gran/local id"]}
         guard = Guard(f"the pressure exceeded {self.pressure_limit:.4g} Pa, where contacts overlap 10 % of the smallest radius, "
                       "or became NaN", "lower the compression rates (rate_gas, rate_jam) or the time step",
