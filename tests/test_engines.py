@@ -377,7 +377,7 @@ def test_liggghts_preparation_deck():
     assert spec.insertion == "granwave"
     d = spec.deck("pack", dialect="liggghts")
     t = _commands(d.text)
-    for line in ("read_data insert.data", "pair_style gran model hertz tangential history", "fix ptally all ave/time 1 1 1 c_pv",
+    for line in ("read_data insert.data", "pair_style gran model hertz/stiffness tangential history", "fix ptally all ave/time 1 1 1 c_pv",
                  "fix servo all deform 1 x variable v_dLx v_rLx y variable v_dLy v_rLy z variable v_dLz v_rLz remap x",
                  "variable L0x equal $(lx)", "compute pairs all pair/gran/local id",
                  "dump contacts all local 1000 contacts.dump c_pairs[1] c_pairs[2]", "write_data packing.data"):
@@ -388,10 +388,65 @@ def test_liggghts_preparation_deck():
     for label in ("jam", "servo4", "servo5"):
         assert t.count(f"label {label}_loop") == 1 and f'jump SELF {label}_done"' in t
     assert d.guard.ke_limit == spec.pressure_limit and d.guard.column == 3  # the runner watches the pressure column
-    assert 0.0 < spec.liggghts_restitution < 1.0 and any("deform/pressure" in x for x in d.meta["substituted"])
+    assert any("deform/pressure" in x for x in d.meta["substituted"])
     assert "deform/pressure" in PackingSpec(n=60, aspect=(1, 1, 2)).deck("pack").text
     with pytest.raises(EngineError, match="cannot be resumed"):
         spec.deck("pack", resume=("ckpt.1000", 4), dialect="liggghts")
+
+
+def _liggghts_pack_deck(**kw):
+    from granwave.lammps.engines import Engine
+    from granwave.scenes.packing import for_engine
+
+    lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
+    spec = for_engine(PackingSpec(n=60, aspect=(1, 1, 2), **kw), lig)
+    return spec, spec.deck("pack", dialect="liggghts")
+
+
+def test_liggghts_preparation_integrates_the_wheels_contact_law():
+    """Issue 24: the LIGGGHTS preparation renders gran/hertz/history's force law, F_n = sqrt(delta R*) (Kn delta -
+    m* gamma_n v_n), tangential Kt sqrt(delta R*) undamped: model hertz/stiffness with the wheel deck's own Kn, Kt,
+    gamma_n and gamma_t = 0 for every type pair. (model hertz with a restitution coefficient damps as delta^1/4 and
+    tangentially too: with it, and stage 3 fixed, the n = 500 packings came out psi 0.6196 / 0.6177 on seeds 1 / 2,
+    the wheel's 0.6226 / 0.6232; validation/engines/README.md.) The substitution is listed in meta."""
+    spec, d = _liggghts_pack_deck()
+    t = _commands(d.text)
+    wheel = _commands(PackingSpec(n=60, aspect=(1, 1, 2)).deck("pack").text)
+    ps = [ln.split() for ln in wheel.splitlines() if ln.startswith("pair_style gran/hertz/history")]
+    assert len(ps) == 2  # the preparation's (mu 0) and stage 5's (mu 0.3)
+    kn, kt, gn, gt = (float(x) for x in ps[0][2:6])
+    assert ps[0][2:6] == ps[1][2:6] and gt == 0.0 and gn == pytest.approx(spec.gamma_n, rel=1e-15)
+    nt = len(spec.radii)
+
+    def per_pair(name):
+        rows = [ln.split() for ln in t.splitlines() if ln.startswith("fix ") and ln.split()[3:6] == ["property/global", name, "peratomtypepair"]]
+        assert len(rows) == 1, name
+        assert rows[0][6] == str(nt) and len(rows[0][7:]) == nt * nt
+        return {float(x) for x in rows[0][7:]}
+
+    assert per_pair("kn") == {kn} and per_pair("kt") == {kt} and per_pair("gamman") == {gn} and per_pair("gammat") == {0.0}
+    assert "pair_style gran model hertz/stiffness tangential history" in t and "pair_style gran model hertz " not in t
+    assert "coefficientRestitution" not in t and "youngsModulus" not in t
+    assert any("hertz/stiffness" in x and "gran/hertz/history" in x for x in d.meta["substituted"])
+    assert d.styles["gran-normal"] == ("hertz/stiffness",)  # the capability probe asks LIGGGHTS for the model
+
+
+def test_liggghts_jamming_chunks_set_up_again():
+    """Regression (issue 24): stage 3's loop ran its 100-step chunks with ``pre no``; LIGGGHTS' fix deform trate counts
+    its time from each run's first step but reads its start box at set-up only, so every chunk began again from stage
+    3's first box: psi stood at 0.4998 with p = 0 for the whole loop (48600 steps at n = 500) and stage 4 started from a
+    cooled gas. Every chunk of every loop now sets up, and runs to the next multiple of the interval, the steps where the
+    wheel's fix halt checks."""
+    _, d = _liggghts_pack_deck()
+    t = _commands(d.text)
+    assert "pre no" not in t
+    for label, every in (("jam", 100), ("servo4", 1000), ("servo5", 1000)):
+        body = t.split(f"label {label}_loop\n")[1].split(f"label {label}_done")[0]
+        runs = [ln for ln in body.splitlines() if ln.startswith("run ")]
+        assert runs == [f"run $({every} - step % {every}) post no"], label
+    jam = t.split("label jam_loop\n")[1].split("label jam_done")[0]
+    assert "variable L0x" not in jam  # the servo's reference lengths belong to stages 4 and 5
+    assert "variable L0x equal $(lx)" in t.split("label servo4_loop\n")[1].split("label servo4_done")[0]
 
 
 def test_engine_probe_is_cached_per_file_version(tmp_path, monkeypatch):
@@ -560,28 +615,38 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
 
 # three wheel seeds (n = 500, granwave insertion, 2 bar), measured on this machine's wheel (22 Jul 2025, one rank):
 WHEEL_SEEDS_500 = {"psi": (0.6225735922, 0.6231507105, 0.6222319898), "Z_mech": (5.838983, 5.784946, 5.789934),
-                   "C33": (517.240e6, 478.017e6, 468.069e6)}
+                   "C33": (517.240e6, 478.017e6, 468.069e6), "stage4_step": (47500, 49800, 49700)}
 
 
 @pytest.mark.slow
 @pytest.mark.lammps
 @needs_liggghts
-def test_packing_prepared_on_liggghts(tmp_path, capsys):
-    """Issue 24: a packing prepared on LIGGGHTS (seed 1, granwave's insertion, n = 500) against three wheel seeds:
-    Z_mech and C33 (probed on LIGGGHTS from its data file) within their range, psi within 3 sigma of their mean
-    (measured: psi 0.62171, 2.0 sigma below the mean and 0.0005 below the lowest seed; Z_mech 5.829; C33 495.2 MPa)."""
+@pytest.mark.parametrize("seed", (1, 2))
+def test_packing_prepared_on_liggghts(tmp_path, capsys, seed):
+    """Issue 24: a packing prepared on LIGGGHTS (granwave's insertion, n = 500, seeds 1 and 2) is the wheel's packing
+    of the same seed: stage 3 ends on the wheel's step, psi within 1e-4 (relative) of the wheel's, Z_mech within 0.01
+    (one contact of ~1400 is 0.004), C33 (probed on LIGGGHTS from the data file) within 0.2 %; psi lies within the
+    wheel's three-seed range, widened by nothing but that same-seed tolerance (each seed is an extreme of the three:
+    seed 1 has their largest Z_mech and C33, seed 2 their largest psi). Measured: psi 0.62257359 / 0.62315122 (wheel
+    0.62257359 / 0.62315071), Z_mech 5.8432 / 5.7849 (5.8390 / 5.7849), C33 517.33 / 478.14 MPa (517.24 / 478.02).
+    Before issue 24's fix (stage 3 frozen, restitution damping): psi 0.62171 / 0.61916."""
     pack = tmp_path / "pack"
-    assert main(["pack", "--n", "500", "--seed", "1", "--lmp", LIGGGHTS, "--out", str(pack), "--json", "--no-plots"]) == 0
+    assert main(["pack", "--n", "500", "--seed", str(seed), "--lmp", LIGGGHTS, "--out", str(pack), "--json", "--no-plots"]) == 0
     state = json.loads(capsys.readouterr().out)
     rec = json.loads((pack / "packing.json").read_text())
     assert rec["run"]["engine"]["dialect"] == "liggghts" and state["relaxed"]
+    stages = dict(ln.split()[1:3] for ln in (pack / "stages.txt").read_text().splitlines())
     from granwave.measure.sample import Packing
 
     probe = Packing.load(pack).probe(out=pack / "probe_z", columns=("z",), runner=_lig_runner())
     w = {k: np.array(v) for k, v in WHEEL_SEEDS_500.items()}
-    assert w["Z_mech"].min() <= state["Z_mech"] <= w["Z_mech"].max()
-    assert w["C33"].min() <= probe.M[2] <= w["C33"].max()
-    assert abs(state["volume_fraction"] - w["psi"].mean()) <= 3 * w["psi"].std(ddof=1)
+    i = seed - 1
+    assert abs(int(stages["4"]) - w["stage4_step"][i]) <= 100  # the frozen stage 3 ended 34162 steps late on seed 1
+    psi = state["volume_fraction"]
+    assert psi == pytest.approx(w["psi"][i], rel=1e-4)
+    assert w["psi"].min() * (1 - 1e-4) <= psi <= w["psi"].max() * (1 + 1e-4)
+    assert state["Z_mech"] == pytest.approx(w["Z_mech"][i], abs=0.01)
+    assert probe.M[2] == pytest.approx(w["C33"][i], rel=2e-3)
     assert state["pressure"] == pytest.approx(2e5, rel=1e-3)
 
 
