@@ -131,15 +131,22 @@ def packing_rows(workdir: Path, n: int) -> dict:
                     h = wave_headline(wx)[pol]
                     res.setdefault(f"headline_{pol}", {})[who] = {"v": h.value, "method": h.method, "wall_s": wx.wall_s}
             print(f"wheel packing on liggghts: M33 {pl.M[2]:.6g}", flush=True)
-            # the same initial state prepared on LIGGGHTS (its fix deform variable servo), probed there
+            # the same initial state prepared on LIGGGHTS (its fix deform variable servo, hertz/stiffness), probed there,
+            # against the wheel's preparation of the same spec (deform/pressure, the servo LIGGGHTS' renders)
+            same = PackingSpec(n=n, seed=1, insertion="granwave")
+            pw = prepare_packing(same, d / "pack_dp", r, plot=False)
+            pwp = probe_packing(d / "pack_dp", d / "pack_dp" / "probe", runner=r)
+            res["wheel_deform_pressure"] = {"psi": pw.volume_fraction, "Z": pw.Z, "Z_mech": pw.Z_mech, "steps": pw.steps,
+                                            "rattlers": pw.rattler_fraction, "M": list(pwp.M), "wall_pack_s": pw.wall_s,
+                                            "wall_probe_s": pwp.wall_s}
             t0 = time.perf_counter()
-            pg = prepare_packing(PackingSpec(n=n, seed=1, insertion="granwave"), d / "pack_liggghts", lig, plot=False)
+            pg = prepare_packing(same, d / "pack_liggghts", lig, plot=False)
             wall_pack = time.perf_counter() - t0
             pgp = probe_packing(d / "pack_liggghts", d / "pack_liggghts" / "probe", runner=lig, columns=("x", "y", "z"))
             res["liggghts_prepared"] = {"psi": pg.volume_fraction, "Z": pg.Z, "Z_mech": pg.Z_mech, "steps": pg.steps,
                                         "rattlers": pg.rattler_fraction, "M": list(pgp.M), "wall_pack_s": wall_pack,
                                         "wall_probe_s": pgp.wall_s}
-            print(f"liggghts packing: psi {pg.volume_fraction:.10f}, M33 {pgp.M[2]:.6g}", flush=True)
+            print(f"liggghts packing: psi {pg.volume_fraction:.10f} (wheel {pw.volume_fraction:.10f}), M33 {pgp.M[2]:.6g}", flush=True)
     # the 2021 probe deck (langevin relaxation) run by the wheel: the damping's share of the difference
     import math
 
@@ -231,19 +238,21 @@ def main() -> int:
            f"{_rel(hs['wheel']['v'], hs['liggghts']['v']):.2g} | {hs['liggghts']['wall_s'] / hs['wheel']['wall_s']:.2f} |", "",
            "LIGGGHTS has no shear probe cases (triclinic box, above); its runs from a data file add a settling stage (the "
            "tangential history is not in a data file).", ""]
-    lp = pk["liggghts_prepared"]
-    md += ["### The same initial state prepared on LIGGGHTS 3.8 (its `fix deform ... variable` servo, restitution damping)", "",
-           "| | wheel (press/berendsen) | LIGGGHTS | rel. difference |", "|---|---|---|---|",
-           f"| ψ | {w['psi']:.10f} | {lp['psi']:.10f} | {_rel(w['psi'], lp['psi']):.2g} |",
-           f"| Z | {w['Z']:.6g} | {lp['Z']:.6g} | {_rel(w['Z'], lp['Z']):.2g} |",
-           f"| Z_mech | {w['Z_mech']:.6g} | {lp['Z_mech']:.6g} | {_rel(w['Z_mech'], lp['Z_mech']):.2g} |",
-           f"| preparation steps | {w['steps']} | {lp['steps']} | |",
-           f"| M33 [MPa] | {w['M'][2] / 1e6:.6g} | {lp['M'][2] / 1e6:.6g} | {_rel(w['M'][2], lp['M'][2]):.2g} |",
-           f"| wall: pack / probe [s] | {w['wall_pack_s']:.1f} / {w['wall_probe_s']:.1f} | {lp['wall_pack_s']:.1f} / "
-           f"{lp['wall_probe_s']:.1f} (7 cases) | ratio {lp['wall_pack_s'] / w['wall_pack_s']:.2f} / "
-           f"{lp['wall_probe_s'] / w['wall_probe_s']:.2f} |", "",
-           "A different servo and damping law give another packing of the same initial state: it is to be held against the "
-           "spread of the wheel's seeds (README), not against one of them.", "",
+    lp, wd = pk["liggghts_prepared"], pk["wheel_deform_pressure"]
+    md += ["### The same initial state prepared on LIGGGHTS 3.8 (`fix deform ... variable` servo, `model hertz/stiffness`)", "",
+           "| | wheel (deform/pressure) | LIGGGHTS | rel. difference |", "|---|---|---|---|",
+           f"| ψ | {wd['psi']:.10f} | {lp['psi']:.10f} | {_rel(wd['psi'], lp['psi']):.2g} |",
+           f"| Z | {wd['Z']:.6g} | {lp['Z']:.6g} | {_rel(wd['Z'], lp['Z']):.2g} |",
+           f"| Z_mech | {wd['Z_mech']:.6g} | {lp['Z_mech']:.6g} | {_rel(wd['Z_mech'], lp['Z_mech']):.2g} |",
+           f"| preparation steps | {wd['steps']} | {lp['steps']} | |",
+           f"| M33 [MPa] (LIGGGHTS: probed there, from the data file) | {wd['M'][2] / 1e6:.6g} | {lp['M'][2] / 1e6:.6g} | "
+           f"{_rel(wd['M'][2], lp['M'][2]):.2g} |",
+           f"| wall: pack / probe [s] | {wd['wall_pack_s']:.1f} / {wd['wall_probe_s']:.1f} | {lp['wall_pack_s']:.1f} / "
+           f"{lp['wall_probe_s']:.1f} (7 cases) | ratio {lp['wall_pack_s'] / wd['wall_pack_s']:.2f} / "
+           f"{lp['wall_probe_s'] / wd['wall_probe_s']:.2f} |", "",
+           "LIGGGHTS integrates gran/hertz/history's force law (`model hertz/stiffness`, the wheel's Kn, Kt, gamma_n, "
+           "gamma_t = 0) with deform/pressure's servo rule, its criteria checked on the wheel's steps: the same preparation, "
+           "to the round-off that the packing's dynamics amplifies (README).", "",
            f"The probe's stiffness matrix: the 2021 engine against the wheel running the same 2021-rendered deck (langevin "
            f"relaxation) differs by {d['C_engines_same_deck']:.2g} of max |C|; the wheel's own two relaxations (viscous + "
            f"viscous/sphere against the zero-temperature langevin) by {d['C_damping_form']:.2g}: the probe's difference between "
