@@ -684,3 +684,17 @@ def test_study_random_on_liggghts(tmp_path, capsys):
     s = json.loads((tmp_path / "s.json").read_text())
     assert 500 < s["methods"]["coherent-xcorr"]["v_P"] < 650 and 300 < s["methods_S"]["coherent-xcorr"]["v_S"] < 450
     assert 0.61 < s["state"]["volume_fraction"][0] < 0.63  # (mean, std over seeds)
+
+
+def test_liggghts_preparation_refuses_what_it_does_not_render():
+    """The LIGGGHTS preparation is the isotropic one: a psi_target (the frictionless anneal) or a
+    stress_ratio (the per-axis servo) is refused by name before any run, naming the engines that render
+    it, instead of being silently dropped; a replicated column's stage-5 start likewise."""
+    for kw, needle in (({"psi_target": 0.63}, "psi_target 0.63"), ({"stress_ratio": 1.5}, "stress_ratio 1.5")):
+        spec = PackingSpec(n=300, insertion="granwave", **kw)
+        with pytest.raises(EngineError, match=needle) as exc:
+            spec.deck("pack", dialect="liggghts")
+        assert "LAMMPS only" in str(exc.value)
+        assert "fix deform" in spec.deck("pack", dialect="lammps").text  # the wheel renders it
+    with pytest.raises(EngineError, match="replicated column"):
+        PackingSpec(n=300, insertion="granwave").deck("column", dialect="liggghts", start_data="column.data")

@@ -561,6 +561,12 @@ class PackingSpec:
         validation/engines/README.md measures what that did to ψ)."""
         if self.insertion != "granwave":
             raise EngineError("LIGGGHTS has no create_atoms ... overlap: use insertion='granwave' (for_engine does)")
+        not_rendered = [f"{k} {v!r}" for k, v, default in (("psi_target", self.psi_target, None),
+                                                            ("stress_ratio", self.stress_ratio, 1.0)) if v != default]
+        if not_rendered:
+            raise EngineError(f"{', '.join(not_rendered)}: granwave renders the frictionless anneal and the per-axis stress "
+                              "servo for LAMMPS only (the wheel, or LAMMPS 2021 with --lmp /usr/bin/lmp); the LIGGGHTS 3.8 "
+                              "preparation is the isotropic one: drop the option or prepare the packing on LAMMPS")
         law, dt, nt = self.material, self.timestep, len(self.radii)
         kn, kt = law.gran_coefficients()
         b = DeckBuilder("random packing preparation (thesis ch. 5.3)", [
