@@ -375,7 +375,7 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
 
         got = PackingResult.from_json(read_result_json(d / "pack" / "packing.json"), d / "pack")
         col_keys = [_column_key(p, L) for L in (column_lengths(lab) if st.get("column") else ()) for p in pickers]
-        nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), *(col_keys if pol == "P" else ()),
+        nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), *col_keys,
                                    f"platen {lab.picker} front", *LONG_WAVE_METHODS], float("nan"))
                for pol in st["polarizations"]}
         print(f"lab: psi {value:g}, seed {seed}: not reached ({exc})", flush=True)
@@ -396,16 +396,15 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
         probe = packing.probe(out=d / "probe", runner=BinaryRunner(progress=False), columns=("z", "xz"))
         waves = {}
     lengths = column_lengths(lab) if st.get("column") else ()
-    column, col_state = None, None
-    if lengths and "P" in waves:
+    columns, col_state = {}, None
+    if lengths and waves:
         t1 = time.perf_counter()
         try:
-            column, col_state = _column_wave(packing, waves["P"], probe, d / "column", runner, st["velocity"], f0, lengths)
+            columns, col_state = _column_waves(packing, waves, probe, d / "column", runner, st["velocity"], f0, lengths)
         except GranwaveError as exc:  # said, and the box's rows kept
             note = (note + "; " if note else "") + f"column: {exc}"
         walls["column"] = time.perf_counter() - t1
-    v = {pol: _rows_of(waves.get(pol), probe, pol, pickers, column if pol == "P" else None, lengths if pol == "P" else ())
-         for pol in st["polarizations"]}
+    v = {pol: _rows_of(waves.get(pol), probe, pol, pickers, columns.get(pol), lengths) for pol in st["polarizations"]}
     sxx = syy = szz = float("nan")
     text = (d / "pack" / "pack_result.txt").read_text()
     import re
@@ -424,12 +423,13 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
             "wall_s": {**{k: float(x) for k, x in walls.items()}, "total": time.perf_counter() - t0}}
 
 
-def _column_wave(packing, wave, probe, out: Path, runner, velocity: float, f0, lengths):
+def _column_waves(packing, waves: dict, probe, out: Path, runner, velocity: float, f0, lengths):
     """The sample's packing stacked into a column whose receiving window reaches the longest of
     ``lengths`` [m] (:func:`granwave.measure.column.column_copies`, settled once on one rank), and its
-    platen-only P wave, sized by the probe's speed, with the tile's slabs repeated and the laboratory's
-    pickers read at each length. Returns (the column's WaveResult, its state: nz, n, ψ, Z_mech, the
-    stress after settling)."""
+    platen-only wave of each polarization the box was waved in (``waves``), sized by the probe's speed
+    of that polarization, with the tile's slabs repeated and the laboratory's pickers read at each
+    length. Returns ({polarization: the column's WaveResult}, its state: nz, n, ψ, Z_mech, the stress
+    after settling)."""
     import re
 
     from ..lammps.runners import BinaryRunner
@@ -439,13 +439,14 @@ def _column_wave(packing, wave, probe, out: Path, runner, velocity: float, f0, l
     nz = column_copies(packing.length, max(lengths))
     col = column_packing(packing.path, nz, out / "pack", BinaryRunner(progress=False))
     colp = Packing.load(out / "pack")
-    w = colp.wave("P", source=f0, out=out / "wave", runner=runner, velocity=velocity, speed=probe.speeds["probe"].value,
-                  plot=False, speed_from="probe", platen_only=True, slabs=nz * int(wave.record["slabs"]),
-                  platen_at=tuple(lengths))
+    ws = {pol: colp.wave(pol, source=f0, out=out / ("wave" if pol == "P" else f"wave_{pol}"), runner=runner,
+                         velocity=velocity, speed=probe.speeds["probe" if pol == "P" else "probe-shear"].value, plot=False,
+                         speed_from="probe", platen_only=True, slabs=nz * int(w.record["slabs"]), platen_at=tuple(lengths))
+          for pol, w in waves.items()}
     text = (out / "pack" / "pack_result.txt").read_text(encoding="utf-8")
     m = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", text)
     stress = [float(m.group(i)) for i in (1, 2, 3)] if m else [col.pressure] * 3
-    return w, {"nz": nz, "n": col.n, "length_m": float(col.box[2]), "psi": col.volume_fraction, "Z_mech": col.Z_mech,
+    return ws, {"nz": nz, "n": col.n, "length_m": float(col.box[2]), "psi": col.volume_fraction, "Z_mech": col.Z_mech,
                "pressure": col.pressure, "stress": stress, "settle_steps": col.steps}
 
 

@@ -1,8 +1,13 @@
 #!/bin/sh
 # The five hypotheses of issue 21 on the Bochum defaults (granwave examples lab), at the size given.
 # Usage: sh validation/lab/run.sh N "SEEDS" OUT   (defaults: 500 "1 2 3" runs/lab_validation)
-# Hypothesis 1 (the laboratory's picker) needs no extra run: every sample reports every picker
-# (threshold 1-20 %, STA/LTA, AIC) at its receiving platen and their long-path front fit.
+# Hypothesis 1 (the laboratory's picker and travel length) needs no extra run: every sample reports every picker
+# (threshold 1-20 %, STA/LTA, AIC) at its receiving platen and their long-path front fit, and (unless --no-column)
+# on its packing stacked into a column of the laboratory's length, at 32 mm and at 113 mm.
+# The 2000-bead table on three seeds (the strongest knobs; about 65 min on 2 cores shared with other work):
+#   granwave study lab --n 2000 --seeds 1 2 3 --np 1 --jobs 1 --stress-ratio 1.25 1.5 --E 70e9 --out runs/lab_n2000 \
+#     --json validation/lab/lab_n2000.json
+#   granwave run validation/lab/combined_e70_n2000.toml --json > validation/lab/combined_e70_n2000.json
 N=${1:-500}
 SEEDS=${2:-"1 2 3"}
 OUT=${3:-runs/lab_validation}
