@@ -74,12 +74,73 @@ def test_what_liggghts_cannot_express_is_refused_by_name():
     with pytest.raises(EngineError, match="nve/sphere disc.*LIGGGHTS 3.8 lacks \\(LAMMPS has it\\)"):
         LatticeWave(disks, polarization="S").deck(dialect="liggghts")
     lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
-    with pytest.raises(EngineError, match="triclinic box.*LAMMPS runs them"):
+    with pytest.raises(EngineError, match="triclinic box.*prd_lamda = 0.*the wheel .*LAMMPS 2021.*run them"):
         LatticeProbe(_hertz_fcc(), cases=("yz+", "yz-")).for_engine(lig)
     with pytest.warns(UserWarning, match="yz\\+, yz-.*the normal cases run"):
         assert LatticeProbe(_hertz_fcc()).for_engine(lig).cases == ("z+", "z-")
     with pytest.raises(InputError, match="dialect must be one of"):
         LatticeWave(_hertz_fcc()).deck(dialect="lammps2")
+
+
+_SC_TRICLINIC = """units si
+boundary p p p
+atom_style granular
+atom_modify map array
+newton off
+communicate single vel yes {cutoff}
+hard_particles yes
+lattice custom 0.00099 a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0 origin 0.25 0.25 0.25
+region box {region} units box
+create_box 1 box
+create_atoms 1 box
+set type 1 diameter 0.001
+set type 1 density 2500
+fix m_E all property/global youngsModulus peratomtype 59e9
+fix m_nu all property/global poissonsRatio peratomtype 0.2
+fix m_e all property/global coefficientRestitution peratomtypepair 1 1.0
+fix m_mu all property/global coefficientFriction peratomtypepair 1 0.3
+pair_style gran model hertz tangential history
+pair_coeff * *
+neighbor 9e-05 bin
+neigh_modify delay 0
+timestep 1e-8
+compute pv all pressure thermo_temp virial
+thermo_style custom step atoms c_pv[1] c_pv[2] c_pv[3]
+{after}
+run 0
+"""
+
+
+@needs_liggghts
+@pytest.mark.lammps
+def test_liggghts_triclinic_box_communicates_no_ghosts(tmp_path):
+    """Why the shear probe is refused on LIGGGHTS (issue 24): a 4^3 sc granular sample (spacing 0.99 d,
+    64 atoms, 192 contacts, 48 per axis across the periods) in a triclinic box, however made, gets no
+    ghost atoms and keeps 3/4 of the orthogonal box's pressure, even with a ghost cut-off of 3 spacings.
+    The 3.8.0 release's Domain sets prd_lamda = 0 (src/domain.cpp:144), which Comm::setup divides the
+    ghost cut-off by (src/comm.cpp:530). If this fails, the binary is fixed (upstream 1945ea49): lift
+    liggghts_shear_refusal and probe the shear columns there."""
+    import re
+    import subprocess
+
+    L = 4 * 0.00099
+    block, prism = f"block 0 {L} 0 {L} 0 {L}", f"prism 0 {L} 0 {L} 0 {L} 0 0 0"
+    variants = {"orthogonal": (block, "", ""), "change_box": (block, "", "change_box all triclinic"),
+                "prism": (prism, "", ""), "prism, cutoff 3 spacings": (prism, "cutoff 0.003", ""),
+                "prism, tilted": (prism.replace("0 0 0", "1e-5 0 0"), "", "")}
+    got = {}
+    for name, (region, cutoff, after) in variants.items():
+        d = tmp_path / re.sub(r"\W+", "_", name)
+        d.mkdir()
+        (d / "in.deck").write_text(_SC_TRICLINIC.format(region=region, cutoff=cutoff, after=after))
+        out = subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=d, capture_output=True, text=True,
+                             timeout=60, check=True).stdout
+        row = out.split("pv[3]", 1)[1].split()
+        got[name] = (int(re.search(r"Nghost:\s+(\S+) ave", out).group(1)), float(row[2]))
+    n0, p0 = got.pop("orthogonal")
+    assert n0 > 0
+    for name, (n, p) in got.items():
+        assert n == 0 and p == pytest.approx(0.75 * p0, rel=1e-7), name  # thermo: 8 digits
 
 
 def test_springs_on_liggghts_are_preloaded_contacts():

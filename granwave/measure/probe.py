@@ -161,7 +161,8 @@ class PackingProbe(SceneBase):
 
     def for_engine(self, engine) -> "PackingProbe":
         """The probe as ``engine`` can run it: from the packing's data file where the restart is another
-        engine's; on LIGGGHTS without the shear columns (its triclinic box loses the periodic contacts)."""
+        engine's; on LIGGGHTS without the shear columns (its triclinic box loses the periodic contacts:
+        :func:`granwave.scenes.strain.liggghts_shear_refusal` says why)."""
         from dataclasses import replace
 
         scene = self

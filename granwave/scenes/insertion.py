@@ -70,7 +70,7 @@ def positions_only(text: str) -> str:
     """The data file ``text`` (a LAMMPS ``write_data`` of ``atom_style sphere``) reduced to what any
     engine reads alike: the box and, per atom, id type diameter density x y z (no image flags, no
     velocities, no coefficients), every number as written. LIGGGHTS' ``atom_style granular`` and LAMMPS'
-    ``sphere`` read it the same. A triclinic box is refused (LIGGGHTS loses the periodic contacts in one)."""
+    ``sphere`` read it the same. A triclinic box is refused (LIGGGHTS 3.8 loses the periodic contacts in one: prd_lamda = 0 in its Domain)."""
     lines = text.splitlines()
     head: list[str] = []
     atoms: list[str] = []

@@ -220,9 +220,18 @@ def result_line() -> str:
 
 
 def liggghts_shear_refusal(cases) -> str:
-    """Why LIGGGHTS 3.8 cannot run the shear cases ``cases``: their tilt needs a triclinic box, and
-    in one (``change_box all triclinic`` or a ``prism`` region) LIGGGHTS 3.8 communicates no ghost
-    atoms of granular particles: every contact across a period is lost (measured on a 4^3 sc probe
-    sample: Nghost 0, the pressure 3/4 of the orthogonal box's)."""
-    return (f"the shear probe case(s) {', '.join(cases)} need a triclinic box, in which LIGGGHTS 3.8 loses every contact "
-            "across the periods (no ghost atoms: measured); LAMMPS runs them")
+    """Why LIGGGHTS 3.8 cannot run the shear cases ``cases``: their tilt needs a triclinic box, and the
+    LIGGGHTS-PUBLIC 3.8.0 release (Debian's ``liggghts`` 3.8.0+repack1) constructs its Domain with
+    ``prd_lamda = 0.0`` (``src/domain.cpp`` line 144; it is never set again, and upstream set it to 1.0
+    only after the release, CFDEMproject/LIGGGHTS-PUBLIC commit 1945ea49, 2020). In a triclinic box
+    ``Comm::setup`` divides the ghost cut-off by it (``src/comm.cpp`` lines 487 and 530-532: ``maxneed``
+    becomes INT_MIN + 1), so no swap is set up and no ghost atom is sent, with any ``communicate cutoff``,
+    order of commands or way of making the box (``change_box all triclinic``, a ``prism`` region, a tilted
+    data file); ``Domain::pbc`` wraps by the same zero period (``src/domain.cpp`` line 548). Every contact
+    across the periods is lost (measured: Nghost 0, a 4^3 sc sample keeps 3/4 of its pressure). No input
+    can set it, and an orthogonal box imposes no mean shear strain, so the shear columns cannot be probed
+    on this build (validation/engines/README.md)."""
+    return (f"the shear probe case(s) {', '.join(cases)} need a triclinic box, and LIGGGHTS-PUBLIC 3.8.0 communicates no "
+            "ghost atoms in one (its Domain sets prd_lamda = 0, src/domain.cpp:144, which Comm::setup divides the ghost "
+            "cut-off by, src/comm.cpp:530: every contact across the periods is lost; no input sets it, fixed upstream "
+            "only after 3.8.0); the wheel (LAMMPS 22 Jul 2025, the default) and LAMMPS 2021 (--lmp /usr/bin/lmp) run them")

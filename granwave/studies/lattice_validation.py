@@ -18,7 +18,7 @@ probe-shear            the same probe's C44 (yz shear), an S row: v = √(C44/ρ
                        (:func:`granwave.theory.static.static_moduli`); lattices
                        without shear stiffness (frictionless sc) have no such row,
                        nor has LIGGGHTS 3.8 (its triclinic box loses the periodic
-                       contacts)
+                       contacts: prd_lamda = 0 in its Domain)
 wave                   LAMMPS wave scene: displacement first-peak arrivals, front fit
                        t = d/v + b d^{1/3} + c over the interior layers
 wave-ke-1, wave-ke-2   the thesis' kinetic-energy picks: source → top layer (1),
