@@ -583,6 +583,24 @@ def test_positions_only_keeps_what_every_engine_reads():
         positions_only(text.replace("-1 1 zlo zhi\n", "-1 1 zlo zhi\n0.1 0 0 xy xz yz\n"))
 
 
+def test_a_restart_whose_contact_history_is_dropped_is_said():
+    """A fresh process's read_restart of a packing written by a later in-process run (history fix
+    NEIGH_HISTORY_HH1 against the deck's HH0) drops the contact history with a log note only: the
+    runner warns, naming the fix and the remedy; the re-assigned case and the servo's unused global
+    fix pass."""
+    from granwave.lammps.runners import _lost_history
+
+    ok = ("Resetting peratom fix info from restart file:\n  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH0\n"
+          "Unused restart file global fix info:\n  fix style: deform/pressure, fix ID: servo\n"
+          "All restart file peratom fix info was re-assigned\n")
+    assert _lost_history(ok) is None
+    lost = ("Unused restart file global fix info:\n  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH1\n"
+            "  fix style: deform/pressure, fix ID: servo\nUnused restart file peratom fix info:\n"
+            "  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH1\nNeighbor list info ...\n")
+    why = _lost_history(lost)
+    assert "NEIGH_HISTORY_HH1" in why and "--runner binary" in why
+
+
 def _from_data(**kw):
     from granwave.scenes.probe import ProbeSpec
 
@@ -641,9 +659,14 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
     """The Done-when of issue 24: the wheel's n = 500 packing probed and waved on LIGGGHTS from its data
     file (positions only, said on stderr and in record.json): C33 within 2 % of the wheel's probe of the
     same packing, v_P by cross-correlation (the headline's coherent xcorr, and each direction) within 2 %
-    of the wheel's wave; the S wave's headline too. Measured: C33 -0.04 %, v_P +0.12 %, v_S +0.05 %."""
+    of the wheel's wave; the S wave's headline too. Measured: C33 -0.04 %, v_P +0.12 %, v_S +0.05 %.
+    The P wave's spectral ratio (--spectral) on both: this 20 mm column is too short for c(f) on either
+    engine (it needs f >= 166 kHz, the slab means stay coherent only below 135 kHz: the same note), the
+    cut-off the same FFT bin (245.2 kHz on both; a bin is 1.7 %), the slabs' coherent energy fractions
+    within 0.1 (measured: <= 0.012, the farthest slab 0.064: the data-file start, positions only)."""
     pack = tmp_path / "pack"
-    assert main(["pack", "--n", "500", "--seed", "1", "--insertion", "granwave", "--out", str(pack), "--json", "--no-plots"]) == 0
+    assert main(["pack", "--n", "500", "--seed", "1", "--insertion", "granwave", "--runner", "binary", "--out", str(pack),
+                 "--json", "--no-plots"]) == 0  # a fresh process: see test_packing_spectral_ratio_on_liggghts
     capsys.readouterr()
     probes = {}
     for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
@@ -660,7 +683,8 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
     for pol in ("P", "S"):
         waves = {}
         for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
-            assert main(["wave", str(pack), "--polarization", pol, "--json", "--no-plots", "--out",
+            spectral = ("--spectral",) if pol == "P" else ()
+            assert main(["wave", str(pack), "--polarization", pol, "--json", "--no-plots", *spectral, "--out",
                          str(pack / f"wave{pol}_{name}"), *extra]) == 0
             waves[name] = json.loads(capsys.readouterr().out)
         head = {k: w["headline"][pol] for k, w in waves.items()}
@@ -670,8 +694,51 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
             rows = {k: {r["method"]: r["v"] for r in w["rows"]} for k, w in waves.items()}
             for m in ("coherent fit-xcorr +e3", "coherent fit-xcorr -e3", "fit-xcorr +e3", "fit-xcorr -e3"):
                 assert rows["liggghts"][m] == pytest.approx(rows["wheel"][m], rel=0.02), m
+            sp = {k: w["spectral"] for k, w in waves.items()}
+            for k in sp:
+                assert sp[k]["phase_velocity"]["f"] == [] and "no frequency passes" in sp[k]["note"], k
+            assert sp["liggghts"]["cutoff_frequency"] == pytest.approx(sp["wheel"]["cutoff_frequency"], rel=0.02)
+            frac = {k: np.array(v["coherent_fraction"]["fraction"]) for k, v in sp.items()}
+            assert sp["liggghts"]["coherent_fraction"]["d"] == pytest.approx(sp["wheel"]["coherent_fraction"]["d"])
+            assert np.max(np.abs(frac["liggghts"] - frac["wheel"])) < 0.1
     rec = json.loads((pack / "waveP_liggghts" / "excited" / "record.json").read_text())
     assert "positions only" in rec["meta"]["start"] and any("ave/spatial" in s for s in rec["meta"]["substituted"])
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_packing_spectral_ratio_on_liggghts(tmp_path, capsys):
+    """Issue 24: the packing wave's spectral ratio (c(f), Q(f), the cut-off) on LIGGGHTS against the
+    wheel's, on a column long enough for one (n = 1000, aspect 1 1 10.4: 3.9 x 3.9 x 40.8 mm; the
+    500-bead thesis box passes no frequency on either engine). The wheel prepares the packing; LIGGGHTS
+    waves it from the data file (positions only, settled at its box), so they agree to the data-file
+    start, not to round-off. Measured (seed 1): the wheel's band 135.3-143.8 kHz (3 frequencies), c(f)
+    550.6, 545.3, 531.0 m/s; LIGGGHTS' c(f) there -1.6e-4, +1.1e-3, +2.5e-3 off, Q 3.12/4.83/9.61
+    against 3.16/4.82/10.18 (+1 %, -0.4 %, +6 %), the cut-off 143.8 kHz on both (the same bin, the same
+    height). LIGGGHTS also passes 84.6-93.0 kHz at c ~ 300 m/s, half the long-wave speed, from its
+    farthest pairs alone (per-pair c rising with distance, 261 -> 329 m/s, alpha < 0: no propagating
+    phase), which the band criteria let through there and not on the wheel's run: only the wheel's band is held."""
+    pack = tmp_path / "pack"
+    # a fresh process: an in-process pack after another in-process granular run names its contact history
+    # NEIGH_HISTORY_HH1, which a fresh process's read_restart drops (runners._lost_history)
+    assert main(["pack", "--n", "1000", "--aspect", "1", "1", "10.4", "--seed", "1", "--insertion", "granwave",
+                 "--runner", "binary", "--out", str(pack), "--json", "--no-plots"]) == 0
+    capsys.readouterr()
+    sp = {}
+    for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
+        assert main(["wave", str(pack), "--spectral", "--json", "--no-plots", "--out", str(pack / f"wave_{name}"), *extra]) == 0
+        sp[name] = json.loads(capsys.readouterr().out)["spectral"]
+    w, g = sp["wheel"], sp["liggghts"]
+    assert len(w["phase_velocity"]["f"]) >= 2
+    assert g["cutoff_frequency"] == pytest.approx(w["cutoff_frequency"], rel=1e-9)
+    assert g["cutoff_height"] == pytest.approx(w["cutoff_height"], rel=1e-9)
+    at = {k: dict(zip(v["phase_velocity"]["f"], v["phase_velocity"]["c"])) for k, v in sp.items()}
+    q = {k: dict(zip(v["attenuation"]["f"], v["attenuation"]["Q"])) for k, v in sp.items()}
+    for f, c in at["wheel"].items():  # the same frequency grid: the same record length and step
+        assert f in at["liggghts"], f
+        assert at["liggghts"][f] == pytest.approx(c, rel=5e-3), f
+        assert q["liggghts"][f] == pytest.approx(q["wheel"][f], rel=0.15), f
 
 
 # three wheel seeds (n = 500, granwave insertion, 2 bar), measured on this machine's wheel (22 Jul 2025, one rank):

@@ -275,6 +275,24 @@ def _log_version(log: str) -> str | None:
     return m.group(1).strip() if m else None
 
 
+def _lost_history(log: str) -> str | None:
+    """Why a run that read a restart lost the stored granular contact history, or None. LAMMPS names
+    a pair style's history fix NEIGH_HISTORY_HH<n>, n counting the granular pair styles created in the
+    process so far: a restart written by the second (or later) in-process run of a Python process
+    stores HH1 (HH2, ...), and a fresh process's deck that reads it creates HH0, so the stored
+    history is dropped with only a log note (measured: the 1000-bead packing's kinetic energy 2.7e-8
+    J after 742 steps instead of 9.6e-11 J, its wave's velocity response changed at O(1))."""
+    for block in re.findall(r"^Unused restart file peratom fix info:\n((?:[ \t]+.*\n?)+)", log, flags=re.M):
+        m = re.search(r"fix style: NEIGH_HISTORY\S*, fix ID: (\S+)", block)
+        if m:
+            break
+    else:
+        return None
+    return (f"the restart's contact history (fix {m.group(1)}) was not re-assigned: the packing was written by a later "
+            "in-process run of its Python process, which numbers the history fix differently; prepare it again "
+            "with --runner binary (a fresh process), or in a fresh Python process")
+
+
 def _guard_tripped(deck: Deck, row: list[str] | None) -> bool:
     """Whether a thermo ``row`` breaks the deck's runner-side guard (engines without fix halt)."""
     g = deck.guard
@@ -343,6 +361,9 @@ class _RunnerBase:
         if halted_by == "unstable":
             failed = _keep_failed(work, run_dir)
             raise RunError(_explain_halt(*halts[-1][:2], deck) + f"\n--- log tail ({failed / 'log.lammps'}):\n" + _tail(failed / "log.lammps"))
+        lost = _lost_history(log)
+        if lost:  # said, not refused: the probe's and the wave's tests of in-process packings run this way
+            warnings.warn(f"{deck.name}: {lost}; this run went on without it", stacklevel=2)
         why = _log_incomplete(log, eng.dialect)
         if why is None:
             ranks = log_ranks(log)
