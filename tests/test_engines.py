@@ -74,12 +74,73 @@ def test_what_liggghts_cannot_express_is_refused_by_name():
     with pytest.raises(EngineError, match="nve/sphere disc.*LIGGGHTS 3.8 lacks \\(LAMMPS has it\\)"):
         LatticeWave(disks, polarization="S").deck(dialect="liggghts")
     lig = Engine("liggghts", "LIGGGHTS-PUBLIC 3.8.0", None, "/usr/bin/liggghts", "openmpi")
-    with pytest.raises(EngineError, match="triclinic box.*LAMMPS runs them"):
+    with pytest.raises(EngineError, match="triclinic box.*prd_lamda = 0.*the wheel .*LAMMPS 2021.*run them"):
         LatticeProbe(_hertz_fcc(), cases=("yz+", "yz-")).for_engine(lig)
     with pytest.warns(UserWarning, match="yz\\+, yz-.*the normal cases run"):
         assert LatticeProbe(_hertz_fcc()).for_engine(lig).cases == ("z+", "z-")
     with pytest.raises(InputError, match="dialect must be one of"):
         LatticeWave(_hertz_fcc()).deck(dialect="lammps2")
+
+
+_SC_TRICLINIC = """units si
+boundary p p p
+atom_style granular
+atom_modify map array
+newton off
+communicate single vel yes {cutoff}
+hard_particles yes
+lattice custom 0.00099 a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0 origin 0.25 0.25 0.25
+region box {region} units box
+create_box 1 box
+create_atoms 1 box
+set type 1 diameter 0.001
+set type 1 density 2500
+fix m_E all property/global youngsModulus peratomtype 59e9
+fix m_nu all property/global poissonsRatio peratomtype 0.2
+fix m_e all property/global coefficientRestitution peratomtypepair 1 1.0
+fix m_mu all property/global coefficientFriction peratomtypepair 1 0.3
+pair_style gran model hertz tangential history
+pair_coeff * *
+neighbor 9e-05 bin
+neigh_modify delay 0
+timestep 1e-8
+compute pv all pressure thermo_temp virial
+thermo_style custom step atoms c_pv[1] c_pv[2] c_pv[3]
+{after}
+run 0
+"""
+
+
+@needs_liggghts
+@pytest.mark.lammps
+def test_liggghts_triclinic_box_communicates_no_ghosts(tmp_path):
+    """Why the shear probe is refused on LIGGGHTS (issue 24): a 4^3 sc granular sample (spacing 0.99 d,
+    64 atoms, 192 contacts, 48 per axis across the periods) in a triclinic box, however made, gets no
+    ghost atoms and keeps 3/4 of the orthogonal box's pressure, even with a ghost cut-off of 3 spacings.
+    The 3.8.0 release's Domain sets prd_lamda = 0 (src/domain.cpp:144), which Comm::setup divides the
+    ghost cut-off by (src/comm.cpp:530). If this fails, the binary is fixed (upstream 1945ea49): lift
+    liggghts_shear_refusal and probe the shear columns there."""
+    import re
+    import subprocess
+
+    L = 4 * 0.00099
+    block, prism = f"block 0 {L} 0 {L} 0 {L}", f"prism 0 {L} 0 {L} 0 {L} 0 0 0"
+    variants = {"orthogonal": (block, "", ""), "change_box": (block, "", "change_box all triclinic"),
+                "prism": (prism, "", ""), "prism, cutoff 3 spacings": (prism, "cutoff 0.003", ""),
+                "prism, tilted": (prism.replace("0 0 0", "1e-5 0 0"), "", "")}
+    got = {}
+    for name, (region, cutoff, after) in variants.items():
+        d = tmp_path / re.sub(r"\W+", "_", name)
+        d.mkdir()
+        (d / "in.deck").write_text(_SC_TRICLINIC.format(region=region, cutoff=cutoff, after=after))
+        out = subprocess.run([LIGGGHTS, "-in", "in.deck", "-log", "none"], cwd=d, capture_output=True, text=True,
+                             timeout=60, check=True).stdout
+        row = out.split("pv[3]", 1)[1].split()
+        got[name] = (int(re.search(r"Nghost:\s+(\S+) ave", out).group(1)), float(row[2]))
+    n0, p0 = got.pop("orthogonal")
+    assert n0 > 0
+    for name, (n, p) in got.items():
+        assert n == 0 and p == pytest.approx(0.75 * p0, rel=1e-7), name  # thermo: 8 digits
 
 
 def test_springs_on_liggghts_are_preloaded_contacts():
@@ -522,6 +583,24 @@ def test_positions_only_keeps_what_every_engine_reads():
         positions_only(text.replace("-1 1 zlo zhi\n", "-1 1 zlo zhi\n0.1 0 0 xy xz yz\n"))
 
 
+def test_a_restart_whose_contact_history_is_dropped_is_said():
+    """A fresh process's read_restart of a packing written by a later in-process run (history fix
+    NEIGH_HISTORY_HH1 against the deck's HH0) drops the contact history with a log note only: the
+    runner warns, naming the fix and the remedy; the re-assigned case and the servo's unused global
+    fix pass."""
+    from granwave.lammps.runners import _lost_history
+
+    ok = ("Resetting peratom fix info from restart file:\n  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH0\n"
+          "Unused restart file global fix info:\n  fix style: deform/pressure, fix ID: servo\n"
+          "All restart file peratom fix info was re-assigned\n")
+    assert _lost_history(ok) is None
+    lost = ("Unused restart file global fix info:\n  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH1\n"
+            "  fix style: deform/pressure, fix ID: servo\nUnused restart file peratom fix info:\n"
+            "  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH1\nNeighbor list info ...\n")
+    why = _lost_history(lost)
+    assert "NEIGH_HISTORY_HH1" in why and "--runner binary" in why
+
+
 def _from_data(**kw):
     from granwave.scenes.probe import ProbeSpec
 
@@ -580,9 +659,14 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
     """The Done-when of issue 24: the wheel's n = 500 packing probed and waved on LIGGGHTS from its data
     file (positions only, said on stderr and in record.json): C33 within 2 % of the wheel's probe of the
     same packing, v_P by cross-correlation (the headline's coherent xcorr, and each direction) within 2 %
-    of the wheel's wave; the S wave's headline too. Measured: C33 -0.04 %, v_P +0.12 %, v_S +0.05 %."""
+    of the wheel's wave; the S wave's headline too. Measured: C33 -0.04 %, v_P +0.12 %, v_S +0.05 %.
+    The P wave's spectral ratio (--spectral) on both: this 20 mm column is too short for c(f) on either
+    engine (it needs f >= 166 kHz, the slab means stay coherent only below 135 kHz: the same note), the
+    cut-off the same FFT bin (245.2 kHz on both; a bin is 1.7 %), the slabs' coherent energy fractions
+    within 0.1 (measured: <= 0.012, the farthest slab 0.064: the data-file start, positions only)."""
     pack = tmp_path / "pack"
-    assert main(["pack", "--n", "500", "--seed", "1", "--insertion", "granwave", "--out", str(pack), "--json", "--no-plots"]) == 0
+    assert main(["pack", "--n", "500", "--seed", "1", "--insertion", "granwave", "--runner", "binary", "--out", str(pack),
+                 "--json", "--no-plots"]) == 0  # a fresh process: see test_packing_spectral_ratio_on_liggghts
     capsys.readouterr()
     probes = {}
     for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
@@ -599,7 +683,8 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
     for pol in ("P", "S"):
         waves = {}
         for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
-            assert main(["wave", str(pack), "--polarization", pol, "--json", "--no-plots", "--out",
+            spectral = ("--spectral",) if pol == "P" else ()
+            assert main(["wave", str(pack), "--polarization", pol, "--json", "--no-plots", *spectral, "--out",
                          str(pack / f"wave{pol}_{name}"), *extra]) == 0
             waves[name] = json.loads(capsys.readouterr().out)
         head = {k: w["headline"][pol] for k, w in waves.items()}
@@ -609,8 +694,51 @@ def test_wheel_packing_probed_and_waved_on_liggghts(tmp_path, capsys):
             rows = {k: {r["method"]: r["v"] for r in w["rows"]} for k, w in waves.items()}
             for m in ("coherent fit-xcorr +e3", "coherent fit-xcorr -e3", "fit-xcorr +e3", "fit-xcorr -e3"):
                 assert rows["liggghts"][m] == pytest.approx(rows["wheel"][m], rel=0.02), m
+            sp = {k: w["spectral"] for k, w in waves.items()}
+            for k in sp:
+                assert sp[k]["phase_velocity"]["f"] == [] and "no frequency passes" in sp[k]["note"], k
+            assert sp["liggghts"]["cutoff_frequency"] == pytest.approx(sp["wheel"]["cutoff_frequency"], rel=0.02)
+            frac = {k: np.array(v["coherent_fraction"]["fraction"]) for k, v in sp.items()}
+            assert sp["liggghts"]["coherent_fraction"]["d"] == pytest.approx(sp["wheel"]["coherent_fraction"]["d"])
+            assert np.max(np.abs(frac["liggghts"] - frac["wheel"])) < 0.1
     rec = json.loads((pack / "waveP_liggghts" / "excited" / "record.json").read_text())
     assert "positions only" in rec["meta"]["start"] and any("ave/spatial" in s for s in rec["meta"]["substituted"])
+
+
+@pytest.mark.slow
+@pytest.mark.lammps
+@needs_liggghts
+def test_packing_spectral_ratio_on_liggghts(tmp_path, capsys):
+    """Issue 24: the packing wave's spectral ratio (c(f), Q(f), the cut-off) on LIGGGHTS against the
+    wheel's, on a column long enough for one (n = 1000, aspect 1 1 10.4: 3.9 x 3.9 x 40.8 mm; the
+    500-bead thesis box passes no frequency on either engine). The wheel prepares the packing; LIGGGHTS
+    waves it from the data file (positions only, settled at its box), so they agree to the data-file
+    start, not to round-off. Measured (seed 1): the wheel's band 135.3-143.8 kHz (3 frequencies), c(f)
+    550.6, 545.3, 531.0 m/s; LIGGGHTS' c(f) there -1.6e-4, +1.1e-3, +2.5e-3 off, Q 3.12/4.83/9.61
+    against 3.16/4.82/10.18 (+1 %, -0.4 %, +6 %), the cut-off 143.8 kHz on both (the same bin, the same
+    height). LIGGGHTS also passes 84.6-93.0 kHz at c ~ 300 m/s, half the long-wave speed, from its
+    farthest pairs alone (per-pair c rising with distance, 261 -> 329 m/s, alpha < 0: no propagating
+    phase), which the band criteria let through there and not on the wheel's run: only the wheel's band is held."""
+    pack = tmp_path / "pack"
+    # a fresh process: an in-process pack after another in-process granular run names its contact history
+    # NEIGH_HISTORY_HH1, which a fresh process's read_restart drops (runners._lost_history)
+    assert main(["pack", "--n", "1000", "--aspect", "1", "1", "10.4", "--seed", "1", "--insertion", "granwave",
+                 "--runner", "binary", "--out", str(pack), "--json", "--no-plots"]) == 0
+    capsys.readouterr()
+    sp = {}
+    for name, extra in (("wheel", ()), ("liggghts", ("--lmp", LIGGGHTS))):
+        assert main(["wave", str(pack), "--spectral", "--json", "--no-plots", "--out", str(pack / f"wave_{name}"), *extra]) == 0
+        sp[name] = json.loads(capsys.readouterr().out)["spectral"]
+    w, g = sp["wheel"], sp["liggghts"]
+    assert len(w["phase_velocity"]["f"]) >= 2
+    assert g["cutoff_frequency"] == pytest.approx(w["cutoff_frequency"], rel=1e-9)
+    assert g["cutoff_height"] == pytest.approx(w["cutoff_height"], rel=1e-9)
+    at = {k: dict(zip(v["phase_velocity"]["f"], v["phase_velocity"]["c"])) for k, v in sp.items()}
+    q = {k: dict(zip(v["attenuation"]["f"], v["attenuation"]["Q"])) for k, v in sp.items()}
+    for f, c in at["wheel"].items():  # the same frequency grid: the same record length and step
+        assert f in at["liggghts"], f
+        assert at["liggghts"][f] == pytest.approx(c, rel=5e-3), f
+        assert q["liggghts"][f] == pytest.approx(q["wheel"][f], rel=0.15), f
 
 
 # three wheel seeds (n = 500, granwave insertion, 2 bar), measured on this machine's wheel (22 Jul 2025, one rank):
