@@ -586,8 +586,8 @@ def test_positions_only_keeps_what_every_engine_reads():
 def test_a_restart_whose_contact_history_is_dropped_is_said():
     """A fresh process's read_restart of a packing written by a later in-process run (history fix
     NEIGH_HISTORY_HH1 against the deck's HH0) drops the contact history with a log note only: the
-    runner warns, naming the fix and the remedy; the re-assigned case and the servo's unused global
-    fix pass."""
+    runner refuses such a run, naming the fix and the remedy; the re-assigned case and the servo's
+    unused global fix pass."""
     from granwave.lammps.runners import _lost_history
 
     ok = ("Resetting peratom fix info from restart file:\n  fix style: NEIGH_HISTORY, fix ID: NEIGH_HISTORY_HH0\n"

@@ -173,7 +173,6 @@ def _fcc_lattice_packing(d, pressure=2e5, friction=0.0, cells=4, radius=4.5e-4):
     overlap), written as a granwave packing directory (restart and packing.json) that the packing's
     reload and probe read like any other packing."""
     from granwave.contact import HertzMindlin
-    from granwave.lammps.engine import start_lammps
     from granwave.measure.packing import _spec_dict
     from granwave.scenes import LatticeSystem
 
@@ -184,15 +183,21 @@ def _fcc_lattice_packing(d, pressure=2e5, friction=0.0, cells=4, radius=4.5e-4):
                        material=law, aspect=(1.0, 1.0, 1.0), pressure_tol=1e-6)
     d.mkdir(parents=True)
     kn, kt = law.gran_coefficients()
-    lmp = start_lammps()
-    lmp.commands_string("\n".join([
+    commands = "\n".join([
         "units si", "dimension 3", "boundary p p p", "atom_style sphere", "atom_modify map array",
         f"lattice custom {a!r} a1 1 0 0 a2 0 1 0 a3 0 0 1 basis 0 0 0 basis 0.5 0.5 0 basis 0.5 0 0.5 basis 0 0.5 0.5",
         f"region box block 0 {cells} 0 {cells} 0 {cells}", "create_box 1 box", "create_atoms 1 box",
         f"set type 1 diameter {2 * radius!r}", "set type 1 density 2500.0",
         f"pair_style gran/hertz/history {kn!r} {kt!r} 0.0 0.0 0.0 1", "pair_coeff * *",
-        "comm_modify vel yes", "run 0", f"write_restart {d / 'packing.restart'}"]))
-    lmp.close()
+        "comm_modify vel yes", "run 0", f"write_restart {d / 'packing.restart'}"])
+    # in a fresh process, as every granwave preparation is: its history fix is then NEIGH_HISTORY_HH0, the one the
+    # reload's fresh process reads back (a later in-process pair style would write HH1, which the reload refuses)
+    import subprocess
+    import sys
+
+    script = ("import sys; from granwave.lammps.engine import start_lammps; lmp = start_lammps(); "
+              "lmp.commands_string(sys.stdin.read()); lmp.close()")
+    subprocess.run([sys.executable, "-c", script], input=commands, text=True, check=True, cwd=d, capture_output=True)
     import json
 
     (d / "packing.json").write_text(json.dumps({"spec": _spec_dict(spec), "run": {}}))

@@ -362,8 +362,9 @@ class _RunnerBase:
             failed = _keep_failed(work, run_dir)
             raise RunError(_explain_halt(*halts[-1][:2], deck) + f"\n--- log tail ({failed / 'log.lammps'}):\n" + _tail(failed / "log.lammps"))
         lost = _lost_history(log)
-        if lost:  # said, not refused: the probe's and the wave's tests of in-process packings run this way
-            warnings.warn(f"{deck.name}: {lost}; this run went on without it", stacklevel=2)
+        if lost:  # a run without the packing's contact history is not that packing's: refused
+            failed = self._refused(work, run_dir)
+            raise RunError(f"{deck.name}: {lost} (the run is kept in {failed})")
         why = _log_incomplete(log, eng.dialect)
         if why is None:
             ranks = log_ranks(log)

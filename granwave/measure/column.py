@@ -88,7 +88,7 @@ def column_packing(tile_dir: str | Path, nz: int, out_dir: str | Path, runner=No
     without running; a column of another tile there is refused."""
     from ..lammps.runners import BinaryRunner, file_digest
     from ..scenes.packing import for_engine
-    from .packing import Preparation, check_packing_files
+    from .packing import Preparation, check_packing_files, fresh_process
     from .run import run
     from .sample import Packing
 
@@ -96,7 +96,7 @@ def column_packing(tile_dir: str | Path, nz: int, out_dir: str | Path, runner=No
         raise InputError(f"nz {nz!r}: a column needs at least 2 copies of the packing along z (an integer)")
     tile = Packing.load(tile_dir)
     check_packing_files(tile.path, tile.record, ("packing.data",))
-    runner = runner or BinaryRunner(progress=False)
+    runner = fresh_process(runner or BinaryRunner(progress=False))  # its restart is read by fresh processes
     if runner.engine.dialect == "liggghts":
         from ..errors import EngineError
 
