@@ -526,15 +526,19 @@ def test_calibration_study_small(tmp_path, capsys):
     assert "calibration" in text and "probe" in text
 
 
-def test_a_packing_is_written_by_a_fresh_process():
+def test_a_packing_is_written_by_a_fresh_process(monkeypatch):
     """A packing's restart stores its contact history under NEIGH_HISTORY_HH<n>, n counting the granular pair
     styles of the process that wrote it; probes and waves run in fresh processes (HH0), so a packing written by a
-    later in-process run would lose its history (the runner refuses that run: tests/test_engines.py). Its
-    preparation, reload and column therefore run in a fresh process: an in-process runner is replaced by the
-    binary one, keeping its progress setting; any other runner is kept."""
+    later in-process run would lose its history (the runner refuses that run: tests/test_engines.py). Once the
+    process has run a granular deck in-process, a preparation's in-process runner is replaced by the binary one
+    (keeping its progress setting); before that, and for any other runner, the runner is kept."""
     from granwave.lammps.runners import BinaryRunner, LibraryRunner, MpiRunner
     from granwave.measure.packing import Preparation, fresh_process
 
+    monkeypatch.setattr(LibraryRunner, "granular_decks", 0)
+    assert isinstance(fresh_process(None), LibraryRunner)
+    assert isinstance(Preparation(PackingSpec(n=300)).default_runner(), LibraryRunner)
+    monkeypatch.setattr(LibraryRunner, "granular_decks", 1)
     assert isinstance(fresh_process(None), BinaryRunner)
     swapped = fresh_process(LibraryRunner(progress=False))
     assert isinstance(swapped, BinaryRunner) and swapped.progress is False

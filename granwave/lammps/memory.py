@@ -10,6 +10,7 @@ and displacement along the axis are taken from ``extract_atom`` and the
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -39,6 +40,10 @@ def run_wave_in_memory(scene) -> tuple[LayerSeries, float]:
     stride = scene.output_stride
     n_chunks = deck.steps // stride  # frames at multiples of the stride, as fix ave/chunk writes them
     t0 = time.perf_counter()
+    if re.search(r"^pair_style\s+gran", setup, flags=re.M):  # numbers the process's history fixes (fresh_process)
+        from .runners import LibraryRunner
+
+        LibraryRunner.granular_decks += 1
     lmp = start_lammps()
     try:
         lmp.commands_string(setup)

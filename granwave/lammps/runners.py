@@ -546,6 +546,11 @@ class LibraryRunner(_RunnerBase):
 
     name = "library"
     _in_process = threading.Lock()
+    granular_decks = 0
+    """In-process decks with a granular pair style run so far: LAMMPS numbers each granular pair style's
+    history fix NEIGH_HISTORY_HH<n> by how many the process has made, so after the first a restart
+    written in-process stores HH1, HH2, ..., which fresh processes do not read back
+    (:func:`granwave.measure.packing.fresh_process`)."""
 
     @property
     def engine(self) -> Engine:
@@ -566,6 +571,8 @@ class LibraryRunner(_RunnerBase):
                 "(measured: the packing's kinetic energy jumps from 2e-11 J to 3e-8 J); run it with the binary "
                 "or mpi runner, which start a fresh process"
             )
+        if re.search(r"^pair_style\s+gran", deck.text, flags=re.M):
+            LibraryRunner.granular_decks += 1
         lmp = start_lammps(["-log", str(log_path), "-screen", "none", "-nocite"])
         error: list[BaseException] = []
         done = threading.Event()

@@ -230,7 +230,7 @@ class Preparation(SceneBase):
     provenance: dict | None = None
 
     def default_runner(self):
-        return BinaryRunner()  # a fresh process: its restart's history fix is HH0 (see fresh_process)
+        return fresh_process(LibraryRunner(progress=False))  # its restart's history fix must be HH0 (see fresh_process)
 
     def for_engine(self, engine) -> "Preparation":
         return replace(self, spec=for_engine(self.spec, engine))  # the fallbacks this engine needs, in spec.json
@@ -330,21 +330,23 @@ def finished_packing(out: Path, spec: PackingSpec) -> PackingResult | None:
 
 
 def fresh_process(runner=None):
-    """The runner a packing's restart is written by: a fresh process (a :class:`BinaryRunner`) where
-    ``runner`` is None or in-process. LAMMPS names a granular pair style's history fix
-    NEIGH_HISTORY_HH<n>, n counting the pair styles the process has made: a restart written by a
-    later in-process run stores HH1, HH2, ..., which the probe's and the wave's fresh processes (HH0)
-    do not read back, and the packing's contact history would be lost
-    (:func:`granwave.lammps.runners._lost_history` refuses such a run)."""
-    if runner is None or isinstance(runner, LibraryRunner):
-        return BinaryRunner(progress=getattr(runner, "progress", True))
+    """The runner a packing's restart is written by (``runner``, default in-process). LAMMPS names a
+    granular pair style's history fix NEIGH_HISTORY_HH<n>, n counting the pair styles the process has
+    made: a restart written by a later in-process run stores HH1, HH2, ..., which the probe's and the
+    wave's fresh processes (HH0) do not read back, and the packing's contact history would be lost
+    (:func:`granwave.lammps.runners._lost_history` refuses such a run). So once this process has run
+    a granular deck in-process (:attr:`LibraryRunner.granular_decks`), an in-process runner is
+    replaced by the binary one (a fresh process, the same progress setting)."""
+    runner = runner or LibraryRunner()
+    if isinstance(runner, LibraryRunner) and LibraryRunner.granular_decks > 0:
+        return BinaryRunner(progress=runner.progress)
     return runner
 
 
 def prepare_packing(spec: PackingSpec, out_dir: str | Path, runner=None, plot: bool = True, resume: bool = False) -> PackingResult:
     """Run the preparation into ``out_dir`` and analyse it; raises RunError if it did not relax.
-    A directory that already holds this packing, finished, returns it without running. It runs in a
-    fresh process (:func:`fresh_process`: an in-process runner is replaced by the binary one).
+    A directory that already holds this packing, finished, returns it without running. It runs in
+    process unless this process has run a granular deck in-process before (:func:`fresh_process`).
 
     ``resume=True`` continues a preparation that was interrupted (killed, Ctrl-C) in stage 4
     or 5 from its latest checkpoint; it needs a fresh-process runner (binary or mpi)."""
@@ -364,7 +366,7 @@ def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, r
     :func:`prepare_packing`; the restart is read by the engine that wrote it."""
     prev_dir, out_dir = Path(prev_dir), Path(out_dir)
     prev, rec = load_spec(prev_dir)
-    runner = fresh_process(runner)  # a restart needs a fresh process
+    runner = runner or BinaryRunner()  # a restart needs a fresh process
     check_restart_engine(rec, runner.engine, prev_dir)
     spec = for_engine(replace(prev, pressure=pressure), runner.engine)
     done = finished_packing(out_dir, spec)  # a reload's resume point is its source, not an interruption
