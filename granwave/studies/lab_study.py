@@ -30,7 +30,12 @@ The laboratory's travel length (109–117 mm) is far longer than a periodic box 
 faster than over the laboratory's (the Airy front of a dispersive column, validated on the Hertz FCC
 column: tests/test_firstbreak.py); every row states its travel distance (``travel_m``), and
 ``platen <picker> at <L> mm`` carries the laboratory picker's speed to the laboratory's length by
-that law (:func:`lab_length_speed`, an extrapolation).
+that law (:func:`lab_length_speed`, an extrapolation). Unless ``column`` is off, each sample's
+packing is also stacked along z into a column whose receiving window reaches the laboratory's
+length (:mod:`granwave.measure.column`), and ``column <picker> at <L> mm`` are the laboratory's
+pickers read there directly, at 32 mm and at the middle of its length band (P and S): the
+measurement itself, no extrapolation (at 2000 beads the carried value was 0-3 % below it).
+``source`` "ricker:F0" drives every wave by a Ricker wavelet (checked before any packing exists).
 """
 
 from __future__ import annotations
