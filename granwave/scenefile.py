@@ -152,6 +152,10 @@ def _build(where: str, cls, table: dict, skip: tuple[str, ...] = (), rename: dic
         return cls(**kwargs)
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
+    except (ArithmeticError, RuntimeError) as exc:  # magnitudes far outside any granular scene (1e102 m grains)
+        raise InputError(f"{where}: {', '.join(f'{k} = {v!r}' for k, v in table.items())} give no finite scene "
+                         f"({type(exc).__name__}: {exc}); give every quantity in SI units, within a physical range "
+                         "(grain radii of micrometres to centimetres, stiffness and moduli of real materials)") from None
 
 
 def _contact(table: dict):
