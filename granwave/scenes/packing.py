@@ -436,21 +436,19 @@ class PackingSpec:
             f"rest: |p - p_t| < {self.pressure_tol:g} p_t and E_kin < {self.ke_threshold:.3g} J",
         ], dialect)
         L0 = self.box_at(self.psi_insert)
+        appending = resume is not None and start_data is None  # a resumed run appends to the interrupted one's outputs
         if start_data is not None:
             b.section(f"system (positions from {start_data}, stage 5 only: friction on, tangential history from zero)")
-            b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
-            b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
-            b.cmd("read_data", start_data)
         else:
             b.section("system" + (f" (resumed from {resume[0]}, stage {resume[1]})" if resume else ""))
-        if start_data is not None:
-            pass
-        elif resume:
+        if appending:
             b.cmd("read_restart", filename(resume[0]))
         else:
             b.cmd("units", "si").cmd("dimension", "3").cmd("boundary", "p p p")
             b.cmd("atom_style", "sphere").cmd("atom_modify", "map array")
-            if self.insertion == "granwave":
+            if start_data is not None:
+                b.cmd("read_data", start_data)
+            elif self.insertion == "granwave":
                 b.comment(f"granwave's random insertion (centres >= {2.0 * self.r_max:.6g} m apart, seed {self.seed}), as a data file")
                 b.cmd("read_data", b.input("insert.data", self.insertion_data().encode()))
             else:
@@ -498,11 +496,11 @@ class PackingSpec:
         b.cmd("variable", "kin", "equal", "ke")
         every = self.monitor_every
         b.comment("c_pv enters fix ave/time directly, so that the virial is tallied on its steps")
-        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "append" if resume and start_data is None else "file",
+        b.cmd("fix", "monitor all ave/time", str(every), "1", str(every), "v_psi c_pv v_kin v_Z", "append" if appending else "file",
               b.output("monitor", "monitor.txt"), 'format " %.10g"')
         b.cmd("compute", "pairs all property/local patom1 patom2 cutoff radius")
         b.cmd("dump", "contacts all local", str(every), b.output("contacts", "contacts.dump"), "c_pairs[1] c_pairs[2]")
-        if resume and start_data is None:
+        if appending:
             b.cmd("dump_modify", "contacts append yes first no")
         b.needs("compute", "contact/atom").needs("compute", "pair/local")
         b.cmd("thermo_style", "custom step time v_psi c_pv ke v_Z")
@@ -537,7 +535,7 @@ class PackingSpec:
             "solid_volume": self.solid_volume,
             "monitor_every": every,
             "seed": self.seed,
-            "resumed": list(resume) if resume and start_data is None else None,
+            "resumed": list(resume) if appending else None,
         }
         if start_data is not None:
             meta["start_data"] = f"{start_data}: positions only, stage 5 (friction on, tangential history from zero)"

@@ -214,7 +214,7 @@ def lab_plan(lab: LabSetup | None = None, hypotheses: dict | None = None, seeds=
     value, seed); ``hypotheses`` {name: values} (default only the baseline; the baseline is always
     run, so that every value has its isotropic, fresh reference of the same seed). ``column``: each
     sample's packing is also stacked into a column of the laboratory's length
-    (:mod:`granwave.measure.column`) and its P first breaks are picked there directly."""
+    (:mod:`granwave.measure.column`) and its first breaks (P and S, as the box's waves) are picked there directly."""
     from ..measure.packing import check_preload
     from ..scenes.packing import PackingSpec, available_pressure_control
 
