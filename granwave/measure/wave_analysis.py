@@ -101,7 +101,7 @@ def read_signals(spec, records: dict, lz: float) -> Signals:
     if np.any(s_ref.count[0] == 0):
         raise ReadError(f"some of the {nb} slabs hold no particle; the sample is too thin for the FFT")
     init, bounds = read_frame(records["reference"].outputs["initial"])
-    if getattr(spec, "particle_output", True):
+    if spec.particle_output:
         ref = read_dump(records["reference"].outputs["velocity"], [vc], dt)
         exc = read_dump(records["excited"].outputs["velocity"], [vc], dt)
         if not np.array_equal(ref.ids, exc.ids) or ref.steps.shape != exc.steps.shape:
@@ -380,7 +380,7 @@ def platen_at_speeds(out: _Speeds, sig: Signals, plan, pickers=None) -> None:
         for want in plan.platen_at:
             j = int(np.argmin(np.abs(d - want))) if len(d) else -1
             for p in pickers:
-                key = f"platen {p} at {want * 1e3:.4g} mm {name}"
+                key = f"{platen_at_method(p, want)} {name}"
                 if j < 0 or abs(d[j] - want) > sig.lz / spec.slabs:
                     out.put(key, float("nan"), float("nan"), 0, f"first-break {p}", "coherent", None,
                             note=f"{key}: no slab within one slab width of {want * 1e3:.4g} mm has its first peak in the window; "
@@ -468,6 +468,22 @@ def _spectral(sig: Signals, plan) -> SpectralResult:
                                                       plan.speed_estimate))
 
 
+def _no_receiver_rows(speeds: _Speeds, why: str) -> None:
+    """Every per-particle row (both receiver sets, both directions) as NaN, with ``why``."""
+    for set_name in ("", "force-chains "):
+        for d in ("+e3", "-e3"):
+            for m in ("source-centre", "source-boundary", "fit") + (("fit-onset", "fit-xcorr") if not set_name else ()):
+                picker = "onset" if m == "fit-onset" else ("xcorr" if m == "fit-xcorr" else "peak")
+                speeds.put(f"{set_name}{m} {d}", float("nan"), float("nan"), 0, picker, "receivers", None,
+                           note=f"{set_name}{m} {d}: {why}")
+
+
+def platen_at_method(picker: str, distance: float) -> str:
+    """The method name of ``picker``'s first break at ``distance`` [m] (without its direction), as
+    :func:`platen_at_speeds` writes it."""
+    return f"platen {picker} at {distance * 1e3:.4g} mm"
+
+
 def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     """The :class:`~granwave.results.WaveResult` of a finished pair of wave runs of ``scene`` (a
     :class:`~granwave.measure.wave.PackingWave`; ``records``: run name → RunRecord): reads
@@ -478,22 +494,18 @@ def analyse_wave(scene, records: dict, out: Path) -> WaveResult:
     sig = cached_signals(spec, records, lz, out)
     speeds = _Speeds(plan.speed_estimate, spec.polarization, wall)
     mass = packing.spec.density * sphere_volume(sig.radius)
-    platen_only = not getattr(spec, "particle_output", True)
-    try:
-        if platen_only:
-            raise ReadError("a platen-only record (the laboratory's measurement on a long column) holds no per-particle output")
-        per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
-    except ReadError as exc:  # no receivers (a rattler-dominated packing): the slab means still carry the wave
-        if not platen_only:
+    platen_only = not spec.particle_output
+    per_height, picks = {}, {}
+    if platen_only:
+        _no_receiver_rows(speeds, "a platen-only record (the laboratory's measurement on a long column) holds no "
+                                  "per-particle output")
+    else:
+        try:
+            per_height, picks = receiver_speeds(speeds, sig, receiver_sets(packing, sig), plan, mass)
+        except ReadError as exc:  # no receivers (a rattler-dominated packing): the slab means still carry the wave
             warnings.warn(f"receiver speeds skipped: {exc}; the coherent, platen and FFT methods read the slab means",
                           stacklevel=2)
-        per_height, picks = {}, {}
-        for set_name in ("", "force-chains "):
-            for d in ("+e3", "-e3"):
-                for m in ("source-centre", "source-boundary", "fit") + (("fit-onset", "fit-xcorr") if not set_name else ()):
-                    picker = "onset" if m == "fit-onset" else ("xcorr" if m == "fit-xcorr" else "peak")
-                    speeds.put(f"{set_name}{m} {d}", float("nan"), float("nan"), 0, picker, "receivers", None,
-                               note=f"{set_name}{m} {d}: {exc}")
+            _no_receiver_rows(speeds, str(exc))
     slab_picks = coherent_speeds(speeds, sig, plan)
     platen_speeds(speeds, sig, plan)
     if plan.platen_at:

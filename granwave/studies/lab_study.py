@@ -320,6 +320,7 @@ def _column_key(picker: str, length: float) -> str:
 def _rows_of(wave, probe, pol: str, pickers, column=None, lengths=()) -> dict:
     """method → speed [m/s] of one polarization: the laboratory's pickers (at the box's platen, then,
     with a ``column`` wave, at each of ``lengths`` [m] on the column), then the long-wave methods."""
+    from ..measure.wave_analysis import platen_at_method
     from .methods import METHODS
 
     out = {}
@@ -327,8 +328,7 @@ def _rows_of(wave, probe, pol: str, pickers, column=None, lengths=()) -> dict:
         out[f"platen {p}"] = method_value(wave, f"platen {p}") if wave is not None else float("nan")
     for L in lengths:
         for p in pickers:
-            out[_column_key(p, L)] = (method_value(column, f"platen {p} at {L * 1e3:.4g} mm") if column is not None
-                                      else float("nan"))
+            out[_column_key(p, L)] = method_value(column, platen_at_method(p, L)) if column is not None else float("nan")
     out[f"platen {pickers[0]} front"] = method_value(wave, f"platen {pickers[0]} front") if wave is not None else float("nan")
     for m in LONG_WAVE_METHODS:
         if m == "probe":
