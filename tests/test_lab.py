@@ -307,3 +307,83 @@ def test_psi_target_reaches_a_denser_state_on_the_engine(tmp_path):
     assert dense.volume_fraction >= 0.625 - PSI_TARGET_TOL
     assert dense.pressure == pytest.approx(2e5, rel=2e-3) and fresh.pressure == pytest.approx(2e5, rel=2e-3)
     assert dense.Z_mech > fresh.Z_mech
+
+
+def _prep_dir(tmp_path, psi_start: float, psi_end: float, steps: int = 300_000):
+    """A preparation's stages.txt and monitor.txt (step psi p ke Z) whose stage 5 runs from ψ
+    ``psi_start`` to ``psi_end``: the known answer the yield test reads back."""
+    d = tmp_path / "pack"
+    d.mkdir()
+    (d / "stages.txt").write_text("stage 2 0\nstage 3 30000\nstage 4 48000\nstage 5 190000\n")
+    rows = [(180000, 0.6200, 1.9e5, 1e-6, 5.0), (190000, psi_start, 1.975e5, 1e-7, 5.8),
+            (190000 + steps // 2, 0.5 * (psi_start + psi_end), 2.6e5, 1e-9, 5.0), (190000 + steps, psi_end, 2.63e5, 1e-13, 4.7)]
+    (d / "monitor.txt").write_text("# Time-averaged data for fix monitor\n# TimeStep v_psi c_pv v_kin v_Z\n"
+                                   + "".join(" ".join(map(str, r)) + "\n" for r in rows))
+    return d
+
+
+@pytest.mark.parametrize("psi_end, rattlers, K, yielded", [
+    (0.6214 + 1.2e-4, 0.09, 1.5, False),   # an elastic load: compressed, network kept (the 2000-bead K = 1.5 seeds)
+    (0.6193, 0.09, 2.0, True),             # dilated by 2.1e-3: flowed (500-bead K = 2, seed 2)
+    (0.6212, 1.0, 2.0, True),              # hardly dilated, network gone (500-bead K = 2, seed 3)
+    (0.6193, 1.0, 1.0, False),             # isotropic: no stress ratio to yield under
+])
+def test_yield_message_tells_a_flowed_packing_from_an_elastic_load(tmp_path, psi_end, rattlers, K, yielded):
+    from granwave.measure.packing import final_stage_dilation, yield_message
+
+    d = _prep_dir(tmp_path, 0.6214, psi_end)
+    assert final_stage_dilation(d) == (0.6214, psi_end, 300_000)
+    spec = PackingSpec(n=500, stress_ratio=K)
+    msg = yield_message(d, spec, rattlers)
+    assert (msg is not None) == yielded
+    if yielded:
+        assert f"stress_ratio {K:g}" in msg and "choose a smaller stress_ratio" in msg
+        assert ("dilated it from psi 0.6214 to 0.6193" in msg) == (psi_end == 0.6193)
+        assert ("100% of its beads are rattlers" in msg) == (rattlers == 1.0)
+
+
+def test_yield_notes_state_the_limit_found():
+    from granwave.studies.lab_study import yield_notes
+
+    def r(h, v, seed, y):
+        return {"hypothesis": h, "value": v, "seed": seed, "yielded": y}
+
+    rs = [r("baseline", None, s, False) for s in (1, 2, 3)]
+    rs += [r("stress_ratio", 1.5, s, False) for s in (1, 2, 3)] + [r("stress_ratio", 2.0, s, s > 1) for s in (1, 2, 3)]
+    rs += [r("stress_ratio_mean", 2.0, s, True) for s in (1, 2)]
+    notes = yield_notes(rs)
+    assert len(notes) == 2
+    assert notes[0].startswith("stress_ratio: the packing yielded")
+    assert "K = 2 on 2 of 3 seeds (2, 3)" in notes[0] and "up to K = 1.5" in notes[0]
+    assert "K = 2 on 2 of 2 seeds (1, 2)" in notes[1] and "no K of the study held on every seed" in notes[1]
+    assert yield_notes(rs[:6]) == []
+
+
+def test_lab_sample_refuses_a_packing_that_yielded(tmp_path, monkeypatch):
+    """A stress-ratio sample whose packing flowed gets no probe and no wave: every speed NaN, the note
+    says why, and the summary counts none of its speeds and states the limit found."""
+    from types import SimpleNamespace
+
+    from granwave.measure import packing as mp
+    from granwave.measure import sample as ms
+    from granwave.studies import lab_study
+
+    monkeypatch.setattr(lab_study, "study_runner", lambda ranks, **kw: type("R", (), {"engine": _Engine()})())
+    plan = lab_study.lab_plan(hypotheses={"stress_ratio": (2.0,)}, seeds=(1,), n=500, ranks=1, polarizations=("P",))
+    d = tmp_path / "s"
+    d.mkdir()
+    pack_dir = _prep_dir(d, 0.6214, 0.6193)
+    (pack_dir / "pack_result.txt").write_text("stage5 step 490000 p 263000 ke 1e-13 psi 0.6193 Z 4.65 lx 1 ly 1 lz 1 "
+                                              "sxx 201825.5 syy 193447.9 szz 394605.7\n")
+    fake = SimpleNamespace(volume_fraction=0.6193, Z=4.65, Z_mech=0.0, rattler_fraction=1.0, pressure=2.63e5)
+    monkeypatch.setattr(mp, "prepare_packing", lambda spec, out, runner, plot=False: fake)
+    monkeypatch.setattr(ms.Packing, "load", lambda *a, **k: pytest.fail("a yielded packing must not be probed"))
+    got = lab_study.run_sample(plan.settings, plan.samples[1].args, d)
+    assert got["yielded"] and got["note"].startswith("yielded: the packing yielded at stress_ratio 2")
+    assert all(math.isnan(v) for v in got["v"]["P"].values()) and got["stress"] == [201825.5, 193447.9, 394605.7]
+    base = {**got, "hypothesis": "baseline", "value": None, "yielded": False, "psi": 0.6214,
+            "v": {"P": {k: 600.0 for k in got["v"]["P"]}}}
+    s = lab_study.summarise(plan, [base, got], tmp_path / "out", 1.0)
+    rows = [r for r in s["rows"] if r["hypothesis"] == "stress_ratio"]
+    assert rows and all(r["n_seeds"] == 0 and math.isnan(r["v"]) for r in rows)
+    assert any("K = 2 on 1 of 1 seeds (1)" in n for n in s["notes"])

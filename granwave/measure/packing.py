@@ -35,6 +35,7 @@ from ..signal.network import network_stats
 from .run import run
 
 __all__ = ["Preparation", "prepare_packing", "reload_packing", "cycle_packing", "check_preload", "finished_packing", "read_packing", "load_spec", "load_spec_file",
+           "final_stage_dilation", "yield_message", "YIELD_DILATION",
            "THESIS_TABLE_5_5"]
 
 PSI_TARGET_TOL = 2e-3
@@ -43,6 +44,14 @@ by ~1e-4) before the target counts as not reached."""
 
 RATTLER_WARNING = 0.2
 """Rattler fraction above which a packing is reported as rattler-dominated."""
+
+YIELD_DILATION = 1e-3
+"""How far ψ may fall over an anisotropic final stage before the packing counts as yielded. Loading a
+jammed packing elastically to σ_zz/σ_xx = K compresses it (ψ rose by 0.8e-4 at K = 1.25 and 1.2e-4 at
+K = 1.5 on every 2000-bead seed, validation/lab); a dense packing dilates only by flowing plastically
+(Reynolds dilatancy). The 500-bead packings that flowed at K = 2 ended near ψ 0.6193 whatever their
+start (−2.0e-3 from 0.6214; −0.2e-3 from 0.6195, a start already that loose): hence also the network test
+of :func:`yield_message`."""
 
 THESIS_TABLE_5_5 = {"volume_fraction": (0.622, 0.624), "Z": (5.26, 5.38), "rattler_fraction": (0.05, 0.06)}
 """Thesis Table 5.5 ranges over its three samples (TRUBAL; ψ, Z, rattler fraction)."""
@@ -85,6 +94,9 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
             "rattler-dominated and its moduli rest on a thin load-bearing network",
             stacklevel=2,
         )
+    yielded = yield_message(d, spec, final.rattler_fraction)
+    if yielded:
+        warnings.warn(yielded, stacklevel=2)
     relaxed = abs(p - spec.mean_stress) <= spec.pressure_tol * spec.mean_stress and ke <= spec.ke_threshold
     if spec.anisotropic:
         a = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", text)
@@ -96,6 +108,46 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
                    and ke <= spec.ke_threshold)
     return PackingResult(spec.n, p, psi, final.Z, final.Z_mech, final.rattler_fraction, ke, box, step, relaxed, wall_s,
                          spec.seed, hist, d)
+
+
+def final_stage_dilation(run_dir: str | Path) -> tuple[float, float, int] | None:
+    """(ψ at the final stage's first monitor row, ψ at the last row, the steps between) of the preparation
+    in ``run_dir`` (its ``stages.txt`` and ``monitor.txt``); None where either is missing or stage 5 never began."""
+    from .plots import read_stages
+
+    d = Path(run_dir)
+    start = read_stages(d).get(5)
+    if start is None or not (d / "monitor.txt").exists():
+        return None
+    h = _monitor(d / "monitor.txt")
+    after = h["step"] >= start
+    if not after.any():
+        return None
+    i0, i1 = int(np.argmax(after)), len(h["step"]) - 1
+    return float(h["psi"][i0]), float(h["psi"][i1]), int(h["step"][i1] - h["step"][i0])
+
+
+def yield_message(run_dir: str | Path, spec: PackingSpec, rattler_fraction: float) -> str | None:
+    """Why the anisotropic packing in ``run_dir`` yielded, or None (isotropic, or held elastically). It
+    flowed before it held σ_zz/σ_xx when its final stage dilated it by more than :data:`YIELD_DILATION`
+    or left it without a load-bearing network (``rattler_fraction`` [-] above :data:`RATTLER_WARNING`:
+    every packing that flowed at K = 2 in validation/lab kept no bead with 4 contacts among the others,
+    every 2000-bead one that held K <= 1.5 kept 91-95 %)."""
+    if not spec.anisotropic:
+        return None
+    got = final_stage_dilation(run_dir)
+    why = []
+    if got is not None and got[1] - got[0] < -YIELD_DILATION:
+        why.append(f"the final stage dilated it from psi {got[0]:.4f} to {got[1]:.4f} over {got[2]} steps")
+    if rattler_fraction > RATTLER_WARNING:
+        why.append(f"{rattler_fraction:.0%} of its beads are rattlers (fewer than 4 contacts among the others)"
+                   + (f" after {got[2]} steps of the final stage" if got is not None and not why else ""))
+    if not why:
+        return None
+    return (f"the packing yielded at stress_ratio {spec.stress_ratio:g} ({spec.stress_hold} stress held, friction "
+            f"{spec.friction:g}): {' and '.join(why)}; it flowed before it held the stress (an elastic load compresses "
+            "it and keeps its network), so its moduli would be those of a sheared, re-jammed packing, not of the "
+            "prepared one under that stress: choose a smaller stress_ratio")
 
 
 def plot_preparation(result: PackingResult, path: Path) -> None:

@@ -56,7 +56,7 @@ from ..signal.firstbreak import LAB_PICKERS, parse_picker
 from .methods import method_value, study_runner
 from .parallel import Sample, StudyPlan, plain, run_study
 
-__all__ = ["LabSetup", "HYPOTHESES", "LONG_WAVE_METHODS", "lab_plan", "lab_study", "run_sample", "summarise", "gap_to_band",
+__all__ = ["LabSetup", "HYPOTHESES", "LONG_WAVE_METHODS", "lab_plan", "lab_study", "run_sample", "summarise", "yield_notes", "gap_to_band",
            "psi_protocol", "lab_length_speed"]
 
 HYPOTHESES = ("baseline", "stress_ratio", "stress_ratio_mean", "preload", "psi", "E", "nu")
@@ -356,7 +356,7 @@ def _travel(wave) -> float:
 
 def run_sample(st: dict, args: dict, d: Path) -> dict:
     """One sample in ``d``: prepared (with its hypothesis), probed, waved; its speeds by method."""
-    from ..measure.packing import cycle_packing, prepare_packing
+    from ..measure.packing import cycle_packing, prepare_packing, yield_message
     from ..measure.sample import Packing
     from .parallel import task_launch
 
@@ -379,15 +379,13 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
         from ..results.base import read_result_json
 
         got = PackingResult.from_json(read_result_json(d / "pack" / "packing.json"), d / "pack")
-        col_keys = [_column_key(p, L) for L in (column_lengths(lab) if st.get("column") else ()) for p in pickers]
-        nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), *col_keys,
-                                   f"platen {lab.picker} front", *LONG_WAVE_METHODS], float("nan"))
-               for pol in st["polarizations"]}
         print(f"lab: psi {value:g}, seed {seed}: not reached ({exc})", flush=True)
-        return {"hypothesis": hyp, "value": value, "seed": seed, "psi": got.volume_fraction, "Z": got.Z, "Z_mech": got.Z_mech,
-                "rattler_fraction": got.rattler_fraction, "pressure": got.pressure, "stress": [got.pressure] * 3,
-                "travel_m": float("nan"), "v": nan, "note": f"not reached: {exc}", "column": None,
-                "wall_s": {"pack": time.perf_counter() - t0, "total": time.perf_counter() - t0}}
+        return _no_speeds(st, lab, args, got, f"not reached: {exc}", t0)
+    yielded = yield_message(d / "pack", spec, pack.rattler_fraction)
+    if yielded:  # refused, with what it reached: no probe or wave of a packing that flowed
+        print(f"lab: {hyp} {value:g}, seed {seed}: {yielded}", flush=True)
+        return {**_no_speeds(st, lab, args, pack, f"yielded: {yielded}", t0), "yielded": True,
+                "stress": _final_stresses(d / "pack", pack)}
     walls["pack"] = time.perf_counter() - t0
     note = ""
     packing = Packing.load(d / "pack")
@@ -410,22 +408,34 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
             note = (note + "; " if note else "") + f"column: {exc}"
         walls["column"] = time.perf_counter() - t1
     v = {pol: _rows_of(waves.get(pol), probe, pol, pickers, columns.get(pol), lengths) for pol in st["polarizations"]}
-    sxx = syy = szz = float("nan")
-    text = (d / "pack" / "pack_result.txt").read_text()
-    import re
-
-    m = re.search(r"stage5 step \d+ .* sxx (\S+) syy (\S+) szz (\S+)", text)
-    if m:
-        sxx, syy, szz = (float(m.group(i)) for i in (1, 2, 3))
-    else:
-        sxx = syy = szz = pack.pressure
+    sxx, syy, szz = _final_stresses(d / "pack", pack)
     print(f"lab: {hyp}{'' if value is None else f' {value:g}'}, seed {seed}: psi {pack.volume_fraction:.4f}, Z_mech "
           f"{pack.Z_mech:.3f}, v_P {lab.picker} {v['P'][f'platen {lab.picker}']:.1f}, probe {v['P']['probe']:.1f} m/s"
           + (f" ({note})" if note else ""), flush=True)
     return {"hypothesis": hyp, "value": value, "seed": seed, "psi": pack.volume_fraction, "Z": pack.Z, "Z_mech": pack.Z_mech,
             "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure, "stress": [sxx, syy, szz],
-            "travel_m": _travel(waves.get("P")), "v": v, "note": note, "column": col_state,
+            "travel_m": _travel(waves.get("P")), "v": v, "note": note, "column": col_state, "yielded": False,
             "wall_s": {**{k: float(x) for k, x in walls.items()}, "total": time.perf_counter() - t0}}
+
+
+def _final_stresses(pack_dir: Path, pack) -> list[float]:
+    """[σ_xx, σ_yy, σ_zz] [Pa] at the end of the preparation (its pressure thrice where isotropic)."""
+    import re
+
+    m = re.search(r"stage5 step \d+ .* sxx (\S+) syy (\S+) szz (\S+)", (pack_dir / "pack_result.txt").read_text())
+    return [float(m.group(i)) for i in (1, 2, 3)] if m else [pack.pressure] * 3
+
+
+def _no_speeds(st: dict, lab: LabSetup, args: dict, pack, note: str, t0: float) -> dict:
+    """A sample with no speed (every row NaN): its packing's state and why (``note``)."""
+    pickers = list(dict.fromkeys([lab.picker, *LAB_PICKERS]))
+    col_keys = [_column_key(p, L) for L in (column_lengths(lab) if st.get("column") else ()) for p in pickers]
+    nan = {pol: dict.fromkeys([*(f"platen {p}" for p in pickers), *col_keys, f"platen {lab.picker} front",
+                               *LONG_WAVE_METHODS], float("nan")) for pol in st["polarizations"]}
+    return {"hypothesis": args["hypothesis"], "value": args["value"], "seed": int(args["seed"]), "psi": pack.volume_fraction,
+            "Z": pack.Z, "Z_mech": pack.Z_mech, "rattler_fraction": pack.rattler_fraction, "pressure": pack.pressure,
+            "stress": [pack.pressure] * 3, "travel_m": float("nan"), "v": nan, "note": note, "column": None,
+            "yielded": False, "wall_s": {"pack": time.perf_counter() - t0, "total": time.perf_counter() - t0}}
 
 
 def _column_waves(packing, waves: dict, probe, out: Path, runner, velocity: float, f0, lengths):
@@ -493,6 +503,28 @@ def _row_travel(method: str, rs: list[dict]) -> float:
     return float(np.mean(ok)) if ok else float("nan")
 
 
+def yield_notes(results: list[dict]) -> list[str]:
+    """Per stress hypothesis: the values at which samples yielded (refused, :func:`run_sample`) and the
+    limit found: the largest stress ratio held on every seed (None where none yielded)."""
+    notes = []
+    for h in ("stress_ratio", "stress_ratio_mean"):
+        rs = [r for r in results if r["hypothesis"] == h]
+        bad = sorted({r["value"] for r in rs if r.get("yielded", False)})
+        if not bad:
+            continue
+        held = [v for v in sorted({r["value"] for r in rs}) if v not in bad]
+        parts = []
+        for v in bad:
+            seeds = [r["seed"] for r in rs if r["value"] == v and r.get("yielded", False)]
+            n = sum(1 for r in rs if r["value"] == v)
+            parts.append(f"K = {v:g} on {len(seeds)} of {n} seeds ({', '.join(map(str, seeds))})")
+        limit = (f"held without yielding on every seed up to K = {max(v for v in held if v < min(bad)):g}"
+                 if any(v < min(bad) for v in held) else "no K of the study held on every seed")
+        notes.append(f"{h}: the packing yielded (flowed before it held the stress; those samples refused, their speeds "
+                     f"not counted) at {'; '.join(parts)}; {limit}")
+    return notes
+
+
 def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **_present) -> StudyResult:
     """The prediction table: per hypothesis, value, method and polarization the mean over seeds, its
     std, the gap to the laboratory's band, ψ and Z_mech (means); ``lab.json``."""
@@ -509,7 +541,9 @@ def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **
     results = [_with_lab_length(r, lab["picker"], L_lab) for r in results]
     for r in results:
         groups.setdefault((r["hypothesis"], r["value"]), []).append(r)
-    for (h, val), rs in groups.items():
+    for (h, val), rs_all in groups.items():
+        held = [r for r in rs_all if not r.get("yielded", False)]
+        rs = held or rs_all  # the state beside the speeds: of the samples those rest on
         psi = float(np.mean([r["psi"] for r in rs]))
         zm = float(np.mean([r["Z_mech"] for r in rs]))
         for pol in st["polarizations"]:
@@ -529,7 +563,7 @@ def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **
                          f"{np.nanmean([r['travel_m'] for r in results]) * 1e3:.3g} mm, the laboratory's "
                          f"{lab['length'][0] * 1e3:g}-{lab['length'][1] * 1e3:g} mm: first breaks over the shorter path are "
                          "faster (a dispersive column's Airy front)" if any(math.isfinite(r["travel_m"]) for r in results)
-                         else "no platen pick: see the samples' notes"]}
+                         else "no platen pick: see the samples' notes", *yield_notes(results)]}
     result = StudyResult("lab", plain(summary), {}, out)
     result.save()
     return result

@@ -69,6 +69,9 @@ def main(path: str, pickers: bool = False) -> None:
                 verdict = f"widens it by {-d:.0f} m/s"
             else:
                 verdict = "no effect (within the seed spread)"
+        n_all = len(data["seeds"])
+        if lab and h != "baseline" and lab.get("n_seeds", n_all) < n_all:
+            verdict += f" ({lab['n_seeds']} of {n_all} seeds)" if lab["n_seeds"] else " (no seed: see the notes)"
         any_ = lab or g("P", "probe")
         psi = f"{any_['psi']:.4f}" if any_ else "—"
         zm = f"{any_['Z_mech']:.2f}" if any_ else "—"
@@ -78,6 +81,9 @@ def main(path: str, pickers: bool = False) -> None:
         print(f"| {h} | {val} | {psi} | {zm} | {_cell(g('P', 'probe'))} | {_cell(g('P', 'probe-affine'))} | "
               f"{_cell(g('S', 'probe'))} | {_cell(g('P', 'coherent-xcorr'))} | {_cell(g('P', f'platen {picker}'))} | "
               f"{picks} | {gp} | {verdict} |")
+    for note in data.get("notes", []):
+        if "yielded" in note or "not reached" in note:
+            print(f"\n{note}")
     if pickers and have_col:
         print()
         print("| hypothesis | value | " + " | ".join(f"{p} box / 32 / {L:.0f} mm" for p in PICKERS) + " |")
