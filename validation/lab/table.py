@@ -2,6 +2,7 @@
 
     python validation/lab/table.py validation/lab/lab_n500.json > validation/lab/table_n500.md
     python validation/lab/table.py validation/lab/lab_n2000.json --pickers   # + every picker on the column
+    python validation/lab/table.py validation/lab/lab_n2000.json validation/lab/lab_n2000_rest.json   # one table of two studies
 
 Per hypothesis and value (mean ± std over seeds): ψ, Z_mech, the probe's relaxed and affine v_P, the
 probe's v_S, the coherent cross-correlation v_P (a long-wave method), the laboratory picker's v_P at
@@ -30,8 +31,32 @@ def _cell(r):
 PICKERS = ("threshold-1%", "threshold-5%", "threshold-10%", "threshold-20%", "sta-lta", "aic")
 
 
-def main(path: str, pickers: bool = False) -> None:
-    data = json.load(open(path))
+def merged(paths: list[str]) -> dict:
+    """One study's JSON from several of the same laboratory, size and seeds (e.g. the strongest knobs first,
+    the rest later): their rows, each (hypothesis, value, polarization, method) once; the baseline every
+    study runs must agree where both have it (the same packings), else the files are refused."""
+    docs = [json.load(open(p)) for p in paths]
+    first = docs[0]
+    out = {**first, "rows": [], "notes": []}
+    seen: dict = {}
+    for p, d in zip(paths, docs):
+        if (d["lab"], d["n"], d["seeds"]) != (first["lab"], first["n"], first["seeds"]):
+            sys.exit(f"{p}: another laboratory, size or seeds than {paths[0]}: not one table")
+        for r in d["rows"]:
+            k = (r["hypothesis"], r["value"], r["polarization"], r["method"])
+            if k in seen:
+                a, b = seen[k]["v"], r["v"]
+                if r["hypothesis"] == "baseline" and not (a == b or (a != a and b != b) or abs(a - b) <= 1e-9 * abs(a)):
+                    sys.exit(f"{p}: its baseline {k[3]} ({b}) is not the one of the files before ({a}): not the same packings")
+                continue
+            seen[k] = r
+            out["rows"].append(r)
+        out["notes"] += [n for n in d.get("notes", []) if n not in out["notes"]]
+    return out
+
+
+def main(paths: list[str], pickers: bool = False) -> None:
+    data = merged(paths)
     rows = data["rows"]
     picker = data["lab"]["picker"]
     L = 0.5 * sum(data["lab"]["length"]) * 1e3
@@ -95,4 +120,4 @@ def main(path: str, pickers: bool = False) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], "--pickers" in sys.argv[2:])
+    main([a for a in sys.argv[1:] if not a.startswith("--")], "--pickers" in sys.argv[1:])
