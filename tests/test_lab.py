@@ -2,6 +2,7 @@
 study: decks as text, refusals before any run, and the study's plan."""
 
 import math
+import shutil
 
 import pytest
 
@@ -324,6 +325,9 @@ def _prep_dir(tmp_path, psi_start: float, psi_end: float, steps: int = 300_000):
 
 @pytest.mark.parametrize("psi_end, rattlers, K, yielded", [
     (0.6214 + 1.2e-4, 0.09, 1.5, False),   # an elastic load: compressed, network kept (the 2000-bead K = 1.5 seeds)
+    (0.6214 - 0.5e-3, 0.19, 2.0, False),   # within both limits (1e-3 dilation, 20 % rattlers)
+    (0.6214 - 1.5e-3, 0.09, 2.0, True),    # just beyond the dilation limit
+    (0.6214, 0.25, 2.0, True),             # no dilation, a quarter of the beads rattlers
     (0.6193, 0.09, 2.0, True),             # dilated by 2.1e-3: flowed (500-bead K = 2, seed 2)
     (0.6212, 1.0, 2.0, True),              # hardly dilated, network gone (500-bead K = 2, seed 3)
     (0.6193, 1.0, 1.0, False),             # isotropic: no stress ratio to yield under
@@ -338,8 +342,16 @@ def test_yield_message_tells_a_flowed_packing_from_an_elastic_load(tmp_path, psi
     assert (msg is not None) == yielded
     if yielded:
         assert f"stress_ratio {K:g}" in msg and "choose a smaller stress_ratio" in msg
-        assert ("dilated it from psi 0.6214 to 0.6193" in msg) == (psi_end == 0.6193)
-        assert ("100% of its beads are rattlers" in msg) == (rattlers == 1.0)
+        assert ("dilated it from psi 0.6214" in msg) == (psi_end < 0.6214 - 1e-3)
+        assert (f"{rattlers:.0%} of its beads are rattlers" in msg) == (rattlers > 0.2)
+
+
+def test_final_stage_dilation_counts_a_resumed_stage_5_from_where_it_began(tmp_path):
+    from granwave.measure.packing import final_stage_dilation
+
+    d = _prep_dir(tmp_path, 0.6214, 0.6193)
+    (d / "stages.txt").write_text((d / "stages.txt").read_text() + "stage 5 340000\n")  # resumed at step 340000
+    assert final_stage_dilation(d) == (0.6214, 0.6193, 300_000)
 
 
 def test_yield_notes_state_the_limit_found():
@@ -355,8 +367,11 @@ def test_yield_notes_state_the_limit_found():
     assert len(notes) == 2
     assert notes[0].startswith("stress_ratio: the packing yielded")
     assert "K = 2 on 2 of 3 seeds (2, 3)" in notes[0] and "up to K = 1.5" in notes[0]
-    assert "K = 2 on 2 of 2 seeds (1, 2)" in notes[1] and "no K of the study held on every seed" in notes[1]
+    assert "K = 2 on 2 of 2 seeds (1, 2)" in notes[1] and "no K of the study > 1 held on every seed" in notes[1]
     assert yield_notes(rs[:6]) == []
+    below = yield_notes([r("stress_ratio", 0.5, 1, True), r("stress_ratio", 0.8, 1, False), r("stress_ratio", 1.5, 1, False),
+                         r("stress_ratio", 2.0, 1, True)])[0]
+    assert "up to K = 1.5" in below and "down to K = 0.8" in below
 
 
 def test_lab_sample_refuses_a_packing_that_yielded(tmp_path, monkeypatch):
@@ -387,3 +402,14 @@ def test_lab_sample_refuses_a_packing_that_yielded(tmp_path, monkeypatch):
     rows = [r for r in s["rows"] if r["hypothesis"] == "stress_ratio"]
     assert rows and all(r["n_seeds"] == 0 and math.isnan(r["v"]) for r in rows)
     assert any("K = 2 on 1 of 1 seeds (1)" in n for n in s["notes"])
+    # a yielded sample's speeds never reach a mean, even where it carries some (written before the refusal:
+    # no flag, judged from its preparation's files), and the state beside the speeds is the held samples'
+    held = {**got, "seed": 2, "yielded": False, "psi": 0.6250, "Z_mech": 5.8, "v": {"P": {k: 600.0 for k in got["v"]["P"]}}}
+    old = {k: x for k, x in got.items() if k != "yielded"} | {"v": {"P": {k: 900.0 for k in got["v"]["P"]}}}
+    plan2 = lab_study.lab_plan(hypotheses={"stress_ratio": (2.0,)}, seeds=(1, 2), n=500, ranks=1, polarizations=("P",))
+    (tmp_path / "out2" / "stress_ratio_2" / "seed_1").mkdir(parents=True)
+    shutil.copytree(pack_dir, tmp_path / "out2" / "stress_ratio_2" / "seed_1" / "pack")
+    s2 = lab_study.summarise(plan2, [base, {**base, "seed": 2}, old, held], tmp_path / "out2", 1.0)
+    probe = next(r for r in s2["rows"] if r["hypothesis"] == "stress_ratio" and r["method"] == "probe")
+    assert probe["v"] == 600.0 and probe["n_seeds"] == 1 and probe["psi"] == 0.6250 and probe["Z_mech"] == 5.8
+    assert s2["samples"][2]["yielded"] and s2["samples"][2]["note"].startswith("yielded: ")

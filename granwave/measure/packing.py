@@ -94,9 +94,6 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
             "rattler-dominated and its moduli rest on a thin load-bearing network",
             stacklevel=2,
         )
-    yielded = yield_message(d, spec, final.rattler_fraction)
-    if yielded:
-        warnings.warn(yielded, stacklevel=2)
     relaxed = abs(p - spec.mean_stress) <= spec.pressure_tol * spec.mean_stress and ke <= spec.ke_threshold
     if spec.anisotropic:
         a = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", text)
@@ -112,13 +109,14 @@ def read_packing(run_dir: str | Path, spec: PackingSpec, wall_s: float = float("
 
 def final_stage_dilation(run_dir: str | Path) -> tuple[float, float, int] | None:
     """(ψ at the final stage's first monitor row, ψ at the last row, the steps between) of the preparation
-    in ``run_dir`` (its ``stages.txt`` and ``monitor.txt``); None where either is missing or stage 5 never began."""
-    from .plots import read_stages
-
+    in ``run_dir`` (its ``stages.txt`` and ``monitor.txt``; a resumed stage 5 counted from where it first
+    began); None where either is missing or stage 5 never began."""
     d = Path(run_dir)
-    start = read_stages(d).get(5)
-    if start is None or not (d / "monitor.txt").exists():
+    marks = (d / "stages.txt").read_text(encoding="utf-8").split("\n") if (d / "stages.txt").exists() else []
+    starts = [int(m[2]) for m in (ln.split() for ln in marks) if len(m) == 3 and m[:2] == ["stage", "5"] and m[2].isdigit()]
+    if not starts or not (d / "monitor.txt").exists():
         return None
+    start = starts[0]  # the first mark: a stage 5 resumed after an interruption marks its restart again
     h = _monitor(d / "monitor.txt")
     after = h["step"] >= start
     if not after.any():
@@ -342,6 +340,9 @@ class Preparation(SceneBase):
         result.save(extra)
         if self.plot:
             plot_preparation(result, out / "preparation.png")
+        yielded = yield_message(out, self.spec, result.rattler_fraction) if self.stage == "pack" else None
+        if yielded:  # a preparation only: a reload's unloading dilates elastically, a column's tile was checked
+            warnings.warn(yielded, stacklevel=2)
         t = self.spec.psi_target
         if t is not None and self.stage == "pack" and result.volume_fraction < t - PSI_TARGET_TOL:
             raise RunError(f"psi_target {t!r} was not reached: the frictionless anneal came to rest at psi = "

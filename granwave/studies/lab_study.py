@@ -62,6 +62,9 @@ __all__ = ["LabSetup", "HYPOTHESES", "LONG_WAVE_METHODS", "lab_plan", "lab_study
 HYPOTHESES = ("baseline", "stress_ratio", "stress_ratio_mean", "preload", "psi", "E", "nu")
 """The knobs a laboratory study varies (module docstring)."""
 
+STRESS_HYPOTHESES = ("stress_ratio", "stress_ratio_mean")
+"""The knobs whose packing can yield (flow before it holds σ_zz/σ_xx): such a sample is refused."""
+
 LONG_WAVE_METHODS = ("probe", "probe-affine", "fourier-modes", "coherent-xcorr")
 """The long-wave methods reported beside the laboratory's pickers (keys of :data:`granwave.studies.methods.METHODS`)."""
 
@@ -373,14 +376,20 @@ def run_sample(st: dict, args: dict, d: Path) -> dict:
         else:
             pack = prepare_packing(spec, d / "pack", runner, plot=False)
     except RunError as exc:  # a target the protocol did not reach on this sample: said, with what it reached
-        if hyp != "psi":
+        if hyp not in ("psi", *STRESS_HYPOTHESES) or not (d / "pack" / "packing.json").exists():
             raise
         from ..results import PackingResult
         from ..results.base import read_result_json
 
         got = PackingResult.from_json(read_result_json(d / "pack" / "packing.json"), d / "pack")
-        print(f"lab: psi {value:g}, seed {seed}: not reached ({exc})", flush=True)
-        return _no_speeds(st, lab, args, got, f"not reached: {exc}", t0)
+        if hyp == "psi":
+            print(f"lab: psi {value:g}, seed {seed}: not reached ({exc})", flush=True)
+            return _no_speeds(st, lab, args, got, f"not reached: {exc}", t0)
+        if got.relaxed:  # not the stress that failed
+            raise
+        print(f"lab: {hyp} {value:g}, seed {seed}: yielded ({exc})", flush=True)  # it never came to rest: it flows
+        return {**_no_speeds(st, lab, args, got, f"yielded: {exc}", t0), "yielded": True,
+                "stress": _final_stresses(d / "pack", got)}
     yielded = yield_message(d / "pack", spec, pack.rattler_fraction)
     if yielded:  # refused, with what it reached: no probe or wave of a packing that flowed
         print(f"lab: {hyp} {value:g}, seed {seed}: {yielded}", flush=True)
@@ -505,9 +514,10 @@ def _row_travel(method: str, rs: list[dict]) -> float:
 
 def yield_notes(results: list[dict]) -> list[str]:
     """Per stress hypothesis: the values at which samples yielded (refused, :func:`run_sample`) and the
-    limit found: the largest stress ratio held on every seed (None where none yielded)."""
+    limit found on each side of isotropy: the K nearest 1 beyond which a value yielded on some seed,
+    among those held on every seed (no note where none yielded)."""
     notes = []
-    for h in ("stress_ratio", "stress_ratio_mean"):
+    for h in STRESS_HYPOTHESES:
         rs = [r for r in results if r["hypothesis"] == h]
         bad = sorted({r["value"] for r in rs if r.get("yielded", False)})
         if not bad:
@@ -518,11 +528,35 @@ def yield_notes(results: list[dict]) -> list[str]:
             seeds = [r["seed"] for r in rs if r["value"] == v and r.get("yielded", False)]
             n = sum(1 for r in rs if r["value"] == v)
             parts.append(f"K = {v:g} on {len(seeds)} of {n} seeds ({', '.join(map(str, seeds))})")
-        limit = (f"held without yielding on every seed up to K = {max(v for v in held if v < min(bad)):g}"
-                 if any(v < min(bad) for v in held) else "no K of the study held on every seed")
+        limits = []
+        for side, beyond, nearest in ((">", [v for v in bad if v > 1], min), ("<", [v for v in bad if v < 1], max)):
+            if not beyond:
+                continue
+            edge = nearest(beyond)
+            inside = [v for v in held if (1 < v < edge if side == ">" else edge < v < 1)]
+            limits.append(f"held without yielding on every seed {'up to' if side == '>' else 'down to'} K = "
+                          f"{max(inside) if side == '>' else min(inside):g}"
+                          if inside else f"no K of the study {side} 1 held on every seed")
         notes.append(f"{h}: the packing yielded (flowed before it held the stress; those samples refused, their speeds "
-                     f"not counted) at {'; '.join(parts)}; {limit}")
+                     f"not counted) at {'; '.join(parts)}; {', '.join(limits)}")
     return notes
+
+
+def _with_yield(r: dict, key: str, st: dict, out: Path) -> dict:
+    """A sample's result with its ``yielded`` flag; a sample written before samples were refused for it
+    (no flag) is judged now from its preparation in ``out/key/pack``, and refused likewise (speeds NaN)."""
+    if "yielded" in r:
+        return r
+    pack = out / key / "pack"
+    msg = None
+    if r["hypothesis"] in STRESS_HYPOTHESES and pack.exists():
+        from ..measure.packing import yield_message
+
+        msg = yield_message(pack, _spec(st, r["hypothesis"], r["value"], r["seed"])[1], r["rattler_fraction"])
+    if not msg:
+        return {**r, "yielded": False}
+    v = {pol: dict.fromkeys(rows, float("nan")) for pol, rows in r["v"].items()}
+    return {**r, "yielded": True, "v": v, "travel_m": float("nan"), "note": f"yielded: {msg}"}
 
 
 def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **_present) -> StudyResult:
@@ -534,6 +568,7 @@ def summarise(plan: StudyPlan, results: list[dict], out: Path, wall_s: float, **
     lab = st["lab"]
     bands = {"P": tuple(lab["v_P"]), "S": tuple(lab["v_S"]) if lab.get("v_S") else None}
     out = Path(out)
+    results = [_with_yield(r, smp.key, st, out) for r, smp in zip(results, plan.samples)]
     atomic_write_json(out / "samples.json", results)
     rows = []
     groups: dict = {}

@@ -33,8 +33,8 @@ PICKERS = ("threshold-1%", "threshold-5%", "threshold-10%", "threshold-20%", "st
 
 def merged(paths: list[str]) -> dict:
     """One study's JSON from several of the same laboratory, size and seeds (e.g. the strongest knobs first,
-    the rest later): their rows, each (hypothesis, value, polarization, method) once; the baseline every
-    study runs must agree where both have it (the same packings), else the files are refused."""
+    the rest later): their rows, each (hypothesis, value, polarization, method) once; a row two files hold
+    (the baseline every study runs) must agree (the same samples), else the files are refused."""
     docs = [json.load(open(p)) for p in paths]
     first = docs[0]
     out = {**first, "rows": [], "notes": []}
@@ -46,8 +46,9 @@ def merged(paths: list[str]) -> dict:
             k = (r["hypothesis"], r["value"], r["polarization"], r["method"])
             if k in seen:
                 a, b = seen[k]["v"], r["v"]
-                if r["hypothesis"] == "baseline" and not (a == b or (a != a and b != b) or abs(a - b) <= 1e-9 * abs(a)):
-                    sys.exit(f"{p}: its baseline {k[3]} ({b}) is not the one of the files before ({a}): not the same packings")
+                if not (a == b or (a != a and b != b) or abs(a - b) <= 1e-9 * abs(a)):
+                    sys.exit(f"{p}: its {k[0]} {k[1]} {k[2]} {k[3]} ({b}) is not the one of the files before ({a}): not the "
+                             "same samples (rerun the older study to summarise it with this granwave)")
                 continue
             seen[k] = r
             out["rows"].append(r)
