@@ -343,7 +343,7 @@ def test_yield_message_tells_a_flowed_packing_from_an_elastic_load(tmp_path, psi
     if yielded:
         assert f"stress_ratio {K:g}" in msg and "choose a smaller stress_ratio" in msg
         assert ("dilated it from psi 0.6214" in msg) == (psi_end < 0.6214 - 1e-3)
-        assert (f"{rattlers:.0%} of its beads are rattlers" in msg) == (rattlers > 0.2)
+        assert (f"{rattlers:.1%} of its beads are rattlers" in msg) == (rattlers > 0.2)
 
 
 def test_final_stage_dilation_counts_a_resumed_stage_5_from_where_it_began(tmp_path):

@@ -138,13 +138,13 @@ def yield_message(run_dir: str | Path, spec: PackingSpec, rattler_fraction: floa
     if got is not None and got[1] - got[0] < -YIELD_DILATION:
         why.append(f"the final stage dilated it from psi {got[0]:.4f} to {got[1]:.4f} over {got[2]} steps")
     if rattler_fraction > RATTLER_WARNING:
-        why.append(f"{rattler_fraction:.0%} of its beads are rattlers (fewer than 4 contacts among the others)"
+        why.append(f"{rattler_fraction:.1%} of its beads are rattlers (fewer than 4 contacts among the others)"
                    + (f" after {got[2]} steps of the final stage" if got is not None and not why else ""))
     if not why:
         return None
     return (f"the packing yielded at stress_ratio {spec.stress_ratio:g} ({spec.stress_hold} stress held, friction "
-            f"{spec.friction:g}): {' and '.join(why)}; it flowed before it held the stress (an elastic load compresses "
-            "it and keeps its network), so its moduli would be those of a sheared, re-jammed packing, not of the "
+            f"{spec.friction:g}): {' and '.join(why)}; it flowed, or began to, before it held the stress (an elastic load "
+            "compresses it and keeps its network), so its moduli would be those of a sheared, re-jammed packing, not of the "
             "prepared one under that stress: choose a smaller stress_ratio")
 
 
