@@ -413,3 +413,23 @@ def test_lab_sample_refuses_a_packing_that_yielded(tmp_path, monkeypatch):
     probe = next(r for r in s2["rows"] if r["hypothesis"] == "stress_ratio" and r["method"] == "probe")
     assert probe["v"] == 600.0 and probe["n_seeds"] == 1 and probe["psi"] == 0.6250 and probe["Z_mech"] == 5.8
     assert s2["samples"][2]["yielded"] and s2["samples"][2]["note"].startswith("yielded: ")
+
+
+def test_a_reused_packing_that_missed_its_psi_target_is_refused_again(tmp_path, monkeypatch):
+    """A packing whose anneal came to rest below its ψ target is a RunError when prepared; found again
+    in its directory (a study rerun) it must be the same RunError, not a packing taken as reaching it."""
+    from types import SimpleNamespace
+
+    from granwave.errors import RunError
+    from granwave.measure import packing as mp
+
+    spec = PackingSpec(n=500, psi_target=0.638)
+    got = SimpleNamespace(volume_fraction=0.6350, relaxed=True, kinetic=0.0, pressure=spec.pressure)
+    (tmp_path / "packing.json").write_text("{}")
+    monkeypatch.setattr(mp, "load_spec", lambda out: (spec, {}))
+    monkeypatch.setattr(mp.PackingResult, "from_json", staticmethod(lambda rec, path: got))
+    with pytest.raises(RunError, match="psi_target 0.638 was not reached"):
+        mp.finished_packing(tmp_path, spec)
+    assert mp.finished_packing(tmp_path, spec, "reload") is got  # a reload of it keeps its state: no target there
+    got.volume_fraction = 0.6370  # within PSI_TARGET_TOL of the target
+    assert mp.finished_packing(tmp_path, spec) is got

@@ -35,7 +35,7 @@ from ..signal.network import network_stats
 from .run import run
 
 __all__ = ["Preparation", "prepare_packing", "reload_packing", "cycle_packing", "check_preload", "finished_packing", "read_packing", "load_spec", "load_spec_file",
-           "final_stage_dilation", "yield_message", "YIELD_DILATION",
+           "final_stage_dilation", "yield_message", "YIELD_DILATION", "check_reached",
            "THESIS_TABLE_5_5"]
 
 PSI_TARGET_TOL = 2e-3
@@ -292,13 +292,13 @@ class Preparation(SceneBase):
         """A finished packing of this spec in ``out`` (another spec there is refused); a resumed or
         reloaded preparation is never finished before it runs."""
         if self.start_data is not None:  # a column: finished only if it was replicated from the same packing
-            done = finished_packing(out, self.spec)
+            done = finished_packing(out, self.spec, self.stage)
             held = load_spec(out)[1].get("provenance") if done is not None else None
             if done is not None and (held or {}).get("source_sha256") != (self.provenance or {}).get("source_sha256"):
                 raise InputError(f"{out} holds a column replicated from another packing ({(held or {}).get('source')}): "
                                  "choose a new directory")
             return done
-        return finished_packing(out, self.spec) if self.resume_from is None else None
+        return finished_packing(out, self.spec, self.stage) if self.resume_from is None else None
 
     def begin(self, out: Path) -> None:
         """A new preparation writes its spec.json; a directory prepared with another spec is refused."""
@@ -343,26 +343,33 @@ class Preparation(SceneBase):
         yielded = yield_message(out, self.spec, result.rattler_fraction) if self.stage == "pack" else None
         if yielded:  # a preparation only: a reload's unloading dilates elastically, a column's tile was checked
             warnings.warn(yielded, stacklevel=2)
-        t = self.spec.psi_target
-        if t is not None and self.stage == "pack" and result.volume_fraction < t - PSI_TARGET_TOL:
-            raise RunError(f"psi_target {t!r} was not reached: the frictionless anneal came to rest at psi = "
-                           f"{result.volume_fraction:.5f} (final, friction on), the densest state this protocol gives for "
-                           f"{self.spec.n} beads and seed {self.spec.seed}; choose psi_target <= {result.volume_fraction:.4f}")
-        if not result.relaxed and self.spec.anisotropic:
-            a = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", (out / "pack_result.txt").read_text(encoding="utf-8"))
-            got = f"{2.0 * float(a.group(3)) / (float(a.group(1)) + float(a.group(2))):.4g}" if a else "?"
-            raise RunError(
-                f"the packing did not come to rest at stress_ratio {self.spec.stress_ratio!r} within {self.spec.max_steps} "
-                f"steps: it reached sigma_zz/sigma_xx = {got} and still moves (E_kin = {result.kinetic:.3g} J, limit "
-                f"{self.spec.ke_threshold:.3g}); a K beyond what the frictional packing holds makes it flow (yield): use a "
-                f"stress ratio closer to 1, or raise max_steps if it was still converging")
-        if not result.relaxed:
-            where = f" at {self.spec.pressure:g} Pa" if self.stage == "reload" else ""
-            raise RunError(
-                f"the packing did not relax{where} within {self.spec.max_steps} steps per stage: p = {result.pressure:.6g} Pa "
-                f"(target {self.spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {self.spec.ke_threshold:.3g}); raise max_steps"
-            )
+        check_reached(result, self.spec, self.stage, out)
         return result
+
+
+def check_reached(result: PackingResult, spec: PackingSpec, stage: str, out: Path) -> None:
+    """A :class:`RunError` where the packing in ``out`` missed what ``spec`` asked: its ψ target (a
+    preparation), its stress ratio or its pressure at rest. Run on a fresh analysis and on a reused
+    packing alike, so that a packing that missed its target is never taken for one that reached it."""
+    t = spec.psi_target
+    if t is not None and stage == "pack" and result.volume_fraction < t - PSI_TARGET_TOL:
+        raise RunError(f"psi_target {t!r} was not reached: the frictionless anneal came to rest at psi = "
+                       f"{result.volume_fraction:.5f} (final, friction on), the densest state this protocol gives for "
+                       f"{spec.n} beads and seed {spec.seed}; choose psi_target <= {result.volume_fraction:.4f}")
+    if not result.relaxed and spec.anisotropic:
+        a = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", (out / "pack_result.txt").read_text(encoding="utf-8"))
+        got = f"{2.0 * float(a.group(3)) / (float(a.group(1)) + float(a.group(2))):.4g}" if a else "?"
+        raise RunError(
+            f"the packing did not come to rest at stress_ratio {spec.stress_ratio!r} within {spec.max_steps} "
+            f"steps: it reached sigma_zz/sigma_xx = {got} and still moves (E_kin = {result.kinetic:.3g} J, limit "
+            f"{spec.ke_threshold:.3g}); a K beyond what the frictional packing holds makes it flow (yield): use a "
+            f"stress ratio closer to 1, or raise max_steps if it was still converging")
+    if not result.relaxed:
+        where = f" at {spec.pressure:g} Pa" if stage == "reload" else ""
+        raise RunError(
+            f"the packing did not relax{where} within {spec.max_steps} steps per stage: p = {result.pressure:.6g} Pa "
+            f"(target {spec.pressure:g}), E_kin = {result.kinetic:.3g} J (limit {spec.ke_threshold:.3g}); raise max_steps"
+        )
 
 
 def _spec_difference(a: PackingSpec, b: PackingSpec) -> str:
@@ -371,15 +378,18 @@ def _spec_difference(a: PackingSpec, b: PackingSpec) -> str:
     return ", ".join(f"{k} {da[k]!r} -> {db[k]!r}" for k in da if da[k] != db.get(k))
 
 
-def finished_packing(out: Path, spec: PackingSpec) -> PackingResult | None:
-    """The finished packing of ``spec`` in ``out``, or None where there is none yet."""
+def finished_packing(out: Path, spec: PackingSpec, stage: str = "pack") -> PackingResult | None:
+    """The finished packing of ``spec`` in ``out``, or None where there is none yet; one that missed
+    its target (:func:`check_reached`) is the same :class:`RunError` as when it was prepared."""
     if not (Path(out) / "packing.json").exists():
         return None
     held, rec = load_spec(out)
     differs = _spec_difference(held, spec)
     if differs:
         raise InputError(f"{out} holds a finished packing of another spec ({differs}): choose a new directory (--out)")
-    return PackingResult.from_json(rec, Path(out))
+    result = PackingResult.from_json(rec, Path(out))
+    check_reached(result, spec, stage, Path(out))
+    return result
 
 
 def fresh_process(runner=None):
@@ -422,7 +432,7 @@ def reload_packing(prev_dir: str | Path, pressure: float, out_dir: str | Path, r
     runner = runner or BinaryRunner()  # a restart needs a fresh process
     check_restart_engine(rec, runner.engine, prev_dir)
     spec = for_engine(replace(prev, pressure=pressure), runner.engine)
-    done = finished_packing(out_dir, spec)  # a reload's resume point is its source, not an interruption
+    done = finished_packing(out_dir, spec, "reload")  # a reload's resume point is its source, not an interruption
     if done is not None:
         return done
     scene = Preparation(spec, plot, ("packing.restart", 5), {"packing.restart": (prev_dir / "packing.restart").read_bytes()},
