@@ -454,8 +454,6 @@ def _column_waves(packing, waves: dict, probe, out: Path, runner, velocity: floa
     of that polarization, with the tile's slabs repeated and the laboratory's pickers read at each
     length. Returns ({polarization: the column's WaveResult}, its state: nz, n, ψ, Z_mech, the stress
     after settling)."""
-    import re
-
     from ..lammps.runners import BinaryRunner
     from ..measure.column import column_copies, column_packing
     from ..measure.sample import Packing
@@ -467,9 +465,7 @@ def _column_waves(packing, waves: dict, probe, out: Path, runner, velocity: floa
                          velocity=velocity, speed=probe.speeds["probe" if pol == "P" else "probe-shear"].value, plot=False,
                          speed_from="probe", platen_only=True, slabs=nz * int(w.record["slabs"]), platen_at=tuple(lengths))
           for pol, w in waves.items()}
-    text = (out / "pack" / "pack_result.txt").read_text(encoding="utf-8")
-    m = re.search(r"sxx (\S+) syy (\S+) szz (\S+)", text)
-    stress = [float(m.group(i)) for i in (1, 2, 3)] if m else [col.pressure] * 3
+    stress = _final_stresses(out / "pack", col)
     return ws, {"nz": nz, "n": col.n, "length_m": float(col.box[2]), "psi": col.volume_fraction, "Z_mech": col.Z_mech,
                "pressure": col.pressure, "stress": stress, "settle_steps": col.steps}
 
