@@ -589,3 +589,25 @@ def test_chebyshev_routes_against_the_dense_eigenmodes():
         ck = np.sum(kpm.g[kpm.omega <= w]) * (kpm.omega[1] - kpm.omega[0])
         assert ck == pytest.approx(cd, abs=3e-2)
     assert kpm.omega_max == pytest.approx(dense.omega_max, rel=1e-6)
+
+
+def test_verlet_map_series_on_a_long_record_is_the_chebyshev_polynomial():
+    """The engine's velocity-Verlet map advances a mode of eigenvalue λ by v_n = T_n(1 − λΔt²/2) v_0 exactly
+    (T_n the Chebyshev polynomial), so the series of cos(nθ(λ)) on the spectrum must give T_n at any λ: on
+    a record as long as a 2000-bead S wave's (8532 steps, ω_max Δt = 0.19), to 1e-11, with its tail
+    below 1e-12 (the form cos θ = 1 − λΔt²/2 inverted by arccos stalled at a 3e-12 floor there)."""
+    from numpy.polynomial import chebyshev as C
+
+    from granwave.theory.network_modes import cosine_coefficients
+
+    dt, w_max = 4.62e-8, 4.05e6
+    lo, hi = -1e-6 * w_max**2, 1.001 * w_max**2
+    steps = np.arange(0, 8533, 5)
+    c = cosine_coefficients(steps * dt, lo, hi, tol=1e-12, timestep=dt)
+    assert np.max(np.abs(c[:, -16:])) <= 1e-12
+    lam = np.array([0.0, 1e-8, 1e-4, 0.03, 0.5, 0.97]) * w_max**2
+    a, b = 0.5 * (hi - lo), 0.5 * (hi + lo)
+    series = C.chebval((lam - b) / a, c.T)  # (nt, nλ)
+    for n_idx in (1, 300, len(steps) - 1):
+        exact = C.chebval(1.0 - 0.5 * lam * dt**2, np.eye(steps[n_idx] + 1)[steps[n_idx]])
+        np.testing.assert_allclose(series[n_idx], exact, atol=1e-11)

@@ -391,11 +391,12 @@ def cosine_coefficients(time: np.ndarray, lo: float, hi: float, tol: float = 1e-
         x = a * np.cos(np.pi * (np.arange(nq) + 0.5) / nq) + b
         root = np.sqrt(np.abs(x))
         if timestep is not None:  # the Verlet map's phase per step, θ(λ), and the step count of each time
-            arg = 1.0 - 0.5 * x * timestep**2
-            if np.any(arg < -1.0):
+            # cos θ = 1 − λΔt²/2 as sin(θ/2) = Δt√λ/2 (sinh below λ = 0): arccos(1 − ε) loses the digits
+            # of a small ε, a phase noise that the step count multiplies into a 1e-12 floor of the series
+            half = 0.5 * timestep * root
+            if np.any(half[x >= 0] > 1.0):
                 raise InputError(f"the time step {timestep:g} s is beyond the network's stability limit 2/omega_max")
-            root = np.where(arg > 1.0, np.arccosh(np.maximum(arg, 1.0)), np.arccos(np.minimum(arg, 1.0))) / timestep
-            x = np.where(arg > 1.0, -1.0, 1.0)  # cosh where λ < 0 (arg > 1), cos otherwise
+            root = 2.0 * np.where(x >= 0, np.arcsin(np.minimum(half, 1.0)), np.arcsinh(half)) / timestep
         pos = x >= 0
         c = np.empty((len(t), n_terms))
         for lo_t in range(0, len(t), 256):  # (times, nodes) in chunks: memory ~ 256 nq

@@ -1,6 +1,7 @@
 """The contact network of 2000-bead packings against the DEM: moduli, vibrations, cost, and the K = 1.5 case.
 
     python validation/network/run.py RUNS [--iso n2000_s1 n2000_s2 n2000_s3] [--k15 k15_s1 k15_s2 k15_s3]
+                                     [--side-by-side n2000_s1]
                                      [--json validation/network/network.json]
 
 RUNS holds the packings (``granwave pack --n 2000 --seed S --out RUNS/n2000_sS``, and ``--stress-ratio 1.5``
@@ -97,6 +98,19 @@ def dem_probe(pack: Path, runs: Path) -> tuple[dict, dict]:
     return json.loads(done.read_text()), cost
 
 
+def side_by_side(pack: Path) -> dict:
+    """The network command and a fresh DEM probe (every column, ±1e-6, into a temporary directory), one after
+    the other at the same load: {network, dem: {wall_s, cpu_s}, load_start, load_end}."""
+    import tempfile
+
+    load = load_avg()
+    _, wall, cpu = timed([str(GRANWAVE), "probe", str(pack), "--method", "network", "--json"])
+    with tempfile.TemporaryDirectory(dir=pack) as tmp:
+        _, dwall, dcpu = timed([str(GRANWAVE), "probe", str(pack), "--out", str(Path(tmp) / "probe"), "--json"])
+    return {"network": {"wall_s": wall, "cpu_s": cpu}, "dem": {"wall_s": dwall, "cpu_s": dcpu},
+            "load_start": load, "load_end": load_avg()}
+
+
 def iso_row(pack: Path, runs: Path) -> dict:
     import granwave
     from granwave.measure.network import read_network
@@ -140,6 +154,7 @@ def iso_row(pack: Path, runs: Path) -> dict:
     sp = json.loads((pack / "network" / "spectra.json").read_text())
     row["dos"] = {k: sp["dos"][k] for k in ("omega_max", "cutoff", "method")}
     row["peaks"] = {k: v[:8] for k, v in sp["peaks"].items()}
+    row["peak_top_k"] = {k: v[-1] for k, v in sp["peaks"].items()}  # the box's largest k along the axis
     row["waves_vs_network"] = sp["waves"]
     # the network's long-wave limit from its own per-mode fits of the same modes (when spectra.json predates it)
     from granwave.signal.fourier import Ridge, low_k_speed
@@ -163,10 +178,10 @@ def iso_row(pack: Path, runs: Path) -> dict:
             entry["network_c_k1"] = sp["peaks"][key][0]["c"]
             entry["network_c_k1_rel"] = sp["peaks"][key][0]["c"] / modes["v"] - 1
         wr = granwave.load(pack / name)
-        if wr.spectral and not wr.spectral.get("note"):
+        if wr.spectral:  # its c(f), Q(f) (none where its note says why) and its cut-off, the far slab's 1e-2 edge
             ssp = wr.spectral
-            entry["spectral"] = {"f": ssp["phase_velocity"]["f"], "c": ssp["phase_velocity"]["c"],
-                                 "Q": ssp["attenuation"]["Q"], "cutoff_frequency": ssp["cutoff_frequency"]}
+            entry["spectral"] = {"f": ssp.f.tolist(), "c": ssp.c.tolist(), "Q": ssp.data.get("attenuation", {}).get("Q", []),
+                                 "cutoff_frequency": ssp.data.get("cutoff_frequency"), "note": ssp.note}
         row[f"wave_{pol}"] = entry
     return row
 
@@ -220,10 +235,12 @@ def main(argv=None) -> int:
     ap.add_argument("--k15", nargs="*", default=["k15_s1", "k15_s2", "k15_s3"])
     ap.add_argument("--json", type=Path, default=Path(__file__).parent / "network.json")
     ap.add_argument("--fresh", action="store_true", help="drop the packings an earlier run wrote into --json")
+    ap.add_argument("--side-by-side", nargs="*", default=[], metavar="PACKING",
+                    help="also time the network command and a fresh DEM probe of these packings one after the other")
     a = ap.parse_args(argv)
     out = {"date": time.strftime("%Y-%m-%d %H:%M"), "load_start": load_avg(), "iso": [], "k15": []}
-    if a.json.exists() and not a.fresh:  # packings measured by an earlier run and not given now are kept
-        old = json.loads(a.json.read_text())
+    old = json.loads(a.json.read_text()) if a.json.exists() and not a.fresh else {}
+    if old:  # packings measured by an earlier run and not given now are kept
         out["iso"] = [r for r in old.get("iso", []) if r["packing"] not in a.iso]
         out["k15"] = [r for r in old.get("k15", []) if r["packing"] not in a.k15]
         out["earlier"] = old.get("earlier", []) + [{k: old.get(k) for k in ("date", "load_start", "load_end")}]
@@ -240,6 +257,13 @@ def main(argv=None) -> int:
             w = r.get(f"wave_{pol}")
             if w and "network_c_k1_rel" in w:
                 print(f"  {pol}: wave fourier-modes {w['fourier_modes_v']:.1f} m/s, network c(k1) {w['network_c_k1_rel']:+.2%}")
+    if a.side_by_side:
+        out["side_by_side"] = {name: side_by_side(a.runs / name) for name in a.side_by_side}
+    elif "side_by_side" in old:
+        out["side_by_side"] = old["side_by_side"]
+    for name, c in out.get("side_by_side", {}).items():
+        print(f"{name} side by side: network {c['network']['wall_s']:.1f} s wall, {c['network']['cpu_s']:.1f} s CPU; DEM "
+              f"{c['dem']['wall_s']:.1f} s wall, {c['dem']['cpu_s']:.1f} s CPU", flush=True)
     for name in a.k15:
         if not (a.runs / name / "packing.json").exists():
             print(f"{name}: no packing, skipped")
@@ -283,7 +307,9 @@ def markdown(out: dict) -> str:
         if "dem_1e-07" in r:
             line += f"; elastic network against the DEM probe at 1e-7: C33 {r['dem_1e-07']['C33_rel']:+.2e}, C55 {r['dem_1e-07']['C55_rel']:+.2e}"
         L.append(line)
-    L += ["", "## Cost, side by side", "",
+    L += ["", "## Cost", "", "The network command as run here; the DEM probe as it was run (its `/usr/bin/time -v` log, a machine "
+          "shared with other runs: its wall time is not comparable, its CPU time nearly so; the side-by-side line below is "
+          "the comparison).", "",
           "| packing | network: command wall [s] | command CPU [s] | analysis CPU [s] | DEM probe: wall [s] | CPU [s] | "
           "CPU ratio | wall ratio |", "|---|---|---|---|---|---|---|---|"]
     for r in out["iso"]:
@@ -292,6 +318,12 @@ def markdown(out: dict) -> str:
         L.append(f"| {r['packing']} | {n['wall_s']:.1f} | {n['cpu_s']:.1f} | {n['analysis_cpu_s']:.2f} | {_f(d.get('wall_s'), '.0f')} | "
                  f"{_f(d.get('cpu_s'), '.0f')} | {_f(d.get('cpu_s', float('nan')) / n['cpu_s'], '.0f')} (command), "
                  f"{_f(d.get('cpu_s', float('nan')) / cpu_net, '.0f')} (analysis) | {_f(d.get('wall_s', float('nan')) / n['wall_s'], '.0f')} |")
+    for name, c in out.get("side_by_side", {}).items():
+        n, d = c["network"], c["dem"]
+        L += ["", f"Side by side on {name} (the network command, then a fresh DEM probe, load average "
+              f"{c['load_start']:.1f} → {c['load_end']:.1f}): network {n['wall_s']:.1f} s wall, {n['cpu_s']:.1f} s CPU; "
+              f"DEM probe {d['wall_s']:.1f} s wall, {d['cpu_s']:.1f} s CPU: {d['wall_s'] / n['wall_s']:.0f}× the wall time, "
+              f"{d['cpu_s'] / n['cpu_s']:.0f}× the CPU time of the whole command."]
     L += ["", "## Waves: the network's modes against the DEM wave's (along z)", "",
           "| packing | pol | wave fourier-modes [m/s] | network, same fit of its own response [m/s] | network c(k1) [m/s] | "
           "per-mode ω, network/wave − 1 (m = 1..8) |", "|---|---|---|---|---|---|"]
@@ -303,6 +335,17 @@ def markdown(out: dict) -> str:
             ck = r["peaks"]["L z" if pol == "P" else "T z (x)"][0]["c"]
             L.append(f"| {r['packing']} | {pol} | {_f(fm.get('wave') or r.get(f'wave_{pol}', {}).get('fourier_modes_v'))} | "
                      f"{_f(net_fit)} | {ck:.1f} | " + ", ".join(f"{x['rel']:+.1e}" for x in w.get("rows", [])) + " |")
+    L += ["", "## The spectral ratio of the same P wave beside the network's spectrum", ""]
+    for r in out["iso"]:
+        sp, dos = (r.get("wave_P") or {}).get("spectral"), r["dos"]
+        if not sp:
+            continue
+        cf = ", ".join(f"{f / 1e3:.0f} kHz {c:.0f} m/s Q {q:.3g}" for f, c, q in zip(sp["f"], sp["c"], sp["Q"] or [math.nan] * len(sp["f"])))
+        L.append(f"- {r['packing']}: c(f), Q(f): {cf or 'none (' + sp['note'].split(':')[0] + ')'}; the far slab's spectrum "
+                 f"ends (1e-2 of its peak) at {_f((sp['cutoff_frequency'] or math.nan) / 1e3, '.0f')} kHz; the network's g(ω) "
+                 f"holds 99 % of its modes below {dos['cutoff'] / 2e3 / math.pi:.0f} kHz, its top at {dos['omega_max'] / 2e3 / math.pi:.0f} kHz, "
+                 f"its S_L(k, ω) peak at the box's largest k along z ({r['peak_top_k']['L z']['k']:.3g} rad/m) at "
+                 f"{r['peak_top_k']['L z']['f'] / 1e3:.0f} kHz")
     L += ["", "## ω(k), Γ(k) of the network along z (seed rows: f [kHz], c [m/s], 1/Q = Γ/ω)", ""]
     for r in out["iso"]:
         for key, rows in r["peaks"].items():
