@@ -127,7 +127,14 @@ def tmpfs(tmp_path):
     if p.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here: {p.stderr.strip()}")
     yield mnt
-    subprocess.run(["umount", str(mnt)], capture_output=True)
+    _unmount(mnt)
+
+
+def _unmount(mnt: Path) -> None:
+    """Unmount a test's tmpfs; lazily where a file on it is still open (an engine's log not yet closed), so
+    that no mount outlives the test run."""
+    if subprocess.run(["umount", str(mnt)], capture_output=True).returncode != 0:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True)
 
 
 def _fill(mnt: Path, leave_kb: int) -> Path:
@@ -449,7 +456,7 @@ def tmpfs8(tmp_path):
     if p.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here: {p.stderr.strip()}")
     yield mnt
-    subprocess.run(["umount", str(mnt)], capture_output=True)
+    _unmount(mnt)
 
 
 @pytest.fixture(scope="module")

@@ -487,12 +487,17 @@ def load_bearing(net: ContactNetwork, min_contacts: int = 2) -> np.ndarray:
         alive &= ~drop
 
 
+_REFINE_STEPS = 12
+"""Iterative refinement steps at most: each gains a factor of about the shift times K's condition number, which
+grows with the box's length in bead diameters (a 4000-bead box 45 mm long needs more than two)."""
+
+
 def solve_relaxed(K, b: np.ndarray, tol: float = 1e-8) -> tuple[np.ndarray, float]:
     """(q, residual): the non-affine displacements K q = b (b (n, m)) and max ‖K q − b‖ / max ‖b‖ over the
     columns. One sparse LU of K shifted by :data:`_REGULARISE` of its largest diagonal entry, ordered on
     the pattern of K + Kᵀ with diagonal pivots (K is nearly symmetric and positive on the load-bearing
-    spheres: a fill of ~6e6 for 2000 beads instead of ~2e7), two steps of iterative refinement against
-    the unshifted K; partial pivoting where that residual is above ``tol``."""
+    spheres: a fill of ~6e6 for 2000 beads instead of ~2e7), iterative refinement against the unshifted K
+    while it gains; partial pivoting where that residual is above ``tol``."""
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
 
@@ -506,9 +511,18 @@ def solve_relaxed(K, b: np.ndarray, tol: float = 1e-8) -> tuple[np.ndarray, floa
         except RuntimeError:  # an exactly singular pivot: the next ordering pivots
             continue
         q = lu.solve(b)
-        for _ in range(2):  # iterative refinement against the unshifted K
-            q += lu.solve(b - K @ q)
-        res = float(np.max(np.linalg.norm(K @ q - b, axis=0)) / scale)
+        res = float("inf")
+        for step in range(_REFINE_STEPS):  # iterative refinement against the unshifted K: two steps, more while
+            q_next = q + lu.solve(b - K @ q)  # the residual is above tol and falls
+            if step == 0:
+                q = q_next
+                continue
+            res_next = float(np.max(np.linalg.norm(K @ q_next - b, axis=0)) / scale)
+            if not res_next < res:
+                break
+            q, res = q_next, res_next
+            if res <= tol:
+                break
         if res <= tol:
             break
     if not np.isfinite(res) or res > tol:
