@@ -7,6 +7,7 @@ import importlib
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import granwave
@@ -209,3 +210,36 @@ def test_every_reader_error_names_the_file(reader, tmp_path):
         calls[reader]()
     assert str(p) in str(exc.value), str(exc.value)
 
+
+
+def _chunk_text(values) -> str:
+    """A ``fix ave/chunk ... ave one`` file of two chunks and one value column, one frame per value pair."""
+    lines = ["# Chunk-averaged data for fix slab_out and group all", "# Timestep Number-of-chunks Total-count",
+             "# Chunk Ncount vz"]
+    for step, (a, b) in enumerate(values):
+        lines += [f"{5 * step} 2 4", f"1 2 {a!r}", f"2 2 {b!r}"]
+    return "\n".join(lines) + "\n"
+
+
+def test_a_slab_file_is_parsed_once_per_version_and_read_only(tmp_path):
+    """The verification and the analysis read the same slab file in one process: the second read is the
+    first's parse, read-only; a rename keeps it; the same file rewritten (same size, new numbers) is
+    parsed again and gives the new numbers."""
+    import os
+
+    from granwave.io.chunks import read_ave_chunk, scan_slabs
+
+    f = tmp_path / "slabs.txt"
+    f.write_text(_chunk_text([(1.5, 2.5), (3.5, 4.5)]))
+    assert scan_slabs(f) == (2, 2, False)
+    a = read_ave_chunk(f, 1e-8)
+    np.testing.assert_array_equal(a["vz"], [[1.5, 2.5], [3.5, 4.5]])
+    with pytest.raises(ValueError):
+        a["vz"][0, 0] = 0.0
+    g = tmp_path / "moved.txt"
+    os.replace(f, g)
+    assert read_ave_chunk(g, 1e-8)["vz"] is not None
+    st = os.stat(g)
+    g.write_text(_chunk_text([(1.5, 2.5), (3.5, 9.5)]))
+    os.utime(g, ns=(st.st_atime_ns, st.st_mtime_ns + 1000))
+    np.testing.assert_array_equal(read_ave_chunk(g, 1e-8)["vz"], [[1.5, 2.5], [3.5, 9.5]])

@@ -62,8 +62,35 @@ _FORMATS = {"ave/chunk": ("# Chunk Ncount", 3, 3, 2), "ave/spatial": ("# Bin Coo
 """format → (header, names before the values, numbers before a frame's rows, numbers before a row's values)."""
 
 
+_LAST: list = []
+"""The last slab file parsed, [(identity, result)]: a run's outputs are verified (every number read) and then
+read by the analysis in the same process, and one parse serves both. The identity is the file's device,
+inode, size and modification time (not its path: a finished run is renamed into place), so a file written
+or edited since is parsed again; the arrays are
+read-only, so that no reader can alter what the next one gets."""
+
+
+def _identity(path, kind: str) -> tuple | None:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, kind)  # a run's rename into place keeps all of them
+
+
 def _frames(path, kind: str) -> tuple[tuple[str, ...], np.ndarray, int, int, bool]:
-    """(columns, the whole frames (nf, frame size), rows per frame, row width, whether a cut-short frame follows)."""
+    """(columns, the whole frames (nf, frame size), rows per frame, row width, whether a cut-short frame follows),
+    the frames read-only (see :data:`_LAST`)."""
+    key = _identity(path, kind)
+    if key is not None and _LAST and _LAST[0][0] == key:
+        return _LAST[0][1]
+    result = _parse_frames(path, kind)
+    result[1].setflags(write=False)
+    _LAST[:] = [(key, result)] if key is not None else []
+    return result
+
+
+def _parse_frames(path, kind: str) -> tuple[tuple[str, ...], np.ndarray, int, int, bool]:
     head, skip, lead, before = _FORMATS[kind]
     columns, flat = _flat(path, kind, head, skip)
     if flat.size < lead:
