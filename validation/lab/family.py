@@ -1,6 +1,7 @@
 """The family of fits: every (E, ν, isotropic stress, K) run at 2000 beads, its speed at 113 mm by the
 laboratory's pickers, and which of them reach the band. Reads the lab studies' JSON files, prints the
-table (markdown), writes family.json and the picture family.png.
+table (markdown), writes family.json, the picture family.png, and README.md's family table and answer list
+(the blocks between their comment markers).
 
     python validation/lab/family.py            # from the repository root; no engine, a few seconds
 
@@ -102,6 +103,35 @@ def table(grid: dict) -> list[str]:
     return out
 
 
+def answer(grid: dict) -> list[str]:
+    """The README's answer list: every grid point run whose mean speed at 113 mm reaches the band, by the
+    10 % threshold (and then also by AIC) or by AIC only."""
+    out = []
+    for label, by10 in (("by the 10 % threshold (and by AIC)", True), ("by AIC only (the 10 % threshold below the band)", False)):
+        items = []
+        for (E, nu, p, K), g in sorted(grid.items()):
+            t10, aic = g.get("P column threshold-10% at 113 mm"), g.get("P column aic at 113 mm")
+            r10 = bool(t10) and t10[0] is not None and BAND[0] <= t10[0] <= BAND[1]
+            ra = bool(aic) and aic[0] is not None and BAND[0] <= aic[0] <= BAND[1]
+            if (by10 and r10) or (not by10 and ra and not r10):
+                items.append(f"  - E {E / 1e9:g} GPa, ν {nu:g}, σ_xx {p / 1e5:g} bar, K {K:g}: {fmt(t10)} m/s by the 10 % "
+                             f"threshold, {fmt(aic)} by AIC ({t10[2]} seeds)")
+        out += [f"- {label}:"] + (items or ["  - none"])
+    n_run = len(grid)
+    out += ["", f"({n_run} of the {len(GRID_E) * len(GRID_P) * len(GRID_K)} grid points have run; the others are "
+            "\"not run\" in the table above and say nothing either way.)"]
+    return out
+
+
+def _replace(text: str, name: str, lines: list[str]) -> str:
+    """``text`` with the block between ``<!-- name -->`` and ``<!-- /name -->`` replaced by ``lines``."""
+    start, end = f"<!-- {name} -->", f"<!-- /{name} -->"
+    i, j = text.find(start), text.find(end)
+    if i < 0 or j < i:
+        sys.exit(f"README.md has no {start} ... {end} block")
+    return text[: i + len(start)] + "\n" + "\n".join(lines) + "\n" + text[j:]
+
+
 def plot(grid: dict, path: Path) -> None:
     import matplotlib
 
@@ -141,6 +171,10 @@ def main() -> int:
             for k, g in sorted(grid.items())]
     (HERE / "family.json").write_text(json.dumps({"band": BAND, "rows": rows}, indent=1) + "\n")
     plot(grid, HERE / "family.png")
+    readme = HERE / "README.md"
+    text = _replace(readme.read_text(), "family table", table(grid))
+    readme.write_text(_replace(text, "family answer", answer(grid)))
+    print(f"wrote family.json, family.png and README.md's family table and answer ({len(grid)} grid points run)")
     return 0
 
 
