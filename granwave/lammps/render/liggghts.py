@@ -32,7 +32,7 @@ from ...errors import EngineError, InputError
 from ...io.packing_lines import stage4_line, stage5_line, stage_mark
 from ..deck import Deck, DeckBuilder, Guard, num
 from .lammps import Lammps
-from .packing_wave import FORCES_DUMP, INITIAL_DUMP, slab_frames
+from .packing_wave import FORCES_DUMP, INITIAL_DUMP, PARTICLE_DUMP_LINE, slab_frames
 
 __all__ = ["Liggghts", "RELAX_RESTITUTION", "shear_refusal"]
 
@@ -565,7 +565,7 @@ class Liggghts(Lammps):
         b.needs("fix", "ave/spatial")
 
     def _particle_dump_format(self, b: DeckBuilder) -> None:
-        b.cmd("dump_modify", "d_run sort id format", '"%d %.16g %.16g %.16g %.16g"')
+        b.cmd("dump_modify", "d_run sort id format", f'"{PARTICLE_DUMP_LINE}"')  # its older syntax: the whole line
 
     def _wave_needs(self, b: DeckBuilder, spec) -> None:
         """Nothing beyond the shared styles."""

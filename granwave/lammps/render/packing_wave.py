@@ -14,6 +14,10 @@ from ..deck import Deck, DeckBuilder, num
 
 __all__ = ["PackingWaveDecks", "INITIAL_DUMP", "FORCES_DUMP", "slab_frames"]
 
+
+PARTICLE_DUMP_LINE = "%d %.6g %.6g %.6g %.16g"
+"""The wave's per-particle dump line: id, x y z to six digits, the recorded velocity component to every digit."""
+
 INITIAL_DUMP = Expect("dump", 1, every_atom=True)
 """What the reference run's initial state (a one-frame dump of every atom) must hold."""
 FORCES_DUMP = Expect("local", 1)
@@ -151,7 +155,9 @@ class PackingWaveDecks:
         return tof
 
     def _particle_dump_format(self, b: DeckBuilder) -> None:
-        b.cmd("dump_modify", "d_run sort id format float %.16g")
+        """The velocity with every digit (the analysis subtracts the reference run's from it), the positions
+        with six (MDAnalysis needs them; the analysis takes the beads' positions from the initial frame)."""
+        b.cmd("dump_modify", "d_run sort id format line", f'"{PARTICLE_DUMP_LINE}"')
 
     def _wave_needs(self, b: DeckBuilder, spec) -> None:
         b.needs("pair", "granular" if spec.law is not None else "gran/hertz/history").needs("compute", "pair/local").needs("compute", "chunk/atom").needs("fix", "ave/chunk")
