@@ -292,8 +292,9 @@ class Preparation(MeasurementBase):
         if isinstance(self.start, Resumed):
             return
         saved = out / "spec.json"
-        if saved.exists():
-            differs = _spec_difference(load_spec_file(saved), self.spec)
+        if saved.exists():  # no finished packing is there (that was checked first): its spec unread, say how to start over
+            differs = _spec_difference(load_spec_file(saved, f"{out} holds no finished packing: remove it and run the same "
+                                                             "command again, or choose a new directory (--out)"), self.spec)
             if differs:
                 raise InputError(f"{out} holds a preparation of another packing ({differs}): choose a new directory (--out)")
         out.mkdir(parents=True, exist_ok=True)
