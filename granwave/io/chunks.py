@@ -62,8 +62,8 @@ _FORMATS = {"ave/chunk": ("# Chunk Ncount", 3, 3, 2), "ave/spatial": ("# Bin Coo
 """format → (header, names before the values, numbers before a frame's rows, numbers before a row's values)."""
 
 
-_LAST: list = []
-"""The last slab file parsed, [(identity, result)]: a run's outputs are verified (every number read) and then
+_LAST: list = [None]
+"""The last slab file parsed, [(identity, result)] (or [None]): a run's outputs are verified (every number read) and then
 read by the analysis in the same process, and one parse serves both. The identity is the file's device,
 inode, size and modification time (not its path: a finished run is renamed into place), so a file written
 or edited since is parsed again; the arrays are
@@ -82,11 +82,12 @@ def _frames(path, kind: str) -> tuple[tuple[str, ...], np.ndarray, int, int, boo
     """(columns, the whole frames (nf, frame size), rows per frame, row width, whether a cut-short frame follows),
     the frames read-only (see :data:`_LAST`)."""
     key = _identity(path, kind)
-    if key is not None and _LAST and _LAST[0][0] == key:
-        return _LAST[0][1]
+    last = _LAST[0]  # one read of the shared entry: another thread may replace it
+    if key is not None and last is not None and last[0] == key:
+        return last[1]
     result = _parse_frames(path, kind)
     result[1].setflags(write=False)
-    _LAST[:] = [(key, result)] if key is not None else []
+    _LAST[0] = (key, result) if key is not None else None
     return result
 
 
