@@ -40,14 +40,17 @@ def _flat(path: str | os.PathLike, what: str, head: str, skip: int) -> tuple[tup
     starts with ``head`` (``skip`` names before the value columns); a damaged number is a ReadError."""
     try:
         with open(path, encoding="utf-8") as fh:
-            lines = fh.read().splitlines()
+            text = fh.read()
     except (OSError, UnicodeDecodeError) as exc:
         raise ReadError(f"cannot read {what} file {path}: {exc}") from exc
-    header = [ln for ln in lines[:3] if ln.startswith("#")]
+    parts = text.split("\n", 3)
+    header = [ln for ln in parts[:3] if ln.startswith("#")]
     if len(header) != 3 or not header[2].startswith(head):
         raise ReadError(f"{path} is not a granwave {what} file (expected '{head} ...' header)")
     columns = tuple(header[2].split()[skip:])
-    body = "\n".join(ln for ln in lines[3:] if not ln.startswith("#"))
+    body = parts[3] if len(parts) > 3 else ""
+    if "#" in body:  # a comment line after the header (not written by the engines here): left out
+        body = "\n".join(ln for ln in body.splitlines() if not ln.startswith("#"))
     with warnings.catch_warnings():
         # text mode (whitespace-separated numbers); numpy warns where it stops short of the end
         warnings.simplefilter("error", DeprecationWarning)

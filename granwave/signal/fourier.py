@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import fft as sfft
 
 from ..errors import InputError
 from .arrival import parabolic_offset
@@ -69,7 +68,8 @@ def space_time_spectrum(
     if window:
         f = f * np.hanning(nt)[:, None]
     nt_pad = int(pad) * (1 << math.ceil(math.log2(nt)))
-    F = np.abs(sfft.fft(sfft.rfft(f, n=nt_pad, axis=0), axis=1))  # (nw, nx): ω >= 0 by rfft, all k
+    # numpy.fft: the pocketfft scipy.fft wraps, without the 0.35 s of scipy.special that importing scipy.fft costs
+    F = np.abs(np.fft.fft(np.fft.rfft(f, n=nt_pad, axis=0), axis=1))  # (nw, nx): ω >= 0 by rfft, all k
     nk = nx // 2 + 1
     # e^{i(kx - ωt)} convention: a wave moving to +x has k > 0 and ω > 0, i.e. rfft's ω > 0 pairs with
     # the negative spatial frequencies of numpy's e^{-ikx} kernel; fold so that k >= 0
