@@ -211,7 +211,6 @@ def test_every_reader_error_names_the_file(reader, tmp_path):
     assert str(p) in str(exc.value), str(exc.value)
 
 
-
 def _chunk_text(values) -> str:
     """A ``fix ave/chunk ... ave one`` file of two chunks and one value column, one frame per value pair."""
     lines = ["# Chunk-averaged data for fix slab_out and group all", "# Timestep Number-of-chunks Total-count",

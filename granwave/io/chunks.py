@@ -66,14 +66,15 @@ _FORMATS = {"ave/chunk": ("# Chunk Ncount", 3, 3, 2), "ave/spatial": ("# Bin Coo
 
 
 _LAST: list = [None]
-"""The last slab file parsed, [(identity, result)] (or [None]): a run's outputs are verified (every number read) and then
-read by the analysis in the same process, and one parse serves both. The identity is the file's device,
-inode, size and modification time (not its path: a finished run is renamed into place), so a file written
-or edited since is parsed again; the arrays are
-read-only, so that no reader can alter what the next one gets."""
+"""The last slab file parsed, [(identity, result)] (or [None]). A run's outputs are verified (every number
+read) and then read by the analysis in the same process: one parse serves both. The identity is the
+file's device, inode, size and modification time (not its path: a finished run is renamed into place),
+so a file written or edited since is parsed again; the arrays are read-only, so that no reader can alter
+what the next one gets."""
 
 
 def _identity(path, kind: str) -> tuple | None:
+    """(device, inode, size, mtime [ns], kind) of a slab file, None where it cannot be stat'ed."""
     try:
         st = os.stat(path)
     except OSError:
