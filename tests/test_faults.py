@@ -474,11 +474,11 @@ def packing150(tmp_path_factory):
 @pytest.mark.lammps
 @pytest.mark.slow
 def test_a_wave_on_a_full_disk_is_not_finished_and_the_same_command_redoes_it(packing150, tmpfs8, capsys):
-    """`granwave wave` with 2150 kB free: LAMMPS exits 0 with a whole log over a slab file cut short (it
+    """`granwave wave` with 1590 kB free: LAMMPS exits 0 with a whole log over a slab file cut short (it
     reports no failed write): the run is not finished, the message names the file, its frames, its size and
     the free space; after space is freed the same command equals the uninterrupted wave in all 49 rows."""
     pack, ref = packing150
-    filler = _fill(tmpfs8, 2150)
+    filler = _fill(tmpfs8, 1590)  # the slab file's last part: 1530-1620 kB do it (the run's outputs are 1.84 MB)
     args = ["wave", str(pack), "--out", str(tmpfs8 / "w"), "--no-plots", "--json"]
     assert main(args) == 1
     err = capsys.readouterr().err
