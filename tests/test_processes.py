@@ -116,6 +116,7 @@ def test_a_stop_kills_an_engine_that_ignores_sigterm_and_frees_the_lock_after_it
     while proc.poll() is None or _engines(work):
         order.append((bool(_engines(work)), _lock_free(out)))
         assert time.monotonic() - t0 < 10.0, "the command did not end within 10 s"
+        time.sleep(0.01)  # sampled every 10 ms: a scan of every process without a pause took a core from the stop
     _, err = proc.communicate()
     assert proc.returncode == status, err
     assert time.monotonic() - t0 < 10.0
