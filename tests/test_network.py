@@ -611,3 +611,21 @@ def test_verlet_map_series_on_a_long_record_is_the_chebyshev_polynomial():
     for n_idx in (1, 300, len(steps) - 1):
         exact = C.chebval(1.0 - 0.5 * lam * dt**2, np.eye(steps[n_idx] + 1)[steps[n_idx]])
         np.testing.assert_allclose(series[n_idx], exact, atol=1e-11)
+
+
+def test_the_relaxed_solve_refines_until_its_residual_meets_tol():
+    """A stiffness whose softest mode is 2e-11 of its stiffest: the solve's shift (1e-12 of the largest
+    diagonal entry) leaves a factor 0.05 per refinement step, so two steps leave a residual of 2e-3 and
+    the solve must go on to its tolerance; the answer is K⁻¹ b, known exactly for a diagonal K."""
+    import scipy.sparse as sp
+
+    from granwave.theory.network import solve_relaxed
+
+    lam = np.geomspace(2e-11, 1.0, 60)
+    K = sp.diags(lam).tocsr()
+    b = np.ones((60, 2))
+    b[:, 1] = np.linspace(-1.0, 2.0, 60)
+    q, res = solve_relaxed(K, b)
+    assert res <= 1e-8
+    np.testing.assert_allclose(K @ q, b, rtol=0, atol=1e-8 * np.max(np.linalg.norm(b, axis=0)))
+    np.testing.assert_allclose(q[:, 0], 1.0 / lam, rtol=1e-7)
