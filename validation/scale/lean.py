@@ -32,17 +32,11 @@ OUTPUT = re.compile(r"^\s*(dump|dump_modify|undump|write_dump)\b|^\s*fix\s+\S+\s
 
 
 def engine() -> tuple[str, dict]:
-    """The wheel's real `lmp` and the environment it needs (its MPI library on the loader path)."""
-    import importlib.util
+    """The wheel's real `lmp` and the environment it needs, as granwave's binary runner starts it."""
+    from granwave.lammps.runners import _direct_binary
 
-    from granwave.lammps.engine import _mpich_library
-
-    lmp = Path(importlib.util.find_spec("lammps").origin).parent / "lmp"
-    env = dict(os.environ)
-    mpi = _mpich_library()
-    if mpi is not None:
-        env["LD_LIBRARY_PATH"] = f"{env['LD_LIBRARY_PATH']}:{mpi.parent}" if env.get("LD_LIBRARY_PATH") else str(mpi.parent)
-    return str(lmp), env
+    lmp, extra = _direct_binary(str(Path(sys.executable).parent / "lmp"))
+    return lmp, {**os.environ, **extra}
 
 
 def bare(text: str) -> str:
